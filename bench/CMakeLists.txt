@@ -1,0 +1,8 @@
+file(GLOB AUVSIM_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src IN LISTS AUVSIM_BENCHES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE auvsim::core benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  auvsim_warnings(${name})
+endforeach()

@@ -1,0 +1,95 @@
+#include "common/agent.hpp"
+
+namespace auvsim {
+
+PlantState UnpackPlant(const AgentVector& x) {
+  PlantState p;
+  p.p_N = x.segment<3>(0);
+  p.q_NB = Quat(x(3), x(4), x(5), x(6)).normalized();
+  p.nu = x.segment<6>(7);
+  return p;
+}
+
+VirtualTrajectoryState UnpackVirtual(const AgentVector& x) {
+  VirtualTrajectoryState v;
+  v.eps = x.segment<3>(13);
+  v.p_NV = x.segment<3>(16);
+  return v;
+}
+
+VehicleAgent::VehicleAgent(const Scenario& scenario, const VehicleSpec& spec,
+                           std::shared_ptr<const DesiredTrajectory> leader_trajectory)
+    : spec_(spec),
+      model_(scenario.vehicle),
+      controller_(model_, spec.tracking),
+      trajectory_(std::move(leader_trajectory)) {
+  if (is_global_leader() && !trajectory_) {
+    throw std::invalid_argument("the global leader needs a desired trajectory");
+  }
+}
+
+AgentVector VehicleAgent::InitialState() const {
+  AgentVector x = AgentVector::Zero();
+  x.segment<3>(0) = spec_.initial.position_m;
+  const Quat q(RotationFromEuler(spec_.initial.euler_rad));
+  x(3) = q.w();
+  x(4) = q.x();
+  x(5) = q.y();
+  x(6) = q.z();
+  x.segment<6>(7) = spec_.initial.nu;
+  // eps(0) = 0 (eq. 21); eta1v(0) explicit (paper/NOTES.md item 5).
+  if (!is_global_leader() && spec_.virtual_init == VirtualInit::kFollowerPosition) {
+    x.segment<3>(16) = spec_.initial.position_m;
+  }
+  return x;
+}
+
+Vec3 VehicleAgent::NoInformationLeader(const AgentVector& x) const {
+  return Vec3(x.segment<3>(16)) - spec_.offset_m;
+}
+
+AgentEval VehicleAgent::Evaluate(double t, const AgentVector& x, const Vec3& p_leader) const {
+  AgentEval e;
+  const PlantState plant = UnpackPlant(x);
+  const Mat3 R_NB = plant.q_NB.toRotationMatrix();  // J1(eta2), eq. (3)
+  if (is_global_leader()) {
+    e.desired = trajectory_->Eval(t);
+  } else {
+    const VirtualTrajectoryState vt = UnpackVirtual(x);
+    const VirtualTrajectoryRates r = VirtualTrajectoryDot(spec_.virtual_gains, vt, p_leader,
+                                                          spec_.offset_m);
+    e.desired.p = vt.p_NV;  // the follower tracks its virtual trajectory, eq. (31)
+    e.desired.v = r.v_v;
+    e.desired.a = r.v_v_dot;
+    e.x_dot.segment<3>(13) = r.eps_dot;
+    e.x_dot.segment<3>(16) = r.v_v;  // eq. (19)
+  }
+  e.control = controller_.Control(t, plant, R_NB, e.desired, memory_);
+  const PlantRates pr = model_.Rates(plant, R_NB, e.control.N, e.control.tau);
+  e.x_dot.segment<3>(0) = pr.p_dot;
+  e.x_dot.segment<4>(3) = pr.q_dot;
+  e.x_dot.segment<6>(7) = pr.nu_dot;
+  return e;
+}
+
+void VehicleAgent::CommitStep(double t_new, AgentVector& x, const Vec3& p_leader) {
+  x.segment<4>(3).normalize();
+  if (spec_.tracking.nu_dot_d == NuDotDMode::kBackwardDifference) {
+    const PlantState plant = UnpackPlant(x);
+    const Mat3 R_NB = plant.q_NB.toRotationMatrix();
+    TrajectoryPoint d;
+    if (is_global_leader()) {
+      d = trajectory_->Eval(t_new);
+    } else {
+      const VirtualTrajectoryState vt = UnpackVirtual(x);
+      const VirtualTrajectoryRates r =
+          VirtualTrajectoryDot(spec_.virtual_gains, vt, p_leader, spec_.offset_m);
+      d.p = vt.p_NV;
+      d.v = r.v_v;
+      d.a = r.v_v_dot;
+    }
+    memory_.Push(controller_.DesiredRates(plant, R_NB, d), t_new);
+  }
+}
+
+}  // namespace auvsim

@@ -1,0 +1,1232 @@
+// Strict YAML loading of scenarios and vehicles. Accepted keys (units in the key names):
+//
+// Scenario file (required keys marked *):
+//   name (default: file stem), seed (uint64, default 1), duration_s*, step_ms* (0 < x <= 15),
+//   record_hz (10), monitor_hz (10)               -- rates in (0, 1/step]
+//   vehicle_file | vehicle  (exactly one: a path relative to the scenario, or an inline
+//                            mapping with the keys of a vehicle file)
+//   controller: {rho_x_m, k, h (3x6), xi, kappa, nu_dot_d: exact|backward_difference|zero,
+//                lambda, mu, K}                -- defaults for every vehicle (Section IV)
+//   leader_trajectory*: {type*: line|polyline|helix|circle|lawnmower, ...}
+//       line:      origin_m*, velocity_mps*
+//       polyline:  waypoints_m* (>= 2), speed_mps*, turn_radius_m (5)
+//       helix:     center_m*, radius_m*, speed_mps*, start_angle_deg (0), direction (+1|-1),
+//                  vertical_rate_mps (0)
+//       circle:    as helix without vertical_rate_mps (loaded as a helix with rate 0)
+//       lawnmower: origin_m*, leg_length_m*, spacing_m*, legs*, speed_mps*, heading_deg (0)
+//   communication: {mode: continuous|sampled, rate_hz, link_profile}
+//   metrics: {transient_s, settle_threshold_m, tolerance_m}
+//   vehicles*: list of {id*, leader (absent: the global leader), offset_m (* for followers),
+//               leader_input: hold|predict, virtual_init: follower_position|zero,
+//               initial: {position_m, euler_deg, nu (6)}, controller: {any controller key}}
+//
+// Vehicle file: name (default: file stem), weight_n*, buoyancy_n*, gravity_mps2 (9.81), r_g_m*,
+//   r_b_m ([0,0,0]), inertia_kgm2*, added_mass* {Xudot Yvdot Yrdot Zwdot Zqdot Kpdot Mwdot Mqdot
+//   Nvdot Nrdot}, drag* {Xuu Yvv Yrr Zww Zqq Kpp Mww Mqq Nvv Nrr}, lift* {Yuv Yur Zuw Zuq Muw Muq
+//   Nuv Nur}; every coefficient is required.
+#include "common/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <string_view>
+#include <utility>
+
+#include "common/formation.hpp"
+
+namespace auvsim {
+namespace {
+
+constexpr double kMaxStepMs = 15.0;  // RK4 with the Section IV gains diverges at 20 ms
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// ---------------------------------------------------------------------------------------------
+// Formatting helpers.
+
+std::string Num(double v) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  std::array<char, 64> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return std::string(buf.data(), res.ptr);
+}
+
+template <class V>
+std::string NumList(const V& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (i > 0) s += ", ";
+    s += Num(v(i));
+  }
+  return s + "]";
+}
+
+std::string Stem(const std::string& path) {
+  const std::string stem = std::filesystem::path(path).stem().string();
+  return stem.empty() ? path : stem;
+}
+
+std::size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0U : 1U)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// ---------------------------------------------------------------------------------------------
+// Issue collection. One Ctx per file; several files may share one issue list.
+
+int LineOf(const YAML::Mark& m) { return m.line >= 0 ? m.line + 1 : 0; }
+int ColumnOf(const YAML::Mark& m) { return m.line >= 0 && m.column >= 0 ? m.column + 1 : 0; }
+
+struct Ctx {
+  std::string file;
+  std::vector<ConfigIssue>* issues;
+  std::map<std::string, YAML::Mark> marks;  // key path -> where its value is in the file
+
+  void Add(const YAML::Mark& m, const std::string& path, std::string message) const {
+    issues->push_back(ConfigIssue{file, path, LineOf(m), ColumnOf(m), std::move(message)});
+  }
+  /// Where `path` (or the nearest enclosing key that was in the file) is.
+  [[nodiscard]] YAML::Mark MarkOf(std::string path) const {
+    while (true) {
+      const auto it = marks.find(path);
+      if (it != marks.end()) return it->second;
+      const auto cut = path.find_last_of(".[");
+      if (cut == std::string::npos) break;
+      path.resize(cut);
+    }
+    const auto root = marks.find("");
+    return root != marks.end() ? root->second : YAML::Mark::null_mark();
+  }
+  void AddAt(const std::string& path, std::string message) const {
+    Add(MarkOf(path), path, std::move(message));
+  }
+};
+
+std::string Join(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+std::string Index(const std::string& path, std::size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
+
+std::string KindOf(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    case YAML::NodeType::Scalar:
+      return "the scalar '" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  return "nothing";
+}
+
+/// A mapping being read: every key must be asked for (Get/Require) or it is reported as
+/// unknown by Finish().
+class MapView {
+ public:
+  MapView(Ctx& ctx, const YAML::Node& node, std::string path, std::vector<std::string> known)
+      : ctx_(ctx), path_(std::move(path)), known_(std::move(known)), mark_(node.Mark()) {
+    ctx_.marks.emplace(path_, mark_);
+    if (!node.IsMap()) {
+      ctx_.Add(mark_, path_, "expected a mapping, got " + KindOf(node));
+      return;
+    }
+    valid_ = true;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const YAML::Node key = it->first;
+      if (!key.IsScalar()) {
+        ctx_.Add(key.Mark(), path_, "a key must be a plain name, got " + KindOf(key));
+        continue;
+      }
+      const std::string name = key.Scalar();
+      bool duplicate = false;
+      for (const auto& e : entries_) {
+        if (e.key == name) {
+          ctx_.Add(
+              key.Mark(), Join(path_, name),
+              "duplicate key (first given on line " + std::to_string(LineOf(e.key_mark)) + ")");
+          duplicate = true;
+        }
+      }
+      if (!duplicate) entries_.push_back(Entry{name, key.Mark(), it->second, false});
+    }
+  }
+
+  [[nodiscard]] bool valid() const { return valid_; }
+  [[nodiscard]] const std::string& path() const { return path_; }
+  [[nodiscard]] const YAML::Mark& mark() const { return mark_; }
+  [[nodiscard]] std::string Path(std::string_view key) const { return Join(path_, key); }
+  [[nodiscard]] bool Has(std::string_view key) const {
+    for (const auto& e : entries_) {
+      if (e.key == key) return true;
+    }
+    return false;
+  }
+
+  /// The value of `key`, if present (records its mark under its path).
+  std::optional<YAML::Node> Get(std::string_view key) {
+    for (auto& e : entries_) {
+      if (e.key == key) {
+        e.used = true;
+        if (e.value.IsNull()) {  // `key:` with nothing after it; a null's mark is unreliable
+          ctx_.marks.emplace(Path(key), e.key_mark);
+          ctx_.Add(e.key_mark, Path(key), "no value given");
+          return std::nullopt;
+        }
+        ctx_.marks.emplace(Path(key), e.value.Mark());
+        return e.value;
+      }
+    }
+    return std::nullopt;
+  }
+  /// The value of `key`; reports it missing (at the mapping's line) if absent.
+  std::optional<YAML::Node> Require(std::string_view key, const std::string& why = "") {
+    auto v = Get(key);
+    if (!v && valid_ && !Has(key)) {
+      ctx_.Add(mark_, Path(key), "missing required key '" + std::string(key) + "'" + why);
+    }
+    return v;
+  }
+
+  /// Replaces the list of accepted keys (used for suggestions in Finish).
+  void SetKnown(std::vector<std::string> known) { known_ = std::move(known); }
+
+  /// Reports every key that was not asked for; `context` is appended to the message.
+  void Finish(const std::string& context = "") {
+    if (!valid_) return;
+    for (const auto& e : entries_) {
+      if (e.used) continue;
+      std::string msg = "unknown key '" + e.key + "'" + context;
+      std::string best;
+      std::size_t best_d = 3;
+      for (const auto& k : known_) {
+        const std::size_t d = EditDistance(e.key, k);
+        if (d < best_d) {
+          best_d = d;
+          best = k;
+        }
+      }
+      if (!best.empty()) {
+        msg += " (did you mean '" + best + "'?)";
+      } else if (!known_.empty()) {
+        msg += "; accepted here:";
+        for (const auto& k : known_) msg += " " + k;
+      }
+      ctx_.Add(e.key_mark, Path(e.key), msg);
+    }
+  }
+
+  Ctx& ctx() { return ctx_; }
+
+ private:
+  struct Entry {
+    std::string key;
+    YAML::Mark key_mark;
+    YAML::Node value;
+    bool used;
+  };
+  Ctx& ctx_;
+  std::string path_;
+  std::vector<std::string> known_;
+  YAML::Mark mark_;
+  std::vector<Entry> entries_;
+  bool valid_ = false;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Typed scalar and vector readers. Each reports its own problems and returns false on failure.
+
+bool ReadDouble(Ctx& ctx, const YAML::Node& n, const std::string& path, double* out) {
+  if (!n.IsScalar()) {
+    ctx.Add(n.Mark(), path, "expected a number, got " + KindOf(n));
+    return false;
+  }
+  if (n.Tag() == "!") {  // a quoted scalar: a string, even if it spells a number
+    ctx.Add(n.Mark(), path, "expected a number, got the quoted string '" + n.Scalar() + "'");
+    return false;
+  }
+  double v = 0.0;
+  if (!YAML::convert<double>::decode(n, v)) {
+    ctx.Add(n.Mark(), path, "expected a number, got '" + n.Scalar() + "'");
+    return false;
+  }
+  if (!std::isfinite(v)) {
+    ctx.Add(n.Mark(), path, "must be a finite number, got '" + n.Scalar() + "'");
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+bool ReadInteger(Ctx& ctx, const YAML::Node& n, const std::string& path, long long* out) {
+  if (!n.IsScalar() || n.Tag() == "!") {
+    ctx.Add(n.Mark(), path,
+            "expected an integer, got " +
+                (n.IsScalar() ? "the quoted string '" + n.Scalar() + "'" : KindOf(n)));
+    return false;
+  }
+  long long v = 0;
+  if (!YAML::convert<long long>::decode(n, v)) {
+    ctx.Add(n.Mark(), path, "expected an integer, got '" + n.Scalar() + "'");
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+bool ReadInt(Ctx& ctx, const YAML::Node& n, const std::string& path, int* out) {
+  long long v = 0;
+  if (!ReadInteger(ctx, n, path, &v)) return false;
+  if (v < -1000000000LL || v > 1000000000LL) {
+    ctx.Add(n.Mark(), path, "integer out of range: " + n.Scalar());
+    return false;
+  }
+  *out = static_cast<int>(v);
+  return true;
+}
+
+bool ReadUint64(Ctx& ctx, const YAML::Node& n, const std::string& path, std::uint64_t* out) {
+  if (!n.IsScalar() || n.Tag() == "!") {
+    ctx.Add(n.Mark(), path, "expected a non-negative integer, got " + KindOf(n));
+    return false;
+  }
+  const std::string& s = n.Scalar();
+  std::uint64_t v = 0;
+  const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
+    ctx.Add(n.Mark(), path, "expected a non-negative integer (0 .. 2^64-1), got '" + s + "'");
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+bool ReadString(Ctx& ctx, const YAML::Node& n, const std::string& path, std::string* out) {
+  if (!n.IsScalar()) {
+    ctx.Add(n.Mark(), path, "expected a string, got " + KindOf(n));
+    return false;
+  }
+  *out = n.Scalar();
+  return true;
+}
+
+template <int N>
+bool ReadVector(Ctx& ctx, const YAML::Node& n, const std::string& path,
+                Eigen::Matrix<double, N, 1>* out) {
+  if (!n.IsSequence()) {
+    ctx.Add(n.Mark(), path,
+            "expected a list of " + std::to_string(N) + " numbers, got " + KindOf(n));
+    return false;
+  }
+  if (n.size() != static_cast<std::size_t>(N)) {
+    ctx.Add(n.Mark(), path,
+            "expected " + std::to_string(N) + " numbers, got " + std::to_string(n.size()));
+    return false;
+  }
+  Eigen::Matrix<double, N, 1> v;
+  bool ok = true;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    double x = 0.0;
+    if (ReadDouble(ctx, n[i], Index(path, i), &x)) {
+      v(static_cast<Eigen::Index>(i)) = x;
+    } else {
+      ok = false;
+    }
+  }
+  if (ok) *out = v;
+  return ok;
+}
+
+bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, double* o) {
+  return ReadDouble(c, n, p, o);
+}
+bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, int* o) {
+  return ReadInt(c, n, p, o);
+}
+bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, std::uint64_t* o) {
+  return ReadUint64(c, n, p, o);
+}
+bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, std::string* o) {
+  return ReadString(c, n, p, o);
+}
+bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, Vec3* o) {
+  return ReadVector<3>(c, n, p, o);
+}
+bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, Vec6* o) {
+  return ReadVector<6>(c, n, p, o);
+}
+
+bool ReadValue(Ctx& ctx, const YAML::Node& n, const std::string& path, Mat36* out) {
+  if (!n.IsSequence() || n.size() != 3) {
+    ctx.Add(n.Mark(), path,
+            "expected 3 rows of 6 numbers, got " +
+                (n.IsSequence() ? std::to_string(n.size()) + " rows" : KindOf(n)));
+    return false;
+  }
+  Mat36 h;
+  bool ok = true;
+  for (std::size_t r = 0; r < 3; ++r) {
+    Vec6 row;
+    if (ReadVector<6>(ctx, n[r], Index(path, r), &row)) {
+      h.row(static_cast<Eigen::Index>(r)) = row.transpose();
+    } else {
+      ok = false;
+    }
+  }
+  if (ok) *out = h;
+  return ok;
+}
+
+/// A range check: returns an error message, or nothing when the value is fine.
+template <class T>
+using Check = std::function<std::optional<std::string>(const T&)>;
+
+/// Reads `key` of `m` into `*out` (left unchanged if absent or invalid). Returns true when the
+/// key was present and valid.
+template <class T>
+bool Field(MapView& m, std::string_view key, T* out, bool required, const Check<T>& check = {}) {
+  const auto node = required ? m.Require(key) : m.Get(key);
+  if (!node) return false;
+  T v{};
+  if (!ReadValue(m.ctx(), *node, m.Path(key), &v)) return false;
+  if (check) {
+    if (auto err = check(v)) {
+      m.ctx().Add(node->Mark(), m.Path(key), *err);
+      return false;
+    }
+  }
+  *out = v;
+  return true;
+}
+
+/// Reads a string key that must be one of `names`; `values[i]` is stored for `names[i]`.
+template <class E>
+bool EnumField(MapView& m, std::string_view key, E* out, bool required,
+               const std::vector<std::pair<std::string, E>>& table) {
+  std::string s;
+  const auto node = required ? m.Require(key) : m.Get(key);
+  if (!node) return false;
+  if (!ReadString(m.ctx(), *node, m.Path(key), &s)) return false;
+  for (const auto& [name, value] : table) {
+    if (name == s) {
+      *out = value;
+      return true;
+    }
+  }
+  std::string msg = "unknown value '" + s + "'; expected one of:";
+  for (const auto& entry : table) msg += " " + entry.first;
+  m.ctx().Add(node->Mark(), m.Path(key), msg);
+  return false;
+}
+
+const Check<double> kPositive = [](const double& v) -> std::optional<std::string> {
+  if (v > 0.0) return std::nullopt;
+  return "must be > 0 (got " + Num(v) + ")";
+};
+const Check<double> kNonNegative = [](const double& v) -> std::optional<std::string> {
+  if (v >= 0.0) return std::nullopt;
+  return "must be >= 0 (got " + Num(v) + ")";
+};
+const Check<double> kNonPositive = [](const double& v) -> std::optional<std::string> {
+  if (v <= 0.0) return std::nullopt;
+  return "must be <= 0 in Prestero's sign convention (got " + Num(v) + ")";
+};
+const Check<double> kNonZero = [](const double& v) -> std::optional<std::string> {
+  if (v != 0.0) return std::nullopt;
+  return "must not be 0";
+};
+const Check<Vec3> kAllPositive = [](const Vec3& v) -> std::optional<std::string> {
+  if ((v.array() > 0.0).all()) return std::nullopt;
+  return "every component must be > 0 (got " + NumList(v) + ")";
+};
+
+// ---------------------------------------------------------------------------------------------
+// Enum tables (shared by the reader and the dump).
+
+const std::vector<std::pair<std::string, NuDotDMode>> kNuDotDNames = {
+    {"exact", NuDotDMode::kExact},
+    {"backward_difference", NuDotDMode::kBackwardDifference},
+    {"zero", NuDotDMode::kZero}};
+const std::vector<std::pair<std::string, LeaderInputPolicy>> kLeaderInputNames = {
+    {"hold", LeaderInputPolicy::kHold}, {"predict", LeaderInputPolicy::kPredict}};
+const std::vector<std::pair<std::string, VirtualInit>> kVirtualInitNames = {
+    {"follower_position", VirtualInit::kFollowerPosition}, {"zero", VirtualInit::kZero}};
+const std::vector<std::pair<std::string, CommunicationSpec::Mode>> kModeNames = {
+    {"continuous", CommunicationSpec::Mode::kContinuous},
+    {"sampled", CommunicationSpec::Mode::kSampled}};
+
+template <class E>
+std::string NameOf(const std::vector<std::pair<std::string, E>>& table, E value) {
+  for (const auto& [name, v] : table) {
+    if (v == value) return name;
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Vehicle.
+
+struct Coefficient {
+  const char* key;
+  double VehicleParams::*member;
+  bool diagonal;  // must be <= 0 (a positive M_A diagonal / dissipative drag)
+};
+
+const std::vector<Coefficient> kAddedMass = {
+    {"Xudot", &VehicleParams::Xudot, true},  {"Yvdot", &VehicleParams::Yvdot, true},
+    {"Yrdot", &VehicleParams::Yrdot, false}, {"Zwdot", &VehicleParams::Zwdot, true},
+    {"Zqdot", &VehicleParams::Zqdot, false}, {"Kpdot", &VehicleParams::Kpdot, true},
+    {"Mwdot", &VehicleParams::Mwdot, false}, {"Mqdot", &VehicleParams::Mqdot, true},
+    {"Nvdot", &VehicleParams::Nvdot, false}, {"Nrdot", &VehicleParams::Nrdot, true}};
+const std::vector<Coefficient> kDrag = {
+    {"Xuu", &VehicleParams::Xuu, true},  {"Yvv", &VehicleParams::Yvv, true},
+    {"Yrr", &VehicleParams::Yrr, false}, {"Zww", &VehicleParams::Zww, true},
+    {"Zqq", &VehicleParams::Zqq, false}, {"Kpp", &VehicleParams::Kpp, true},
+    {"Mww", &VehicleParams::Mww, false}, {"Mqq", &VehicleParams::Mqq, true},
+    {"Nvv", &VehicleParams::Nvv, false}, {"Nrr", &VehicleParams::Nrr, true}};
+const std::vector<Coefficient> kLift = {
+    {"Yuv", &VehicleParams::Yuv, false}, {"Yur", &VehicleParams::Yur, false},
+    {"Zuw", &VehicleParams::Zuw, false}, {"Zuq", &VehicleParams::Zuq, false},
+    {"Muw", &VehicleParams::Muw, false}, {"Muq", &VehicleParams::Muq, false},
+    {"Nuv", &VehicleParams::Nuv, false}, {"Nur", &VehicleParams::Nur, false}};
+
+std::vector<std::string> KeysOf(const std::vector<Coefficient>& table) {
+  std::vector<std::string> keys;
+  for (const auto& c : table) keys.emplace_back(c.key);
+  return keys;
+}
+
+void ReadCoefficients(MapView& parent, const char* group, const std::vector<Coefficient>& table,
+                      VehicleParams* p) {
+  const auto node = parent.Require(group);
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path(group), KeysOf(table));
+  if (!m.valid()) return;
+  for (const auto& c : table) {
+    Field<double>(m, c.key, &(p->*c.member), true, c.diagonal ? kNonPositive : Check<double>{});
+  }
+  m.Finish();
+}
+
+void ReadVehicle(Ctx& ctx, const YAML::Node& node, const std::string& path,
+                 const std::string& default_name, VehicleParams* p) {
+  MapView m(ctx, node, path,
+            {"name", "weight_n", "buoyancy_n", "gravity_mps2", "r_g_m", "r_b_m", "inertia_kgm2",
+             "added_mass", "drag", "lift"});
+  if (!m.valid()) return;
+  p->name = default_name;
+  Field<std::string>(m, "name", &p->name, false,
+                     [](const std::string& s) -> std::optional<std::string> {
+                       if (!s.empty()) return std::nullopt;
+                       return "must not be empty";
+                     });
+  Field<double>(m, "weight_n", &p->weight_n, true, kPositive);
+  Field<double>(m, "buoyancy_n", &p->buoyancy_n, true, kPositive);
+  Field<double>(m, "gravity_mps2", &p->gravity_mps2, false, kPositive);
+  Field<Vec3>(m, "r_g_m", &p->r_g_m, true);
+  Field<Vec3>(m, "r_b_m", &p->r_b_m, false);
+  Field<Vec3>(m, "inertia_kgm2", &p->inertia_kgm2, true, kAllPositive);
+  ReadCoefficients(m, "added_mass", kAddedMass, p);
+  ReadCoefficients(m, "drag", kDrag, p);
+  ReadCoefficients(m, "lift", kLift, p);
+  m.Finish();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Documents and files.
+
+/// Parses `text` as one YAML document; reports syntax errors, empty or multi-document input.
+std::optional<YAML::Node> LoadDocument(Ctx& ctx, const std::string& text) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    ctx.Add(e.mark, "", "YAML syntax error: " + e.msg);
+    return std::nullopt;
+  } catch (const std::exception& e) {
+    ctx.Add(YAML::Mark::null_mark(), "", std::string("cannot parse YAML: ") + e.what());
+    return std::nullopt;
+  }
+  if (docs.empty() || (docs.size() == 1 && docs[0].IsNull())) {
+    ctx.Add(YAML::Mark::null_mark(), "", "the file is empty (expected a mapping of keys)");
+    return std::nullopt;
+  }
+  if (docs.size() > 1) {
+    ctx.Add(docs[1].Mark(), "",
+            "the file holds " + std::to_string(docs.size()) + " YAML documents; expected one");
+    return std::nullopt;
+  }
+  ctx.marks.emplace("", docs[0].Mark());
+  return docs[0];
+}
+
+std::optional<std::string> ReadFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return std::nullopt;
+  return ss.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenario parts.
+
+struct ControllerGains {
+  TrackingGains tracking;
+  VirtualTrajectoryGains virtual_gains;
+};
+
+const std::vector<std::string> kControllerKeys = {"rho_x_m",  "k",      "h",  "xi", "kappa",
+                                                  "nu_dot_d", "lambda", "mu", "K"};
+
+/// Reads a `controller:` block over `g` (only the keys present change).
+void ReadController(MapView& parent, ControllerGains* g) {
+  const auto node = parent.Get("controller");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("controller"), kControllerKeys);
+  if (!m.valid()) return;
+  Field<double>(m, "rho_x_m", &g->tracking.rho_x_m, false,
+                [](const double& v) -> std::optional<std::string> {
+                  if (v != 0.0) return std::nullopt;
+                  return "must not be 0 (the tracked point rho = [rho_x, 0, 0] must be off the "
+                         "body origin, eq. 6)";
+                });
+  Field<double>(m, "k", &g->tracking.k, false, kPositive);
+  Field<Mat36>(m, "h", &g->tracking.h, false);
+  Field<double>(m, "xi", &g->tracking.xi, false, kPositive);
+  Field<double>(m, "kappa", &g->tracking.kappa, false, kPositive);
+  EnumField(m, "nu_dot_d", &g->tracking.nu_dot_d, false, kNuDotDNames);
+  Field<Vec3>(m, "lambda", &g->virtual_gains.lambda, false, kAllPositive);
+  Field<Vec3>(m, "mu", &g->virtual_gains.mu, false, kAllPositive);
+  Field<Vec3>(m, "K", &g->virtual_gains.K, false, kAllPositive);
+  m.Finish();
+}
+
+void ReadTrajectory(MapView& parent, TrajectorySpec* t) {
+  const auto node = parent.Require("leader_trajectory");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("leader_trajectory"), {"type"});
+  if (!m.valid()) return;
+  std::string type;
+  const auto type_node = m.Require("type");
+  if (!type_node || !ReadString(m.ctx(), *type_node, m.Path("type"), &type)) return;
+  const auto speed = [&] { Field<double>(m, "speed_mps", &t->speed_mps, true, kPositive); };
+  if (type == "line") {
+    m.SetKnown({"type", "origin_m", "velocity_mps"});
+    t->type = TrajectorySpec::Type::kLine;
+    Field<Vec3>(m, "origin_m", &t->origin_m, true);
+    Field<Vec3>(m, "velocity_mps", &t->velocity_mps, true);
+  } else if (type == "polyline") {
+    m.SetKnown({"type", "waypoints_m", "speed_mps", "turn_radius_m"});
+    t->type = TrajectorySpec::Type::kPolyline;
+    if (const auto wp_node = m.Require("waypoints_m")) {
+      const YAML::Node& wp = *wp_node;
+      const std::string path = m.Path("waypoints_m");
+      if (!wp.IsSequence()) {
+        m.ctx().Add(wp.Mark(), path, "expected a list of [x, y, z] points, got " + KindOf(wp));
+      } else if (wp.size() < 2) {
+        m.ctx().Add(wp.Mark(), path,
+                    "a polyline needs at least 2 waypoints, got " + std::to_string(wp.size()));
+      } else {
+        t->waypoints_m.clear();
+        for (std::size_t i = 0; i < wp.size(); ++i) {
+          Vec3 p = Vec3::Zero();
+          const std::string pi = Index(path, i);
+          m.ctx().marks.emplace(pi, wp[i].Mark());
+          if (!ReadVector<3>(m.ctx(), wp[i], pi, &p)) continue;
+          if (!t->waypoints_m.empty() && (p - t->waypoints_m.back()).norm() == 0.0) {
+            m.ctx().Add(wp[i].Mark(), pi, "repeats the previous waypoint (a leg of zero length)");
+          }
+          t->waypoints_m.push_back(p);
+        }
+      }
+    }
+    speed();
+    Field<double>(m, "turn_radius_m", &t->turn_radius_m, false, kPositive);
+  } else if (type == "helix" || type == "circle") {
+    if (type == "helix") {
+      m.SetKnown({"type", "center_m", "radius_m", "speed_mps", "start_angle_deg", "direction",
+                  "vertical_rate_mps"});
+    } else {
+      m.SetKnown({"type", "center_m", "radius_m", "speed_mps", "start_angle_deg", "direction"});
+    }
+    t->type = TrajectorySpec::Type::kHelix;
+    Field<Vec3>(m, "center_m", &t->center_m, true);
+    Field<double>(m, "radius_m", &t->radius_m, true, kPositive);
+    speed();
+    double start_deg = 0.0;
+    if (Field<double>(m, "start_angle_deg", &start_deg, false)) {
+      t->start_angle = start_deg * kDegToRad;
+    }
+    Field<int>(m, "direction", &t->direction, false,
+               [](const int& d) -> std::optional<std::string> {
+                 if (d == 1 || d == -1) return std::nullopt;
+                 return "must be 1 (clockwise seen from above, north -> east) or -1 (got " +
+                        std::to_string(d) + ")";
+               });
+    t->vertical_rate_mps = 0.0;
+    if (type == "helix") Field<double>(m, "vertical_rate_mps", &t->vertical_rate_mps, false);
+  } else if (type == "lawnmower") {
+    m.SetKnown(
+        {"type", "origin_m", "leg_length_m", "spacing_m", "legs", "speed_mps", "heading_deg"});
+    t->type = TrajectorySpec::Type::kLawnmower;
+    Field<Vec3>(m, "origin_m", &t->origin_m, true);
+    Field<double>(m, "leg_length_m", &t->leg_length_m, true, kPositive);
+    Field<double>(m, "spacing_m", &t->spacing_m, true, kPositive);
+    Field<int>(m, "legs", &t->legs, true, [](const int& n) -> std::optional<std::string> {
+      if (n >= 1) return std::nullopt;
+      return "must be >= 1 (got " + std::to_string(n) + ")";
+    });
+    speed();
+    double heading_deg = 0.0;
+    if (Field<double>(m, "heading_deg", &heading_deg, false)) t->heading = heading_deg * kDegToRad;
+  } else {
+    m.ctx().Add(type_node->Mark(), m.Path("type"),
+                "unknown trajectory type '" + type +
+                    "'; expected one of: line polyline helix circle lawnmower");
+    return;  // the other keys cannot be judged without a type
+  }
+  // Keys of another type are reported as unknown, with the keys this type accepts.
+  m.Finish(" for type " + type);
+}
+
+void ReadCommunication(MapView& parent, CommunicationSpec* c) {
+  const auto node = parent.Get("communication");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("communication"), {"mode", "rate_hz", "link_profile"});
+  if (!m.valid()) return;
+  EnumField(m, "mode", &c->mode, false, kModeNames);
+  Field<double>(m, "rate_hz", &c->rate_hz, false, kPositive);
+  Field<std::string>(m, "link_profile", &c->link_profile, false,
+                     [](const std::string& s) -> std::optional<std::string> {
+                       if (!s.empty()) return std::nullopt;
+                       return "must not be empty (use 'ideal' for a perfect link)";
+                     });
+  m.Finish();
+}
+
+void ReadMetrics(MapView& parent, MetricsSpec* s) {
+  const auto node = parent.Get("metrics");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("metrics"),
+            {"transient_s", "settle_threshold_m", "tolerance_m"});
+  if (!m.valid()) return;
+  Field<double>(m, "transient_s", &s->transient_s, false, kNonNegative);
+  Field<double>(m, "settle_threshold_m", &s->settle_threshold_m, false, kPositive);
+  Field<double>(m, "tolerance_m", &s->tolerance_m, false, kPositive);
+  m.Finish();
+}
+
+void ReadInitial(MapView& parent, InitialState* init) {
+  const auto node = parent.Get("initial");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("initial"), {"position_m", "euler_deg", "nu"});
+  if (!m.valid()) return;
+  Field<Vec3>(m, "position_m", &init->position_m, false);
+  Vec3 euler_deg = Vec3::Zero();
+  if (Field<Vec3>(m, "euler_deg", &euler_deg, false,
+                  [](const Vec3& e) -> std::optional<std::string> {
+                    if (std::abs(e.y()) < 90.0) return std::nullopt;
+                    return "pitch (the second angle) must be strictly between -90 and 90 deg "
+                           "(got " +
+                           Num(e.y()) + "; Euler angles are singular there)";
+                  })) {
+    init->euler_rad = euler_deg * kDegToRad;
+  }
+  Field<Vec6>(m, "nu", &init->nu, false);
+  m.Finish();
+}
+
+/// Reads one vehicle entry. `id_ok` / `leader_ok` say whether those keys could be read (the
+/// formation check only looks at vehicles whose references are known).
+void ReadVehicleSpec(Ctx& ctx, const YAML::Node& node, const std::string& path,
+                     const ControllerGains& defaults, VehicleSpec* v, bool* refs_ok) {
+  MapView m(ctx, node, path,
+            {"id", "leader", "offset_m", "leader_input", "virtual_init", "initial", "controller"});
+  *refs_ok = false;
+  if (!m.valid()) return;
+  const bool id_ok = Field<int>(m, "id", &v->id, true);
+  bool leader_ok = true;
+  if (m.Has("leader")) {
+    int leader = 0;
+    leader_ok = Field<int>(m, "leader", &leader, false);
+    if (leader_ok) v->leader = leader;
+  }
+  *refs_ok = id_ok && leader_ok;
+  if (m.Has("leader")) {
+    Field<Vec3>(m, "offset_m", &v->offset_m, true);
+  } else if (const auto off = m.Get("offset_m")) {
+    ctx.Add(off->Mark(), m.Path("offset_m"),
+            "the global leader (no `leader`) has no offset; remove offset_m or give a leader");
+  }
+  EnumField(m, "leader_input", &v->leader_input, false, kLeaderInputNames);
+  EnumField(m, "virtual_init", &v->virtual_init, false, kVirtualInitNames);
+  ReadInitial(m, &v->initial);
+  ControllerGains g = defaults;
+  ReadController(m, &g);
+  v->tracking = g.tracking;
+  v->virtual_gains = g.virtual_gains;
+  m.Finish();
+}
+
+/// A rate in Hz must be at most one per step. `given`: written in the file (else the default).
+void CheckRate(const Ctx& ctx, const std::string& path, double rate_hz, double step_s, bool given) {
+  if (!(rate_hz > 0.0)) return;  // positivity is checked where the value is read
+  if (rate_hz * step_s > 1.0 + 1e-9) {
+    ctx.AddAt(path, "must be at most one per step: " + Num(rate_hz) +
+                        " Hz > 1/step = " + Num(1.0 / step_s) + " Hz" +
+                        (given ? "" : " (this is the default; set it explicitly)"));
+  }
+}
+
+void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir, Scenario* s) {
+  MapView m(ctx, root, "",
+            {"name", "seed", "duration_s", "step_ms", "record_hz", "monitor_hz", "vehicle_file",
+             "vehicle", "controller", "leader_trajectory", "communication", "metrics", "vehicles"});
+  if (!m.valid()) return;
+
+  Field<std::string>(m, "name", &s->name, false,
+                     [](const std::string& v) -> std::optional<std::string> {
+                       if (!v.empty()) return std::nullopt;
+                       return "must not be empty";
+                     });
+  Field<std::uint64_t>(m, "seed", &s->seed, false);
+  const bool duration_ok = Field<double>(m, "duration_s", &s->duration_s, true, kPositive);
+  double step_ms = 0.0;
+  const bool step_ok = Field<double>(
+      m, "step_ms", &step_ms, true, [](const double& v) -> std::optional<std::string> {
+        if (v > 0.0 && v <= kMaxStepMs) return std::nullopt;
+        return "must be > 0 and <= " + Num(kMaxStepMs) + " ms (got " + Num(v) +
+               "; RK4 with the Section IV gains diverges at 20 ms)";
+      });
+  if (step_ok) s->step_s = step_ms / 1000.0;
+  const bool record_ok = Field<double>(m, "record_hz", &s->record_hz, false, kPositive);
+  const bool monitor_ok = Field<double>(m, "monitor_hz", &s->monitor_hz, false, kPositive);
+
+  // The vehicle: a file or an inline mapping, exactly one.
+  const bool has_file = m.Has("vehicle_file");
+  const bool has_inline = m.Has("vehicle");
+  if (has_file && has_inline) {
+    m.Get("vehicle");
+    m.Get("vehicle_file");
+    ctx.AddAt("vehicle_file", "give either vehicle_file or an inline vehicle mapping, not both");
+  } else if (!has_file && !has_inline) {
+    ctx.Add(m.mark(), "vehicle_file",
+            "missing required key 'vehicle_file' (or an inline 'vehicle' mapping)");
+  } else if (has_inline) {
+    if (const auto node = m.Get("vehicle")) {
+      ReadVehicle(ctx, *node, "vehicle", "inline", &s->vehicle);
+    }
+  } else if (const auto node = m.Get("vehicle_file");
+             node && ReadString(ctx, *node, "vehicle_file", &s->vehicle_file)) {
+    const std::filesystem::path resolved =
+        (std::filesystem::path(base_dir) / s->vehicle_file).lexically_normal();
+    const auto text = ReadFile(resolved.string());
+    if (s->vehicle_file.empty()) {
+      ctx.Add(node->Mark(), "vehicle_file", "must not be empty");
+    } else if (!text) {
+      ctx.Add(node->Mark(), "vehicle_file",
+              "cannot read vehicle file '" + s->vehicle_file + "' (looked for '" +
+                  resolved.string() + "')");
+    } else {
+      Ctx vctx{resolved.string(), ctx.issues, {}};
+      if (const auto vroot = LoadDocument(vctx, *text)) {
+        ReadVehicle(vctx, *vroot, "", Stem(s->vehicle_file), &s->vehicle);
+      }
+    }
+  }
+
+  ControllerGains defaults;
+  ReadController(m, &defaults);
+  ReadTrajectory(m, &s->leader_trajectory);
+  ReadCommunication(m, &s->communication);
+  ReadMetrics(m, &s->metrics);
+
+  // Vehicles, then the formation they describe.
+  std::vector<VehicleSpec> checkable;
+  std::vector<std::size_t> checkable_index;
+  bool vehicles_ok = false;
+  if (const auto list = m.Require("vehicles")) {
+    const YAML::Node& list_node = *list;
+    if (!list_node.IsSequence()) {
+      ctx.Add(list_node.Mark(), "vehicles",
+              "expected a list of vehicles, got " + KindOf(list_node));
+    } else {
+      vehicles_ok = true;
+      for (std::size_t i = 0; i < list_node.size(); ++i) {
+        const std::string path = Index("vehicles", i);
+        VehicleSpec v;
+        v.tracking = defaults.tracking;
+        v.virtual_gains = defaults.virtual_gains;
+        bool refs_ok = false;
+        ReadVehicleSpec(ctx, list_node[i], path, defaults, &v, &refs_ok);
+        if (refs_ok) {
+          checkable.push_back(v);
+          checkable_index.push_back(i);
+        }
+        s->vehicles.push_back(std::move(v));
+      }
+    }
+  }
+  m.Finish();
+
+  // Cross-key consistency (only between values that were read correctly).
+  if (step_ok) {
+    if (record_ok || !m.Has("record_hz")) {
+      CheckRate(ctx, "record_hz", s->record_hz, s->step_s, record_ok);
+    }
+    if (monitor_ok || !m.Has("monitor_hz")) {
+      CheckRate(ctx, "monitor_hz", s->monitor_hz, s->step_s, monitor_ok);
+    }
+    CheckRate(ctx, "communication.rate_hz", s->communication.rate_hz, s->step_s,
+              ctx.marks.count("communication.rate_hz") != 0);
+    if (duration_ok && s->duration_s < s->step_s) {
+      ctx.AddAt("duration_s",
+                "must be at least one step (" + Num(s->step_s) + " s), got " + Num(s->duration_s));
+    }
+  }
+  if (duration_ok && s->metrics.transient_s >= s->duration_s) {
+    ctx.AddAt("metrics.transient_s", "must be shorter than duration_s (" + Num(s->duration_s) +
+                                         " s), got " + Num(s->metrics.transient_s) +
+                                         ": no time would be left to measure");
+  }
+
+  // The formation, when every vehicle's id and leader could be read (otherwise a vehicle with
+  // an unreadable id would show up as spurious "unknown leader" errors in its followers). The
+  // issues get the lines of the keys they name.
+  if (vehicles_ok && checkable.size() == s->vehicles.size()) {
+    for (auto& issue : ValidateFormation(checkable, checkable_index, ctx.file)) {
+      ctx.AddAt(issue.key_path, issue.message);
+    }
+  }
+}
+
+void ThrowIfAny(std::vector<ConfigIssue> issues) {
+  if (!issues.empty()) throw ConfigError(std::move(issues));
+}
+
+}  // namespace
+
+// -------------------------------------------------------------------------------------------------
+
+std::string ToString(const ConfigIssue& issue) {
+  std::string s = issue.file + ":";
+  if (issue.line > 0) {
+    s += std::to_string(issue.line) + ":";
+    if (issue.column > 0) s += std::to_string(issue.column) + ":";
+  }
+  s += " ";
+  if (!issue.key_path.empty()) s += issue.key_path + ": ";
+  return s + issue.message;
+}
+
+namespace {
+std::string JoinIssues(const std::vector<ConfigIssue>& issues) {
+  std::string s;
+  for (const auto& i : issues) {
+    if (!s.empty()) s += "\n";
+    s += ToString(i);
+  }
+  return s;
+}
+}  // namespace
+
+ConfigError::ConfigError(std::vector<ConfigIssue> issues_in)
+    : std::runtime_error(JoinIssues(issues_in)), issues(std::move(issues_in)) {}
+
+VehicleParams ParseVehicle(const std::string& yaml_text, const std::string& display_name) {
+  std::vector<ConfigIssue> issues;
+  Ctx ctx{display_name, &issues, {}};
+  VehicleParams p;
+  if (const auto root = LoadDocument(ctx, yaml_text)) {
+    ReadVehicle(ctx, *root, "", Stem(display_name), &p);
+  }
+  ThrowIfAny(std::move(issues));
+  return p;
+}
+
+VehicleParams LoadVehicle(const std::string& path) {
+  const auto text = ReadFile(path);
+  if (!text) ThrowIfAny({ConfigIssue{path, "", 0, 0, "cannot read the file"}});
+  return ParseVehicle(*text, path);
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& display_name,
+                       const std::string& base_dir) {
+  std::vector<ConfigIssue> issues;
+  Ctx ctx{display_name, &issues, {}};
+  Scenario s;
+  s.source_file = display_name;
+  s.name = Stem(display_name);
+  try {
+    if (const auto root = LoadDocument(ctx, yaml_text)) ReadScenario(ctx, *root, base_dir, &s);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {  // a yaml-cpp surprise must not escape as a crash
+    ctx.Add(YAML::Mark::null_mark(), "", std::string("internal error while reading: ") + e.what());
+  }
+  ThrowIfAny(std::move(issues));
+  return s;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  const auto text = ReadFile(path);
+  if (!text) ThrowIfAny({ConfigIssue{path, "", 0, 0, "cannot read the file"}});
+  const std::string base_dir = std::filesystem::path(path).parent_path().string();
+  return ParseScenario(*text, path, base_dir);
+}
+
+// -------------------------------------------------------------------------------------------------
+// Dump.
+
+namespace {
+
+/// The value to write for `si` in a file unit (si = file * factor) that reads back exactly.
+double ToFileUnit(double si, double factor) {
+  double file = si / factor;
+  if (!std::isfinite(file)) return file;
+  // The division may land a few ulps away from a value that multiplies back to `si`.
+  double up = file;
+  double down = file;
+  for (int i = 0; i < 64; ++i) {
+    if (up * factor == si) return up;
+    if (down * factor == si) return down;
+    up = std::nextafter(up, HUGE_VAL);
+    down = std::nextafter(down, -HUGE_VAL);
+  }
+  return file;
+}
+
+/// step_ms is divided (ms / 1000) when read, not multiplied.
+double StepToMs(double step_s) {
+  double ms = step_s * 1000.0;
+  double up = ms;
+  double down = ms;
+  for (int i = 0; i < 64; ++i) {
+    if (up / 1000.0 == step_s) return up;
+    if (down / 1000.0 == step_s) return down;
+    up = std::nextafter(up, HUGE_VAL);
+    down = std::nextafter(down, -HUGE_VAL);
+  }
+  return ms;
+}
+
+YAML::Emitter& EmitNum(YAML::Emitter& out, double v) { return out << Num(v); }
+
+template <class V>
+void EmitList(YAML::Emitter& out, const V& v) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (Eigen::Index i = 0; i < v.size(); ++i) out << Num(v(i));
+  out << YAML::EndSeq;
+}
+
+void EmitKeyNum(YAML::Emitter& out, const char* key, double v) {
+  out << YAML::Key << key << YAML::Value;
+  EmitNum(out, v);
+}
+template <class V>
+void EmitKeyList(YAML::Emitter& out, const char* key, const V& v) {
+  out << YAML::Key << key << YAML::Value;
+  EmitList(out, v);
+}
+
+void EmitVehicle(YAML::Emitter& out, const VehicleParams& p) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << p.name;
+  EmitKeyNum(out, "weight_n", p.weight_n);
+  EmitKeyNum(out, "buoyancy_n", p.buoyancy_n);
+  EmitKeyNum(out, "gravity_mps2", p.gravity_mps2);
+  EmitKeyList(out, "r_g_m", p.r_g_m);
+  EmitKeyList(out, "r_b_m", p.r_b_m);
+  EmitKeyList(out, "inertia_kgm2", p.inertia_kgm2);
+  const std::pair<const char*, const std::vector<Coefficient>*> groups[] = {
+      {"added_mass", &kAddedMass}, {"drag", &kDrag}, {"lift", &kLift}};
+  for (const auto& [group, table] : groups) {
+    out << YAML::Key << group << YAML::Value << YAML::BeginMap;
+    for (const auto& c : *table) EmitKeyNum(out, c.key, p.*c.member);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+}
+
+/// Writes the controller keys of `g` that differ from `base` (all of them when base is null).
+void EmitController(YAML::Emitter& out, const VehicleSpec& g, const VehicleSpec* base) {
+  const auto differs = [&](auto get) { return base == nullptr || !(get(g) == get(*base)); };
+  out << YAML::BeginMap;
+  if (differs([](const VehicleSpec& v) { return v.tracking.rho_x_m; })) {
+    EmitKeyNum(out, "rho_x_m", g.tracking.rho_x_m);
+  }
+  if (differs([](const VehicleSpec& v) { return v.tracking.k; })) {
+    EmitKeyNum(out, "k", g.tracking.k);
+  }
+  if (base == nullptr || g.tracking.h != base->tracking.h) {
+    out << YAML::Key << "h" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (Eigen::Index r = 0; r < 3; ++r) EmitList(out, g.tracking.h.row(r));
+    out << YAML::EndSeq;
+  }
+  if (differs([](const VehicleSpec& v) { return v.tracking.xi; })) {
+    EmitKeyNum(out, "xi", g.tracking.xi);
+  }
+  if (differs([](const VehicleSpec& v) { return v.tracking.kappa; })) {
+    EmitKeyNum(out, "kappa", g.tracking.kappa);
+  }
+  if (differs([](const VehicleSpec& v) { return v.tracking.nu_dot_d; })) {
+    out << YAML::Key << "nu_dot_d" << YAML::Value << NameOf(kNuDotDNames, g.tracking.nu_dot_d);
+  }
+  if (base == nullptr || g.virtual_gains.lambda != base->virtual_gains.lambda) {
+    EmitKeyList(out, "lambda", g.virtual_gains.lambda);
+  }
+  if (base == nullptr || g.virtual_gains.mu != base->virtual_gains.mu) {
+    EmitKeyList(out, "mu", g.virtual_gains.mu);
+  }
+  if (base == nullptr || g.virtual_gains.K != base->virtual_gains.K) {
+    EmitKeyList(out, "K", g.virtual_gains.K);
+  }
+  out << YAML::EndMap;
+}
+
+bool SameController(const VehicleSpec& a, const VehicleSpec& b) {
+  return a.tracking.rho_x_m == b.tracking.rho_x_m && a.tracking.k == b.tracking.k &&
+         a.tracking.h == b.tracking.h && a.tracking.xi == b.tracking.xi &&
+         a.tracking.kappa == b.tracking.kappa && a.tracking.nu_dot_d == b.tracking.nu_dot_d &&
+         a.virtual_gains.lambda == b.virtual_gains.lambda &&
+         a.virtual_gains.mu == b.virtual_gains.mu && a.virtual_gains.K == b.virtual_gains.K;
+}
+
+void EmitTrajectory(YAML::Emitter& out, const TrajectorySpec& t) {
+  out << YAML::BeginMap;
+  switch (t.type) {
+    case TrajectorySpec::Type::kLine:
+      out << YAML::Key << "type" << YAML::Value << "line";
+      EmitKeyList(out, "origin_m", t.origin_m);
+      EmitKeyList(out, "velocity_mps", t.velocity_mps);
+      break;
+    case TrajectorySpec::Type::kPolyline:
+      out << YAML::Key << "type" << YAML::Value << "polyline";
+      out << YAML::Key << "waypoints_m" << YAML::Value << YAML::BeginSeq;
+      for (const auto& p : t.waypoints_m) EmitList(out, p);
+      out << YAML::EndSeq;
+      EmitKeyNum(out, "speed_mps", t.speed_mps);
+      EmitKeyNum(out, "turn_radius_m", t.turn_radius_m);
+      break;
+    case TrajectorySpec::Type::kHelix:
+      out << YAML::Key << "type" << YAML::Value << "helix";
+      EmitKeyList(out, "center_m", t.center_m);
+      EmitKeyNum(out, "radius_m", t.radius_m);
+      EmitKeyNum(out, "speed_mps", t.speed_mps);
+      EmitKeyNum(out, "start_angle_deg", ToFileUnit(t.start_angle, kDegToRad));
+      out << YAML::Key << "direction" << YAML::Value << t.direction;
+      EmitKeyNum(out, "vertical_rate_mps", t.vertical_rate_mps);
+      break;
+    case TrajectorySpec::Type::kLawnmower:
+      out << YAML::Key << "type" << YAML::Value << "lawnmower";
+      EmitKeyList(out, "origin_m", t.origin_m);
+      EmitKeyNum(out, "leg_length_m", t.leg_length_m);
+      EmitKeyNum(out, "spacing_m", t.spacing_m);
+      out << YAML::Key << "legs" << YAML::Value << t.legs;
+      EmitKeyNum(out, "speed_mps", t.speed_mps);
+      EmitKeyNum(out, "heading_deg", ToFileUnit(t.heading, kDegToRad));
+      break;
+  }
+  out << YAML::EndMap;
+}
+
+}  // namespace
+
+std::string DumpScenario(const Scenario& s) {
+  YAML::Emitter out;
+  out << YAML::Comment("Resolved scenario (every default filled in; vehicle inline).");
+  out << YAML::Newline;
+  if (!s.source_file.empty())
+    out << YAML::Comment("source_file: " + s.source_file) << YAML::Newline;
+  if (!s.vehicle_file.empty()) {
+    out << YAML::Comment("vehicle_file: " + s.vehicle_file) << YAML::Newline;
+  }
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << s.name;
+  out << YAML::Key << "seed" << YAML::Value << std::to_string(s.seed);
+  EmitKeyNum(out, "duration_s", s.duration_s);
+  EmitKeyNum(out, "step_ms", StepToMs(s.step_s));
+  EmitKeyNum(out, "record_hz", s.record_hz);
+  EmitKeyNum(out, "monitor_hz", s.monitor_hz);
+  out << YAML::Key << "vehicle" << YAML::Value;
+  EmitVehicle(out, s.vehicle);
+
+  // The top-level controller holds the first vehicle's gains (or the defaults); each vehicle
+  // writes only the keys where it differs.
+  const VehicleSpec defaults_holder = s.vehicles.empty() ? VehicleSpec{} : s.vehicles.front();
+  out << YAML::Key << "controller" << YAML::Value;
+  EmitController(out, defaults_holder, nullptr);
+
+  out << YAML::Key << "leader_trajectory" << YAML::Value;
+  EmitTrajectory(out, s.leader_trajectory);
+
+  out << YAML::Key << "communication" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "mode" << YAML::Value << NameOf(kModeNames, s.communication.mode);
+  EmitKeyNum(out, "rate_hz", s.communication.rate_hz);
+  out << YAML::Key << "link_profile" << YAML::Value << s.communication.link_profile;
+  out << YAML::EndMap;
+
+  out << YAML::Key << "metrics" << YAML::Value << YAML::BeginMap;
+  EmitKeyNum(out, "transient_s", s.metrics.transient_s);
+  EmitKeyNum(out, "settle_threshold_m", s.metrics.settle_threshold_m);
+  EmitKeyNum(out, "tolerance_m", s.metrics.tolerance_m);
+  out << YAML::EndMap;
+
+  out << YAML::Key << "vehicles" << YAML::Value << YAML::BeginSeq;
+  for (const auto& v : s.vehicles) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "id" << YAML::Value << v.id;
+    if (v.leader) {
+      out << YAML::Key << "leader" << YAML::Value << *v.leader;
+      EmitKeyList(out, "offset_m", v.offset_m);
+    }
+    out << YAML::Key << "leader_input" << YAML::Value << NameOf(kLeaderInputNames, v.leader_input);
+    out << YAML::Key << "virtual_init" << YAML::Value << NameOf(kVirtualInitNames, v.virtual_init);
+    out << YAML::Key << "initial" << YAML::Value << YAML::BeginMap;
+    EmitKeyList(out, "position_m", v.initial.position_m);
+    Vec3 euler_deg;
+    for (Eigen::Index i = 0; i < 3; ++i)
+      euler_deg(i) = ToFileUnit(v.initial.euler_rad(i), kDegToRad);
+    EmitKeyList(out, "euler_deg", euler_deg);
+    EmitKeyList(out, "nu", v.initial.nu);
+    out << YAML::EndMap;
+    if (!SameController(v, defaults_holder)) {
+      out << YAML::Key << "controller" << YAML::Value;
+      EmitController(out, v, &defaults_holder);
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace auvsim

@@ -1,0 +1,60 @@
+// Strict loading of scenario and vehicle files (YAML) into the plain structs of scenario.hpp.
+//
+// Every key is read; unknown keys, missing required keys, wrong types, non-finite numbers,
+// out-of-range values and inconsistent references (the formation, see formation.hpp) are all
+// collected and thrown together in one ConfigError, each naming the file, the key path and the
+// line. Keys carry their unit (step_ms, euler_deg, ...); the loader converts to SI once.
+// The accepted keys are listed at the top of config.cpp.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/scenario.hpp"
+#include "common/vehicle_params.hpp"
+
+namespace auvsim {
+
+/// One problem found in a configuration file.
+struct ConfigIssue {
+  std::string file;      // the file as the user named it (or the display name given to Parse*)
+  std::string key_path;  // e.g. "vehicles[2].offset_m"; empty for whole-document problems
+  int line = 0;          // 1-based; 0 when unknown
+  int column = 0;        // 1-based; 0 when unknown
+  std::string message;
+};
+
+/// `file:line:col: key.path: message`. The `line:col:` part is left out when the line is
+/// unknown (0), and the `key.path: ` part when the issue concerns the whole document.
+std::string ToString(const ConfigIssue& issue);
+
+/// Every issue found in one load, all at once. what() holds them all, one per line.
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(std::vector<ConfigIssue> issues);
+  std::vector<ConfigIssue> issues;
+};
+
+/// Loads a vehicle file (deploy/vehicles/*.yaml). Throws ConfigError.
+VehicleParams LoadVehicle(const std::string& path);
+
+/// Parses vehicle-file text; `display_name` is used in messages and as the default name.
+VehicleParams ParseVehicle(const std::string& yaml_text, const std::string& display_name);
+
+/// Loads a scenario file: resolves `vehicle_file` relative to the scenario's directory (or
+/// reads an inline `vehicle:` mapping), validates the formation, sets `source_file`.
+/// Throws ConfigError holding every problem in the scenario and in its vehicle file.
+Scenario LoadScenario(const std::string& path);
+
+/// As LoadScenario, from text. `display_name` names the text in messages (and gives the
+/// default scenario name, its stem); `vehicle_file` is resolved relative to `base_dir`.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& display_name,
+                       const std::string& base_dir);
+
+/// The resolved scenario as YAML: every default filled in, the seed written, the vehicle
+/// parameters inline under `vehicle:`. ParseScenario(DumpScenario(s)) gives back s (except
+/// for the provenance fields source_file and vehicle_file, which are written as comments).
+std::string DumpScenario(const Scenario& scenario);
+
+}  // namespace auvsim

@@ -1,0 +1,183 @@
+#include "common/engine.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace auvsim {
+
+Engine::Engine(const Scenario& scenario, EngineOptions options)
+    : scenario_(scenario), options_(std::move(options)) {
+  trajectory_ = MakeTrajectory(scenario_.leader_trajectory);
+  continuous_ = scenario_.communication.mode == CommunicationSpec::Mode::kContinuous;
+  const std::size_t n = scenario_.vehicles.size();
+  agents_.reserve(n);
+  for (const VehicleSpec& spec : scenario_.vehicles) {
+    agents_.push_back(std::make_unique<VehicleAgent>(scenario_, spec, trajectory_));
+  }
+  leader_index_.assign(n, -1);
+  links_.resize(n);
+  seq_.assign(n, 0);
+  inputs_.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const VehicleSpec& spec = scenario_.vehicles[i];
+    inputs_.emplace_back(spec.leader.value_or(0), spec.leader_input);
+    if (!spec.leader) continue;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (scenario_.vehicles[j].id == *spec.leader) leader_index_[i] = static_cast<int>(j);
+    }
+    if (leader_index_[i] < 0) {
+      throw std::invalid_argument("vehicle " + std::to_string(spec.id) + ": unknown leader");
+    }
+    links_[i] = options_.make_link ? options_.make_link(*spec.leader, spec.id)
+                                   : std::make_unique<IdealLink>();
+  }
+  x_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) x_[i] = agents_[i]->InitialState();
+  stage_ = k1_ = k2_ = k3_ = k4_ = x_;
+}
+
+Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
+                              const std::vector<AgentVector>& stage) const {
+  const int li = leader_index_[i];
+  if (li < 0) return Vec3::Zero();
+  if (continuous_) return stage[static_cast<std::size_t>(li)].segment<3>(0);
+  const LeaderInput& in = inputs_[i];
+  return in.has_sample() ? in.Estimate(t) : agents_[i]->NoInformationLeader(stage[i]);
+}
+
+void Engine::Exchange() {
+  if (continuous_) return;
+  const std::size_t n = agents_.size();
+  const double period = 1.0 / scenario_.communication.rate_hz;
+  // Leaders send at t = k / rate_hz (the first step at or after each instant).
+  const bool send = t_ + 1e-9 >= static_cast<double>(next_send_step_) * period;
+  if (send) {
+    while (static_cast<double>(next_send_step_) * period <= t_ + 1e-9) ++next_send_step_;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const int li = leader_index_[i];
+    if (li < 0) continue;
+    const auto l = static_cast<std::size_t>(li);
+    if (send) {
+      PositionSample s;
+      s.src = agents_[l]->id();
+      s.seq = seq_[l] + 1;  // per-sender sequence, same value on every outgoing link
+      s.t_tx = t_;
+      s.p_N = x_[l].segment<3>(0);
+      const double range = (x_[l].segment<3>(0) - x_[i].segment<3>(0)).norm();
+      links_[i]->Send(s, t_, range);
+    }
+    LeaderInput& in = inputs_[i];
+    links_[i]->Deliver(t_, [&in, this](const PositionSample& s, double /*t_rx*/) {
+      in.Offer(s, t_);
+    });
+  }
+  if (send) {
+    for (std::size_t i = 0; i < n; ++i) ++seq_[i];
+  }
+}
+
+void Engine::Step() {
+  const double dt = scenario_.step_s;
+  const std::size_t n = agents_.size();
+  Exchange();
+  const double t = t_;
+  // Classical RK4 over all vehicles at once, the control law evaluated at every stage
+  // (paper/NOTES.md item 7); in continuous mode the followers see their leaders' stage states.
+  for (std::size_t i = 0; i < n; ++i) {
+    k1_[i] = agents_[i]->Evaluate(t, x_[i], LeaderPositionAt(i, t, x_)).x_dot;
+  }
+  for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + 0.5 * dt * k1_[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    k2_[i] = agents_[i]->Evaluate(t + 0.5 * dt, stage_[i],
+                                  LeaderPositionAt(i, t + 0.5 * dt, stage_)).x_dot;
+  }
+  for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + 0.5 * dt * k2_[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    k3_[i] = agents_[i]->Evaluate(t + 0.5 * dt, stage_[i],
+                                  LeaderPositionAt(i, t + 0.5 * dt, stage_)).x_dot;
+  }
+  for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + dt * k3_[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    k4_[i] = agents_[i]->Evaluate(t + dt, stage_[i], LeaderPositionAt(i, t + dt, stage_)).x_dot;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    x_[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
+  }
+  ++step_index_;
+  t_ = static_cast<double>(step_index_) * dt;
+  for (std::size_t i = 0; i < n; ++i) {
+    agents_[i]->CommitStep(t_, x_[i], LeaderPositionAt(i, t_, x_));
+  }
+  CheckFinite();
+}
+
+void Engine::CheckFinite() {
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    const AgentVector& x = x_[i];
+    const double speed = x.segment<3>(7).norm();
+    if (!x.allFinite() || speed > options_.max_speed_mps) {
+      std::ostringstream os;
+      os << "vehicle " << agents_[i]->id() << " diverged at t = " << t_ << " s ("
+         << (x.allFinite() ? "speed " + std::to_string(speed) + " m/s" : "non-finite state")
+         << ")";
+      failure_ = os.str();
+      return;
+    }
+  }
+}
+
+void Engine::Record(RunRecord& rec) const {
+  const std::size_t n = agents_.size();
+  std::vector<TruthRow> rows(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const AgentEval e = agents_[i]->Evaluate(t_, x_[i], LeaderPositionAt(i, t_, x_));
+    const PlantState p = UnpackPlant(x_[i]);
+    TruthRow& r = rows[i];
+    r.p_N = p.p_N;
+    r.euler = EulerFromRotation(p.q_NB.toRotationMatrix());
+    r.nu = p.nu;
+    r.u = e.control.u;
+    r.p_desired = e.desired.p;
+    r.info_age_s = (leader_index_[i] < 0 || continuous_) ? 0.0 : inputs_[i].InformationAge(t_);
+    r.valid = true;
+  }
+  rec.t.push_back(t_);
+  rec.rows.push_back(std::move(rows));
+}
+
+RunRecord Engine::Run() {
+  RunRecord rec;
+  rec.mode = "in_process";
+  for (const auto& a : agents_) rec.ids.push_back(a->id());
+  const double dt = scenario_.step_s;
+  const long steps = std::lround(scenario_.duration_s / dt);
+  const long record_every = std::max(1L, std::lround(1.0 / (scenario_.record_hz * dt)));
+  const long progress_every = std::max(1L, std::lround(1.0 / dt));
+  if (options_.record) rec.rows.reserve(static_cast<std::size_t>(steps / record_every + 2));
+  while (step_index_ < steps) {
+    if (options_.record && step_index_ % record_every == 0) Record(rec);
+    if (options_.on_progress && step_index_ % progress_every == 0) options_.on_progress(t_);
+    Step();
+    if (diverged()) break;
+  }
+  if (!diverged() && options_.record && step_index_ % record_every == 0) Record(rec);
+  if (diverged()) {
+    rec.complete = false;
+    rec.diverged = true;
+    rec.failure = failure_;
+  }
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    if (!links_[i]) continue;
+    LinkRecord lr;
+    lr.src = scenario_.vehicles[static_cast<std::size_t>(leader_index_[i])].id;
+    lr.dst = agents_[i]->id();
+    lr.counters = links_[i]->counters();
+    rec.links.push_back(lr);
+  }
+  return rec;
+}
+
+}  // namespace auvsim

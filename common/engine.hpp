@@ -1,0 +1,70 @@
+// The in-process engine: every vehicle of a scenario stepped together by RK4 with the control
+// law evaluated at every stage, in pure sim time, deterministically, with no DDS, clock or
+// thread. Followers get their leader's position through a Link (link.hpp): in the
+// `continuous` communication mode each follower sees its leader's stage position (the paper's
+// continuous-time exchange); in `sampled` mode leaders send samples at the scenario's rate
+// through one Link per directed edge, and followers hold or predict them (leader_input.hpp).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "common/agent.hpp"
+#include "common/leader_input.hpp"
+#include "common/link.hpp"
+#include "common/run_record.hpp"
+#include "common/scenario.hpp"
+
+namespace auvsim {
+
+/// Makes the link that carries samples from src to dst (sampled mode).
+using LinkFactory = std::function<std::unique_ptr<Link>(int src, int dst)>;
+
+struct EngineOptions {
+  LinkFactory make_link;                      // empty: IdealLink
+  bool record = true;                         // fill the RunRecord at scenario.record_hz
+  std::function<void(double t)> on_progress;  // called about once per simulated second
+  double max_speed_mps = 100.0;               // beyond this a vehicle counts as diverged
+};
+
+class Engine {
+ public:
+  explicit Engine(const Scenario& scenario, EngineOptions options = {});
+
+  /// Runs from t = 0 to the scenario's duration (or until divergence).
+  RunRecord Run();
+
+  /// Single steps, for tests and benchmarks.
+  void Step();
+  [[nodiscard]] double time() const { return t_; }
+  [[nodiscard]] const std::vector<AgentVector>& states() const { return x_; }
+  [[nodiscard]] const VehicleAgent& agent(std::size_t i) const { return *agents_[i]; }
+  [[nodiscard]] std::size_t size() const { return agents_.size(); }
+  [[nodiscard]] bool diverged() const { return !failure_.empty(); }
+  [[nodiscard]] const std::string& failure() const { return failure_; }
+
+ private:
+  void Exchange();                 // sampled mode: send due samples, deliver due ones
+  void Record(RunRecord& rec) const;
+  [[nodiscard]] Vec3 LeaderPositionAt(std::size_t i, double t,
+                                      const std::vector<AgentVector>& stage) const;
+  void CheckFinite();
+
+  Scenario scenario_;
+  EngineOptions options_;
+  std::shared_ptr<const DesiredTrajectory> trajectory_;
+  std::vector<std::unique_ptr<VehicleAgent>> agents_;
+  std::vector<int> leader_index_;  // index of each vehicle's leader, -1 for the global leader
+  std::vector<LeaderInput> inputs_;
+  std::vector<std::unique_ptr<Link>> links_;  // links_[i]: leader(i) -> i, null for the leader
+  std::vector<std::uint32_t> seq_;
+  std::vector<AgentVector> x_, stage_, k1_, k2_, k3_, k4_;
+  double t_ = 0.0;
+  long step_index_ = 0;
+  long next_send_step_ = 0;
+  bool continuous_ = false;
+  std::string failure_;
+};
+
+}  // namespace auvsim

@@ -1,0 +1,55 @@
+// The seam between a leader and its follower: a directed link (src -> dst) that carries
+// position samples. The in-process engine and the link emulator both drive links through this
+// interface; the ideal link delivers every sample at once, channel models (delay, loss,
+// capacity) plug in behind the same calls.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "common/types.hpp"
+
+namespace auvsim {
+
+struct LinkCounters {
+  std::uint64_t sent = 0;
+  std::uint64_t delivered = 0;
+  std::uint64_t dropped = 0;
+  std::uint64_t in_flight = 0;
+  std::uint64_t duplicated = 0;
+  std::map<std::string, std::uint64_t> dropped_by_reason;
+};
+
+class Link {
+ public:
+  virtual ~Link() = default;
+  /// The source hands over a sample at sim time t_now; range_m is the true src-dst distance.
+  virtual void Send(const PositionSample& s, double t_now, double range_m) = 0;
+  /// Calls `deliver(sample, t_rx)` for every sample due at or before t, in delivery order.
+  virtual void Deliver(double t,
+                       const std::function<void(const PositionSample&, double)>& deliver) = 0;
+  /// Sim time of the next pending delivery, +inf if none.
+  [[nodiscard]] virtual double NextDeliveryTime() const = 0;
+  [[nodiscard]] virtual LinkCounters counters() const = 0;
+};
+
+/// Delivers every sample immediately (t_rx = t_now of the send), never drops.
+class IdealLink final : public Link {
+ public:
+  void Send(const PositionSample& s, double t_now, double range_m) override;
+  void Deliver(double t,
+               const std::function<void(const PositionSample&, double)>& deliver) override;
+  [[nodiscard]] double NextDeliveryTime() const override;
+  [[nodiscard]] LinkCounters counters() const override { return counters_; }
+
+ private:
+  std::deque<std::pair<PositionSample, double>> pending_;  // (sample, t_rx), FIFO
+  LinkCounters counters_;
+};
+
+}  // namespace auvsim

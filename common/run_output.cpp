@@ -1,0 +1,195 @@
+#include "common/run_output.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/config.hpp"
+
+namespace auvsim {
+namespace {
+
+using nlohmann::json;
+
+std::ofstream OpenOrThrow(const std::string& path) {
+  std::ofstream f(path, std::ios::out | std::ios::trunc);
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  f.precision(10);
+  return f;
+}
+
+void CloseOrThrow(std::ofstream& f, const std::string& path) {
+  f.flush();
+  if (!f) throw std::runtime_error(path + ": write failed (disk full?)");
+}
+
+json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json Num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json Stats(const ErrorStats& s) {
+  return json{{"rms_m", Num(s.rms)},
+              {"p95_m", Num(s.p95)},
+              {"max_m", Num(s.max)},
+              {"mean_m", Num(s.mean)},
+              {"final_m", Num(s.final)},
+              {"settle_time_s", s.settle_time_s ? json(*s.settle_time_s) : json(nullptr)},
+              {"within_tolerance", Num(s.within_tolerance)},
+              {"mean_vector_m", Vec(s.mean_vector)},
+              {"samples", s.samples}};
+}
+
+}  // namespace
+
+void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec) {
+  std::ofstream f = OpenOrThrow(path);
+  static const char* kCols[] = {"x", "y",  "z",  "phi",  "theta", "psi", "u",  "v", "w",
+                                "p", "q",  "r",  "tauX", "tauM",  "tauN", "xd", "yd", "zd"};
+  f << "t";
+  for (int id : rec.ids) {
+    for (const char* c : kCols) f << ',' << id << '.' << c;
+  }
+  f << '\n';
+  std::vector<int> leader_idx(rec.ids.size(), -1);
+  std::vector<Vec3> offset(rec.ids.size(), Vec3::Zero());
+  for (std::size_t i = 0; i < rec.ids.size(); ++i) {
+    if (const VehicleSpec* s = sc.Find(rec.ids[i]); s != nullptr && s->leader) {
+      leader_idx[i] = rec.IndexOf(*s->leader);
+      offset[i] = s->offset_m;
+    }
+  }
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    f << rec.t[k];
+    for (std::size_t i = 0; i < rec.ids.size(); ++i) {
+      const TruthRow& r = rec.rows[k][i];
+      if (!r.valid) {
+        for (std::size_t c = 0; c < std::size(kCols); ++c) f << ",";
+        continue;
+      }
+      Vec3 pd = r.p_desired;
+      if (leader_idx[i] >= 0) {
+        const TruthRow& l = rec.rows[k][static_cast<std::size_t>(leader_idx[i])];
+        pd = l.valid ? Vec3(l.p_N + offset[i]) : Vec3::Constant(std::nan(""));
+      }
+      f << ',' << r.p_N.x() << ',' << r.p_N.y() << ',' << r.p_N.z() << ',' << r.euler.x() << ','
+        << r.euler.y() << ',' << r.euler.z();
+      for (int j = 0; j < 6; ++j) f << ',' << r.nu(j);
+      f << ',' << r.u.x() << ',' << r.u.y() << ',' << r.u.z();
+      f << ',' << pd.x() << ',' << pd.y() << ',' << pd.z();
+    }
+    f << '\n';
+  }
+  CloseOrThrow(f, path);
+}
+
+std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const RunRecord& rec,
+                             const RunMetrics& m) {
+  json j;
+  j["scenario"] = sc.name;
+  j["mode"] = rec.mode;
+  j["complete"] = rec.complete;
+  j["diverged"] = rec.diverged;
+  j["failure"] = rec.failure.empty() ? json(nullptr) : json(rec.failure);
+  j["seed"] = sc.seed;
+  j["duration_s"] = sc.duration_s;
+  j["simulated_s"] = rec.t.empty() ? 0.0 : rec.t.back();
+  j["step_s"] = sc.step_s;
+  j["communication"] = {
+      {"mode", sc.communication.mode == CommunicationSpec::Mode::kContinuous ? "continuous"
+                                                                             : "sampled"},
+      {"rate_hz", sc.communication.rate_hz},
+      {"link_profile", sc.communication.link_profile}};
+  j["metrics_window"] = {{"transient_s", sc.metrics.transient_s},
+                         {"settle_threshold_m", sc.metrics.settle_threshold_m},
+                         {"tolerance_m", sc.metrics.tolerance_m}};
+  json vehicles = json::array();
+  for (const VehicleMetrics& v : m.vehicles) {
+    json jv{{"id", v.id},
+            {"leader", v.leader ? json(*v.leader) : json(nullptr)},
+            {"role", v.leader ? "follower" : "global_leader"},
+            {"offset_m", Vec(v.offset_m)},
+            {"offset_to_global_leader_m", Vec(v.offset_to_global_leader_m)},
+            {"mean_u_mps", Num(v.mean_u_mps)},
+            {"travel", v.travel}};
+    if (v.leader) {
+      jv["pair_error"] = Stats(v.tracking);
+      jv["shape_error"] = Stats(v.shape);
+      jv["info_age_s"] = {{"mean", Num(v.mean_info_age_s)}, {"max", Num(v.max_info_age_s)}};
+    } else {
+      jv["tracking_error"] = Stats(v.tracking);
+    }
+    vehicles.push_back(jv);
+  }
+  j["vehicles"] = vehicles;
+  j["formation"] = {{"leader_rms_m", Num(m.leader_rms)},
+                    {"worst_pair_rms_m", Num(m.worst_pair_rms)},
+                    {"worst_pair_id", m.worst_pair_id},
+                    {"worst_pair_max_m", Num(m.worst_pair_max)},
+                    {"shape_rms_m", Num(m.shape_rms)},
+                    {"shape_max_m", Num(m.shape_max)},
+                    {"converged", m.converged}};
+  json links = json::array();
+  for (const LinkRecord& l : rec.links) {
+    json reasons = json::object();
+    for (const auto& [reason, n] : l.counters.dropped_by_reason) reasons[reason] = n;
+    const double ratio = l.counters.sent > 0 ? static_cast<double>(l.counters.delivered) /
+                                                   static_cast<double>(l.counters.sent)
+                                             : 1.0;
+    links.push_back({{"src", l.src},
+                     {"dst", l.dst},
+                     {"sent", l.counters.sent},
+                     {"delivered", l.counters.delivered},
+                     {"dropped", l.counters.dropped},
+                     {"in_flight", l.counters.in_flight},
+                     {"duplicated", l.counters.duplicated},
+                     {"unintended_gaps", l.unintended_gaps},
+                     {"delivery_ratio", ratio},
+                     {"delay_s", {{"mean", Num(l.delay_mean_s)},
+                                  {"p50", Num(l.delay_p50_s)},
+                                  {"p99", Num(l.delay_p99_s)},
+                                  {"max", Num(l.delay_max_s)}}},
+                     {"dropped_by_reason", reasons}});
+  }
+  j["links"] = links;
+  json events = json::array();
+  for (const RunEvent& e : rec.events) events.push_back({{"t", e.t}, {"kind", e.kind}, {"text", e.text}});
+  j["events"] = events;
+  json numbers = json::object();
+  for (const auto& [k, v] : rec.numbers) numbers[k] = Num(v);
+  j["numbers"] = numbers;
+  const std::string text = j.dump(2);
+  std::ofstream f = OpenOrThrow(path);
+  f << text << '\n';
+  CloseOrThrow(f, path);
+  return text;
+}
+
+RunMetrics WriteRunDirectory(const std::string& dir, const Scenario& sc, const RunRecord& rec) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create run directory: " + ec.message());
+  const RunMetrics m = ComputeMetrics(sc, rec);
+  WriteTrajectoryCsv(dir + "/trajectory.csv", sc, rec);
+  WriteSummaryJson(dir + "/summary.json", sc, rec, m);
+  std::ofstream f = OpenOrThrow(dir + "/scenario.yaml");
+  f << DumpScenario(sc);
+  CloseOrThrow(f, dir + "/scenario.yaml");
+  return m;
+}
+
+std::string DefaultRunDirectory(const Scenario& sc) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  std::ostringstream os;
+  os << "runs/" << std::put_time(&tm, "%Y%m%dT%H%M%SZ") << '-' << sc.name;
+  return os.str();
+}
+
+}  // namespace auvsim

@@ -1,0 +1,29 @@
+// The run directory (DESIGN.md, a contract): trajectory.csv, summary.json, scenario.yaml.
+// Plots and the report are made from these files by tools/plot_run.py.
+#pragma once
+
+#include <string>
+
+#include "common/metrics.hpp"
+#include "common/run_record.hpp"
+#include "common/scenario.hpp"
+
+namespace auvsim {
+
+/// Header: t, then per vehicle <id>.x y z phi theta psi u v w p q r tauX tauM tauN xd yd zd.
+/// xd yd zd: the vehicle's desired position (global leader: eta1_gld; follower: leader + d).
+void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec);
+
+/// summary.json: metrics, "complete", per-vehicle travel direction, links, and the numbers
+/// of rec.numbers. Returns the JSON text it wrote.
+std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const RunRecord& rec,
+                             const RunMetrics& metrics);
+
+/// Creates `dir` (and parents) and writes trajectory.csv, summary.json and scenario.yaml.
+/// Throws std::runtime_error naming the file if a write fails.
+RunMetrics WriteRunDirectory(const std::string& dir, const Scenario& sc, const RunRecord& rec);
+
+/// Default run directory: runs/<UTC timestamp>-<scenario name>.
+std::string DefaultRunDirectory(const Scenario& sc);
+
+}  // namespace auvsim

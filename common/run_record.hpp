@@ -1,0 +1,61 @@
+// What a run leaves behind, in memory: the recorded truth of every vehicle at the recording
+// rate and the per-link counters. The in-process engine and the formation monitor both fill
+// one; metrics.hpp summarises it and run_output.hpp writes the run directory from it.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/link.hpp"
+#include "common/types.hpp"
+
+namespace auvsim {
+
+struct TruthRow {
+  Vec3 p_N = Vec3::Zero();        // position, NED (m)
+  Vec3 euler = Vec3::Zero();      // phi theta psi (rad)
+  Vec6 nu = Vec6::Zero();         // u v w p q r
+  Vec3 u = Vec3::Zero();          // tauX (N), tauM, tauN (N m)
+  Vec3 p_desired = Vec3::Zero();  // global leader: eta1_gld(t); follower: its virtual point
+  double info_age_s = 0.0;        // age of the newest leader sample (followers; 0 if ideal)
+  bool valid = false;             // false where nothing was recorded for this vehicle
+};
+
+struct LinkRecord {
+  int src = 0;
+  int dst = 0;
+  LinkCounters counters;
+  std::uint64_t unintended_gaps = 0;  // distributed runs: input sequence gaps at the emulator
+  double delay_mean_s = 0.0, delay_p50_s = 0.0, delay_p99_s = 0.0, delay_max_s = 0.0;
+};
+
+/// A timed event worth showing on plots (degradation start/end, process death, ...).
+struct RunEvent {
+  double t = 0.0;
+  std::string kind;
+  std::string text;
+};
+
+struct RunRecord {
+  std::vector<int> ids;                     // vehicle ids, scenario order
+  std::vector<double> t;                    // sample times (s)
+  std::vector<std::vector<TruthRow>> rows;  // rows[k][i]: vehicle ids[i] at t[k]
+  std::vector<LinkRecord> links;
+  std::vector<RunEvent> events;
+  bool complete = true;    // false: the run ended early (killed, diverged, stopped)
+  bool diverged = false;
+  std::string failure;     // why the run failed, empty if it did not
+  std::string mode;        // "in_process" or "distributed"
+  std::map<std::string, double> numbers;  // extra figures (wall time, real-time factor, ...)
+
+  [[nodiscard]] int IndexOf(int id) const {
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if (ids[i] == id) return static_cast<int>(i);
+    }
+    return -1;
+  }
+};
+
+}  // namespace auvsim

@@ -1,0 +1,115 @@
+// A scenario: everything one run needs, as plain structs. Loaded strictly from YAML by
+// config.hpp (every key read, unknown keys are errors); nothing here knows about YAML or DDS.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/trajectory.hpp"
+#include "common/types.hpp"
+#include "common/vehicle_params.hpp"
+
+namespace auvsim {
+
+/// How the desired-velocity derivative nu_dot_d in (18)/(31) is obtained (paper/NOTES.md 6).
+enum class NuDotDMode {
+  kExact,               // closes the algebraic loop through M^-1 exactly (default)
+  kBackwardDifference,  // finite difference of the desired [u q r] over the last step
+  kZero,                // nu_dot_d = 0 (measurably worse; for comparison only)
+};
+
+/// Gains of the tracking controller (6)-(18), used by the global leader and, for its inner
+/// loop (31), by every follower. Section IV values are the defaults.
+struct TrackingGains {
+  double rho_x_m = 0.1;  // rho = [rho_x, 0, 0] (6). Printed as +delta; -delta = look-ahead
+  double k = 0.5;        // K = k I (10)
+  Mat36 h = (Mat36() << 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1).finished();  // (13)
+  double xi = 50.0;      // reaching-law gain (17)
+  double kappa = 0.5;    // reaching-law boundary layer (17)
+  NuDotDMode nu_dot_d = NuDotDMode::kExact;
+};
+
+/// Gains of the follower's virtual trajectory (19)-(22).
+struct VirtualTrajectoryGains {
+  Vec3 lambda = Vec3(2.0, 1.0, 0.1);  // (21)
+  Vec3 mu = Vec3(2.0, 1.0, 0.1);      // (22)
+  Vec3 K = Vec3(50.0, 45.0, 40.0);    // diag K (21)
+};
+
+/// What a follower does with the leader samples it receives (DESIGN.md "agent's loop").
+enum class LeaderInputPolicy {
+  kHold,     // use the newest received position (the paper's assumption)
+  kPredict,  // constant-velocity extrapolation from the two newest samples to now
+};
+
+/// Where the virtual trajectory starts, eta1v(0) (paper/NOTES.md 5; the paper is silent).
+enum class VirtualInit { kFollowerPosition, kZero };
+
+struct InitialState {
+  Vec3 position_m = Vec3::Zero();  // eta1(0), NED
+  Vec3 euler_rad = Vec3::Zero();   // phi, theta, psi at t = 0 (the file holds degrees)
+  Vec6 nu = Vec6::Zero();          // u v w p q r at t = 0
+};
+
+struct VehicleSpec {
+  int id = 0;                     // small positive integer, unique
+  std::optional<int> leader;      // empty: the global leader
+  Vec3 offset_m = Vec3::Zero();   // d_eta: desired position w.r.t. its leader, NED (m)
+  InitialState initial;
+  TrackingGains tracking;         // per-vehicle copy of the scenario's gains (overridable)
+  VirtualTrajectoryGains virtual_gains;
+  VirtualInit virtual_init = VirtualInit::kFollowerPosition;
+  LeaderInputPolicy leader_input = LeaderInputPolicy::kHold;
+};
+
+/// How leader positions reach followers.
+struct CommunicationSpec {
+  // kContinuous: the follower sees its leader's position at every integrator stage (the
+  // paper's continuous-time analysis; in-process only). kSampled: the leader publishes a
+  // sample every 1/rate_hz seconds, which the link delivers (or not) and the follower holds
+  // or predicts. Distributed runs are always sampled.
+  enum class Mode { kContinuous, kSampled };
+  Mode mode = Mode::kSampled;
+  double rate_hz = 100.0;
+  std::string link_profile = "ideal";  // a name in deploy/profiles/ or a path to a profile file
+};
+
+/// Metric definitions (DESIGN.md "Metrics").
+struct MetricsSpec {
+  double transient_s = 30.0;         // summaries exclude t < transient_s
+  double settle_threshold_m = 0.5;   // for settle time of each error norm
+  double tolerance_m = 1.0;          // for "fraction of time within tolerance"
+};
+
+struct Scenario {
+  std::string name;
+  std::string source_file;        // the file it was loaded from (for messages and the dump)
+  std::uint64_t seed = 1;
+  double duration_s = 100.0;
+  double step_s = 0.01;           // integrator / agent tick period (file: step_ms)
+  double record_hz = 10.0;        // trajectory.csv rate
+  double monitor_hz = 10.0;       // truth publication rate (distributed)
+  std::string vehicle_file;       // as written in the scenario (resolved relative to it)
+  VehicleParams vehicle;          // the loaded vehicle file
+  TrajectorySpec leader_trajectory;
+  std::vector<VehicleSpec> vehicles;  // in file order
+  CommunicationSpec communication;
+  MetricsSpec metrics;
+
+  [[nodiscard]] const VehicleSpec* Find(int id) const {
+    for (const auto& v : vehicles) {
+      if (v.id == id) return &v;
+    }
+    return nullptr;
+  }
+  [[nodiscard]] const VehicleSpec& GlobalLeader() const {
+    for (const auto& v : vehicles) {
+      if (!v.leader) return v;
+    }
+    return vehicles.front();
+  }
+};
+
+}  // namespace auvsim

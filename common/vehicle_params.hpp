@@ -1,0 +1,35 @@
+// Parameters of a torpedo AUV in Prestero's (2001) coefficient convention.
+// Body origin at the centre of buoyancy; x forward, y starboard, z down.
+// Force on the vehicle is X = Xuu u|u| + ..., so drag coefficients are negative.
+#pragma once
+
+#include <string>
+
+#include "common/types.hpp"
+
+namespace auvsim {
+
+struct VehicleParams {
+  std::string name;
+  double weight_n = 0.0;    // W (N)
+  double buoyancy_n = 0.0;  // B (N)
+  double gravity_mps2 = 9.81;
+  Vec3 r_g_m = Vec3::Zero();          // centre of gravity w.r.t. the body origin (m)
+  Vec3 r_b_m = Vec3::Zero();          // centre of buoyancy w.r.t. the body origin (m)
+  Vec3 inertia_kgm2 = Vec3::Zero();   // Ixx, Iyy, Izz about the body origin (kg m^2)
+
+  // Added mass (M_A = -[these]), Prestero Table C.5.
+  double Xudot = 0, Yvdot = 0, Yrdot = 0, Zwdot = 0, Zqdot = 0;
+  double Kpdot = 0, Mwdot = 0, Mqdot = 0, Nvdot = 0, Nrdot = 0;
+
+  // Quadratic drag, Prestero Tables C.1-C.3.
+  double Xuu = 0, Yvv = 0, Yrr = 0, Zww = 0, Zqq = 0, Kpp = 0, Mww = 0, Mqq = 0, Nvv = 0, Nrr = 0;
+
+  // Speed-linear body and fin lift: the part of Prestero's totals NOT already produced by the
+  // added-mass Coriolis matrix C_A(nu) (see the vehicle file for the split).
+  double Yuv = 0, Yur = 0, Zuw = 0, Zuq = 0, Muw = 0, Muq = 0, Nuv = 0, Nur = 0;
+
+  [[nodiscard]] double mass_kg() const { return weight_n / gravity_mps2; }
+};
+
+}  // namespace auvsim

@@ -1,0 +1,36 @@
+# auvsim::msgs — types generated from the IDL at build time (nothing generated is committed),
+# and auvsim::dds — the small hand-written bridge around them (bridge/).
+find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
+
+set(AUVSIM_IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/auvsim_msgs.idl)
+set(AUVSIM_MSGS_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
+
+set(AUVSIM_MSGS_SOURCES "")
+set(AUVSIM_MSGS_HEADERS "")
+foreach(idl IN LISTS AUVSIM_IDL_FILES)
+  get_filename_component(stem ${idl} NAME_WE)
+  set(outputs
+    ${AUVSIM_MSGS_GEN_DIR}/${stem}.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}.h
+    ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.h
+    ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.h)
+  # -typeobject: the SQL content filter needs the type objects. The output folder must exist.
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVSIM_MSGS_GEN_DIR}
+    COMMAND ${FASTDDSGEN_EXECUTABLE} -typeobject -replace -d ${AUVSIM_MSGS_GEN_DIR} ${idl}
+    DEPENDS ${idl}
+    COMMENT "fastddsgen ${stem}.idl"
+    VERBATIM)
+  list(APPEND AUVSIM_MSGS_SOURCES ${AUVSIM_MSGS_GEN_DIR}/${stem}.cxx
+       ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.cxx)
+endforeach()
+
+# Generated code: no project warning flags (see STYLE.md); its headers are SYSTEM includes so
+# that our own targets' warnings do not fire inside them.
+add_library(auvsim_msgs STATIC ${AUVSIM_MSGS_SOURCES})
+add_library(auvsim::msgs ALIAS auvsim_msgs)
+target_include_directories(auvsim_msgs SYSTEM PUBLIC ${AUVSIM_MSGS_GEN_DIR})
+target_link_libraries(auvsim_msgs PUBLIC fastrtps fastcdr)
+set_target_properties(auvsim_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_subdirectory(bridge)

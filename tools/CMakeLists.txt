@@ -1,0 +1,20 @@
+add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp)
+target_link_libraries(auvsim PRIVATE auvsim::core CLI11::CLI11)
+target_include_directories(auvsim PRIVATE ${PROJECT_SOURCE_DIR})
+auvsim_warnings(auvsim)
+
+# Data the executables find next to themselves: build/share/auvsim/...
+set(AUVSIM_SHARE ${CMAKE_BINARY_DIR}/share/auvsim)
+file(GLOB AUVSIM_PY_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.py)
+add_custom_target(auvsim_share ALL
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVSIM_SHARE}/profiles
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${AUVSIM_PY_TOOLS} ${PROJECT_SOURCE_DIR}/README.md
+          ${AUVSIM_SHARE}/
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/deploy/profiles
+          ${AUVSIM_SHARE}/profiles
+  COMMENT "Copying plot scripts and profiles to share/auvsim")
+add_dependencies(auvsim auvsim_share)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/formation_monitor/CMakeLists.txt AND AUVSIM_BUILD_DDS)
+  add_subdirectory(formation_monitor)
+endif()

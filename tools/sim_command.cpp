@@ -1,0 +1,90 @@
+// `auvsim sim SCENARIO`: the in-process engine (deterministic, faster than real time).
+#include "tools/sim_command.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "common/config.hpp"
+#include "common/engine.hpp"
+#include "common/run_output.hpp"
+#include "tools/cli_common.hpp"
+
+namespace auvsim::cli {
+
+void AddSimCommand(CLI::App& app, SimOptions& o) {
+  CLI::App* sim = app.add_subcommand("sim", "Run a scenario in one process (no DDS), as fast as "
+                                            "the machine allows, and write its run directory");
+  sim->add_option("scenario", o.scenario, "Scenario file (YAML)")->required();
+  sim->add_option("--out", o.out, "Run directory (default runs/<timestamp>-<scenario>)");
+  sim->add_flag("--plot", o.plot, "Also write the plots (Python 3 + matplotlib)");
+  sim->add_flag("--validate-only", o.validate_only,
+                "Load and check the scenario, print nothing else, exit 0 or 2");
+  sim->add_flag("--dump-scenario", o.dump, "Print the resolved scenario (YAML) and exit");
+  sim->add_flag("-q,--quiet", o.quiet, "No progress line");
+}
+
+int RunSim(const SimOptions& o) {
+  Scenario sc;
+  try {
+    sc = LoadScenario(o.scenario);
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  }
+  if (o.validate_only) {
+    std::cout << o.scenario << ": ok (" << sc.vehicles.size() << " vehicles)\n";
+    return kExitOk;
+  }
+  if (o.dump) {
+    std::cout << DumpScenario(sc);
+    return kExitOk;
+  }
+  EngineOptions eo;
+  if (!o.quiet) {
+    eo.on_progress = [&sc](double t) {
+      if (static_cast<long>(t) % 10 == 0) {
+        std::fprintf(stderr, "\rsim %s: t = %6.1f / %.1f s", sc.name.c_str(), t, sc.duration_s);
+      }
+    };
+  }
+  RunRecord rec;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    Engine engine(sc, eo);
+    rec = engine.Run();
+  } catch (const std::exception& e) {
+    std::cerr << "auvsim sim: " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!o.quiet) std::fprintf(stderr, "\n");
+  const double simulated = rec.t.empty() ? 0.0 : rec.t.back();
+  rec.numbers["wall_time_s"] = wall;
+  rec.numbers["real_time_factor"] = wall > 0.0 ? simulated / wall : 0.0;
+  const std::string dir = o.out.empty() ? DefaultRunDirectory(sc) : o.out;
+  RunMetrics m;
+  try {
+    m = WriteRunDirectory(dir, sc, rec);
+  } catch (const std::exception& e) {
+    std::cerr << "auvsim sim: " << e.what() << '\n';
+    return kExitRunFailed;
+  }
+  std::printf("run directory: %s\n", dir.c_str());
+  std::printf("simulated %.1f s in %.3f s wall (real-time factor %.0f)\n", simulated, wall,
+              rec.numbers["real_time_factor"]);
+  std::printf("leader tracking RMS %.3f m; worst pair RMS %.3f m (vehicle %d); shape RMS %.3f m\n",
+              m.leader_rms, m.worst_pair_rms, m.worst_pair_id, m.shape_rms);
+  for (const VehicleMetrics& v : m.vehicles) {
+    std::printf("  vehicle %d: %s, mean u %+.3f m/s, %s error RMS %.3f m\n", v.id,
+                v.travel.c_str(), v.mean_u_mps, v.leader ? "pair" : "tracking", v.tracking.rms);
+  }
+  if (o.plot) MakePlots(dir, o.quiet);
+  if (rec.diverged) {
+    std::cerr << "auvsim sim: run failed: " << rec.failure << '\n';
+    return kExitRunFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace auvsim::cli
