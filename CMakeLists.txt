@@ -11,6 +11,7 @@ option(AUVSIM_WERROR "Treat warnings as errors on the project's own targets" OFF
 option(AUVSIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(AUVSIM_BUILD_TESTS "Build the test suite" ON)
 option(AUVSIM_BUILD_BENCHMARKS "Build the benchmarks" ON)
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG" CACHE STRING "" FORCE)
 option(AUVSIM_BUILD_DDS "Build the DDS processes (needs Fast DDS)" ON)
 
 include(cmake/Warnings.cmake)

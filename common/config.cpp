@@ -99,7 +99,7 @@ int ColumnOf(const YAML::Mark& m) { return m.line >= 0 && m.column >= 0 ? m.colu
 struct Ctx {
   std::string file;
   std::vector<ConfigIssue>* issues;
-  std::map<std::string, YAML::Mark> marks;  // key path -> where its value is in the file
+  std::map<std::string, YAML::Mark> marks;  // key path -> where its key (or item) is
 
   void Add(const YAML::Mark& m, const std::string& path, std::string message) const {
     issues->push_back(ConfigIssue{file, path, LineOf(m), ColumnOf(m), std::move(message)});
@@ -197,7 +197,7 @@ class MapView {
           ctx_.Add(e.key_mark, Path(key), "no value given");
           return std::nullopt;
         }
-        ctx_.marks.emplace(Path(key), e.value.Mark());
+        ctx_.marks.emplace(Path(key), e.key_mark);
         return e.value;
       }
     }
@@ -207,7 +207,8 @@ class MapView {
   std::optional<YAML::Node> Require(std::string_view key, const std::string& why = "") {
     auto v = Get(key);
     if (!v && valid_ && !Has(key)) {
-      ctx_.Add(mark_, Path(key), "missing required key '" + std::string(key) + "'" + why);
+      ctx_.Add(ctx_.MarkOf(path_), Path(key),
+               "missing required key '" + std::string(key) + "'" + why);
     }
     return v;
   }
@@ -915,7 +916,10 @@ void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir,
   if (duration_ok && s->metrics.transient_s >= s->duration_s) {
     ctx.AddAt("metrics.transient_s", "must be shorter than duration_s (" + Num(s->duration_s) +
                                          " s), got " + Num(s->metrics.transient_s) +
-                                         ": no time would be left to measure");
+                                         ": no time would be left to measure" +
+                                         (ctx.marks.count("metrics.transient_s") != 0
+                                              ? ""
+                                              : " (this is the default; set it explicitly)"));
   }
 
   // The formation, when every vehicle's id and leader could be read (otherwise a vehicle with

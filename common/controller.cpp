@@ -72,8 +72,11 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
 
   out.sigma = Rt * (x.p_N - d.p) - rho_;                    // eqs. (6)-(7)
   out.y_d = Pinv_ * (-gains_.k * out.sigma - Enu + v_d_B);  // eq. (9)
-  const Vec6 nu_d = InputMap().transpose() * out.y_d;       // eq. (12)
-  out.s = gains_.h * (x.nu - nu_d);                         // eq. (13)
+  Vec6 nu_e = x.nu;  // nu - nu_d, nu_d = B^T y_d = [u_d 0 0 0 q_d r_d], eq. (12)
+  nu_e(0) -= out.y_d(0);
+  nu_e(4) -= out.y_d(1);
+  nu_e(5) -= out.y_d(2);
+  out.s = gains_.h * nu_e;  // eq. (13)
   const Vec3 F = gains_.xi * (out.s / gains_.kappa).array().tanh().matrix();  // eq. (17)
   out.N = model_->N(R_NB, x.nu);                            // eq. (5)
 
@@ -97,7 +100,10 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
       out.u = ABt_inv_ * (-F + A_ * out.N);
       break;
   }
-  out.tau = InputMap().transpose() * out.u;  // tau = B^T u (paper/NOTES.md item 1)
+  out.tau.setZero();  // tau = B^T u (paper/NOTES.md item 1)
+  out.tau(0) = out.u(0);
+  out.tau(4) = out.u(1);
+  out.tau(5) = out.u(2);
   return out;
 }
 

@@ -1,6 +1,5 @@
 #include "common/run_output.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <filesystem>

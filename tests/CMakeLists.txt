@@ -15,3 +15,11 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
+
+# The plotting script's own tests (Debian's Python: it carries python3-matplotlib).
+find_program(AUVSIM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(AUVSIM_PYTHON3 AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME python_tools COMMAND ${AUVSIM_PYTHON3} -m unittest discover -s
+           ${CMAKE_CURRENT_SOURCE_DIR}/python -p "test_*.py")
+  set_tests_properties(python_tools PROPERTIES LABELS unit TIMEOUT 300)
+endif()

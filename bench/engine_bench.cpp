@@ -1,0 +1,76 @@
+// Speed of the paper core. Targets (issue "Paper core"): the whole Section IV scenario
+// (6 AUVs, 100 s at 10 ms = 10^4 steps x 4 stages x 6 vehicles) in under 50 ms on 2 cores.
+#include <benchmark/benchmark.h>
+
+#include "common/config.hpp"
+#include "common/engine.hpp"
+
+namespace {
+
+auvsim::Scenario Paper() {
+  return auvsim::LoadScenario(AUVSIM_SOURCE_DIR "/deploy/scenarios/paper_prism.yaml");
+}
+
+// One RK4 step (4 evaluations of plant + controller) of one follower AUV.
+void BM_FollowerRk4Step(benchmark::State& state) {
+  const auvsim::Scenario sc = Paper();
+  auto traj = std::shared_ptr<const auvsim::DesiredTrajectory>(
+      auvsim::MakeTrajectory(sc.leader_trajectory));
+  auvsim::VehicleAgent agent(sc, sc.vehicles[1], traj);
+  auvsim::AgentVector x = agent.InitialState();
+  double t = 0.0;
+  const double dt = sc.step_s;
+  for (auto _ : state) {
+    auvsim::Rk4Step(agent, t, dt, x, [t](double s) {
+      return auvsim::Vec3(s, 0.5 * s, 5.0);
+    });
+    t += dt;
+    if (t > 100.0) {  // keep the state in the operating range
+      t = 0.0;
+      x = agent.InitialState();
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_FollowerRk4Step);
+
+// One RK4 step of the global leader (trajectory + tracker, no virtual trajectory).
+void BM_LeaderRk4Step(benchmark::State& state) {
+  const auvsim::Scenario sc = Paper();
+  auto traj = std::shared_ptr<const auvsim::DesiredTrajectory>(
+      auvsim::MakeTrajectory(sc.leader_trajectory));
+  auvsim::VehicleAgent agent(sc, sc.vehicles[0], traj);
+  auvsim::AgentVector x = agent.InitialState();
+  double t = 0.0;
+  for (auto _ : state) {
+    auvsim::Rk4Step(agent, t, sc.step_s, x, [](double) { return auvsim::Vec3::Zero(); });
+    t += sc.step_s;
+    if (t > 100.0) {
+      t = 0.0;
+      x = agent.InitialState();
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_LeaderRk4Step);
+
+// The whole paper scenario, with and without recording the 10 Hz trajectory.
+void BM_PaperScenario(benchmark::State& state) {
+  const auvsim::Scenario sc = Paper();
+  auvsim::EngineOptions o;
+  o.record = state.range(0) != 0;
+  for (auto _ : state) {
+    auvsim::Engine e(sc, o);
+    auvsim::RunRecord r = e.Run();
+    benchmark::DoNotOptimize(r.t.data());
+  }
+  state.counters["real_time_factor"] = benchmark::Counter(
+      sc.duration_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PaperScenario)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
