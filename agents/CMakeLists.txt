@@ -1,1 +1,4 @@
-# placeholder
+add_executable(auv_agent main.cpp agent_node.cpp)
+target_include_directories(auv_agent PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(auv_agent PRIVATE auvsim::core auvsim::dds spdlog::spdlog CLI11::CLI11)
+auvsim_warnings(auv_agent)

@@ -1,0 +1,191 @@
+#include "agents/agent_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+#include "auvsim_msgs.h"
+#include "common/config.hpp"
+#include "idl/bridge/convert.hpp"
+#include "idl/bridge/samples.hpp"
+
+namespace auvsim {
+
+namespace {
+double WallNow() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
+    : options_(options),
+      scenario_(LoadScenario(options.scenario_path)),
+      input_(0, LeaderInputPolicy::kHold),
+      clock_(options.epoch, options.time_scale),
+      stop_(stop) {
+  spec_ = scenario_.Find(options.id);
+  if (spec_ == nullptr) {
+    throw std::invalid_argument(options.scenario_path + ": no vehicle with id " +
+                                std::to_string(options.id));
+  }
+  if (options_.duration_s < 0.0) options_.duration_s = scenario_.duration_s;
+  std::shared_ptr<const DesiredTrajectory> trajectory = MakeTrajectory(scenario_.leader_trajectory);
+  agent_ = std::make_unique<VehicleAgent>(scenario_, *spec_, trajectory);
+  x_ = agent_->InitialState();
+  input_ = LeaderInput(spec_->leader.value_or(0), spec_->leader_input);
+
+  dds::ParticipantOptions po;
+  po.domain = options.domain;
+  po.name = "auv_agent[" + std::to_string(options.id) + "]";
+  po.transport = options.transport;
+  participant_ = std::make_unique<dds::Participant>(po);
+  position_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionTx);
+  truth_writer_ = participant_->CreateWriter(dds::TopicKind::kTruth);
+  if (spec_->leader) rx_reader_ = participant_->CreatePositionRxReader(options.id);
+  if (!options_.ready_file.empty()) std::ofstream(options_.ready_file) << "ready\n";
+}
+
+AgentNode::~AgentNode() = default;
+
+void AgentNode::DrainDeliveries(double t_now) {
+  if (rx_reader_ == nullptr) return;
+  msgs::PositionDelivery msg;
+  while (dds::TakeNext(rx_reader_, msg)) {
+    const PositionDelivery d = dds::FromMsg(msg);
+    // A delivery addressed elsewhere would be a filter failure: count it as rejected.
+    PositionSample s = d.sample;
+    if (d.dst != options_.id) s.src = -1;
+    input_.Offer(s, t_now);
+  }
+}
+
+void AgentNode::PublishPosition(double t) {
+  PositionSample s;
+  s.src = options_.id;
+  s.seq = ++seq_;
+  s.t_tx = t;
+  s.p_N = x_.segment<3>(0);
+  msgs::PositionSample msg = dds::ToMsg(s);
+  position_writer_->write(&msg);
+}
+
+void AgentNode::PublishTruth(double t) {
+  const Vec3 p_leader = input_.has_sample() ? input_.Estimate(t) : agent_->NoInformationLeader(x_);
+  const AgentEval e = agent_->Evaluate(t, x_, p_leader);
+  const PlantState p = UnpackPlant(x_);
+  VehicleTruth v;
+  v.id = options_.id;
+  v.t = t;
+  v.eta.head<3>() = p.p_N;
+  v.eta.tail<3>() = EulerFromRotation(p.q_NB.toRotationMatrix());
+  v.nu = p.nu;
+  v.tau = e.control.u;
+  v.p_desired = e.desired.p;
+  v.ticks = counters_.ticks;
+  v.overruns = counters_.overruns;
+  v.worst_tick_s = counters_.worst_tick_s;
+  v.accepted = input_.counters().accepted;
+  v.stale = input_.counters().stale;
+  v.rejected = input_.counters().rejected;
+  v.info_age_s = (spec_->leader && input_.has_sample()) ? input_.InformationAge(t) : -1.0;
+  v.leader_id = spec_->leader.value_or(0);
+  msgs::VehicleTruth msg = dds::ToMsg(v);
+  truth_writer_->write(&msg);
+}
+
+void AgentNode::LogStatus(double t) const {
+  spdlog::info("t={:.1f} ticks={} overruns={} worst_tick={:.2f}ms accepted={} stale={} "
+               "rejected={} info_age={:.3f}s",
+               t, counters_.ticks, counters_.overruns, counters_.worst_tick_s * 1e3,
+               input_.counters().accepted, input_.counters().stale, input_.counters().rejected,
+               spec_->leader ? input_.InformationAge(t) : 0.0);
+}
+
+int AgentNode::Run() {
+  const double dt = scenario_.step_s;
+  const double position_period = 1.0 / scenario_.communication.rate_hz;
+  const double truth_period = 1.0 / scenario_.monitor_hz;
+  const long steps = std::lround(options_.duration_s / dt);
+  long k = 0;  // the plant is at sim time k * dt
+  long next_log = 0;
+  const long log_every = std::max(1L, std::lround(1.0 / dt));
+  int status = 0;
+  while (k < steps && !stop_.load()) {
+    const double t = static_cast<double>(k) * dt;
+    // Wait for the tick's absolute deadline on the shared clock.
+    if (!clock_.SleepUntil(t, stop_)) break;
+    const double late_real = (clock_.Now() - t) / options_.time_scale;
+    wake_late_.Add(late_real);
+    const double w0 = WallNow();
+
+    DrainDeliveries(t);
+    if (t + 1e-9 >= next_position_t_) {
+      PublishPosition(t);
+      next_position_t_ += position_period;
+    }
+    if (t + 1e-9 >= next_truth_t_) {
+      PublishTruth(t);
+      next_truth_t_ += truth_period;
+    }
+    // Advance the plant by one step (RK4, control evaluated at every stage). A follower uses
+    // its leader input by the scenario's policy; before any sample, it holds its virtual point.
+    const auto leader_at = [this](double ts) {
+      return input_.has_sample() ? input_.Estimate(ts) : agent_->NoInformationLeader(x_);
+    };
+    Rk4Step(*agent_, t, dt, x_, leader_at);
+    ++k;
+    ++counters_.ticks;
+    if (!x_.allFinite() || x_.segment<3>(7).norm() > 100.0) {
+      spdlog::error("vehicle {} diverged at t = {:.3f} s: stopping", options_.id, t + dt);
+      status = 1;
+      break;
+    }
+    // An overrun: the next deadline has already passed. Re-phase instead of bursting: the
+    // plant integrates the missed interval now (physics stays continuous in sim time), the
+    // missed publications are skipped, and each missed deadline is counted.
+    const double now = clock_.Now();
+    if (now > static_cast<double>(k) * dt + dt) {
+      const long target = std::min(steps, static_cast<long>(std::floor(now / dt)));
+      while (k < target) {
+        Rk4Step(*agent_, static_cast<double>(k) * dt, dt, x_, leader_at);
+        ++k;
+        ++counters_.overruns;
+      }
+      while (next_position_t_ <= static_cast<double>(k) * dt) next_position_t_ += position_period;
+      while (next_truth_t_ <= static_cast<double>(k) * dt) next_truth_t_ += truth_period;
+    }
+    const double busy = WallNow() - w0;
+    tick_duration_.Add(busy);
+    counters_.worst_tick_s = std::max(counters_.worst_tick_s, busy);
+    if (k >= next_log) {
+      LogStatus(t);
+      next_log += log_every;
+    }
+  }
+  if (status == 0 && k >= steps) PublishTruth(static_cast<double>(k) * dt);
+  LogStatus(static_cast<double>(k) * dt);
+  WriteStats();
+  return status;
+}
+
+void AgentNode::WriteStats() const {
+  if (options_.stats_out.empty()) return;
+  std::ofstream f(options_.stats_out);
+  f << "{\"id\": " << options_.id << ", \"ticks\": " << counters_.ticks
+    << ", \"overruns\": " << counters_.overruns
+    << ", \"worst_tick_s\": " << counters_.worst_tick_s
+    << ", \"wake_late_p50_s\": " << wake_late_.Quantile(0.5)
+    << ", \"wake_late_p99_s\": " << wake_late_.Quantile(0.99)
+    << ", \"wake_late_max_s\": " << wake_late_.max()
+    << ", \"tick_p50_s\": " << tick_duration_.Quantile(0.5)
+    << ", \"tick_p99_s\": " << tick_duration_.Quantile(0.99)
+    << ", \"accepted\": " << input_.counters().accepted
+    << ", \"stale\": " << input_.counters().stale
+    << ", \"rejected\": " << input_.counters().rejected << "}\n";
+}
+
+}  // namespace auvsim

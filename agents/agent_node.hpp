@@ -1,0 +1,79 @@
+// auv_agent: one AUV as one process. The pure VehicleAgent (plant + controller) stepped by a
+// fixed-rate loop against absolute deadlines on the shared sim clock; DDS only at the edges:
+// position_tx out at the communication rate, truth out at the monitor rate, position_rx in
+// (filtered to this vehicle's id) for a follower. Agents never read truth.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "agents/tick_stats.hpp"
+#include "common/agent.hpp"
+#include "common/leader_input.hpp"
+#include "common/scenario.hpp"
+#include "idl/bridge/participant.hpp"
+#include "idl/bridge/sim_clock.hpp"
+
+namespace auvsim {
+
+struct AgentOptions {
+  std::string scenario_path;
+  int id = 0;
+  int domain = 0;
+  double epoch = 0.0;
+  double time_scale = 1.0;
+  double duration_s = -1.0;  // < 0: the scenario's duration
+  dds::Transport transport = dds::Transport::kSharedMemory;
+  std::string stats_out;     // write loop statistics (JSON) here at exit, if set
+  std::string ready_file;    // touch this file once the DDS entities exist, if set
+};
+
+/// Loop and link counters, published with truth and logged at 1 Hz.
+struct AgentCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t overruns = 0;  // deadlines missed (ticks whose start was late by a period)
+  double worst_tick_s = 0.0;   // longest tick (wall clock)
+};
+
+class AgentNode {
+ public:
+  /// Builds the agent and every DDS entity, or throws (ConfigError: exit 2,
+  /// dds::MiddlewareError: exit 3).
+  /// `stop` is the process's stop flag (set by the signal handler; the loop checks it).
+  AgentNode(const AgentOptions& options, std::atomic<bool>& stop);
+  ~AgentNode();
+
+  /// Runs the loop until the duration is reached or Stop(). Returns the exit status:
+  /// 0 done, 1 the vehicle diverged.
+  int Run();
+
+ private:
+  void DrainDeliveries(double t_now);
+  void PublishPosition(double t);
+  void PublishTruth(double t);
+  void LogStatus(double t) const;
+  void WriteStats() const;
+
+  AgentOptions options_;
+  Scenario scenario_;
+  const VehicleSpec* spec_ = nullptr;
+  std::unique_ptr<VehicleAgent> agent_;
+  AgentVector x_;
+  LeaderInput input_;
+  SimClock clock_;
+  std::atomic<bool>& stop_;
+  AgentCounters counters_;
+  LatencyHistogram wake_late_;     // wake-up lateness after each deadline (s, wall)
+  LatencyHistogram tick_duration_; // compute time of each tick (s, wall)
+  std::uint32_t seq_ = 0;
+  double next_position_t_ = 0.0;
+  double next_truth_t_ = 0.0;
+
+  std::unique_ptr<dds::Participant> participant_;
+  eprosima::fastdds::dds::DataWriter* position_writer_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* truth_writer_ = nullptr;
+  eprosima::fastdds::dds::DataReader* rx_reader_ = nullptr;
+};
+
+}  // namespace auvsim

@@ -1,0 +1,66 @@
+// auv_agent --scenario FILE --id N --domain D --epoch UNIX_S [--time-scale X]
+// One AUV as one process. Exit: 0 done, 1 diverged, 2 bad input, 3 middleware error.
+#include <spdlog/cfg/env.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <ctime>
+#include <iostream>
+
+#include "agents/agent_node.hpp"
+#include "common/config.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int /*sig*/) { g_stop.store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"auv_agent: one AUV (6-DOF plant + controller) as a DDS process"};
+  auvsim::AgentOptions o;
+  std::string transport = "shm";
+  o.epoch = static_cast<double>(std::time(nullptr));
+  app.add_option("--scenario", o.scenario_path, "scenario file")->required();
+  app.add_option("--id", o.id, "vehicle id in the scenario")->required();
+  app.add_option("--domain", o.domain, "DDS domain id of this run")->required()->check(
+      CLI::Range(0, 232));
+  app.add_option("--epoch", o.epoch, "UNIX time (s) of sim time 0 (default: now)");
+  app.add_option("--time-scale", o.time_scale, "sim seconds per real second")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--duration", o.duration_s, "stop at this sim time (default: the scenario's)");
+  app.add_option("--transport", transport, "profile | shm | loopback | udp");
+  app.add_option("--stats-out", o.stats_out, "write loop statistics (JSON) here at exit");
+  app.add_option("--ready-file", o.ready_file, "create this file once DDS is set up");
+  try {
+    app.parse(argc, argv);
+    o.transport = auvsim::dds::ParseTransport(transport);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  } catch (const std::exception& e) {
+    std::cerr << "auv_agent: " << e.what() << '\n';
+    return 2;
+  }
+  auto logger = spdlog::default_logger()->clone("auv_agent[" + std::to_string(o.id) + "]");
+  spdlog::set_default_logger(logger);
+  spdlog::cfg::load_env_levels();
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+
+  std::unique_ptr<auvsim::AgentNode> node;
+  try {
+    node = std::make_unique<auvsim::AgentNode>(o, g_stop);
+  } catch (const auvsim::ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return 2;
+  } catch (const auvsim::dds::MiddlewareError& e) {
+    spdlog::critical("middleware: {}", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 2;
+  }
+  const int rc = node->Run();
+  node.reset();
+  return rc;
+}
