@@ -456,10 +456,6 @@ const Check<double> kNonPositive = [](const double& v) -> std::optional<std::str
   if (v <= 0.0) return std::nullopt;
   return "must be <= 0 in Prestero's sign convention (got " + Num(v) + ")";
 };
-const Check<double> kNonZero = [](const double& v) -> std::optional<std::string> {
-  if (v != 0.0) return std::nullopt;
-  return "must not be 0";
-};
 const Check<Vec3> kAllPositive = [](const Vec3& v) -> std::optional<std::string> {
   if ((v.array() > 0.0).all()) return std::nullopt;
   return "every component must be > 0 (got " + NumList(v) + ")";
@@ -765,8 +761,8 @@ void ReadInitial(MapView& parent, InitialState* init) {
   m.Finish();
 }
 
-/// Reads one vehicle entry. `id_ok` / `leader_ok` say whether those keys could be read (the
-/// formation check only looks at vehicles whose references are known).
+/// Reads one vehicle entry. `*refs_ok`: its id and leader could be read (the formation check
+/// needs every vehicle's references).
 void ReadVehicleSpec(Ctx& ctx, const YAML::Node& node, const std::string& path,
                      const ControllerGains& defaults, VehicleSpec* v, bool* refs_ok) {
   MapView m(ctx, node, path,

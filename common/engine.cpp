@@ -1,5 +1,7 @@
 #include "common/engine.hpp"
 
+#include "common/channel_link.hpp"
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -15,6 +17,14 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
   agents_.reserve(n);
   for (const VehicleSpec& spec : scenario_.vehicles) {
     agents_.push_back(std::make_unique<VehicleAgent>(scenario_, spec, trajectory_));
+  }
+  if (!options_.make_link && !continuous_ && scenario_.communication.link_profile != "ideal") {
+    // The scenario's channel, the same model and per-link seeds the link emulator uses.
+    const channel::LinkProfile profile = LoadScenarioProfile(scenario_);
+    const std::uint64_t seed = scenario_.seed;
+    options_.make_link = [profile, seed](int src, int dst) -> std::unique_ptr<Link> {
+      return std::make_unique<ChannelLink>(profile, seed, src, dst);
+    };
   }
   leader_index_.assign(n, -1);
   links_.resize(n);
@@ -175,6 +185,10 @@ RunRecord Engine::Run() {
     lr.src = scenario_.vehicles[static_cast<std::size_t>(leader_index_[i])].id;
     lr.dst = agents_[i]->id();
     lr.counters = links_[i]->counters();
+    lr.delay_mean_s = lr.counters.delay_mean_s;
+    lr.delay_p50_s = lr.counters.delay_p50_s;
+    lr.delay_p99_s = lr.counters.delay_p99_s;
+    lr.delay_max_s = lr.counters.delay_max_s;
     rec.links.push_back(lr);
   }
   return rec;

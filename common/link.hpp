@@ -23,6 +23,8 @@ struct LinkCounters {
   std::uint64_t in_flight = 0;
   std::uint64_t duplicated = 0;
   std::map<std::string, std::uint64_t> dropped_by_reason;
+  // Delay t_rx - t_tx of delivered samples (s).
+  double delay_mean_s = 0.0, delay_p50_s = 0.0, delay_p99_s = 0.0, delay_max_s = 0.0;
 };
 
 class Link {

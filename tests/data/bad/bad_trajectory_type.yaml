@@ -1,0 +1,11 @@
+# An unknown trajectory type.
+name: base
+duration_s: 60
+step_ms: 10
+vehicle_file: ../../../deploy/vehicles/remus100.yaml
+leader_trajectory: {type: spiral, origin_m: [0, 0, 5]}
+vehicles:
+  - id: 1
+  - id: 2
+    leader: 1
+    offset_m: [8, 8, 0]

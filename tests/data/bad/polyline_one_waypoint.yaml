@@ -1,0 +1,14 @@
+# A polyline needs at least two waypoints.
+name: base
+duration_s: 60
+step_ms: 10
+vehicle_file: ../../../deploy/vehicles/remus100.yaml
+leader_trajectory:
+  type: polyline
+  waypoints_m: [[0, 0, 5]]
+  speed_mps: 1
+vehicles:
+  - id: 1
+  - id: 2
+    leader: 1
+    offset_m: [8, 8, 0]

@@ -1,0 +1,7 @@
+# vehicles must be a list.
+name: base
+duration_s: 60
+step_ms: 10
+vehicle_file: ../../../deploy/vehicles/remus100.yaml
+leader_trajectory: {type: line, origin_m: [0, 0, 5], velocity_mps: [1, 0.5, 0]}
+vehicles: {id: 1}
