@@ -6,18 +6,19 @@
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 
 #include "auvsim_msgs.h"
 #include "common/config.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/samples.hpp"
+#include "idl/bridge/startup.hpp"
 
 namespace auvsim {
 
 namespace {
 double WallNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
@@ -46,7 +47,39 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   position_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionTx);
   truth_writer_ = participant_->CreateWriter(dds::TopicKind::kTruth);
   if (spec_->leader) rx_reader_ = participant_->CreatePositionRxReader(options.id);
-  if (!options_.ready_file.empty()) std::ofstream(options_.ready_file) << "ready\n";
+}
+
+bool AgentNode::WaitForPeers() {
+  const double deadline = WallNow() + options_.discovery_timeout_s;
+  while (!stop_.load()) {
+    eprosima::fastdds::dds::PublicationMatchedStatus pos{}, truth{};
+    position_writer_->get_publication_matched_status(pos);
+    truth_writer_->get_publication_matched_status(truth);
+    bool ok = pos.current_count >= 1 && truth.current_count >= 1;
+    if (rx_reader_ != nullptr) {
+      eprosima::fastdds::dds::SubscriptionMatchedStatus rx{};
+      rx_reader_->get_subscription_matched_status(rx);
+      ok = ok && rx.current_count >= 1;
+    }
+    if (ok) {
+      TouchReadyFile(options_.ready_file);
+      return true;
+    }
+    if (WallNow() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+bool AgentNode::WaitForEpoch() {
+  if (options_.epoch_file.empty()) return true;
+  double epoch = 0.0;
+  if (!WaitForEpochFile(options_.epoch_file, stop_, options_.discovery_timeout_s + 30.0, epoch)) {
+    return false;
+  }
+  options_.epoch = epoch;
+  clock_.Reset(epoch, options_.time_scale);
+  return true;
 }
 
 AgentNode::~AgentNode() = default;
@@ -98,11 +131,12 @@ void AgentNode::PublishTruth(double t) {
 }
 
 void AgentNode::LogStatus(double t) const {
-  spdlog::info("t={:.1f} ticks={} overruns={} worst_tick={:.2f}ms accepted={} stale={} "
-               "rejected={} info_age={:.3f}s",
-               t, counters_.ticks, counters_.overruns, counters_.worst_tick_s * 1e3,
-               input_.counters().accepted, input_.counters().stale, input_.counters().rejected,
-               spec_->leader ? input_.InformationAge(t) : 0.0);
+  spdlog::info(
+      "t={:.1f} ticks={} overruns={} worst_tick={:.2f}ms accepted={} stale={} "
+      "rejected={} info_age={:.3f}s",
+      t, counters_.ticks, counters_.overruns, counters_.worst_tick_s * 1e3,
+      input_.counters().accepted, input_.counters().stale, input_.counters().rejected,
+      spec_->leader ? input_.InformationAge(t) : 0.0);
 }
 
 int AgentNode::Run() {
@@ -176,8 +210,7 @@ void AgentNode::WriteStats() const {
   if (options_.stats_out.empty()) return;
   std::ofstream f(options_.stats_out);
   f << "{\"id\": " << options_.id << ", \"ticks\": " << counters_.ticks
-    << ", \"overruns\": " << counters_.overruns
-    << ", \"worst_tick_s\": " << counters_.worst_tick_s
+    << ", \"overruns\": " << counters_.overruns << ", \"worst_tick_s\": " << counters_.worst_tick_s
     << ", \"wake_late_p50_s\": " << wake_late_.Quantile(0.5)
     << ", \"wake_late_p99_s\": " << wake_late_.Quantile(0.99)
     << ", \"wake_late_max_s\": " << wake_late_.max()

@@ -25,8 +25,10 @@ struct AgentOptions {
   double time_scale = 1.0;
   double duration_s = -1.0;  // < 0: the scenario's duration
   dds::Transport transport = dds::Transport::kSharedMemory;
-  std::string stats_out;     // write loop statistics (JSON) here at exit, if set
-  std::string ready_file;    // touch this file once the DDS entities exist, if set
+  std::string stats_out;   // write loop statistics (JSON) here at exit, if set
+  std::string ready_file;  // touch this file once every writer and reader has matched
+  std::string epoch_file;  // if set, wait for it and read the epoch from it (the launcher's)
+  double discovery_timeout_s = 30.0;
 };
 
 /// Loop and link counters, published with truth and logged at 1 Hz.
@@ -44,8 +46,13 @@ class AgentNode {
   AgentNode(const AgentOptions& options, std::atomic<bool>& stop);
   ~AgentNode();
 
-  /// Runs the loop until the duration is reached or Stop(). Returns the exit status:
-  /// 0 done, 1 the vehicle diverged.
+  /// Waits until the position and truth writers (and a follower's position_rx reader) have
+  /// matched their peers, then creates the ready file. False on timeout or stop.
+  bool WaitForPeers();
+  /// Waits for the epoch file, if one was given. False on timeout or stop.
+  bool WaitForEpoch();
+  /// Runs the loop until the duration is reached or a stop is requested. Returns the exit
+  /// status: 0 done, 1 the vehicle diverged.
   int Run();
 
  private:
@@ -64,8 +71,8 @@ class AgentNode {
   SimClock clock_;
   std::atomic<bool>& stop_;
   AgentCounters counters_;
-  LatencyHistogram wake_late_;     // wake-up lateness after each deadline (s, wall)
-  LatencyHistogram tick_duration_; // compute time of each tick (s, wall)
+  LatencyHistogram wake_late_;      // wake-up lateness after each deadline (s, wall)
+  LatencyHistogram tick_duration_;  // compute time of each tick (s, wall)
   std::uint32_t seq_ = 0;
   double next_position_t_ = 0.0;
   double next_truth_t_ = 0.0;

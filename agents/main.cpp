@@ -23,15 +23,18 @@ int main(int argc, char** argv) {
   o.epoch = static_cast<double>(std::time(nullptr));
   app.add_option("--scenario", o.scenario_path, "scenario file")->required();
   app.add_option("--id", o.id, "vehicle id in the scenario")->required();
-  app.add_option("--domain", o.domain, "DDS domain id of this run")->required()->check(
-      CLI::Range(0, 232));
+  app.add_option("--domain", o.domain, "DDS domain id of this run")
+      ->required()
+      ->check(CLI::Range(0, 232));
   app.add_option("--epoch", o.epoch, "UNIX time (s) of sim time 0 (default: now)");
   app.add_option("--time-scale", o.time_scale, "sim seconds per real second")
       ->check(CLI::PositiveNumber);
   app.add_option("--duration", o.duration_s, "stop at this sim time (default: the scenario's)");
   app.add_option("--transport", transport, "profile | shm | loopback | udp");
   app.add_option("--stats-out", o.stats_out, "write loop statistics (JSON) here at exit");
-  app.add_option("--ready-file", o.ready_file, "create this file once DDS is set up");
+  app.add_option("--ready-file", o.ready_file, "create this file once DDS peers have matched");
+  app.add_option("--epoch-file", o.epoch_file,
+                 "wait for this file and read the epoch from it (instead of --epoch)");
   try {
     app.parse(argc, argv);
     o.transport = auvsim::dds::ParseTransport(transport);
@@ -59,6 +62,16 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
     return 2;
+  }
+  if (!node->WaitForPeers()) {
+    if (g_stop.load()) return 0;
+    spdlog::critical("discovery timed out: the link emulator or monitor is not there");
+    return 3;
+  }
+  if (!node->WaitForEpoch()) {
+    if (g_stop.load()) return 0;
+    spdlog::critical("no epoch received from {}", o.epoch_file);
+    return 3;
   }
   const int rc = node->Run();
   node.reset();

@@ -6,3 +6,12 @@ foreach(src IN LISTS AUVSIM_BENCHES)
   target_compile_definitions(${name} PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   auvsim_warnings(${name})
 endforeach()
+
+# relay_latency: a bench command (not Google Benchmark) that starts a real link_emulator.
+if(AUVSIM_BUILD_DDS)
+  add_executable(relay_latency relay_latency.cpp)
+  target_link_libraries(relay_latency PRIVATE auvsim::dds auvsim::core CLI11::CLI11)
+  target_compile_definitions(relay_latency PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  auvsim_warnings(relay_latency)
+  add_dependencies(relay_latency link_emulator)
+endif()

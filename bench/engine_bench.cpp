@@ -21,9 +21,7 @@ void BM_FollowerRk4Step(benchmark::State& state) {
   double t = 0.0;
   const double dt = sc.step_s;
   for (auto _ : state) {
-    auvsim::Rk4Step(agent, t, dt, x, [t](double s) {
-      return auvsim::Vec3(s, 0.5 * s, 5.0);
-    });
+    auvsim::Rk4Step(agent, t, dt, x, [t](double s) { return auvsim::Vec3(s, 0.5 * s, 5.0); });
     t += dt;
     if (t > 100.0) {  // keep the state in the operating range
       t = 0.0;

@@ -56,8 +56,8 @@ AgentEval VehicleAgent::Evaluate(double t, const AgentVector& x, const Vec3& p_l
     e.desired = trajectory_->Eval(t);
   } else {
     const VirtualTrajectoryState vt = UnpackVirtual(x);
-    const VirtualTrajectoryRates r = VirtualTrajectoryDot(spec_.virtual_gains, vt, p_leader,
-                                                          spec_.offset_m);
+    const VirtualTrajectoryRates r =
+        VirtualTrajectoryDot(spec_.virtual_gains, vt, p_leader, spec_.offset_m);
     e.desired.p = vt.p_NV;  // the follower tracks its virtual trajectory, eq. (31)
     e.desired.v = r.v_v;
     e.desired.a = r.v_v_dot;

@@ -68,8 +68,10 @@ class VehicleAgent {
 template <typename LeaderAt>
 void Rk4Step(VehicleAgent& agent, double t, double dt, AgentVector& x, LeaderAt&& leader_at) {
   const AgentVector k1 = agent.Evaluate(t, x, leader_at(t)).x_dot;
-  const AgentVector k2 = agent.Evaluate(t + 0.5 * dt, x + 0.5 * dt * k1, leader_at(t + 0.5 * dt)).x_dot;
-  const AgentVector k3 = agent.Evaluate(t + 0.5 * dt, x + 0.5 * dt * k2, leader_at(t + 0.5 * dt)).x_dot;
+  const AgentVector k2 =
+      agent.Evaluate(t + 0.5 * dt, x + 0.5 * dt * k1, leader_at(t + 0.5 * dt)).x_dot;
+  const AgentVector k3 =
+      agent.Evaluate(t + 0.5 * dt, x + 0.5 * dt * k2, leader_at(t + 0.5 * dt)).x_dot;
   const AgentVector k4 = agent.Evaluate(t + dt, x + dt * k3, leader_at(t + dt)).x_dot;
   x += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   agent.CommitStep(t + dt, x, leader_at(t + dt));

@@ -9,8 +9,8 @@
 
 namespace auvsim {
 
-ChannelLink::ChannelLink(const channel::LinkProfile& profile, std::uint64_t scenario_seed,
-                         int src, int dst)
+ChannelLink::ChannelLink(const channel::LinkProfile& profile, std::uint64_t scenario_seed, int src,
+                         int dst)
     : dst_(dst), model_(profile, channel::LinkSeed(scenario_seed, src, dst)) {}
 
 void ChannelLink::Send(const PositionSample& s, double t_now, double range_m) {
@@ -59,7 +59,8 @@ channel::LinkProfile LoadScenarioProfile(const Scenario& sc, const std::string& 
   if (name == "ideal") return channel::IdealProfile();
   std::vector<fs::path> dirs;
   if (const char* env = std::getenv("AUVSIM_PROFILES_DIR")) dirs.emplace_back(env);
-  if (!sc.source_file.empty()) dirs.push_back(fs::path(sc.source_file).parent_path() / ".." / "profiles");
+  if (!sc.source_file.empty())
+    dirs.push_back(fs::path(sc.source_file).parent_path() / ".." / "profiles");
   if (!extra_dir.empty()) dirs.emplace_back(extra_dir);
   const fs::path as_path(name);
   std::error_code ec;

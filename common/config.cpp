@@ -16,6 +16,9 @@
 //       lawnmower: origin_m*, leg_length_m*, spacing_m*, legs*, speed_mps*, heading_deg (0)
 //   communication: {mode: continuous|sampled, rate_hz, link_profile}
 //   metrics: {transient_s, settle_threshold_m, tolerance_m}
+//   link_schedule: list of {at_s* (>= 0), duration_s (> 0; absent: until the end),
+//                  links* (all | S-D | vehicle:N, naming links of the formation),
+//                  profile* (a profile name or path, or an inline profile mapping)}
 //   vehicles*: list of {id*, leader (absent: the global leader), offset_m (* for followers),
 //               leader_input: hold|predict, virtual_init: follower_position|zero,
 //               initial: {position_m, euler_deg, nu (6)}, controller: {any controller key}}
@@ -41,7 +44,9 @@
 #include <string_view>
 #include <utility>
 
+#include "common/channel/link_profile.hpp"
 #include "common/formation.hpp"
+#include "common/link_schedule.hpp"
 
 namespace auvsim {
 namespace {
@@ -793,6 +798,76 @@ void ReadVehicleSpec(Ctx& ctx, const YAML::Node& node, const std::string& path,
   m.Finish();
 }
 
+/// Copies a profile's issues into the scenario's (they keep their own file, key path, line).
+void AddProfileIssues(Ctx& ctx, const channel::ProfileError& e) {
+  for (const auto& i : e.issues()) {
+    ctx.issues->push_back(ConfigIssue{i.file, i.key_path, i.line, 0, i.message});
+  }
+}
+
+void ReadLinkSchedule(MapView& parent, const std::string& base_dir, bool links_known, Scenario* s) {
+  const auto node = parent.Get("link_schedule");
+  if (!node) return;
+  Ctx& ctx = parent.ctx();
+  const YAML::Node& list = *node;
+  if (!list.IsSequence()) {
+    ctx.Add(list.Mark(), "link_schedule",
+            "expected a list of {at_s, duration_s, links, profile}, got " + KindOf(list));
+    return;
+  }
+  const std::vector<LinkKey> links = ScenarioLinks(*s);
+  const auto dirs = ProfileSearchDirs((std::filesystem::path(base_dir) / "scenario").string());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string path = Index("link_schedule", i);
+    MapView m(ctx, list[i], path, {"at_s", "duration_s", "links", "profile"});
+    if (!m.valid()) continue;
+    LinkScheduleEntry e;
+    e.line = LineOf(list[i].Mark());
+    Field<double>(m, "at_s", &e.at_s, true, kNonNegative);
+    double duration = 0.0;
+    if (Field<double>(m, "duration_s", &duration, false, kPositive)) e.duration_s = duration;
+    if (const auto sel = m.Require("links");
+        sel && ReadString(ctx, *sel, m.Path("links"), &e.links) && links_known) {
+      const LinkSelection chosen = SelectLinks(e.links, links);
+      if (!chosen.ok()) ctx.Add(sel->Mark(), m.Path("links"), chosen.error);
+    }
+    if (const auto prof = m.Require("profile")) {
+      const std::string ppath = m.Path("profile");
+      if (prof->IsMap()) {
+        try {
+          channel::LinkProfile p = channel::ParseLinkProfileNode(*prof, ctx.file, ppath);
+          if (!(*prof)["name"]) p.name = path;
+          e.profile_yaml = channel::LinkProfileToYaml(p);
+        } catch (const channel::ProfileError& err) {
+          AddProfileIssues(ctx, err);
+        }
+      } else if (prof->IsScalar()) {
+        ReadString(ctx, *prof, ppath, &e.profile_ref);
+        try {
+          e.profile_yaml =
+              channel::LinkProfileToYaml(LoadProfileRef(e.profile_ref, dirs, base_dir));
+        } catch (const channel::ProfileError& err) {
+          const bool not_found = err.issues().size() == 1 && err.issues()[0].line == 0;
+          if (not_found) {
+            ctx.Add(prof->Mark(), ppath, err.issues()[0].message);
+          } else {
+            ctx.Add(prof->Mark(), ppath,
+                    "profile '" + e.profile_ref + "' is not valid (" +
+                        std::to_string(err.issues().size()) + " issue(s), listed with its file)");
+            AddProfileIssues(ctx, err);
+          }
+        }
+      } else {
+        ctx.Add(
+            prof->Mark(), ppath,
+            "expected a profile name or path, or an inline profile mapping, got " + KindOf(*prof));
+      }
+    }
+    m.Finish();
+    s->link_schedule.push_back(std::move(e));
+  }
+}
+
 /// A rate in Hz must be at most one per step. `given`: written in the file (else the default).
 void CheckRate(const Ctx& ctx, const std::string& path, double rate_hz, double step_s, bool given) {
   if (!(rate_hz > 0.0)) return;  // positivity is checked where the value is read
@@ -806,7 +881,8 @@ void CheckRate(const Ctx& ctx, const std::string& path, double rate_hz, double s
 void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir, Scenario* s) {
   MapView m(ctx, root, "",
             {"name", "seed", "duration_s", "step_ms", "record_hz", "monitor_hz", "vehicle_file",
-             "vehicle", "controller", "leader_trajectory", "communication", "metrics", "vehicles"});
+             "vehicle", "controller", "leader_trajectory", "communication", "metrics", "vehicles",
+             "link_schedule"});
   if (!m.valid()) return;
 
   Field<std::string>(m, "name", &s->name, false,
@@ -892,6 +968,8 @@ void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir,
       }
     }
   }
+  // Selectors name links of the formation: checkable once every vehicle's references are.
+  ReadLinkSchedule(m, base_dir, vehicles_ok && checkable.size() == s->vehicles.size(), s);
   m.Finish();
 
   // Cross-key consistency (only between values that were read correctly).
@@ -1199,6 +1277,20 @@ std::string DumpScenario(const Scenario& s) {
   EmitKeyNum(out, "settle_threshold_m", s.metrics.settle_threshold_m);
   EmitKeyNum(out, "tolerance_m", s.metrics.tolerance_m);
   out << YAML::EndMap;
+
+  if (!s.link_schedule.empty()) {
+    out << YAML::Key << "link_schedule" << YAML::Value << YAML::BeginSeq;
+    for (const auto& e : s.link_schedule) {
+      out << YAML::BeginMap;
+      EmitKeyNum(out, "at_s", e.at_s);
+      if (e.duration_s) EmitKeyNum(out, "duration_s", *e.duration_s);
+      out << YAML::Key << "links" << YAML::Value << e.links;
+      // Inline, as resolved: the dump runs the same profile wherever it is read.
+      out << YAML::Key << "profile" << YAML::Value << YAML::Load(e.profile_yaml);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
 
   out << YAML::Key << "vehicles" << YAML::Value << YAML::BeginSeq;
   for (const auto& v : s.vehicles) {

@@ -18,7 +18,7 @@ TrackingController::TrackingController(const VehicleModel& model, const Tracking
     : model_(&model), gains_(gains) {
   const double delta = gains.rho_x_m;
   if (!(std::abs(delta) > 0.0)) throw std::invalid_argument("rho_x_m must be non-zero");
-  rho_ = Vec3(delta, 0.0, 0.0);  // eq. (6)
+  rho_ = Vec3(delta, 0.0, 0.0);                            // eq. (6)
   P_ << 1.0, 0.0, 0.0, 0.0, 0.0, -delta, 0.0, delta, 0.0;  // eq. (10)
   // P^-1 [x, y, z] = [x, z/delta, -y/delta] (paper/NOTES.md item 4).
   Pinv_ << 1.0, 0.0, 0.0, 0.0, 0.0, 1.0 / delta, 0.0, -1.0 / delta, 0.0;
@@ -76,9 +76,9 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
   nu_e(0) -= out.y_d(0);
   nu_e(4) -= out.y_d(1);
   nu_e(5) -= out.y_d(2);
-  out.s = gains_.h * nu_e;  // eq. (13)
+  out.s = gains_.h * nu_e;                                                    // eq. (13)
   const Vec3 F = gains_.xi * (out.s / gains_.kappa).array().tanh().matrix();  // eq. (17)
-  out.N = model_->N(R_NB, x.nu);                            // eq. (5)
+  out.N = model_->N(R_NB, x.nu);                                              // eq. (5)
 
   switch (gains_.nu_dot_d) {
     case NuDotDMode::kExact: {
@@ -113,10 +113,10 @@ VirtualTrajectoryRates VirtualTrajectoryDot(const VirtualTrajectoryGains& k,
   VirtualTrajectoryRates r;
   const Eigen::Array3d t1 = (x.eps.array() / k.lambda.array()).tanh();
   const Eigen::Array3d t2 = (x.eps.array() / k.mu.array()).tanh();
-  const Eigen::Array3d alpha1 = k.lambda.array() * t1;  // alpha_1(eps), eq. (21)
-  const Eigen::Array3d alpha2 = k.mu.array() * t2;      // alpha_2(eps), eq. (22)
-  const Vec3 e_v = x.p_NV - (p_NL_N + d_N);             // e_v = eta1v - eta1fd
-  const Vec3 r_e = e_v + x.eps;                         // eq. (20)
+  const Eigen::Array3d alpha1 = k.lambda.array() * t1;         // alpha_1(eps), eq. (21)
+  const Eigen::Array3d alpha2 = k.mu.array() * t2;             // alpha_2(eps), eq. (22)
+  const Vec3 e_v = x.p_NV - (p_NL_N + d_N);                    // e_v = eta1v - eta1fd
+  const Vec3 r_e = e_v + x.eps;                                // eq. (20)
   r.eps_dot = (-alpha1 - k.K.array() * r_e.array()).matrix();  // eq. (21)
   r.v_v = (alpha1 + alpha2).matrix();                          // eq. (22)
   r.v_v_dot = ((1.0 - t1.square()) + (1.0 - t2.square())).matrix().cwiseProduct(r.eps_dot);  // (32)

@@ -31,7 +31,7 @@ struct DesiredRateMemory {
   double t_prev = 0.0;
   Vec3 y_last = Vec3::Zero();  // at t_last (the current step's start)
   double t_last = 0.0;
-  int count = 0;               // completed updates; the difference is used from 2 on
+  int count = 0;  // completed updates; the difference is used from 2 on
   void Push(const Vec3& y, double t) {
     y_prev = y_last;
     t_prev = t_last;
@@ -43,12 +43,12 @@ struct DesiredRateMemory {
 
 /// Everything the tracking law computes, for logging and tests.
 struct TrackingOutput {
-  Vec3 u = Vec3::Zero();        // [tauX, tauM, tauN], eq. (15)
-  Vec6 tau = Vec6::Zero();      // B^T u
-  Vec3 sigma = Vec3::Zero();    // eq. (6)
-  Vec3 y_d = Vec3::Zero();      // desired [u q r], eq. (9)
-  Vec3 s = Vec3::Zero();        // sliding surface, eq. (13)
-  Vec6 N = Vec6::Zero();        // N(eta, nu), eq. (5), reused by the plant
+  Vec3 u = Vec3::Zero();      // [tauX, tauM, tauN], eq. (15)
+  Vec6 tau = Vec6::Zero();    // B^T u
+  Vec3 sigma = Vec3::Zero();  // eq. (6)
+  Vec3 y_d = Vec3::Zero();    // desired [u q r], eq. (9)
+  Vec3 s = Vec3::Zero();      // sliding surface, eq. (13)
+  Vec6 N = Vec6::Zero();      // N(eta, nu), eq. (5), reused by the plant
 };
 
 class TrackingController {
@@ -71,12 +71,12 @@ class TrackingController {
   TrackingGains gains_;
   Vec3 rho_;
   Mat3 P_, Pinv_;
-  Mat36 E_;             // E nu = [0, v, w]
-  Mat3 hBt_;            // h B^T (identity for the paper's h)
-  Mat36 H_Minv_;        // (h + h B^T P^-1 E) M^-1
-  Mat3 G_exact_inv_;    // ((h + h B^T P^-1 E) M^-1 B^T)^-1
-  Mat36 A_;             // h M^-1
-  Mat3 ABt_inv_;        // (A B^T)^-1, eq. (18) corrected
+  Mat36 E_;           // E nu = [0, v, w]
+  Mat3 hBt_;          // h B^T (identity for the paper's h)
+  Mat36 H_Minv_;      // (h + h B^T P^-1 E) M^-1
+  Mat3 G_exact_inv_;  // ((h + h B^T P^-1 E) M^-1 B^T)^-1
+  Mat36 A_;           // h M^-1
+  Mat3 ABt_inv_;      // (A B^T)^-1, eq. (18) corrected
 };
 
 /// Follower virtual-trajectory state: eps of (20)-(21) and eta1v of (19), in NED.

@@ -1,11 +1,11 @@
 #include "common/engine.hpp"
 
-#include "common/channel_link.hpp"
-
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include "common/channel_link.hpp"
 
 namespace auvsim {
 
@@ -18,9 +18,13 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
   for (const VehicleSpec& spec : scenario_.vehicles) {
     agents_.push_back(std::make_unique<VehicleAgent>(scenario_, spec, trajectory_));
   }
-  if (!options_.make_link && !continuous_ && scenario_.communication.link_profile != "ideal") {
+  const bool scheduled = !continuous_ && !scenario_.link_schedule.empty();
+  if (!options_.make_link && !continuous_ &&
+      (scenario_.communication.link_profile != "ideal" || scheduled)) {
     // The scenario's channel, the same model and per-link seeds the link emulator uses.
-    const channel::LinkProfile profile = LoadScenarioProfile(scenario_);
+    const channel::LinkProfile profile = scenario_.communication.link_profile == "ideal"
+                                             ? channel::IdealProfile()
+                                             : LoadScenarioProfile(scenario_);
     const std::uint64_t seed = scenario_.seed;
     options_.make_link = [profile, seed](int src, int dst) -> std::unique_ptr<Link> {
       return std::make_unique<ChannelLink>(profile, seed, src, dst);
@@ -43,6 +47,22 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
     links_[i] = options_.make_link ? options_.make_link(*spec.leader, spec.id)
                                    : std::make_unique<IdealLink>();
   }
+  if (scheduled) {
+    // The same schedule semantics as the link emulator (link_schedule.hpp), over the links in
+    // ScenarioLinks order (vehicle order).
+    std::vector<LinkKey> keys;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!links_[i]) continue;
+      keys.push_back({*scenario_.vehicles[i].leader, scenario_.vehicles[i].id});
+      schedule_vehicle_.push_back(i);
+    }
+    const auto* first =
+        keys.empty() ? nullptr : dynamic_cast<ChannelLink*>(links_[schedule_vehicle_[0]].get());
+    channel::LinkProfile base =
+        first != nullptr ? first->model().profile() : channel::IdealProfile();
+    schedule_ = std::make_unique<LinkScheduler>(std::move(keys), std::move(base));
+    schedule_->AddScenarioSchedule(scenario_);
+  }
   x_.resize(n);
   for (std::size_t i = 0; i < n; ++i) x_[i] = agents_[i]->InitialState();
   stage_ = k1_ = k2_ = k3_ = k4_ = x_;
@@ -57,8 +77,19 @@ Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
   return in.has_sample() ? in.Estimate(t) : agents_[i]->NoInformationLeader(stage[i]);
 }
 
+void Engine::ApplySchedule() {
+  if (!schedule_) return;
+  for (const LinkProfileChange& c : schedule_->Advance(t_)) {
+    auto* link = dynamic_cast<ChannelLink*>(links_[schedule_vehicle_[c.link]].get());
+    if (link == nullptr) continue;  // a custom factory's link: profiles do not apply
+    link->SetProfile(*c.profile);
+    events_.push_back(RunEvent{c.t, "link_profile", c.Describe()});
+  }
+}
+
 void Engine::Exchange() {
   if (continuous_) return;
+  ApplySchedule();
   const std::size_t n = agents_.size();
   const double period = 1.0 / scenario_.communication.rate_hz;
   // Leaders send at t = k / rate_hz (the first step at or after each instant).
@@ -80,9 +111,8 @@ void Engine::Exchange() {
       links_[i]->Send(s, t_, range);
     }
     LeaderInput& in = inputs_[i];
-    links_[i]->Deliver(t_, [&in, this](const PositionSample& s, double /*t_rx*/) {
-      in.Offer(s, t_);
-    });
+    links_[i]->Deliver(t_,
+                       [&in, this](const PositionSample& s, double /*t_rx*/) { in.Offer(s, t_); });
   }
   if (send) {
     for (std::size_t i = 0; i < n; ++i) ++seq_[i];
@@ -101,13 +131,15 @@ void Engine::Step() {
   }
   for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + 0.5 * dt * k1_[i];
   for (std::size_t i = 0; i < n; ++i) {
-    k2_[i] = agents_[i]->Evaluate(t + 0.5 * dt, stage_[i],
-                                  LeaderPositionAt(i, t + 0.5 * dt, stage_)).x_dot;
+    k2_[i] = agents_[i]
+                 ->Evaluate(t + 0.5 * dt, stage_[i], LeaderPositionAt(i, t + 0.5 * dt, stage_))
+                 .x_dot;
   }
   for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + 0.5 * dt * k2_[i];
   for (std::size_t i = 0; i < n; ++i) {
-    k3_[i] = agents_[i]->Evaluate(t + 0.5 * dt, stage_[i],
-                                  LeaderPositionAt(i, t + 0.5 * dt, stage_)).x_dot;
+    k3_[i] = agents_[i]
+                 ->Evaluate(t + 0.5 * dt, stage_[i], LeaderPositionAt(i, t + 0.5 * dt, stage_))
+                 .x_dot;
   }
   for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + dt * k3_[i];
   for (std::size_t i = 0; i < n; ++i) {
@@ -131,8 +163,7 @@ void Engine::CheckFinite() {
     if (!x.allFinite() || speed > options_.max_speed_mps) {
       std::ostringstream os;
       os << "vehicle " << agents_[i]->id() << " diverged at t = " << t_ << " s ("
-         << (x.allFinite() ? "speed " + std::to_string(speed) + " m/s" : "non-finite state")
-         << ")";
+         << (x.allFinite() ? "speed " + std::to_string(speed) + " m/s" : "non-finite state") << ")";
       failure_ = os.str();
       return;
     }
@@ -174,6 +205,7 @@ RunRecord Engine::Run() {
     if (diverged()) break;
   }
   if (!diverged() && options_.record && step_index_ % record_every == 0) Record(rec);
+  rec.events.insert(rec.events.end(), events_.begin(), events_.end());
   if (diverged()) {
     rec.complete = false;
     rec.diverged = true;

@@ -13,6 +13,7 @@
 #include "common/agent.hpp"
 #include "common/leader_input.hpp"
 #include "common/link.hpp"
+#include "common/link_schedule.hpp"
 #include "common/run_record.hpp"
 #include "common/scenario.hpp"
 
@@ -43,9 +44,12 @@ class Engine {
   [[nodiscard]] std::size_t size() const { return agents_.size(); }
   [[nodiscard]] bool diverged() const { return !failure_.empty(); }
   [[nodiscard]] const std::string& failure() const { return failure_; }
+  /// Profile changes applied so far (scenario link_schedule), as recorded in RunRecord.events.
+  [[nodiscard]] const std::vector<RunEvent>& events() const { return events_; }
 
  private:
-  void Exchange();                 // sampled mode: send due samples, deliver due ones
+  void Exchange();       // sampled mode: send due samples, deliver due ones
+  void ApplySchedule();  // sampled mode: switch link profiles (link_schedule)
   void Record(RunRecord& rec) const;
   [[nodiscard]] Vec3 LeaderPositionAt(std::size_t i, double t,
                                       const std::vector<AgentVector>& stage) const;
@@ -59,6 +63,10 @@ class Engine {
   std::vector<LeaderInput> inputs_;
   std::vector<std::unique_ptr<Link>> links_;  // links_[i]: leader(i) -> i, null for the leader
   std::vector<std::uint32_t> seq_;
+  // The scenario's link_schedule over the ChannelLinks (empty when there is none).
+  std::unique_ptr<LinkScheduler> schedule_;
+  std::vector<std::size_t> schedule_vehicle_;  // schedule link index -> vehicle index
+  std::vector<RunEvent> events_;
   std::vector<AgentVector> x_, stage_, k1_, k2_, k3_, k4_;
   double t_ = 0.0;
   long step_index_ = 0;

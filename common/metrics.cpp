@@ -20,8 +20,8 @@ Vec3 OffsetToGlobalLeader(const Scenario& sc, int id) {
 std::vector<bool> Validity(const RunRecord& rec, std::size_t i, int other) {
   std::vector<bool> ok(rec.t.size());
   for (std::size_t k = 0; k < rec.t.size(); ++k) {
-    ok[k] = rec.rows[k][i].valid &&
-            (other < 0 || rec.rows[k][static_cast<std::size_t>(other)].valid);
+    ok[k] =
+        rec.rows[k][i].valid && (other < 0 || rec.rows[k][static_cast<std::size_t>(other)].valid);
   }
   return ok;
 }
@@ -79,7 +79,8 @@ ErrorStats Summarise(const std::vector<double>& t, const std::vector<Vec3>& e,
   if (any) {
     if (!last_above) {
       s.settle_time_s = 0.0;
-    } else if (*last_above < t.back()) {
+    } else if (*last_above < t.back() - std::max(1.0, 0.05 * (t.back() - t.front()))) {
+      // settled, and stayed settled for a meaningful stretch at the end of the run
       // settled at the first sample after the last excursion
       for (std::size_t k = 0; k < t.size(); ++k) {
         if (t[k] > *last_above) {

@@ -48,8 +48,8 @@ json Stats(const ErrorStats& s) {
 
 void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec) {
   std::ofstream f = OpenOrThrow(path);
-  static const char* kCols[] = {"x", "y",  "z",  "phi",  "theta", "psi", "u",  "v", "w",
-                                "p", "q",  "r",  "tauX", "tauM",  "tauN", "xd", "yd", "zd"};
+  static const char* kCols[] = {"x", "y", "z", "phi",  "theta", "psi",  "u",  "v",  "w",
+                                "p", "q", "r", "tauX", "tauM",  "tauN", "xd", "yd", "zd"};
   f << "t";
   for (int id : rec.ids) {
     for (const char* c : kCols) f << ',' << id << '.' << c;
@@ -100,8 +100,8 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
   j["simulated_s"] = rec.t.empty() ? 0.0 : rec.t.back();
   j["step_s"] = sc.step_s;
   j["communication"] = {
-      {"mode", sc.communication.mode == CommunicationSpec::Mode::kContinuous ? "continuous"
-                                                                             : "sampled"},
+      {"mode",
+       sc.communication.mode == CommunicationSpec::Mode::kContinuous ? "continuous" : "sampled"},
       {"rate_hz", sc.communication.rate_hz},
       {"link_profile", sc.communication.link_profile}};
   j["metrics_window"] = {{"transient_s", sc.metrics.transient_s},
@@ -126,13 +126,11 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
     vehicles.push_back(jv);
   }
   j["vehicles"] = vehicles;
-  j["formation"] = {{"leader_rms_m", Num(m.leader_rms)},
-                    {"worst_pair_rms_m", Num(m.worst_pair_rms)},
-                    {"worst_pair_id", m.worst_pair_id},
-                    {"worst_pair_max_m", Num(m.worst_pair_max)},
-                    {"shape_rms_m", Num(m.shape_rms)},
-                    {"shape_max_m", Num(m.shape_max)},
-                    {"converged", m.converged}};
+  j["formation"] = {
+      {"leader_rms_m", Num(m.leader_rms)}, {"worst_pair_rms_m", Num(m.worst_pair_rms)},
+      {"worst_pair_id", m.worst_pair_id},  {"worst_pair_max_m", Num(m.worst_pair_max)},
+      {"shape_rms_m", Num(m.shape_rms)},   {"shape_max_m", Num(m.shape_max)},
+      {"converged", m.converged}};
   json links = json::array();
   for (const LinkRecord& l : rec.links) {
     json reasons = json::object();
@@ -149,15 +147,17 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
                      {"duplicated", l.counters.duplicated},
                      {"unintended_gaps", l.unintended_gaps},
                      {"delivery_ratio", ratio},
-                     {"delay_s", {{"mean", Num(l.delay_mean_s)},
-                                  {"p50", Num(l.delay_p50_s)},
-                                  {"p99", Num(l.delay_p99_s)},
-                                  {"max", Num(l.delay_max_s)}}},
+                     {"delay_s",
+                      {{"mean", Num(l.delay_mean_s)},
+                       {"p50", Num(l.delay_p50_s)},
+                       {"p99", Num(l.delay_p99_s)},
+                       {"max", Num(l.delay_max_s)}}},
                      {"dropped_by_reason", reasons}});
   }
   j["links"] = links;
   json events = json::array();
-  for (const RunEvent& e : rec.events) events.push_back({{"t", e.t}, {"kind", e.kind}, {"text", e.text}});
+  for (const RunEvent& e : rec.events)
+    events.push_back({{"t", e.t}, {"kind", e.kind}, {"text", e.text}});
   j["events"] = events;
   json numbers = json::object();
   for (const auto& [k, v] : rec.numbers) numbers[k] = Num(v);

@@ -44,10 +44,10 @@ struct RunRecord {
   std::vector<std::vector<TruthRow>> rows;  // rows[k][i]: vehicle ids[i] at t[k]
   std::vector<LinkRecord> links;
   std::vector<RunEvent> events;
-  bool complete = true;    // false: the run ended early (killed, diverged, stopped)
+  bool complete = true;  // false: the run ended early (killed, diverged, stopped)
   bool diverged = false;
-  std::string failure;     // why the run failed, empty if it did not
-  std::string mode;        // "in_process" or "distributed"
+  std::string failure;                    // why the run failed, empty if it did not
+  std::string mode;                       // "in_process" or "distributed"
   std::map<std::string, double> numbers;  // extra figures (wall time, real-time factor, ...)
 
   [[nodiscard]] int IndexOf(int id) const {

@@ -26,8 +26,8 @@ struct TrackingGains {
   double rho_x_m = 0.1;  // rho = [rho_x, 0, 0] (6). Printed as +delta; -delta = look-ahead
   double k = 0.5;        // K = k I (10)
   Mat36 h = (Mat36() << 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1).finished();  // (13)
-  double xi = 50.0;      // reaching-law gain (17)
-  double kappa = 0.5;    // reaching-law boundary layer (17)
+  double xi = 50.0;    // reaching-law gain (17)
+  double kappa = 0.5;  // reaching-law boundary layer (17)
   NuDotDMode nu_dot_d = NuDotDMode::kExact;
 };
 
@@ -54,11 +54,11 @@ struct InitialState {
 };
 
 struct VehicleSpec {
-  int id = 0;                     // small positive integer, unique
-  std::optional<int> leader;      // empty: the global leader
-  Vec3 offset_m = Vec3::Zero();   // d_eta: desired position w.r.t. its leader, NED (m)
+  int id = 0;                    // small positive integer, unique
+  std::optional<int> leader;     // empty: the global leader
+  Vec3 offset_m = Vec3::Zero();  // d_eta: desired position w.r.t. its leader, NED (m)
   InitialState initial;
-  TrackingGains tracking;         // per-vehicle copy of the scenario's gains (overridable)
+  TrackingGains tracking;  // per-vehicle copy of the scenario's gains (overridable)
   VirtualTrajectoryGains virtual_gains;
   VirtualInit virtual_init = VirtualInit::kFollowerPosition;
   LeaderInputPolicy leader_input = LeaderInputPolicy::kHold;
@@ -78,25 +78,39 @@ struct CommunicationSpec {
 
 /// Metric definitions (DESIGN.md "Metrics").
 struct MetricsSpec {
-  double transient_s = 30.0;         // summaries exclude t < transient_s
-  double settle_threshold_m = 0.5;   // for settle time of each error norm
-  double tolerance_m = 1.0;          // for "fraction of time within tolerance"
+  double transient_s = 30.0;        // summaries exclude t < transient_s
+  double settle_threshold_m = 0.5;  // for settle time of each error norm
+  double tolerance_m = 1.0;         // for "fraction of time within tolerance"
+};
+
+/// One entry of the scenario's `link_schedule:` (the same semantics as a link_command; see
+/// common/link_schedule.hpp): from at_s on, the selected links run another profile, for
+/// duration_s (empty: until the end of the run).
+struct LinkScheduleEntry {
+  double at_s = 0.0;
+  std::optional<double> duration_s;
+  std::string links = "all";  // "all" | "S-D" (one directed link) | "vehicle:N"
+  std::string profile_ref;    // the name or path as written; empty for an inline mapping
+  std::string profile_yaml;   // the resolved profile (LinkProfileToYaml): what runs, and what
+                              // the dump writes (inline, so a dumped scenario is self-contained)
+  int line = 0;               // where the entry is in the scenario file (0: unknown)
 };
 
 struct Scenario {
   std::string name;
-  std::string source_file;        // the file it was loaded from (for messages and the dump)
+  std::string source_file;  // the file it was loaded from (for messages and the dump)
   std::uint64_t seed = 1;
   double duration_s = 100.0;
-  double step_s = 0.01;           // integrator / agent tick period (file: step_ms)
-  double record_hz = 10.0;        // trajectory.csv rate
-  double monitor_hz = 10.0;       // truth publication rate (distributed)
-  std::string vehicle_file;       // as written in the scenario (resolved relative to it)
-  VehicleParams vehicle;          // the loaded vehicle file
+  double step_s = 0.01;      // integrator / agent tick period (file: step_ms)
+  double record_hz = 10.0;   // trajectory.csv rate
+  double monitor_hz = 10.0;  // truth publication rate (distributed)
+  std::string vehicle_file;  // as written in the scenario (resolved relative to it)
+  VehicleParams vehicle;     // the loaded vehicle file
   TrajectorySpec leader_trajectory;
   std::vector<VehicleSpec> vehicles;  // in file order
   CommunicationSpec communication;
   MetricsSpec metrics;
+  std::vector<LinkScheduleEntry> link_schedule;  // in file order
 
   [[nodiscard]] const VehicleSpec* Find(int id) const {
     for (const auto& v : vehicles) {

@@ -14,7 +14,7 @@ Mat3 RotationFromEuler(const Vec3& e) {
   const double cf = std::cos(e.x()), sf = std::sin(e.x());
   const double ct = std::cos(e.y()), st = std::sin(e.y());
   const double cp = std::cos(e.z()), sp = std::sin(e.z());
-  Mat3 R;  // eq. (3)
+  Mat3 R;                                                        // eq. (3)
   R << cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,  //
       sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,   //
       -st, ct * sf, ct * cf;

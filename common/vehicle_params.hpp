@@ -14,9 +14,9 @@ struct VehicleParams {
   double weight_n = 0.0;    // W (N)
   double buoyancy_n = 0.0;  // B (N)
   double gravity_mps2 = 9.81;
-  Vec3 r_g_m = Vec3::Zero();          // centre of gravity w.r.t. the body origin (m)
-  Vec3 r_b_m = Vec3::Zero();          // centre of buoyancy w.r.t. the body origin (m)
-  Vec3 inertia_kgm2 = Vec3::Zero();   // Ixx, Iyy, Izz about the body origin (kg m^2)
+  Vec3 r_g_m = Vec3::Zero();         // centre of gravity w.r.t. the body origin (m)
+  Vec3 r_b_m = Vec3::Zero();         // centre of buoyancy w.r.t. the body origin (m)
+  Vec3 inertia_kgm2 = Vec3::Zero();  // Ixx, Iyy, Izz about the body origin (kg m^2)
 
   // Added mass (M_A = -[these]), Prestero Table C.5.
   double Xudot = 0, Yvdot = 0, Yrdot = 0, Zwdot = 0, Zqdot = 0;

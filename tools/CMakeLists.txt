@@ -1,7 +1,14 @@
-add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp)
+add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp run_command.cpp process_group.cpp
+               sweep_command.cpp report_command.cpp)
 target_link_libraries(auvsim PRIVATE auvsim::core CLI11::CLI11)
 target_include_directories(auvsim PRIVATE ${PROJECT_SOURCE_DIR})
 auvsim_warnings(auvsim)
+# `auvsim link set|clear|show` talks DDS: only with the DDS build.
+if(AUVSIM_BUILD_DDS)
+  target_sources(auvsim PRIVATE link_command.cpp)
+  target_link_libraries(auvsim PRIVATE auvsim::dds)
+  target_compile_definitions(auvsim PRIVATE AUVSIM_HAVE_DDS=1)
+endif()
 
 # Data the executables find next to themselves: build/share/auvsim/...
 set(AUVSIM_SHARE ${CMAKE_BINARY_DIR}/share/auvsim)

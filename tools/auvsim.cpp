@@ -3,15 +3,32 @@
 #include <iostream>
 
 #include "tools/cli_common.hpp"
+#ifdef AUVSIM_HAVE_DDS
+#include "tools/link_command.hpp"
+#endif
+#include "tools/report_command.hpp"
+#include "tools/run_command.hpp"
 #include "tools/sim_command.hpp"
+#include "tools/sweep_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace auvsim::cli;
-  CLI::App app{"auvsim: multi-AUV formation control (Bian & Xiang 2019) under emulated "
-               "acoustic communication"};
+  CLI::App app{
+      "auvsim: multi-AUV formation control (Bian & Xiang 2019) under emulated "
+      "acoustic communication"};
   app.require_subcommand(1);
   SimOptions sim;
   AddSimCommand(app, sim);
+  SweepOptions sweep;
+  AddSweepCommand(app, sweep);
+  RunOptions run;
+  AddRunCommand(app, run);
+  ReportOptions report;
+  AddReportCommand(app, report);
+#ifdef AUVSIM_HAVE_DDS
+  LinkOptions link;
+  AddLinkCommand(app, link);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -19,5 +36,11 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitBadInput;
   }
   if (app.got_subcommand("sim")) return RunSim(sim);
+  if (app.got_subcommand("sweep")) return RunSweepCommand(sweep);
+  if (app.got_subcommand("run")) return RunDistributed(run);
+  if (app.got_subcommand("report")) return RunReport(report);
+#ifdef AUVSIM_HAVE_DDS
+  if (app.got_subcommand("link")) return RunLinkCommand(link);
+#endif
   return kExitBadInput;
 }

@@ -7,9 +7,9 @@ namespace auvsim::cli {
 
 // Exit status of every auvsim command.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitRunFailed = 1;  // the run failed (diverged, a process died, ...)
-inline constexpr int kExitBadInput = 2;   // bad command line or configuration
-inline constexpr int kExitMiddleware = 3; // DDS could not be set up
+inline constexpr int kExitRunFailed = 1;   // the run failed (diverged, a process died, ...)
+inline constexpr int kExitBadInput = 2;    // bad command line or configuration
+inline constexpr int kExitMiddleware = 3;  // DDS could not be set up
 
 /// Directory holding the running executable (build/bin).
 std::string ExecutableDir();

@@ -13,8 +13,9 @@
 namespace auvsim::cli {
 
 void AddSimCommand(CLI::App& app, SimOptions& o) {
-  CLI::App* sim = app.add_subcommand("sim", "Run a scenario in one process (no DDS), as fast as "
-                                            "the machine allows, and write its run directory");
+  CLI::App* sim = app.add_subcommand("sim",
+                                     "Run a scenario in one process (no DDS), as fast as "
+                                     "the machine allows, and write its run directory");
   sim->add_option("scenario", o.scenario, "Scenario file (YAML)")->required();
   sim->add_option("--out", o.out, "Run directory (default runs/<timestamp>-<scenario>)");
   sim->add_flag("--plot", o.plot, "Also write the plots (Python 3 + matplotlib)");
@@ -76,8 +77,8 @@ int RunSim(const SimOptions& o) {
   std::printf("leader tracking RMS %.3f m; worst pair RMS %.3f m (vehicle %d); shape RMS %.3f m\n",
               m.leader_rms, m.worst_pair_rms, m.worst_pair_id, m.shape_rms);
   for (const VehicleMetrics& v : m.vehicles) {
-    std::printf("  vehicle %d: %s, mean u %+.3f m/s, %s error RMS %.3f m\n", v.id,
-                v.travel.c_str(), v.mean_u_mps, v.leader ? "pair" : "tracking", v.tracking.rms);
+    std::printf("  vehicle %d: %s, mean u %+.3f m/s, %s error RMS %.3f m\n", v.id, v.travel.c_str(),
+                v.mean_u_mps, v.leader ? "pair" : "tracking", v.tracking.rms);
   }
   if (o.plot) MakePlots(dir, o.quiet);
   if (rec.diverged) {

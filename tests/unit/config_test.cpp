@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -508,6 +509,19 @@ const BadCase kBadCases[] = {
     {"two_documents.yaml", false, "", 13, "2 YAML documents"},
     {"leader_offset_missing.yaml", false, "vehicles[1].offset_m", 9,
      "missing required key 'offset_m'"},
+    {"schedule_unknown_link.yaml", false, "link_schedule[0].links", 11,
+     "no link 2-1 in the formation (links: 1-2)"},
+    {"schedule_bad_selector.yaml", false, "link_schedule[0].links", 11,
+     "bad selector 'everything'"},
+    {"schedule_unknown_vehicle.yaml", false, "link_schedule[0].links", 11,
+     "no link into or out of vehicle 7"},
+    {"schedule_negative_at.yaml", false, "link_schedule[0].at_s", 11, "must be >= 0 (got -5)"},
+    {"schedule_zero_duration.yaml", false, "link_schedule[0].duration_s", 11,
+     "must be > 0 (got 0)"},
+    {"schedule_unknown_profile.yaml", false, "link_schedule[0].profile", 11,
+     "no profile named 'no_such_profile'"},
+    {"schedule_bad_inline_profile.yaml", false, "link_schedule[0].profile.loss.probability", 15,
+     "must be in [0, 1]"},
     // A scenario whose vehicle file is broken: the issue names the vehicle file and its line.
     {"scenario_with_bad_vehicle.yaml", false, "drag.Xuu", 32, "expected a number, got 'minus'",
      "vehicle_bad_coefficient.yaml"},
@@ -528,6 +542,87 @@ std::string CaseName(const ::testing::TestParamInfo<BadCase>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, ConfigBad, ::testing::ValuesIn(kBadCases), CaseName);
+
+// ---------------------------------------------------------------------------------------------
+// link_schedule.
+
+TEST(ConfigSchedule, ParsesResolvesAndRoundTrips) {
+  setenv("AUVSIM_PROFILES_DIR", Src("deploy/profiles").c_str(), 1);
+  const Scenario s = ParseText(
+      MinimalText("link_schedule:\n"
+                  "  - {at_s: 60, duration_s: 30, links: all, profile: blackout_30s}\n"
+                  "  - {at_s: 100, links: \"1-2\", profile: {name: lossy, loss: {model: bernoulli, "
+                  "probability: 0.5}}}\n"
+                  "  - {at_s: 120.5, links: \"vehicle:2\", profile: {latency_ms: 100}}\n"));
+  ASSERT_EQ(s.link_schedule.size(), 3U);
+  const LinkScheduleEntry& a = s.link_schedule[0];
+  EXPECT_EQ(a.at_s, 60.0);
+  ASSERT_TRUE(a.duration_s.has_value());
+  EXPECT_EQ(*a.duration_s, 30.0);
+  EXPECT_EQ(a.links, "all");
+  EXPECT_EQ(a.profile_ref, "blackout_30s");
+  EXPECT_EQ(a.line, 9);
+  EXPECT_NE(a.profile_yaml.find("blackout_30s"), std::string::npos) << a.profile_yaml;
+  EXPECT_NE(a.profile_yaml.find("blackouts"), std::string::npos) << "resolved, not a name";
+  const LinkScheduleEntry& b = s.link_schedule[1];
+  EXPECT_FALSE(b.duration_s.has_value()) << "until the end";
+  EXPECT_TRUE(b.profile_ref.empty());
+  EXPECT_NE(b.profile_yaml.find("lossy"), std::string::npos) << b.profile_yaml;
+  EXPECT_NE(b.profile_yaml.find("probability: 0.5"), std::string::npos) << b.profile_yaml;
+  const LinkScheduleEntry& c = s.link_schedule[2];
+  EXPECT_EQ(c.at_s, 120.5);
+  EXPECT_EQ(c.links, "vehicle:2");
+  EXPECT_NE(c.profile_yaml.find("link_schedule[2]"), std::string::npos)
+      << "an inline profile without a name is named after its entry: " << c.profile_yaml;
+
+  ExpectRoundTrip(s);
+  // The dump holds the profiles inline: it loads anywhere, with no profile directory.
+  unsetenv("AUVSIM_PROFILES_DIR");
+  const std::string dump = DumpScenario(s);
+  const Scenario back = ParseScenario(dump, "elsewhere/dumped.yaml", "/nonexistent");
+  ASSERT_EQ(back.link_schedule.size(), 3U);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(back.link_schedule[i].profile_yaml, s.link_schedule[i].profile_yaml) << i;
+    EXPECT_EQ(back.link_schedule[i].links, s.link_schedule[i].links) << i;
+    EXPECT_EQ(back.link_schedule[i].at_s, s.link_schedule[i].at_s) << i;
+    EXPECT_EQ(back.link_schedule[i].duration_s, s.link_schedule[i].duration_s) << i;
+  }
+  EXPECT_EQ(ParseText(MinimalText()).link_schedule.size(), 0U);
+  EXPECT_EQ(DumpScenario(ParseText(MinimalText())).find("link_schedule"), std::string::npos);
+}
+
+TEST(ConfigSchedule, AnInvalidProfileFileReportsItsOwnIssues) {
+  const auto issues = IssuesOf([] {
+    ParseText(
+        MinimalText("link_schedule:\n"
+                    "  - {at_s: 1, links: all, profile: profiles/bad_many.yaml}\n"));
+  });
+  EXPECT_TRUE(HasIssue(issues, "link_schedule[0].profile", 9, "is not valid"));
+  std::size_t from_profile = 0;
+  for (const auto& i : issues) {
+    if (i.file.find("bad_many.yaml") != std::string::npos && i.line > 0) ++from_profile;
+  }
+  EXPECT_GE(from_profile, 2U) << Describe(issues);
+}
+
+TEST(ConfigSchedule, ShapesAndMissingKeys) {
+  const auto issues = IssuesOf([] {
+    ParseText(
+        MinimalText("link_schedule:\n"
+                    "  - {at_s: 1, profile: ideal}\n"
+                    "  - {links: all, profile: ideal, when: 3}\n"
+                    "  - {at_s: 1, links: all, profile: [1, 2]}\n"
+                    "  - 5\n"));
+  });
+  EXPECT_TRUE(HasIssue(issues, "link_schedule[0].links", 9, "missing required key 'links'"));
+  EXPECT_TRUE(HasIssue(issues, "link_schedule[1].at_s", 10, "missing required key 'at_s'"));
+  EXPECT_TRUE(HasIssue(issues, "link_schedule[1].when", 10, "unknown key 'when'"));
+  EXPECT_TRUE(HasIssue(issues, "link_schedule[2].profile", 11, "expected a profile name"));
+  EXPECT_TRUE(HasIssue(issues, "link_schedule[3]", 12, "expected a mapping"));
+  EXPECT_EQ(issues.size(), 5U) << Describe(issues);
+  const auto not_list = IssuesOf([] { ParseText(MinimalText("link_schedule: {at_s: 1}\n")); });
+  EXPECT_TRUE(HasIssue(not_list, "link_schedule", 8, "expected a list"));
+}
 
 TEST(ConfigBadScenario, SeveralErrorsAreAllReportedAtOnce) {
   const auto issues = IssuesOf([] { LoadScenario(Bad("several_errors.yaml")); });

@@ -1,0 +1,170 @@
+// relay_latency: measures, in one run on one machine (shared memory),
+//   * the latency agent -> link_emulator -> agent of a position sample (publish to receipt),
+//   * the latency of a direct DDS publish -> subscribe of the same message type, and
+//   * how exactly the emulator keeps its schedule: |actual receipt - scheduled t_rx|,
+// at a given sample rate. It starts a real link_emulator process on a private domain.
+//   relay_latency [--rate HZ] [--seconds S] [--delay-ms D] [--bin DIR]
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "auvsim_msgs.h"
+#include "idl/bridge/convert.hpp"
+#include "idl/bridge/participant.hpp"
+#include "idl/bridge/sim_clock.hpp"
+
+namespace fs = std::filesystem;
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+struct Samples {
+  std::mutex m;
+  std::vector<double> latency, schedule_error;
+};
+
+class RxListener : public fdds::DataReaderListener {
+ public:
+  RxListener(const auvsim::SimClock& clock, Samples& out) : clock_(clock), out_(out) {}
+  void on_data_available(fdds::DataReader* reader) override {
+    auvsim::msgs::PositionDelivery m;
+    while (auvsim::dds::TakeNext(reader, m)) {
+      const double now = clock_.Now();
+      std::lock_guard<std::mutex> lock(out_.m);
+      out_.latency.push_back(now - m.t_tx());
+      out_.schedule_error.push_back(std::abs(now - m.t_rx()));
+    }
+  }
+
+ private:
+  const auvsim::SimClock& clock_;
+  Samples& out_;
+};
+
+void Report(const char* what, std::vector<double> v) {
+  if (v.empty()) {
+    std::printf("%-34s no samples\n", what);
+    return;
+  }
+  std::sort(v.begin(), v.end());
+  const auto q = [&](double p) {
+    return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+  };
+  std::printf("%-34s n=%6zu  p50 %8.1f us  p99 %8.1f us  max %8.1f us\n", what, v.size(),
+              q(0.5) * 1e6, q(0.99) * 1e6, v.back() * 1e6);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"relay_latency: emulator relay latency vs direct DDS, and schedule accuracy"};
+  double rate = 100.0, seconds = 10.0, delay_ms = 0.0;
+  std::string bin = (fs::read_symlink("/proc/self/exe").parent_path()).string();
+  std::string source = AUVSIM_SOURCE_DIR;
+  app.add_option("--rate", rate, "samples per second")->check(CLI::Range(0.1, 100000.0));
+  app.add_option("--seconds", seconds, "measurement time")->check(CLI::PositiveNumber);
+  app.add_option("--delay-ms", delay_ms, "fixed channel latency (0: the ideal profile)");
+  app.add_option("--bin", bin, "directory of link_emulator");
+  CLI11_PARSE(app, argc, argv);
+
+  const fs::path tmp =
+      fs::temp_directory_path() / ("auvsim_relay_latency_" + std::to_string(getpid()));
+  fs::create_directories(tmp);
+  std::string profile = "ideal";
+  if (delay_ms > 0.0) {
+    std::ofstream(tmp / "delay.yaml")
+        << "name: fixed_delay\ndescription: bench\nlatency_ms: " << delay_ms
+        << "\npropagation: false\n";
+    profile = (tmp / "delay.yaml").string();
+  }
+  std::ofstream(tmp / "scenario.yaml")
+      << "name: relay_latency\nduration_s: 3600\nstep_ms: 10\nvehicle_file: " << source
+      << "/deploy/vehicles/remus100.yaml\nleader_trajectory: {type: line, origin_m: [0, 0, 5], "
+         "velocity_mps: [1, 0.5, 0]}\ncommunication: {mode: sampled, rate_hz: 100, link_profile: "
+      << profile
+      << "}\nmetrics: {transient_s: 1}\nvehicles:\n  - id: 1\n  - id: 2\n    leader: 1\n"
+         "    offset_m: [0, 0, 0]\n";
+  const int domain = 200 + static_cast<int>(getpid() % 30);
+  const double epoch = auvsim::SimClock(0.0, 1.0).Now();
+  const auvsim::SimClock clock(epoch, 1.0);
+  char epoch_text[64];
+  std::snprintf(epoch_text, sizeof epoch_text, "%.6f", epoch);
+
+  const pid_t emu = fork();
+  if (emu == 0) {
+    const std::string exe = bin + "/link_emulator", scen = (tmp / "scenario.yaml").string(),
+                      dom = std::to_string(domain), log = (tmp / "emulator.log").string();
+    std::freopen(log.c_str(), "w", stderr);
+    execl(exe.c_str(), exe.c_str(), "--domain", dom.c_str(), "--scenario", scen.c_str(), "--epoch",
+          epoch_text, "--transport", "shm", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int rc = 0;
+  {
+    auvsim::dds::ParticipantOptions po;
+    po.domain = domain;
+    po.name = "relay_latency";
+    po.transport = auvsim::dds::Transport::kSharedMemory;
+    auvsim::dds::Participant p(po);
+    Samples relay, direct;
+    RxListener relay_listener(clock, relay), direct_listener(clock, direct);
+    fdds::DataWriter* tx = p.CreateWriter(auvsim::dds::TopicKind::kPositionTx);
+    fdds::DataReader* rx = p.CreatePositionRxReader(2, &relay_listener);
+    // Direct: the same message type and QoS on position_rx to a destination no emulator
+    // serves (dst 99), publisher and subscriber in this process's participant... in a second
+    // participant, so it crosses the transport like the relay does.
+    auvsim::dds::Participant p2(po);
+    fdds::DataWriter* direct_tx = p2.CreateWriter(auvsim::dds::TopicKind::kPositionRx);
+    fdds::DataReader* direct_rx = p.CreatePositionRxReader(99, &direct_listener);
+    (void)rx;
+    (void)direct_rx;
+    // Wait for discovery (the emulator's reader and writer).
+    for (int i = 0; i < 1000; ++i) {
+      fdds::PublicationMatchedStatus a{}, b{};
+      tx->get_publication_matched_status(a);
+      direct_tx->get_publication_matched_status(b);
+      if (a.current_count >= 1 && b.current_count >= 1) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const double t0 = clock.Now();
+    const long n = std::lround(rate * seconds);
+    for (long k = 0; k < n; ++k) {
+      clock.SleepUntil(t0 + static_cast<double>(k) / rate);
+      const double now = clock.Now();
+      auvsim::PositionSample s{1, static_cast<std::uint32_t>(k + 1), now, auvsim::Vec3(1, 2, 3)};
+      auvsim::msgs::PositionSample m = auvsim::dds::ToMsg(s);
+      tx->write(&m);
+      auvsim::PositionDelivery d{99, s, now};
+      auvsim::msgs::PositionDelivery dm = auvsim::dds::ToMsg(d);
+      direct_tx->write(&dm);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500 + static_cast<int>(delay_ms)));
+    std::printf("rate %.0f samples/s for %.0f s, channel delay %.0f ms (shared memory)\n", rate,
+                seconds, delay_ms);
+    std::lock_guard<std::mutex> l1(relay.m), l2(direct.m);
+    Report("agent -> emulator -> agent", relay.latency);
+    Report("direct publish -> subscribe", direct.latency);
+    Report("|actual - scheduled delivery|", relay.schedule_error);
+    if (relay.latency.size() < static_cast<std::size_t>(n)) {
+      std::printf("lost: %ld of %ld relayed samples\n", n - static_cast<long>(relay.latency.size()),
+                  n);
+      rc = 1;
+    }
+  }
+  kill(emu, SIGTERM);
+  waitpid(emu, nullptr, 0);
+  fs::remove_all(tmp);
+  return rc;
+}

@@ -1,0 +1,68 @@
+# prism_forward.yaml with every follower's leader_input: predict (constant-velocity
+# extrapolation of the timestamped leader samples to now, compensating delay and gaps) instead
+# of hold, for comparing the two under degraded links (e.g. a blackout injected with
+# `auvsim link set`). Everything else is identical.
+# Bian & Xiang (2019), Section IV, with rho = [-delta, 0, 0] (a look-ahead point) instead of
+# the printed +delta. The vehicles then travel forward (u about +1.05 m/s), inside the hull
+# model's validity, and the position results are almost the same as paper_prism.yaml.
+name: prism_forward_predict
+seed: 1
+duration_s: 100
+step_ms: 10
+record_hz: 10
+vehicle_file: ../vehicles/remus100.yaml
+
+controller:                 # Section IV gains, shared by every vehicle
+  rho_x_m: -0.1             # rho = [-delta, 0, 0]: a look-ahead point, vehicles travel forward
+  k: 0.5
+  h: [[1, 0, 0, 0, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1]]
+  xi: 50
+  kappa: 0.5
+  nu_dot_d: exact           # exact | backward_difference | zero
+  lambda: [2, 1, 0.1]
+  mu: [2, 1, 0.1]
+  K: [50, 45, 40]
+
+leader_trajectory:          # eq. (36): X = t, Y = 0.5 t, Z = 5
+  type: line
+  origin_m: [0, 0, 5]
+  velocity_mps: [1, 0.5, 0]
+
+communication:
+  mode: continuous          # the paper's continuous-time exchange (in-process); distributed
+  rate_hz: 100              # runs always sample at rate_hz
+  link_profile: ideal
+
+metrics:
+  transient_s: 30
+  settle_threshold_m: 1.0   # a pair "settles" when its error stays below this
+  tolerance_m: 2.0          # "within tolerance" and the sweep's convergence limit
+
+vehicles:                   # id 1 = global leader, 2..6 = followers 1..5 (a chain)
+  - id: 1
+    initial: {position_m: [0, 0, 0]}
+  - id: 2
+    leader: 1
+    leader_input: predict   # constant-velocity extrapolation of the leader samples
+    offset_m: [8, 8, 0]
+    initial: {position_m: [0, 1, 0]}
+  - id: 3
+    leader: 2
+    leader_input: predict   # constant-velocity extrapolation of the leader samples
+    offset_m: [0, -16, 0]
+    initial: {position_m: [0, -1, 0]}
+  - id: 4
+    leader: 3
+    leader_input: predict   # constant-velocity extrapolation of the leader samples
+    offset_m: [0, 0, -3]    # NED: 3 m shallower than its leader
+    initial: {position_m: [0, -0.5, 0]}
+  - id: 5
+    leader: 4
+    leader_input: predict   # constant-velocity extrapolation of the leader samples
+    offset_m: [0, 16, 0]
+    initial: {position_m: [0, 1.5, 0]}
+  - id: 6
+    leader: 5
+    leader_input: predict   # constant-velocity extrapolation of the leader samples
+    offset_m: [-8, -8, 0]
+    initial: {position_m: [0, 0.5, 0]}

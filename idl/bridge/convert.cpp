@@ -1,0 +1,190 @@
+#include "idl/bridge/convert.hpp"
+
+#include <algorithm>
+#include <array>
+
+namespace auvsim::dds {
+namespace {
+
+template <std::size_t N, class V>
+std::array<double, N> ToArray(const V& v) {
+  std::array<double, N> a{};
+  for (std::size_t i = 0; i < N; ++i) a[i] = v(static_cast<Eigen::Index>(i));
+  return a;
+}
+
+template <class V, std::size_t N>
+V FromArray(const std::array<double, N>& a) {
+  V v;
+  for (std::size_t i = 0; i < N; ++i) v(static_cast<Eigen::Index>(i)) = a[i];
+  return v;
+}
+
+}  // namespace
+
+unsigned short WireId(int id) { return static_cast<unsigned short>(std::clamp(id, 0, 65535)); }
+
+msgs::PositionSample ToMsg(const PositionSample& s) {
+  msgs::PositionSample m;
+  m.src(WireId(s.src));
+  m.seq(s.seq);
+  m.t_tx(s.t_tx);
+  m.p_N(ToArray<3>(s.p_N));
+  return m;
+}
+
+PositionSample FromMsg(const msgs::PositionSample& m) {
+  PositionSample s;
+  s.src = m.src();
+  s.seq = m.seq();
+  s.t_tx = m.t_tx();
+  s.p_N = FromArray<Vec3>(m.p_N());
+  return s;
+}
+
+msgs::PositionDelivery ToMsg(const PositionDelivery& d) {
+  msgs::PositionDelivery m;
+  m.dst(WireId(d.dst));
+  m.src(WireId(d.sample.src));
+  m.seq(d.sample.seq);
+  m.t_tx(d.sample.t_tx);
+  m.t_rx(d.t_rx);
+  m.p_N(ToArray<3>(d.sample.p_N));
+  return m;
+}
+
+PositionDelivery FromMsg(const msgs::PositionDelivery& m) {
+  PositionDelivery d;
+  d.dst = m.dst();
+  d.sample.src = m.src();
+  d.sample.seq = m.seq();
+  d.sample.t_tx = m.t_tx();
+  d.sample.p_N = FromArray<Vec3>(m.p_N());
+  d.t_rx = m.t_rx();
+  return d;
+}
+
+msgs::VehicleTruth ToMsg(const VehicleTruth& v) {
+  msgs::VehicleTruth m;
+  m.id(WireId(v.id));
+  m.t(v.t);
+  m.eta(ToArray<6>(v.eta));
+  m.nu(ToArray<6>(v.nu));
+  m.tau(ToArray<3>(v.tau));
+  m.p_desired(ToArray<3>(v.p_desired));
+  m.ticks(v.ticks);
+  m.overruns(v.overruns);
+  m.worst_tick_s(v.worst_tick_s);
+  m.accepted(v.accepted);
+  m.stale(v.stale);
+  m.rejected(v.rejected);
+  m.info_age_s(v.info_age_s);
+  m.leader_id(WireId(v.leader_id));
+  return m;
+}
+
+VehicleTruth FromMsg(const msgs::VehicleTruth& m) {
+  VehicleTruth v;
+  v.id = m.id();
+  v.t = m.t();
+  v.eta = FromArray<Vec6>(m.eta());
+  v.nu = FromArray<Vec6>(m.nu());
+  v.tau = FromArray<Vec3>(m.tau());
+  v.p_desired = FromArray<Vec3>(m.p_desired());
+  v.ticks = m.ticks();
+  v.overruns = m.overruns();
+  v.worst_tick_s = m.worst_tick_s();
+  v.accepted = m.accepted();
+  v.stale = m.stale();
+  v.rejected = m.rejected();
+  v.info_age_s = m.info_age_s();
+  v.leader_id = m.leader_id();
+  return v;
+}
+
+msgs::LinkCommand ToMsg(const LinkCommand& c) {
+  msgs::LinkCommand m;
+  m.cmd_seq(c.cmd_seq);
+  m.selector(c.selector);
+  m.profile_yaml(c.profile_yaml);
+  m.start_t(c.start_t);
+  m.duration_s(c.duration_s);
+  m.issuer(c.issuer);
+  return m;
+}
+
+LinkCommand FromMsg(const msgs::LinkCommand& m) {
+  LinkCommand c;
+  c.cmd_seq = m.cmd_seq();
+  c.selector = m.selector();
+  c.profile_yaml = m.profile_yaml();
+  c.start_t = m.start_t();
+  c.duration_s = m.duration_s();
+  c.issuer = m.issuer();
+  return c;
+}
+
+msgs::LinkStats ToMsg(const LinkStatsSample& s) {
+  msgs::LinkStats m;
+  m.src(WireId(s.src));
+  m.dst(WireId(s.dst));
+  m.sent(s.sent);
+  m.delivered(s.delivered);
+  m.dropped(s.dropped);
+  m.in_flight(s.in_flight);
+  m.unintended_gaps(s.unintended_gaps);
+  std::vector<msgs::DropCount> reasons;
+  reasons.reserve(s.dropped_by_reason.size());
+  for (const auto& [reason, count] : s.dropped_by_reason) {
+    if (reasons.size() >= 16) break;  // the IDL bound
+    msgs::DropCount d;
+    d.reason(reason);
+    d.count(count);
+    reasons.push_back(std::move(d));
+  }
+  m.dropped_by_reason(std::move(reasons));
+  m.delay_mean(s.delay_mean);
+  m.delay_p50(s.delay_p50);
+  m.delay_p99(s.delay_p99);
+  m.delay_max(s.delay_max);
+  m.profile(s.profile);
+  m.t(s.t);
+  return m;
+}
+
+LinkStatsSample FromMsg(const msgs::LinkStats& m) {
+  LinkStatsSample s;
+  s.src = m.src();
+  s.dst = m.dst();
+  s.sent = m.sent();
+  s.delivered = m.delivered();
+  s.dropped = m.dropped();
+  s.in_flight = m.in_flight();
+  s.unintended_gaps = m.unintended_gaps();
+  for (const auto& d : m.dropped_by_reason()) s.dropped_by_reason[d.reason()] += d.count();
+  s.delay_mean = m.delay_mean();
+  s.delay_p50 = m.delay_p50();
+  s.delay_p99 = m.delay_p99();
+  s.delay_max = m.delay_max();
+  s.profile = m.profile();
+  s.t = m.t();
+  return s;
+}
+
+msgs::RunControl ToMsg(const RunControl& r) {
+  msgs::RunControl m;
+  m.cmd_seq(r.cmd_seq);
+  m.stop(r.stop);
+  m.reason(r.reason);
+  return m;
+}
+
+RunControl FromMsg(const msgs::RunControl& m) {
+  RunControl r;
+  r.cmd_seq = m.cmd_seq();
+  r.stop = m.stop();
+  r.reason = m.reason();
+  return r;
+}
+
+}  // namespace auvsim::dds

@@ -1,0 +1,33 @@
+// Conversion between the generated messages (auvsim::msgs) and the plain types
+// (common/types.hpp, idl/bridge/samples.hpp). Vehicle ids travel as unsigned short: ids
+// outside 0..65535 are clamped (the config loader keeps them small and positive).
+#pragma once
+
+#include "auvsim_msgs.h"
+#include "common/types.hpp"
+#include "idl/bridge/samples.hpp"
+
+namespace auvsim::dds {
+
+msgs::PositionSample ToMsg(const PositionSample& s);
+PositionSample FromMsg(const msgs::PositionSample& m);
+
+msgs::PositionDelivery ToMsg(const PositionDelivery& d);
+PositionDelivery FromMsg(const msgs::PositionDelivery& m);
+
+msgs::VehicleTruth ToMsg(const VehicleTruth& v);
+VehicleTruth FromMsg(const msgs::VehicleTruth& m);
+
+msgs::LinkCommand ToMsg(const LinkCommand& c);
+LinkCommand FromMsg(const msgs::LinkCommand& m);
+
+msgs::LinkStats ToMsg(const LinkStatsSample& s);
+LinkStatsSample FromMsg(const msgs::LinkStats& m);
+
+msgs::RunControl ToMsg(const RunControl& r);
+RunControl FromMsg(const msgs::RunControl& m);
+
+/// The vehicle id as carried on the wire (clamped to 0..65535).
+unsigned short WireId(int id);
+
+}  // namespace auvsim::dds

@@ -1,0 +1,235 @@
+#include "idl/bridge/participant.hpp"
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <memory>
+
+#include "auvsim_msgsPubSubTypes.h"
+#include "auvsim_msgsTypeObject.h"
+
+namespace auvsim::dds {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+
+// Participants per domain reached by loopback unicast discovery (participant ids 0..N-1).
+constexpr int kLoopbackMaxParticipants = 32;
+
+fdds::TypeSupport MakeType(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kPositionTx:
+      return fdds::TypeSupport(new msgs::PositionSamplePubSubType());
+    case TopicKind::kPositionRx:
+      return fdds::TypeSupport(new msgs::PositionDeliveryPubSubType());
+    case TopicKind::kTruth:
+      return fdds::TypeSupport(new msgs::VehicleTruthPubSubType());
+    case TopicKind::kLinkCommand:
+      return fdds::TypeSupport(new msgs::LinkCommandPubSubType());
+    case TopicKind::kLinkStats:
+      return fdds::TypeSupport(new msgs::LinkStatsPubSubType());
+    case TopicKind::kRunControl:
+      return fdds::TypeSupport(new msgs::RunControlPubSubType());
+  }
+  throw MiddlewareError("unknown topic kind");
+}
+
+void ApplyTransport(Transport transport, int domain, fdds::DomainParticipantQos& qos) {
+  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  switch (transport) {
+    case Transport::kProfile:
+      return;
+    case Transport::kSharedMemory:
+      qos.transport().use_builtin_transports = false;
+      qos.transport().user_transports.clear();
+      qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+      return;
+    case Transport::kLoopback: {
+      qos.transport().use_builtin_transports = false;
+      qos.transport().user_transports.clear();
+      auto udp = std::make_shared<UDPv4TransportDescriptor>();
+      udp->interfaceWhiteList.emplace_back("127.0.0.1");
+      qos.transport().user_transports.push_back(udp);
+      // No multicast on lo: announce to the metatraffic unicast ports of the first
+      // participant ids (RTPS well-known ports: PB 7400, DG 250, PG 2, d1 10).
+      auto& peers = qos.wire_protocol().builtin.initialPeersList;
+      peers.clear();
+      for (int id = 0; id < kLoopbackMaxParticipants; ++id) {
+        eprosima::fastrtps::rtps::Locator_t loc;
+        loc.kind = LOCATOR_KIND_UDPv4;
+        eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, 127, 0, 0, 1);
+        loc.port = static_cast<std::uint32_t>(7400 + 250 * domain + 10 + 2 * id);
+        peers.push_back(loc);
+      }
+      return;
+    }
+    case Transport::kUdp:
+      qos.transport().use_builtin_transports = false;
+      qos.transport().user_transports.clear();
+      qos.transport().user_transports.push_back(std::make_shared<UDPv4TransportDescriptor>());
+      return;
+  }
+}
+
+}  // namespace
+
+Transport ParseTransport(std::string_view text) {
+  if (text == "profile") return Transport::kProfile;
+  if (text == "shm") return Transport::kSharedMemory;
+  if (text == "loopback") return Transport::kLoopback;
+  if (text == "udp") return Transport::kUdp;
+  throw std::invalid_argument("unknown transport '" + std::string(text) +
+                              "' (expected profile, shm, loopback or udp)");
+}
+
+const char* TransportName(Transport t) {
+  switch (t) {
+    case Transport::kProfile:
+      return "profile";
+    case Transport::kSharedMemory:
+      return "shm";
+    case Transport::kLoopback:
+      return "loopback";
+    case Transport::kUdp:
+      return "udp";
+  }
+  return "?";
+}
+
+void LoadProfilesOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    // The type objects are needed by the SQL content filter (dst = %0).
+    registerauvsim_msgsTypes();
+    // Reads FASTRTPS_DEFAULT_PROFILES_FILE (or ./DEFAULT_FASTRTPS_PROFILES.xml). A missing
+    // file is not an error; a malformed one is reported by Fast DDS and then ignored.
+    fdds::DomainParticipantFactory::get_instance()->load_profiles();
+  });
+}
+
+Participant::Participant(const ParticipantOptions& options) : domain_(options.domain) {
+  if (options.domain < 0 || options.domain > 232) {
+    throw MiddlewareError("DDS domain id " + std::to_string(options.domain) +
+                          " out of range 0..232");
+  }
+  LoadProfilesOnce();
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (!options.profile.empty() &&
+      factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw MiddlewareError("no participant profile '" + options.profile +
+                          "' in the loaded XML profiles");
+  }
+  qos.name(options.name);
+  ApplyTransport(options.transport, options.domain, qos);
+  if (options.lease_s > 0.0) {
+    auto& disc = qos.wire_protocol().builtin.discovery_config;
+    disc.leaseDuration = Duration_t(options.lease_s);
+    disc.leaseDuration_announcementperiod = Duration_t(options.lease_s / 3.0);
+  }
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
+  if (participant_ == nullptr) {
+    throw MiddlewareError("cannot create a DDS participant on domain " +
+                          std::to_string(options.domain) + " (transport " +
+                          TransportName(options.transport) + ")");
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw MiddlewareError("cannot create the DDS publisher/subscriber");
+  }
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::GetTopic(TopicKind kind) {
+  std::lock_guard lock(mutex_);
+  if (auto it = topics_.find(kind); it != topics_.end()) return it->second;
+  fdds::TypeSupport type = MakeType(kind);
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw MiddlewareError(std::string("cannot register the type of topic ") + TopicName(kind));
+  }
+  fdds::Topic* topic =
+      participant_->create_topic(TopicName(kind), type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) {
+    throw MiddlewareError(std::string("cannot create topic ") + TopicName(kind));
+  }
+  topics_.emplace(kind, topic);
+  return topic;
+}
+
+fdds::DataWriter* Participant::CreateWriter(TopicKind kind, fdds::DataWriterListener* listener) {
+  return CreateWriter(kind, WriterQos(kind), listener);
+}
+
+fdds::DataWriter* Participant::CreateWriter(TopicKind kind, const fdds::DataWriterQos& qos,
+                                            fdds::DataWriterListener* listener) {
+  fdds::Topic* topic = GetTopic(kind);
+  fdds::DataWriter* writer = publisher_->create_datawriter(topic, qos, listener);
+  if (writer == nullptr) {
+    throw MiddlewareError(std::string("cannot create a writer of ") + TopicName(kind));
+  }
+  return writer;
+}
+
+fdds::DataReader* Participant::CreateReader(TopicKind kind, fdds::DataReaderListener* listener) {
+  return CreateReader(kind, ReaderQos(kind), listener);
+}
+
+fdds::DataReader* Participant::CreateReader(TopicKind kind, const fdds::DataReaderQos& qos,
+                                            fdds::DataReaderListener* listener) {
+  fdds::Topic* topic = GetTopic(kind);
+  fdds::DataReader* reader = subscriber_->create_datareader(topic, qos, listener);
+  if (reader == nullptr) {
+    throw MiddlewareError(std::string("cannot create a reader of ") + TopicName(kind));
+  }
+  return reader;
+}
+
+fdds::DataReader* Participant::CreatePositionRxReader(int dst, fdds::DataReaderListener* listener) {
+  fdds::Topic* topic = GetTopic(TopicKind::kPositionRx);
+  fdds::ContentFilteredTopic* filtered = nullptr;
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = rx_filters_.find(dst); it != rx_filters_.end()) {
+      filtered = it->second;
+    } else {
+      filtered = participant_->create_contentfilteredtopic(
+          std::string(kTopicPositionRx) + "_dst_" + std::to_string(dst), topic, kPositionRxFilter,
+          {std::to_string(dst)});
+      if (filtered == nullptr) {
+        throw MiddlewareError("cannot create the content filter dst = " + std::to_string(dst));
+      }
+      rx_filters_.emplace(dst, filtered);
+    }
+  }
+  fdds::DataReader* reader =
+      subscriber_->create_datareader(filtered, ReaderQos(TopicKind::kPositionRx), listener);
+  if (reader == nullptr) {
+    throw MiddlewareError("cannot create a filtered reader of position_rx");
+  }
+  return reader;
+}
+
+void Participant::Delete(fdds::DataWriter* writer) {
+  if (writer != nullptr) publisher_->delete_datawriter(writer);
+}
+
+void Participant::Delete(fdds::DataReader* reader) {
+  if (reader != nullptr) subscriber_->delete_datareader(reader);
+}
+
+}  // namespace auvsim::dds

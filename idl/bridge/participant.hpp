@@ -1,0 +1,113 @@
+// A DomainParticipant with the project's transports, lease and topics, owning every entity
+// it creates and deleting them in one place (its destructor).
+#pragma once
+
+#include <fastdds/dds/core/status/StatusMask.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "idl/bridge/qos.hpp"
+#include "idl/bridge/topics.hpp"
+
+namespace auvsim::dds {
+
+/// Thrown when a DDS entity cannot be created (processes exit with status 3).
+class MiddlewareError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Which transports the participant uses.
+enum class Transport {
+  kProfile,       // as the XML profile (FASTRTPS_DEFAULT_PROFILES_FILE) or Fast DDS says
+  kSharedMemory,  // shared memory only: one host, nothing on the network (tests)
+  kLoopback,      // UDPv4 on 127.0.0.1 only, unicast discovery to the local well-known ports
+  kUdp,           // UDPv4 on all interfaces with multicast discovery (several hosts)
+};
+
+/// "profile" | "shm" | "loopback" | "udp"; throws std::invalid_argument otherwise.
+Transport ParseTransport(std::string_view text);
+const char* TransportName(Transport t);
+
+struct ParticipantOptions {
+  int domain = 0;               // 0..232; every run uses its own
+  std::string name = "auvsim";  // participant name (seen in discovery tools)
+  Transport transport = Transport::kProfile;
+  std::string profile;   // XML participant profile name; empty: the default one
+  double lease_s = 3.0;  // liveliness lease (announce every lease/3); <= 0: keep
+                         // the profile's (Fast DDS: 20 s)
+};
+
+/// Loads the XML profiles (once per process; FASTRTPS_DEFAULT_PROFILES_FILE or
+/// ./DEFAULT_FASTRTPS_PROFILES.xml). Called by the Participant constructor.
+void LoadProfilesOnce();
+
+/// Owns a DomainParticipant, one Publisher, one Subscriber, the topics and every writer and
+/// reader made through it. Listeners passed in must outlive the Participant (declare them
+/// before it in the owning class). Create/Take/Write may be called from any thread.
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);  // throws MiddlewareError
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+  [[nodiscard]] int domain() const { return domain_; }
+
+  /// The topic of `kind`, created with its type on first use. Throws MiddlewareError.
+  eprosima::fastdds::dds::Topic* GetTopic(TopicKind kind);
+
+  eprosima::fastdds::dds::DataWriter* CreateWriter(
+      TopicKind kind, eprosima::fastdds::dds::DataWriterListener* listener = nullptr);
+  eprosima::fastdds::dds::DataWriter* CreateWriter(
+      TopicKind kind, const eprosima::fastdds::dds::DataWriterQos& qos,
+      eprosima::fastdds::dds::DataWriterListener* listener = nullptr);
+
+  eprosima::fastdds::dds::DataReader* CreateReader(
+      TopicKind kind, eprosima::fastdds::dds::DataReaderListener* listener = nullptr);
+  eprosima::fastdds::dds::DataReader* CreateReader(
+      TopicKind kind, const eprosima::fastdds::dds::DataReaderQos& qos,
+      eprosima::fastdds::dds::DataReaderListener* listener = nullptr);
+
+  /// A position_rx reader that receives only deliveries to `dst` (ContentFilteredTopic
+  /// "dst = %0" with %0 = dst).
+  eprosima::fastdds::dds::DataReader* CreatePositionRxReader(
+      int dst, eprosima::fastdds::dds::DataReaderListener* listener = nullptr);
+
+  /// Deletes a writer or reader made here before the Participant goes (optional).
+  void Delete(eprosima::fastdds::dds::DataWriter* writer);
+  void Delete(eprosima::fastdds::dds::DataReader* reader);
+
+ private:
+  std::mutex mutex_;
+  int domain_ = 0;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<TopicKind, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<int, eprosima::fastdds::dds::ContentFilteredTopic*> rx_filters_;
+};
+
+/// Takes the next valid sample of type Msg (the generated type). False if none is left.
+template <class Msg>
+bool TakeNext(eprosima::fastdds::dds::DataReader* reader, Msg& msg) {
+  eprosima::fastdds::dds::SampleInfo info;
+  while (reader->take_next_sample(&msg, &info) == ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) return true;
+  }
+  return false;
+}
+
+}  // namespace auvsim::dds

@@ -1,0 +1,76 @@
+#include "idl/bridge/qos.hpp"
+
+namespace auvsim::dds {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+
+struct Spec {
+  fdds::ReliabilityQosPolicyKind reliability;
+  fdds::DurabilityQosPolicyKind durability;
+  int depth;
+  int max_instances;
+};
+
+Spec SpecOf(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kPositionTx:
+    case TopicKind::kPositionRx:
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, kPositionDepth,
+              kMaxInstances};
+    case TopicKind::kTruth:
+      return {fdds::BEST_EFFORT_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, kMaxInstances};
+    case TopicKind::kLinkCommand:
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS,
+              kLinkCommandDepth, 1};
+    case TopicKind::kLinkStats:
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, kMaxLinkInstances};
+    case TopicKind::kRunControl:
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, 1};
+  }
+  return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, 1};
+}
+
+template <class Qos>
+void Apply(const Spec& s, int depth, Qos& q) {
+  q.reliability().kind = s.reliability;
+  q.durability().kind = s.durability;
+  // Keep-last, never keep-all: a keep-all reliable writer would block an agent's tick when a
+  // peer falls behind (and Debian's Fast DDS 2.9.1 was seen spinning in its gap builder with
+  // keep-all position writers under overload). The depth is deep enough that a sample is only
+  // overwritten unacknowledged when a peer is kPositionDepth samples behind; the emulator
+  // counts that as an unintended gap, so it can never pass unseen.
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+  q.resource_limits().max_instances = s.max_instances;
+  q.resource_limits().max_samples_per_instance = depth;
+  q.resource_limits().max_samples = s.max_instances * depth;
+  q.resource_limits().allocated_samples = depth < 100 ? depth : 100;
+  q.data_sharing().off();
+}
+
+}  // namespace
+
+fdds::DataWriterQos WriterQos(TopicKind kind) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  const Spec s = SpecOf(kind);
+  Apply(s, s.depth, q);
+  return q;
+}
+
+fdds::DataReaderQos ReaderQos(TopicKind kind) {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  const Spec s = SpecOf(kind);
+  // Readers of the keep-last-1 topics keep a few more, so a burst between two takes is kept.
+  const int depth = s.depth == 1 && kind == TopicKind::kLinkStats ? 8 : s.depth;
+  Apply(s, depth, q);
+  return q;
+}
+
+fdds::DataReaderQos TruthRecorderReaderQos() {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  Apply(SpecOf(TopicKind::kTruth), kTruthRecorderDepth, q);
+  return q;
+}
+
+}  // namespace auvsim::dds

@@ -1,0 +1,46 @@
+// QoS of every topic (DESIGN.md "Topics"), in one place so writers and readers match.
+#pragma once
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "idl/bridge/topics.hpp"
+
+namespace auvsim::dds {
+
+/// History depth per key of the reliable position topics. Keep-last (not keep-all) so that a
+/// writer never blocks an agent's tick; 256 samples are 2.56 s at 100 Hz (0.26 s of real time
+/// at time scale 10), far more than a local acknowledgement takes, so no local sample is
+/// overwritten before it is acknowledged (and if one ever were, the emulator counts it as an
+/// unintended gap).
+inline constexpr int kPositionDepth = 256;
+/// Upper bound of keyed instances (vehicles, or directed links for link_stats).
+inline constexpr int kMaxInstances = 256;
+inline constexpr int kMaxLinkInstances = 1024;
+/// Depth per key of the monitor's truth reader (see TruthRecorderReaderQos).
+inline constexpr int kTruthRecorderDepth = 64;
+/// Depth of link_command kept for late-joining readers (transient local).
+inline constexpr int kLinkCommandDepth = 64;
+
+/// The writer QoS of a topic:
+///  position_tx, position_rx: reliable, volatile, keep-last kPositionDepth per key;
+///  truth:        best effort, volatile, keep-last 1 per key;
+///  link_command: reliable, transient local, keep-last kLinkCommandDepth;
+///  link_stats:   reliable, volatile, keep-last 1 per key (a report supersedes the previous);
+///  run_control:  reliable, transient local, keep-last 1.
+/// Data sharing is off everywhere: transport (shared memory or UDP) only, so that the
+/// history semantics above are the only ones in play and nothing else is left in /dev/shm.
+eprosima::fastdds::dds::DataWriterQos WriterQos(TopicKind kind);
+
+/// The matching default reader QoS of a topic (same reliability and durability, at least
+/// the writer's depth).
+eprosima::fastdds::dds::DataReaderQos ReaderQos(TopicKind kind);
+
+/// The formation monitor's truth reader: best effort like the writer (a reliable reader
+/// would not match, and making the agents' writer reliable would couple their real-time
+/// loop to the monitor), but keep-last kTruthRecorderDepth per key so that no sample that
+/// arrives is overwritten before the monitor takes it. Gaps can only come from the
+/// transport, which on a local shared-memory leg does not drop; the monitor counts them.
+eprosima::fastdds::dds::DataReaderQos TruthRecorderReaderQos();
+
+}  // namespace auvsim::dds

@@ -1,0 +1,76 @@
+// The plain (DDS-free) counterparts of the messages in idl/auvsim_msgs.idl other than
+// PositionSample, which lives in common/types.hpp. Nothing here includes Fast DDS, so pure
+// code (the monitor's recording, reports) may use these structs without linking the bridge.
+// If the core ever needs one of them, move it to common/ and keep this header as a forwarder.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "common/types.hpp"
+
+namespace auvsim {
+
+/// A position sample as delivered by the link to one destination.
+struct PositionDelivery {
+  int dst = 0;            // receiving vehicle id
+  PositionSample sample;  // src, seq, t_tx, p_N as sent
+  double t_rx = 0.0;      // sim time of delivery decided by the channel (s)
+};
+
+/// The true state of one vehicle and its loop counters (topic `truth`).
+struct VehicleTruth {
+  int id = 0;
+  double t = 0.0;                 // sim time of the state (s)
+  Vec6 eta = Vec6::Zero();        // x y z (NED, m), phi theta psi (rad)
+  Vec6 nu = Vec6::Zero();         // u v w (m/s), p q r (rad/s), body frame
+  Vec3 tau = Vec3::Zero();        // tauX (N), tauM (N m), tauN (N m)
+  Vec3 p_desired = Vec3::Zero();  // the vehicle's own desired position, NED (m)
+  std::uint64_t ticks = 0;
+  std::uint64_t overruns = 0;
+  double worst_tick_s = 0.0;
+  std::uint64_t accepted = 0;
+  std::uint64_t stale = 0;
+  std::uint64_t rejected = 0;
+  double info_age_s = -1.0;  // age of the newest leader sample (s); -1: none yet / leader
+  int leader_id = 0;         // 0: the global leader
+};
+
+/// A request to change the channel of some links (topic `link_command`).
+struct LinkCommand {
+  std::uint64_t cmd_seq = 0;
+  std::string selector;      // which directed links: "all", "1-2", "vehicle:3"
+  std::string profile_yaml;  // inline profile (YAML) or a profile name; empty: clear
+  double start_t = 0.0;      // sim time at which it takes effect (s); < 0 or past: now
+  double duration_s = 0.0;   // 0: until cleared
+  std::string issuer;
+};
+
+/// Cumulative counters and delay statistics of one directed link (topic `link_stats`).
+/// Invariant: sent = delivered + dropped + in_flight; dropped = sum of dropped_by_reason.
+struct LinkStatsSample {
+  int src = 0;
+  int dst = 0;
+  std::uint64_t sent = 0;
+  std::uint64_t delivered = 0;
+  std::uint64_t dropped = 0;
+  std::uint64_t in_flight = 0;
+  std::uint64_t unintended_gaps = 0;  // samples missing in the input sequence (local loss)
+  std::map<std::string, std::uint64_t> dropped_by_reason;
+  double delay_mean = 0.0;  // t_rx - t_tx over delivered samples (s)
+  double delay_p50 = 0.0;
+  double delay_p99 = 0.0;
+  double delay_max = 0.0;
+  std::string profile;  // name of the link profile active on the link
+  double t = 0.0;       // sim time of this report (s)
+};
+
+/// Launcher -> all: an orderly stop request (topic `run_control`).
+struct RunControl {
+  std::uint64_t cmd_seq = 0;
+  bool stop = false;
+  std::string reason;
+};
+
+}  // namespace auvsim

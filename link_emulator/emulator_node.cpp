@@ -1,0 +1,234 @@
+#include "link_emulator/emulator_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <utility>
+
+#include "auvsim_msgs.h"
+#include "common/link_schedule.hpp"
+#include "idl/bridge/convert.hpp"
+
+namespace auvsim {
+
+namespace fdds = eprosima::fastdds::dds;
+
+/// Dispatches every reader's callbacks to the node (runs on Fast DDS threads).
+class EmulatorNode::Listener final : public fdds::DataReaderListener {
+ public:
+  explicit Listener(EmulatorNode& node) : node_(node) {}
+  void on_data_available(fdds::DataReader* reader) override {
+    if (reader == node_.tx_reader_) {
+      node_.OnPositionTx();
+    } else if (reader == node_.truth_reader_) {
+      node_.OnTruth();
+    } else if (reader == node_.command_reader_) {
+      node_.OnLinkCommand();
+    } else if (reader == node_.control_reader_) {
+      node_.OnRunControl();
+    }
+  }
+  void on_subscription_matched(fdds::DataReader* reader,
+                               const fdds::SubscriptionMatchedStatus& status) override {
+    node_.log_->debug("{}: {} writer(s) matched", reader->get_topicdescription()->get_name(),
+                      status.current_count);
+  }
+
+ private:
+  EmulatorNode& node_;
+};
+
+EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scenario,
+                           const SimClock& clock, const LinkFactory& make_link,
+                           std::shared_ptr<spdlog::logger> log)
+    : options_(options),
+      clock_(clock),
+      log_(std::move(log)),
+      relay_(LinksFromScenario(scenario), make_link),
+      listener_(std::make_unique<Listener>(*this)) {
+  auto scheduler = std::make_unique<LinkScheduler>(relay_.links(), options_.base_profile);
+  scheduler->AddScenarioSchedule(scenario);
+  relay_.SetScheduler(std::move(scheduler));
+  participant_ = std::make_unique<dds::Participant>(options_.participant);
+  rx_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionRx);
+  stats_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkStats);
+  delivery_ = std::make_unique<DeliveryThread>(relay_, clock_, [this](const PositionDelivery& d) {
+    msgs::PositionDelivery m = dds::ToMsg(d);
+    if (!rx_writer_->write(&m)) write_failures_.fetch_add(1, std::memory_order_relaxed);
+  });
+  delivery_->Start();
+  // Readers last: their callbacks use the writers and the delivery thread.
+  truth_reader_ = participant_->CreateReader(dds::TopicKind::kTruth, listener_.get());
+  command_reader_ = participant_->CreateReader(dds::TopicKind::kLinkCommand, listener_.get());
+  control_reader_ = participant_->CreateReader(dds::TopicKind::kRunControl, listener_.get());
+  tx_reader_ = participant_->CreateReader(dds::TopicKind::kPositionTx, listener_.get());
+  for (const auto& l : relay_.links()) {
+    log_->info("link {} -> {}: profile '{}'", l.src, l.dst, options_.base_profile.name);
+  }
+  for (std::size_t i = 0; i < scenario.link_schedule.size(); ++i) {
+    const LinkScheduleEntry& e = scenario.link_schedule[i];
+    log_->info("link_schedule[{}]: links {} at t={:.3f} s{}", i, e.links, e.at_s,
+               e.duration_s ? fmt::format(" for {:.3f} s", *e.duration_s) : std::string());
+  }
+}
+
+EmulatorNode::~EmulatorNode() {
+  // The delivery thread writes through rx_writer_: stop it before the entities go.
+  if (delivery_) delivery_->Stop();
+  participant_.reset();
+}
+
+void EmulatorNode::OnPositionTx() {
+  msgs::PositionSample m;
+  bool any = false;
+  while (dds::TakeNext(tx_reader_, m)) {
+    any = relay_.Ingest(dds::FromMsg(m), clock_.Now()) || any;
+  }
+  if (any) delivery_->Notify();
+}
+
+void EmulatorNode::OnTruth() {
+  msgs::VehicleTruth m;
+  while (dds::TakeNext(truth_reader_, m)) {
+    const auto& eta = m.eta();
+    relay_.UpdatePosition(m.id(), Vec3(eta[0], eta[1], eta[2]));
+  }
+}
+
+void EmulatorNode::OnLinkCommand() {
+  msgs::LinkCommand m;
+  while (dds::TakeNext(command_reader_, m)) {
+    const LinkCommand c = dds::FromMsg(m);
+    const std::string error = ApplyCommand(c);
+    if (error.empty()) {
+      commands_applied_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      commands_refused_.fetch_add(1, std::memory_order_relaxed);
+      log_->warn("link_command #{} from '{}' REFUSED (links keep their profiles): {}", c.cmd_seq,
+                 c.issuer, error);
+    }
+  }
+}
+
+namespace {
+std::string OneLine(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ';');
+  return s;
+}
+}  // namespace
+
+std::string EmulatorNode::ApplyCommand(const LinkCommand& c) {
+  const LinkSelection sel = SelectLinks(c.selector, relay_.links());
+  if (!sel.ok()) return sel.error;
+  if (!std::isfinite(c.start_t)) return "start_t must be a finite number";
+  if (!std::isfinite(c.duration_s) || c.duration_s < 0.0) {
+    return "duration_s must be >= 0 (0: until cleared)";
+  }
+  const double now = clock_.Now();
+  const double start = std::max(c.start_t, now);  // < 0 or in the past: now
+  const std::string origin = "link_command #" + std::to_string(c.cmd_seq);
+  if (c.profile_yaml.empty()) {
+    relay_.WithScheduler([&](LinkScheduler& s) { s.Clear(start, sel.links, origin); });
+    log_->info("{} from '{}': clear links '{}' at t={:.3f} s (back to '{}')", origin, c.issuer,
+               c.selector, start, options_.base_profile.name);
+    return {};
+  }
+  channel::LinkProfile profile;
+  try {
+    profile = ParseProfileArgument(c.profile_yaml, options_.profile_dirs, origin,
+                                   "link_command_" + std::to_string(c.cmd_seq));
+  } catch (const channel::ProfileError& e) {
+    return "bad profile: " + OneLine(e.what());
+  }
+  std::optional<double> duration;
+  if (c.duration_s > 0.0) duration = c.duration_s;
+  if (duration && c.start_t >= 0.0 && c.start_t + *duration <= now) {
+    log_->info("{} from '{}': its window [{:.3f}, {:.3f}) s is over; nothing to do", origin,
+               c.issuer, c.start_t, c.start_t + *duration);
+    return {};
+  }
+  relay_.WithScheduler(
+      [&](LinkScheduler& s) { s.Add(start, duration, sel.links, profile, origin); });
+  log_->info("{} from '{}': links '{}' -> profile '{}' at t={:.3f} s, {}", origin, c.issuer,
+             c.selector, profile.name, start,
+             duration ? fmt::format("for {:.3f} s", *duration) : std::string("until cleared"));
+  return {};
+}
+
+bool EmulatorNode::ApplySchedule(double t) {
+  const std::vector<LinkProfileChange> changes = relay_.AdvanceSchedule(t);
+  for (const LinkProfileChange& c : changes) {
+    log_->info("t={:.3f} s: link {}: profile '{}' -> '{}' ({})", c.t, LinkName(c.key), c.from, c.to,
+               c.origin);
+  }
+  return !changes.empty();
+}
+
+void EmulatorNode::OnRunControl() {
+  msgs::RunControl m;
+  while (dds::TakeNext(control_reader_, m)) {
+    if (m.stop()) {
+      log_->info("run_control #{}: stop requested ({})", m.cmd_seq(), m.reason());
+      stop_requested_.store(true);
+    }
+  }
+}
+
+void EmulatorNode::PublishStats(double t) {
+  std::uint64_t gaps = 0, sent = 0, delivered = 0, dropped = 0;
+  for (const LinkStatsSample& s : relay_.Stats(t)) {
+    msgs::LinkStats m = dds::ToMsg(s);
+    if (!stats_writer_->write(&m)) write_failures_.fetch_add(1, std::memory_order_relaxed);
+    log_->debug(
+        "t={:.1f} link {}->{}: sent {} delivered {} dropped {} in flight {} gaps {} "
+        "delay mean {:.6f} p99 {:.6f} max {:.6f} s",
+        t, s.src, s.dst, s.sent, s.delivered, s.dropped, s.in_flight, s.unintended_gaps,
+        s.delay_mean, s.delay_p99, s.delay_max);
+    gaps += s.unintended_gaps;
+    sent += s.sent;
+    delivered += s.delivered;
+    dropped += s.dropped;
+  }
+  log_->debug(
+      "t={:.1f} total sent {} delivered {} dropped {} unintended gaps {} out-of-order {} "
+      "unrouted {} write failures {} worst lateness {:.6f} s",
+      t, sent, delivered, dropped, gaps, relay_.out_of_order_inputs(), relay_.unrouted_inputs(),
+      write_failures_.load(), delivery_->worst_lateness());
+}
+
+void EmulatorNode::Run(const std::atomic<bool>& stop) {
+  const double period = options_.stats_period_s;
+  double t_next = std::ceil(clock_.Now() / period) * period;
+  int reports = 0;
+  while (!stop.load() && !stop_requested_.load()) {
+    const double now = clock_.Now();
+    // Profile changes (schedule, commands): applied, logged, and reported at once so the
+    // monitor sees the new profile at the time it took effect.
+    if (ApplySchedule(now)) PublishStats(now);
+    if (now >= t_next) {
+      PublishStats(t_next);
+      if (++reports % 10 == 0) {
+        log_->info(
+            "t={:.0f} s: {} samples released, write failures {}, link commands applied {} "
+            "refused {}, unintended gaps by link in link_stats",
+            t_next, delivery_->released(), write_failures_.load(), commands_applied_.load(),
+            commands_refused_.load());
+      }
+      t_next += period;
+      // No catch-up burst after a stall: re-phase to the next period boundary.
+      if (t_next < now) t_next = std::ceil(now / period) * period;
+    }
+    // Wake for the next report, the next scheduled change, or to pick up commands (50 ms).
+    const double wake =
+        std::min({t_next, relay_.NextScheduleChange(), now + 0.05 * clock_.time_scale()});
+    if (!clock_.SleepUntil(std::max(wake, now), stop)) break;
+  }
+  // Final report so the monitor sees the counters at the end.
+  delivery_->Stop();
+  PublishStats(clock_.Now());
+  stats_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0.5));
+}
+
+}  // namespace auvsim

@@ -1,0 +1,79 @@
+// The link_emulator process's node: the only path between agents. Subscribes position_tx
+// (all sources) and truth (geometry: the true range drives propagation delay and range loss),
+// republishes position_rx per destination on time through the Relay and the DeliveryThread,
+// and publishes link_stats at 1 Hz sim (and at once when a link changes profile). The link
+// profiles follow the scenario's link_schedule and the link_command topic. Builds every DDS
+// entity in its constructor (or throws auvsim::dds::MiddlewareError) and tears them down in
+// one place: the Participant member, destroyed first (members go in reverse order).
+#pragma once
+
+#include <spdlog/logger.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/channel/link_profile.hpp"
+#include "common/scenario.hpp"
+#include "idl/bridge/participant.hpp"
+#include "idl/bridge/sim_clock.hpp"
+#include "link_emulator/delivery_thread.hpp"
+#include "link_emulator/relay.hpp"
+
+namespace auvsim {
+
+struct EmulatorOptions {
+  dds::ParticipantOptions participant;
+  double stats_period_s = 1.0;  // sim s between link_stats reports
+  // The scenario's profile, which every link runs unless its link_schedule or a link_command
+  // says otherwise (and returns to when an override ends or is cleared).
+  channel::LinkProfile base_profile = channel::IdealProfile();
+  std::vector<std::filesystem::path> profile_dirs;  // where link_command profile names are
+};
+
+class EmulatorNode {
+ public:
+  EmulatorNode(const EmulatorOptions& options, const Scenario& scenario, const SimClock& clock,
+               const LinkFactory& make_link, std::shared_ptr<spdlog::logger> log);
+  ~EmulatorNode();
+  EmulatorNode(const EmulatorNode&) = delete;
+  EmulatorNode& operator=(const EmulatorNode&) = delete;
+
+  /// Runs until `stop` (or a run_control stop request); publishes link_stats every period.
+  void Run(const std::atomic<bool>& stop);
+
+ private:
+  class Listener;
+  void PublishStats(double t);
+  /// Applies a link_command (common/link_schedule.hpp semantics); returns why it was refused,
+  /// or an empty string.
+  std::string ApplyCommand(const LinkCommand& c);
+  /// Applies the schedule up to t, logs every change; true if there was one.
+  bool ApplySchedule(double t);
+  void OnPositionTx();
+  void OnTruth();
+  void OnLinkCommand();
+  void OnRunControl();
+
+  EmulatorOptions options_;
+  const SimClock& clock_;
+  std::shared_ptr<spdlog::logger> log_;
+  Relay relay_;
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<std::uint64_t> write_failures_{0};
+  std::atomic<std::uint64_t> commands_applied_{0};
+  std::atomic<std::uint64_t> commands_refused_{0};
+  std::unique_ptr<Listener> listener_;  // outlives the participant's entities
+  std::unique_ptr<DeliveryThread> delivery_;
+  std::unique_ptr<dds::Participant> participant_;  // last: destroyed first
+  eprosima::fastdds::dds::DataReader* tx_reader_ = nullptr;
+  eprosima::fastdds::dds::DataReader* truth_reader_ = nullptr;
+  eprosima::fastdds::dds::DataReader* command_reader_ = nullptr;
+  eprosima::fastdds::dds::DataReader* control_reader_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* rx_writer_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* stats_writer_ = nullptr;
+};
+
+}  // namespace auvsim

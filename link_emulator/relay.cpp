@@ -1,0 +1,176 @@
+#include "link_emulator/relay.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "common/channel_link.hpp"
+
+namespace auvsim {
+
+std::vector<DirectedLink> LinksFromScenario(const Scenario& scenario) {
+  return ScenarioLinks(scenario);
+}
+
+LinkFactory IdealLinkFactory() {
+  return [](int /*src*/, int /*dst*/) -> std::unique_ptr<Link> {
+    return std::make_unique<IdealLink>();
+  };
+}
+
+Relay::Relay(std::vector<DirectedLink> links, const LinkFactory& make_link)
+    : links_(std::move(links)) {
+  state_.reserve(links_.size());
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    LinkState st;
+    st.link = make_link(links_[i].src, links_[i].dst);
+    state_.push_back(std::move(st));
+    sources_[links_[i].src].links.push_back(i);
+  }
+}
+
+bool Relay::Ingest(const PositionSample& s, double t_now) {
+  std::lock_guard lock(mutex_);
+  const auto it = sources_.find(s.src);
+  if (it == sources_.end()) {
+    ++unrouted_;
+    return false;
+  }
+  AdvanceLocked(t_now);  // the profile active at the sample's time decides its fate
+  SourceState& src = it->second;
+  // Sequence numbers start at 1, so a first sample with seq > 1 also reveals a local loss.
+  const std::uint32_t expected = src.last_seq ? *src.last_seq + 1 : 1;
+  std::uint64_t missing = 0;
+  if (s.seq > expected) {
+    missing = s.seq - expected;
+  } else if (src.last_seq && s.seq <= *src.last_seq) {
+    ++out_of_order_;
+  }
+  if (!src.last_seq || s.seq > *src.last_seq) src.last_seq = s.seq;
+
+  const auto p_src = positions_.find(s.src);
+  for (const std::size_t i : src.links) {
+    LinkState& st = state_[i];
+    st.unintended_gaps += missing;
+    double range_m = 0.0;
+    const auto p_dst = positions_.find(links_[i].dst);
+    if (p_src != positions_.end() && p_dst != positions_.end()) {
+      range_m = (p_src->second - p_dst->second).norm();
+    } else {
+      ++unknown_range_;
+    }
+    st.link->Send(s, t_now, range_m);
+  }
+  return true;
+}
+
+void Relay::SetScheduler(std::unique_ptr<LinkScheduler> scheduler) {
+  std::lock_guard lock(mutex_);
+  scheduler_ = std::move(scheduler);
+}
+
+bool Relay::WithScheduler(const std::function<void(LinkScheduler&)>& fn) {
+  std::lock_guard lock(mutex_);
+  if (!scheduler_) return false;
+  fn(*scheduler_);
+  return true;
+}
+
+void Relay::AdvanceLocked(double t_now) {
+  if (!scheduler_) return;
+  for (LinkProfileChange& c : scheduler_->Advance(t_now)) {
+    if (auto* link = dynamic_cast<ChannelLink*>(state_[c.link].link.get())) {
+      link->SetProfile(*c.profile);
+    }
+    changes_.push_back(std::move(c));
+  }
+}
+
+std::vector<LinkProfileChange> Relay::AdvanceSchedule(double t_now) {
+  std::lock_guard lock(mutex_);
+  AdvanceLocked(t_now);
+  std::vector<LinkProfileChange> out;
+  out.swap(changes_);
+  return out;
+}
+
+double Relay::NextScheduleChange() const {
+  std::lock_guard lock(mutex_);
+  return scheduler_ ? scheduler_->NextChange() : std::numeric_limits<double>::infinity();
+}
+
+void Relay::UpdatePosition(int id, const Vec3& p_N) {
+  std::lock_guard lock(mutex_);
+  positions_[id] = p_N;
+}
+
+double Relay::NextDeliveryTime() const {
+  std::lock_guard lock(mutex_);
+  double t = std::numeric_limits<double>::infinity();
+  for (const auto& st : state_) t = std::min(t, st.link->NextDeliveryTime());
+  return t;
+}
+
+std::vector<PositionDelivery> Relay::TakeDue(double t_now) {
+  std::vector<PositionDelivery> due;
+  std::lock_guard lock(mutex_);
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    LinkState& st = state_[i];
+    const int dst = links_[i].dst;
+    st.link->Deliver(t_now, [&](const PositionSample& s, double t_rx) {
+      st.delay.Add(t_rx - s.t_tx);
+      due.push_back(PositionDelivery{dst, s, t_rx});
+    });
+  }
+  std::stable_sort(
+      due.begin(), due.end(),
+      [](const PositionDelivery& a, const PositionDelivery& b) { return a.t_rx < b.t_rx; });
+  return due;
+}
+
+std::vector<LinkStatsSample> Relay::Stats(double t_now) const {
+  std::lock_guard lock(mutex_);
+  std::vector<LinkStatsSample> out;
+  out.reserve(state_.size());
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    const LinkState& st = state_[i];
+    const LinkCounters c = st.link->counters();
+    LinkStatsSample s;
+    s.src = links_[i].src;
+    s.dst = links_[i].dst;
+    s.sent = c.sent;
+    s.delivered = c.delivered;
+    s.dropped = c.dropped;
+    s.in_flight = c.in_flight;
+    s.unintended_gaps = st.unintended_gaps;
+    s.dropped_by_reason = c.dropped_by_reason;
+    s.delay_mean = st.delay.mean();
+    s.delay_p50 = st.delay.Quantile(0.5);
+    s.delay_p99 = st.delay.Quantile(0.99);
+    s.delay_max = st.delay.max();
+    if (const auto* link = dynamic_cast<const ChannelLink*>(st.link.get())) {
+      s.profile = link->model().profile().name;
+    } else {
+      s.profile = "ideal";
+    }
+    s.t = t_now;
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::uint64_t Relay::out_of_order_inputs() const {
+  std::lock_guard lock(mutex_);
+  return out_of_order_;
+}
+
+std::uint64_t Relay::unrouted_inputs() const {
+  std::lock_guard lock(mutex_);
+  return unrouted_;
+}
+
+std::uint64_t Relay::unknown_range_sends() const {
+  std::lock_guard lock(mutex_);
+  return unknown_range_;
+}
+
+}  // namespace auvsim

@@ -1,0 +1,11 @@
+# A link_schedule entry starting before t = 0.
+name: base
+duration_s: 60
+step_ms: 10
+vehicle_file: ../../../deploy/vehicles/remus100.yaml
+leader_trajectory: {type: line, origin_m: [0, 0, 5], velocity_mps: [1, 0.5, 0]}
+vehicles:
+  - id: 1
+  - {id: 2, leader: 1, offset_m: [8, 8, 0]}
+link_schedule:
+  - {at_s: -5, links: all, profile: ideal}

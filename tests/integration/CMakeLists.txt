@@ -1,0 +1,43 @@
+# Integration tests: real DDS participants and processes on a private domain (from the test
+# process id) with the shared-memory-only profile. One executable per test file.
+if(NOT AUVSIM_BUILD_DDS)
+  return()
+endif()
+
+file(GLOB AUVSIM_DDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds_*_test.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/run_*_test.cpp)
+foreach(src IN LISTS AUVSIM_DDS_TESTS)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE auvsim::dds auvsim::core GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVSIM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(name STREQUAL "dds_monitor_test" AND TARGET auvsim_recording)
+    target_link_libraries(${name} PRIVATE auvsim_recording)
+  endif()
+  auvsim_warnings(${name})
+  set(timeout 60)
+  if(name MATCHES "^run_")
+    set(timeout 300)  # whole distributed runs, some in real time
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
+    PROPERTIES LABELS integration TIMEOUT ${timeout}
+    ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
+endforeach()
+
+# Tests that start the processes need them built.
+foreach(pair IN ITEMS "dds_emulator_test:link_emulator" "dds_monitor_test:formation_monitor")
+  string(REPLACE ":" ";" pair ${pair})
+  list(GET pair 0 test_target)
+  list(GET pair 1 process_target)
+  if(TARGET ${test_target} AND TARGET ${process_target})
+    add_dependencies(${test_target} ${process_target})
+  endif()
+endforeach()
+
+# `auvsim run` end to end: the launcher and every process it starts.
+if(TARGET run_launcher_test)
+  target_link_libraries(run_launcher_test PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(run_launcher_test auvsim auv_agent link_emulator formation_monitor)
+endif()

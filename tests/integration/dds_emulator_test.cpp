@@ -1,0 +1,162 @@
+// The real link_emulator process on a tiny scenario (links 1 -> 2 and 2 -> 3), driven from the
+// test: leader samples in on position_tx, the follower's deliveries out on position_rx,
+// counters on link_stats, and a clean SIGTERM shutdown that leaves nothing in /dev/shm.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "auvsim_msgs.h"
+#include "dds_test_support.hpp"
+#include "idl/bridge/convert.hpp"
+#include "idl/bridge/participant.hpp"
+#include "idl/bridge/sim_clock.hpp"
+
+namespace auvsim {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using std::chrono::duration;
+
+using test::Child;
+using test::ShmFilesOf;
+
+class DdsEmulator : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { test::UseShmOnlyProfile(); }
+
+  static std::string Emulator() { return std::string(AUVSIM_BIN_DIR) + "/link_emulator"; }
+  static std::string Scenario() {
+    return std::string(AUVSIM_SOURCE_DIR) + "/tests/data/dds_pair.yaml";
+  }
+};
+
+TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
+  const double epoch = SimClock(0.0, 1.0).Now();
+  Child emulator({Emulator(), "--domain", std::to_string(test::PrivateDomain()), "--scenario",
+                  Scenario(), "--transport", "shm", "--epoch", std::to_string(epoch),
+                  "--time-scale", "1"});
+  ASSERT_GT(emulator.pid(), 0) << "cannot start " << Emulator();
+  const SimClock clock(epoch, 1.0);
+
+  dds::Participant p(test::TestParticipant("emulator_test"));
+  fdds::DataWriter* tx = p.CreateWriter(dds::TopicKind::kPositionTx);
+  fdds::DataReader* rx = p.CreatePositionRxReader(2);
+  fdds::DataReader* stats = p.CreateReader(dds::TopicKind::kLinkStats);
+  ASSERT_TRUE(test::WaitFor(
+      [&] {
+        fdds::PublicationMatchedStatus pub;
+        tx->get_publication_matched_status(pub);
+        fdds::SubscriptionMatchedStatus sub;
+        rx->get_subscription_matched_status(sub);
+        return pub.current_count >= 1 && sub.current_count >= 1;
+      },
+      duration<double>(20.0)))
+      << "the emulator never matched";
+  ASSERT_TRUE(emulator.running());
+
+  // seq 1..40 from the leader, 20 deliberately skipped: 39 samples, one unintended gap.
+  constexpr std::uint32_t kLast = 40;
+  constexpr std::uint32_t kSkipped = 20;
+  std::vector<std::uint32_t> sent;
+  for (std::uint32_t seq = 1; seq <= kLast; ++seq) {
+    if (seq == kSkipped) continue;
+    PositionSample s{1, seq, clock.Now(), Vec3(seq, 0.5 * seq, 5.0)};
+    msgs::PositionSample m = dds::ToMsg(s);
+    ASSERT_TRUE(tx->write(&m));
+    sent.push_back(seq);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const std::set<std::string> emulator_shm = ShmFilesOf(std::to_string(emulator.pid()));
+  const std::set<std::string> emulator_segments =
+      test::OwnedShmSegmentsOf(std::to_string(emulator.pid()));
+  EXPECT_FALSE(emulator_segments.empty()) << "the emulator should use shared memory";
+
+  std::vector<PositionDelivery> got;
+  EXPECT_TRUE(test::WaitFor(
+      [&] {
+        msgs::PositionDelivery m;
+        while (dds::TakeNext(rx, m)) got.push_back(dds::FromMsg(m));
+        return got.size() >= sent.size();
+      },
+      duration<double>(10.0)));
+  ASSERT_EQ(got.size(), sent.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].dst, 2);
+    EXPECT_EQ(got[i].sample.src, 1);
+    EXPECT_EQ(got[i].sample.seq, sent[i]) << "every sample, in order";
+    EXPECT_EQ(got[i].sample.p_N.x(), static_cast<double>(sent[i]));
+    EXPECT_GE(got[i].t_rx, got[i].sample.t_tx) << "ideal channel: t_rx = arrival >= t_tx";
+  }
+
+  // link_stats at 1 Hz: wait for a report covering everything sent.
+  std::map<std::pair<int, int>, LinkStatsSample> latest;
+  const bool counted = test::WaitFor(
+      [&] {
+        msgs::LinkStats m;
+        while (dds::TakeNext(stats, m)) {
+          const LinkStatsSample s = dds::FromMsg(m);
+          latest[{s.src, s.dst}] = s;
+        }
+        const auto it = latest.find({1, 2});
+        return it != latest.end() && it->second.sent == sent.size() && it->second.in_flight == 0;
+      },
+      duration<double>(10.0));
+  ASSERT_TRUE(counted) << "no link_stats report with every sample counted";
+  const LinkStatsSample& l12 = latest.at({1, 2});
+  EXPECT_EQ(l12.sent, sent.size());
+  EXPECT_EQ(l12.delivered, l12.sent);
+  EXPECT_EQ(l12.dropped, 0u);
+  EXPECT_EQ(l12.in_flight, 0u);
+  EXPECT_EQ(l12.unintended_gaps, 1u) << "seq " << kSkipped << " was skipped";
+  EXPECT_GE(l12.delay_max, 0.0);
+  if (const auto it = latest.find({2, 3}); it != latest.end()) {
+    EXPECT_EQ(it->second.sent, 0u) << "nobody sent as vehicle 2";
+  }
+
+  ASSERT_EQ(kill(emulator.pid(), SIGTERM), 0);
+  const int status = emulator.Wait(duration<double>(15.0));
+  ASSERT_NE(status, -1) << "the emulator did not stop within 15 s of SIGTERM";
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+
+  // Its own segment must be gone, and its port files unless this test's participant (still
+  // alive) shares them.
+  for (const auto& f : emulator_segments) {
+    EXPECT_FALSE(std::filesystem::exists(f)) << f << " left behind by the emulator";
+  }
+  const std::set<std::string> ours = ShmFilesOf("self");
+  for (const auto& f : emulator_shm) {
+    if (!test::IsShmPortFile(f) || ours.count(f) != 0) continue;
+    EXPECT_FALSE(std::filesystem::exists(f)) << f << " left behind by the emulator";
+  }
+}
+
+TEST_F(DdsEmulator, BadScenarioExitsWithConfigError) {
+  Child emulator({Emulator(), "--domain", std::to_string(test::PrivateDomain()), "--scenario",
+                  std::string(AUVSIM_SOURCE_DIR) + "/tests/data/does_not_exist.yaml"});
+  ASSERT_GT(emulator.pid(), 0);
+  const int status = emulator.Wait(duration<double>(15.0));
+  ASSERT_NE(status, -1);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+}
+
+TEST_F(DdsEmulator, BadArgumentsExitWithConfigError) {
+  Child emulator({Emulator(), "--domain", "999", "--scenario", Scenario()});
+  ASSERT_GT(emulator.pid(), 0);
+  const int status = emulator.Wait(duration<double>(15.0));
+  ASSERT_NE(status, -1);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+}
+
+}  // namespace
+}  // namespace auvsim

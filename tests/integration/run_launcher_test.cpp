@@ -1,0 +1,242 @@
+// `auvsim run`: the distributed runtime end to end, with real processes over real DDS
+// (shared-memory transport, a private domain the launcher allocates).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "common/config.hpp"
+#include "common/engine.hpp"
+#include "common/metrics.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string TempDir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("auvsim_run_test_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d.string();
+}
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;
+  nlohmann::json summary;
+};
+
+/// Starts `auvsim run` in the background; returns its pid, output goes to out_dir + ".out".
+pid_t StartRun(const std::vector<std::string>& args, const std::string& out_file) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    FILE* f = std::freopen(out_file.c_str(), "w", stdout);
+    if (f == nullptr) _exit(126);
+    dup2(fileno(stdout), STDERR_FILENO);
+    std::vector<char*> argv;
+    static const std::string exe = AUVSIM_BIN_DIR "/auvsim";
+    argv.push_back(const_cast<char*>(exe.c_str()));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+RunResult Finish(pid_t pid, const std::string& out_file, const std::string& dir) {
+  RunResult r;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::ifstream f(out_file);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  r.output = ss.str();
+  std::ifstream js(dir + "/summary.json");
+  if (js) r.summary = nlohmann::json::parse(js, nullptr, false);
+  return r;
+}
+
+RunResult RunCli(const std::vector<std::string>& args, const std::string& dir) {
+  const std::string out = dir + ".out";
+  return Finish(StartRun(args, out), out, dir);
+}
+
+std::string Scenario(const char* name) {
+  return std::string(AUVSIM_SOURCE_DIR "/deploy/scenarios/") + name + ".yaml";
+}
+
+std::vector<double> PairRms(const nlohmann::json& summary) {
+  std::vector<double> out;
+  for (const auto& v : summary["vehicles"]) {
+    if (v.contains("pair_error")) out.push_back(v["pair_error"]["rms_m"].get<double>());
+  }
+  return out;
+}
+
+// The in-process reference: same scenario, sampled at the scenario's rate through ideal links.
+std::vector<double> ReferencePairRms(const std::string& scenario, double duration) {
+  auvsim::Scenario sc = auvsim::LoadScenario(scenario);
+  sc.duration_s = duration;
+  sc.communication.mode = auvsim::CommunicationSpec::Mode::kSampled;
+  const auvsim::RunRecord rec = auvsim::Engine(sc).Run();
+  const auvsim::RunMetrics m = auvsim::ComputeMetrics(sc, rec);
+  std::vector<double> out;
+  for (const auto& v : m.vehicles) {
+    if (v.leader) out.push_back(v.tracking.rms);
+  }
+  return out;
+}
+
+// The distributed paper scenario with an ideal link gives the in-process engine's formation
+// metrics. Differences come from (a) the leader sample a follower holds being up to one tick
+// plus the relay latency old (at 1.05 m/s, 10 ms is ~1 cm of leader motion) and (b) ticks
+// whose phase differs between processes. The in-process engine's continuous-vs-sampled
+// difference is < 1 mm in steady state (engine_test); we allow 3 cm on pair RMS.
+void CheckDistributedMatches(const std::string& scenario, double time_scale, double duration) {
+  const std::string dir = TempDir("paper_x" + std::to_string(static_cast<int>(time_scale)));
+  const RunResult r =
+      RunCli({"run", scenario, "--out", dir, "--time-scale", std::to_string(time_scale),
+              "--duration", std::to_string(duration), "-q"},
+             dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_TRUE(r.summary["complete"].get<bool>()) << r.summary.dump(2);
+  const std::vector<double> got = PairRms(r.summary);
+  const std::vector<double> want = ReferencePairRms(scenario, duration);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_NEAR(got[i], want[i], 0.03) << "follower " << i + 1 << " at time scale " << time_scale;
+    testing::Test::RecordProperty("pair_rms_diff_" + std::to_string(i + 1),
+                                  std::to_string(got[i] - want[i]));
+  }
+  // Local legs lose nothing: no unintended gap, every sample delivered.
+  for (const auto& l : r.summary["links"]) {
+    EXPECT_EQ(l["unintended_gaps"].get<long>(), 0) << l.dump();
+    EXPECT_EQ(l["dropped"].get<long>(), 0) << l.dump();
+    EXPECT_GT(l["delivered"].get<long>(), 0) << l.dump();
+  }
+  for (const auto& p : r.summary["processes"]) EXPECT_FALSE(p["failed"].get<bool>()) << p.dump();
+  EXPECT_TRUE(fs::exists(dir + "/trajectory.csv"));
+  EXPECT_TRUE(fs::exists(dir + "/recording.sqlite"));
+  fs::remove_all(dir);
+}
+
+TEST(RunLauncherTest, PaperScenarioMatchesInProcessRealTime) {
+  CheckDistributedMatches(Scenario("prism_forward"), 1.0, 40.0);
+}
+// At time scale 10 the exchange runs at 20 Hz (200 samples/s per agent in real time); the
+// in-process reference samples at the same 20 Hz.
+TEST(RunLauncherTest, PaperScenarioMatchesInProcessTimeScale10) {
+  CheckDistributedMatches(AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", 10.0, 100.0);
+}
+
+// Two runs at once on one machine do not see each other: each gets its own domain, and each
+// run's links carry exactly its own samples (a cross-talk would show as rejected or stale
+// samples, gaps, or more deliveries than sends).
+TEST(RunLauncherTest, ConcurrentRunsAreIsolated) {
+  const std::string d1 = TempDir("iso1"), d2 = TempDir("iso2");
+  const std::vector<std::string> common = {"--time-scale", "2", "--duration", "20", "-q"};
+  std::vector<std::string> a1 = {"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
+                                 "--out", d1};
+  std::vector<std::string> a2 = {"run", Scenario("paper_prism"), "--out", d2};
+  a1.insert(a1.end(), common.begin(), common.end());
+  a2.insert(a2.end(), common.begin(), common.end());
+  const pid_t p1 = StartRun(a1, d1 + ".out");
+  const pid_t p2 = StartRun(a2, d2 + ".out");
+  const RunResult r1 = Finish(p1, d1 + ".out", d1), r2 = Finish(p2, d2 + ".out", d2);
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  EXPECT_NE(r1.summary["launcher"]["domain"], r2.summary["launcher"]["domain"]);
+  for (const RunResult* r : {&r1, &r2}) {
+    for (const auto& l : r->summary["links"]) {
+      EXPECT_EQ(l["unintended_gaps"].get<long>(), 0);
+      EXPECT_LE(l["delivered"].get<long>(), l["sent"].get<long>());
+      // 20 s at 100 Hz: about 2000 samples per link, never twice that.
+      EXPECT_LT(l["sent"].get<long>(), 2100) << l.dump();
+    }
+    // Each run's travel direction is its own: forward for -delta, tail first for +delta.
+  }
+  EXPECT_EQ(r1.summary["vehicles"][0]["travel"], "forward");
+  EXPECT_EQ(r2.summary["vehicles"][0]["travel"], "tail_first");
+  fs::remove_all(d1);
+  fs::remove_all(d2);
+}
+
+pid_t FindAgentPid(int id, const std::string& scenario_path_part) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream f(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    for (char& c : cmd) {
+      if (c == '\0') c = ' ';
+    }
+    if (cmd.find("auv_agent ") != std::string::npos &&
+        cmd.find(" --id " + std::to_string(id) + " ") != std::string::npos &&
+        cmd.find(scenario_path_part) != std::string::npos) {
+      return static_cast<pid_t>(std::stol(name));
+    }
+  }
+  return -1;
+}
+
+// A follower killed with SIGKILL: the launcher reports it, the others keep running, the
+// recording survives, and the exit status says the run failed.
+TEST(RunLauncherTest, KilledFollowerIsReported) {
+  const std::string dir = TempDir("kill");
+  const std::string out = dir + ".out";
+  const pid_t run = StartRun({"run", Scenario("prism_forward"), "--out", dir, "--time-scale", "2",
+                              "--duration", "40", "-q"},
+                             out);
+  pid_t victim = -1;
+  for (int i = 0; i < 400 && victim < 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (fs::exists(dir + "/epoch")) victim = FindAgentPid(4, dir);
+  }
+  ASSERT_GT(victim, 0) << "agent 4 not found";
+  std::this_thread::sleep_for(std::chrono::seconds(4));  // ~8 s of sim time
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  const RunResult r = Finish(run, out, dir);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("auv_agent[4]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("killed by signal 9"), std::string::npos) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_FALSE(r.summary["complete"].get<bool>());
+  bool found = false;
+  for (const auto& p : r.summary["processes"]) {
+    if (p["name"] == "auv_agent[4]") {
+      found = true;
+      EXPECT_TRUE(p["failed"].get<bool>());
+    } else {
+      EXPECT_FALSE(p["failed"].get<bool>()) << p.dump();  // the others ran to the end
+    }
+  }
+  EXPECT_TRUE(found);
+  // The recording survived and holds the other vehicles to the end of the run.
+  EXPECT_TRUE(fs::exists(dir + "/recording.sqlite"));
+  EXPECT_GT(r.summary["simulated_s"].get<double>(), 35.0) << r.summary.dump(2);
+  fs::remove_all(dir);
+}
+
+// A malformed scenario exits 2 before any process starts (no run directory is made).
+TEST(RunLauncherTest, MalformedScenarioExitsTwoBeforeStarting) {
+  const std::string dir = TempDir("bad");
+  const RunResult r =
+      RunCli({"run", AUVSIM_SOURCE_DIR "/tests/data/bad/cycle.yaml", "--out", dir}, dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("cycle"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+}  // namespace

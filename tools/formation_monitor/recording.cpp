@@ -1,0 +1,327 @@
+#include "tools/formation_monitor/recording.hpp"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <utility>
+
+namespace auvsim {
+namespace {
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE truth(
+  t REAL NOT NULL, id INTEGER NOT NULL,
+  x REAL, y REAL, z REAL, phi REAL, theta REAL, psi REAL,
+  u REAL, v REAL, w REAL, p REAL, q REAL, r REAL,
+  tauX REAL, tauM REAL, tauN REAL,
+  xd REAL, yd REAL, zd REAL,
+  ticks INTEGER, overruns INTEGER, worst_tick REAL,
+  accepted INTEGER, stale INTEGER, rejected INTEGER, info_age REAL, leader_id INTEGER);
+CREATE INDEX truth_by_id_t ON truth(id, t);
+CREATE TABLE link_stats(
+  t REAL NOT NULL, src INTEGER NOT NULL, dst INTEGER NOT NULL,
+  sent INTEGER, delivered INTEGER, dropped INTEGER, in_flight INTEGER, unintended_gaps INTEGER,
+  delay_mean REAL, delay_p50 REAL, delay_p99 REAL, delay_max REAL,
+  dropped_by_reason TEXT, profile TEXT);
+CREATE TABLE events(t REAL, kind TEXT NOT NULL, text TEXT);
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
+)sql";
+
+std::string Message(sqlite3* db, const std::string& what) {
+  return what + ": " + (db != nullptr ? sqlite3_errmsg(db) : "out of memory");
+}
+
+sqlite3_stmt* Prepare(sqlite3* db, const char* sql) {
+  sqlite3_stmt* stmt = nullptr;
+  if (sqlite3_prepare_v2(db, sql, -1, &stmt, nullptr) != SQLITE_OK) {
+    throw RecordingError(Message(db, std::string("cannot prepare '") + sql + "'"));
+  }
+  return stmt;
+}
+
+sqlite3_int64 I64(std::uint64_t v) { return static_cast<sqlite3_int64>(v); }
+std::uint64_t U64(sqlite3_stmt* s, int col) {
+  return static_cast<std::uint64_t>(sqlite3_column_int64(s, col));
+}
+std::string Text(sqlite3_stmt* s, int col) {
+  const unsigned char* p = sqlite3_column_text(s, col);
+  return p != nullptr ? std::string(reinterpret_cast<const char*>(p)) : std::string();
+}
+
+}  // namespace
+
+bool Recording::complete() const {
+  const auto it = meta.find("complete");
+  return it != meta.end() && it->second == "1";
+}
+
+RecordingWriter::RecordingWriter(const std::string& path) : path_(path) {
+  std::remove(path.c_str());
+  std::remove((path + "-wal").c_str());
+  std::remove((path + "-shm").c_str());
+  if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) {
+    const std::string msg = Message(db_, "cannot create " + path);
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw RecordingError(msg);
+  }
+  try {
+    Exec("PRAGMA journal_mode=WAL");
+    // NORMAL in WAL mode: every commit survives a crash of this process (SIGKILL); only a
+    // power loss may cost the last transactions.
+    Exec("PRAGMA synchronous=NORMAL");
+    Exec(kSchema);
+    truth_ = Prepare(db_,
+                     "INSERT INTO truth VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,"
+                     "?,?,?)");
+    link_ = Prepare(db_, "INSERT INTO link_stats VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+    event_ = Prepare(db_, "INSERT INTO events VALUES(?,?,?)");
+    meta_ = Prepare(db_, "INSERT OR REPLACE INTO meta VALUES(?,?)");
+    Exec("BEGIN");
+  } catch (...) {
+    Close();
+    throw;
+  }
+}
+
+RecordingWriter::~RecordingWriter() { Close(); }
+
+void RecordingWriter::Exec(const char* sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    std::string msg = std::string("sqlite: ") + (err != nullptr ? err : "error") + " in " + path_;
+    sqlite3_free(err);
+    throw RecordingError(msg);
+  }
+}
+
+bool RecordingWriter::Step(sqlite3_stmt* stmt) {
+  const int rc = sqlite3_step(stmt);
+  sqlite3_reset(stmt);
+  sqlite3_clear_bindings(stmt);
+  if (rc != SQLITE_DONE) {
+    ++failures_;
+    return false;
+  }
+  ++rows_;
+  return true;
+}
+
+void RecordingWriter::SetMeta(const std::string& key, const std::string& value) {
+  if (db_ == nullptr) return;
+  sqlite3_bind_text(meta_, 1, key.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(meta_, 2, value.c_str(), -1, SQLITE_TRANSIENT);
+  Step(meta_);
+}
+
+void RecordingWriter::Insert(const VehicleTruth& v) {
+  if (db_ == nullptr) return;
+  int c = 1;
+  sqlite3_bind_double(truth_, c++, v.t);
+  sqlite3_bind_int(truth_, c++, v.id);
+  for (int i = 0; i < 6; ++i) sqlite3_bind_double(truth_, c++, v.eta(i));
+  for (int i = 0; i < 6; ++i) sqlite3_bind_double(truth_, c++, v.nu(i));
+  for (int i = 0; i < 3; ++i) sqlite3_bind_double(truth_, c++, v.tau(i));
+  for (int i = 0; i < 3; ++i) sqlite3_bind_double(truth_, c++, v.p_desired(i));
+  sqlite3_bind_int64(truth_, c++, I64(v.ticks));
+  sqlite3_bind_int64(truth_, c++, I64(v.overruns));
+  sqlite3_bind_double(truth_, c++, v.worst_tick_s);
+  sqlite3_bind_int64(truth_, c++, I64(v.accepted));
+  sqlite3_bind_int64(truth_, c++, I64(v.stale));
+  sqlite3_bind_int64(truth_, c++, I64(v.rejected));
+  sqlite3_bind_double(truth_, c++, v.info_age_s);
+  sqlite3_bind_int(truth_, c++, v.leader_id);
+  Step(truth_);
+}
+
+void RecordingWriter::Insert(const LinkStatsSample& s) {
+  if (db_ == nullptr) return;
+  nlohmann::json reasons = nlohmann::json::object();
+  for (const auto& [reason, count] : s.dropped_by_reason) reasons[reason] = count;
+  const std::string reasons_text = reasons.dump();
+  int c = 1;
+  sqlite3_bind_double(link_, c++, s.t);
+  sqlite3_bind_int(link_, c++, s.src);
+  sqlite3_bind_int(link_, c++, s.dst);
+  for (std::uint64_t v : {s.sent, s.delivered, s.dropped, s.in_flight, s.unintended_gaps}) {
+    sqlite3_bind_int64(link_, c++, I64(v));
+  }
+  for (double v : {s.delay_mean, s.delay_p50, s.delay_p99, s.delay_max}) {
+    sqlite3_bind_double(link_, c++, v);
+  }
+  sqlite3_bind_text(link_, c++, reasons_text.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(link_, c++, s.profile.c_str(), -1, SQLITE_TRANSIENT);
+  Step(link_);
+}
+
+void RecordingWriter::Event(double t, const std::string& kind, const std::string& text) {
+  if (db_ == nullptr) return;
+  sqlite3_bind_double(event_, 1, t);
+  sqlite3_bind_text(event_, 2, kind.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(event_, 3, text.c_str(), -1, SQLITE_TRANSIENT);
+  Step(event_);
+}
+
+void RecordingWriter::Commit() {
+  if (db_ == nullptr) return;
+  if (sqlite3_exec(db_, "COMMIT; BEGIN", nullptr, nullptr, nullptr) != SQLITE_OK) {
+    ++failures_;
+    sqlite3_exec(db_, "BEGIN", nullptr, nullptr, nullptr);  // stay in a transaction
+  }
+}
+
+void RecordingWriter::Close() {
+  if (db_ == nullptr) return;
+  if (sqlite3_get_autocommit(db_) == 0) sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+  for (sqlite3_stmt* s : {truth_, link_, event_, meta_}) sqlite3_finalize(s);
+  truth_ = link_ = event_ = meta_ = nullptr;
+  sqlite3_close(db_);
+  db_ = nullptr;
+}
+
+Recording ReadRecording(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    // Read-write so that SQLite can recover the WAL of a killed writer.
+    const std::string msg = Message(db, "cannot open recording " + path);
+    sqlite3_close(db);
+    throw RecordingError(msg);
+  }
+  Recording rec;
+  struct Closer {
+    sqlite3* db;
+    ~Closer() { sqlite3_close(db); }
+  } closer{db};
+  const auto each = [&](const char* sql, auto&& row) {
+    sqlite3_stmt* stmt = Prepare(db, sql);
+    int rc = 0;
+    while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) row(stmt);
+    sqlite3_finalize(stmt);
+    if (rc != SQLITE_DONE) throw RecordingError(Message(db, "cannot read " + path));
+  };
+  each("SELECT key, value FROM meta", [&](sqlite3_stmt* s) { rec.meta[Text(s, 0)] = Text(s, 1); });
+  each("SELECT * FROM truth ORDER BY t, id", [&](sqlite3_stmt* s) {
+    VehicleTruth v;
+    int c = 0;
+    v.t = sqlite3_column_double(s, c++);
+    v.id = sqlite3_column_int(s, c++);
+    for (int i = 0; i < 6; ++i) v.eta(i) = sqlite3_column_double(s, c++);
+    for (int i = 0; i < 6; ++i) v.nu(i) = sqlite3_column_double(s, c++);
+    for (int i = 0; i < 3; ++i) v.tau(i) = sqlite3_column_double(s, c++);
+    for (int i = 0; i < 3; ++i) v.p_desired(i) = sqlite3_column_double(s, c++);
+    v.ticks = U64(s, c++);
+    v.overruns = U64(s, c++);
+    v.worst_tick_s = sqlite3_column_double(s, c++);
+    v.accepted = U64(s, c++);
+    v.stale = U64(s, c++);
+    v.rejected = U64(s, c++);
+    v.info_age_s = sqlite3_column_double(s, c++);
+    v.leader_id = sqlite3_column_int(s, c++);
+    rec.truth.push_back(v);
+  });
+  each("SELECT * FROM link_stats ORDER BY t, src, dst", [&](sqlite3_stmt* s) {
+    LinkStatsSample l;
+    int c = 0;
+    l.t = sqlite3_column_double(s, c++);
+    l.src = sqlite3_column_int(s, c++);
+    l.dst = sqlite3_column_int(s, c++);
+    l.sent = U64(s, c++);
+    l.delivered = U64(s, c++);
+    l.dropped = U64(s, c++);
+    l.in_flight = U64(s, c++);
+    l.unintended_gaps = U64(s, c++);
+    l.delay_mean = sqlite3_column_double(s, c++);
+    l.delay_p50 = sqlite3_column_double(s, c++);
+    l.delay_p99 = sqlite3_column_double(s, c++);
+    l.delay_max = sqlite3_column_double(s, c++);
+    const nlohmann::json reasons = nlohmann::json::parse(Text(s, c++), nullptr, false);
+    if (reasons.is_object()) {
+      for (const auto& [k, v] : reasons.items()) l.dropped_by_reason[k] = v.get<std::uint64_t>();
+    }
+    l.profile = Text(s, c++);
+    rec.link_stats.push_back(std::move(l));
+  });
+  each("SELECT t, kind, text FROM events ORDER BY t", [&](sqlite3_stmt* s) {
+    rec.events.push_back({sqlite3_column_double(s, 0), Text(s, 1), Text(s, 2)});
+  });
+  return rec;
+}
+
+RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double record_hz) {
+  RunRecord out;
+  out.mode = "distributed";
+  for (const auto& v : scenario.vehicles) out.ids.push_back(v.id);
+  const auto end_reason = rec.meta.find("end_reason");
+  out.complete = end_reason != rec.meta.end() && end_reason->second == "duration";
+  if (!rec.complete()) out.failure = "the recording was not closed (monitor killed?)";
+
+  // Per vehicle, its samples in time order.
+  std::map<int, std::vector<const VehicleTruth*>> by_id;
+  double t_end = 0.0;
+  for (const auto& v : rec.truth) {
+    by_id[v.id].push_back(&v);
+    t_end = std::max(t_end, v.t);
+  }
+  const double period = 1.0 / record_hz;
+  const auto n = static_cast<std::size_t>(std::floor(t_end * record_hz + 1e-9)) + 1;
+  out.t.reserve(n);
+  out.rows.reserve(n);
+  for (std::size_t k = 0; k < n && !rec.truth.empty(); ++k) {
+    const double t = static_cast<double>(k) * period;
+    std::vector<TruthRow> row(out.ids.size());
+    for (std::size_t i = 0; i < out.ids.size(); ++i) {
+      const auto it = by_id.find(out.ids[i]);
+      if (it == by_id.end()) continue;
+      const auto& samples = it->second;
+      const auto after =
+          std::lower_bound(samples.begin(), samples.end(), t,
+                           [](const VehicleTruth* v, double tt) { return v->t < tt; });
+      const VehicleTruth* best = nullptr;
+      if (after != samples.end()) best = *after;
+      if (after != samples.begin()) {
+        const VehicleTruth* before = *(after - 1);
+        if (best == nullptr || t - before->t < best->t - t) best = before;
+      }
+      if (best == nullptr || std::abs(best->t - t) > 0.5 * period + 1e-9) continue;
+      TruthRow& r = row[i];
+      r.p_N = best->eta.head<3>();
+      r.euler = best->eta.tail<3>();
+      r.nu = best->nu;
+      r.u = best->tau;
+      r.p_desired = best->p_desired;
+      r.info_age_s = std::max(0.0, best->info_age_s);
+      r.valid = true;
+    }
+    out.t.push_back(t);
+    out.rows.push_back(std::move(row));
+  }
+
+  std::map<std::pair<int, int>, const LinkStatsSample*> last;
+  for (const auto& l : rec.link_stats) last[{l.src, l.dst}] = &l;
+  for (const auto& [key, l] : last) {
+    LinkRecord lr;
+    lr.src = l->src;
+    lr.dst = l->dst;
+    lr.counters.sent = l->sent;
+    lr.counters.delivered = l->delivered;
+    lr.counters.dropped = l->dropped;
+    lr.counters.in_flight = l->in_flight;
+    lr.counters.dropped_by_reason = l->dropped_by_reason;
+    lr.unintended_gaps = l->unintended_gaps;
+    lr.delay_mean_s = l->delay_mean;
+    lr.delay_p50_s = l->delay_p50;
+    lr.delay_p99_s = l->delay_p99;
+    lr.delay_max_s = l->delay_max;
+    out.links.push_back(std::move(lr));
+  }
+  for (const auto& e : rec.events) out.events.push_back({e.t, e.kind, e.text});
+  std::uint64_t overruns = 0;
+  for (const auto& [id, samples] : by_id) overruns += samples.back()->overruns;
+  out.numbers["overruns"] = static_cast<double>(overruns);
+  out.numbers["truth_samples"] = static_cast<double>(rec.truth.size());
+  return out;
+}
+
+}  // namespace auvsim

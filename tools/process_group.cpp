@@ -1,0 +1,166 @@
+#include "tools/process_group.hpp"
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <stdexcept>
+
+namespace auvsim::cli {
+
+double MonotonicNow() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void SleepSeconds(double s) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(s);
+  ts.tv_nsec = static_cast<long>((s - static_cast<double>(ts.tv_sec)) * 1e9);
+  while (nanosleep(&ts, &ts) == -1 && errno == EINTR) {
+  }
+}
+
+ProcStats ReadProcStats(pid_t pid) {
+  ProcStats st;
+  char path[64];
+  std::snprintf(path, sizeof path, "/proc/%d/status", static_cast<int>(pid));
+  if (FILE* f = std::fopen(path, "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f) != nullptr) {
+      if (std::strncmp(line, "VmRSS:", 6) == 0) st.rss_kb = std::strtol(line + 6, nullptr, 10);
+    }
+    std::fclose(f);
+    st.ok = true;
+  }
+  std::snprintf(path, sizeof path, "/proc/%d/stat", static_cast<int>(pid));
+  if (FILE* f = std::fopen(path, "r")) {
+    char buf[1024];
+    const std::size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = '\0';
+    std::fclose(f);
+    // Fields after the command name (which may hold spaces) start after the last ')'.
+    if (const char* p = std::strrchr(buf, ')')) {
+      unsigned long utime = 0, stime = 0;
+      // state ppid pgrp session tty tpgid flags minflt cminflt majflt cmajflt utime stime
+      if (std::sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &utime,
+                      &stime) == 2) {
+        st.cpu_s = static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+      }
+    }
+  }
+  return st;
+}
+
+std::string Child::Describe() const {
+  if (running) return "running";
+  if (signal)
+    return "killed by signal " + std::to_string(*signal) + " (" + strsignal(*signal) + ")";
+  if (exit_code) return "exited with status " + std::to_string(*exit_code);
+  return "not started";
+}
+
+bool Child::Failed() const {
+  if (running) return false;
+  if (signal) return !(expected_exit && (*signal == SIGTERM || *signal == SIGINT));
+  return exit_code && *exit_code != 0;
+}
+
+ProcessGroup::~ProcessGroup() {
+  for (Child& c : children_) {
+    if (c.running) kill(c.pid, SIGKILL);
+  }
+  for (Child& c : children_) {
+    if (c.running) waitpid(c.pid, nullptr, 0);
+  }
+}
+
+namespace {
+pid_t StartProcess(const ChildSpec& spec) {
+  std::vector<char*> argv;
+  for (const std::string& a : spec.argv) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    // The child: die with the launcher, log to its file, then become the program.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(126);
+    if (!spec.log_path.empty()) {
+      const int fd = open(spec.log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      if (fd >= 0) {
+        if (!spec.stdout_inherit) dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+        close(fd);
+      }
+    }
+    const int devnull = open("/dev/null", O_RDONLY);
+    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
+    signal(SIGINT, SIG_IGN);  // Ctrl-C reaches the launcher, which stops children in order
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+}  // namespace
+
+std::size_t ProcessGroup::Spawn(const ChildSpec& spec) {
+  Child c;
+  c.spec = spec;
+  c.pid = StartProcess(spec);
+  c.running = true;
+  children_.push_back(c);
+  return children_.size() - 1;
+}
+
+void ProcessGroup::Respawn(std::size_t index) {
+  Child& c = children_.at(index);
+  c.pid = StartProcess(c.spec);
+  c.running = true;
+  c.exit_code.reset();
+  c.signal.reset();
+  c.expected_exit = false;
+  ++c.restarts;
+}
+
+std::vector<std::size_t> ProcessGroup::Poll() {
+  std::vector<std::size_t> ended;
+  for (std::size_t i = 0; i < children_.size(); ++i) {
+    Child& c = children_[i];
+    if (!c.running) continue;
+    int status = 0;
+    const pid_t r = waitpid(c.pid, &status, WNOHANG);
+    if (r == c.pid) {
+      c.running = false;
+      if (WIFEXITED(status)) c.exit_code = WEXITSTATUS(status);
+      if (WIFSIGNALED(status)) c.signal = WTERMSIG(status);
+      ended.push_back(i);
+    }
+  }
+  return ended;
+}
+
+void ProcessGroup::Signal(std::size_t index, int sig) {
+  Child& c = children_.at(index);
+  if (!c.running) return;
+  if (sig == SIGTERM || sig == SIGINT || sig == SIGKILL) c.expected_exit = true;
+  kill(c.pid, sig);
+}
+
+bool ProcessGroup::AnyRunning() const {
+  for (const Child& c : children_) {
+    if (c.running) return true;
+  }
+  return false;
+}
+
+}  // namespace auvsim::cli

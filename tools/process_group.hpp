@@ -1,0 +1,99 @@
+// Child processes of the launcher: spawn with logs redirected, poll for exits, signal, and
+// describe how each ended. POSIX only, no DDS.
+#pragma once
+
+#include <sys/types.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace auvsim::cli {
+
+struct ChildSpec {
+  std::string name;               // e.g. "auv_agent[3]"
+  std::vector<std::string> argv;  // argv[0] is the executable path
+  std::string log_path;           // stdout+stderr go here; empty: inherit the launcher's
+  bool stdout_inherit = false;    // stdout to the terminal (the monitor's status line)
+};
+
+/// Resource use of a process, from /proc.
+struct ProcStats {
+  long rss_kb = 0;     // resident set (VmRSS)
+  double cpu_s = 0.0;  // user + system CPU time so far
+  bool ok = false;
+};
+ProcStats ReadProcStats(pid_t pid);
+
+struct Child {
+  ChildSpec spec;
+  // Sampled by the launcher while it runs.
+  long rss_first_kb = 0;  // first sample after start-up
+  long rss_last_kb = 0;
+  long rss_max_kb = 0;
+  double cpu_s = 0.0;
+  double rss_first_t = 0.0, rss_last_t = 0.0;  // sim times of the first and last samples
+  pid_t pid = -1;
+  bool running = false;
+  int restarts = 0;
+  std::optional<int> exit_code;  // exited normally
+  std::optional<int> signal;     // killed by a signal
+  bool expected_exit = false;    // the launcher asked it to stop, or it finished its run
+
+  /// "exited with status 0", "killed by signal 9 (Killed)".
+  [[nodiscard]] std::string Describe() const;
+  [[nodiscard]] bool Failed() const;  // non-zero exit, or a signal it was not sent
+};
+
+class ProcessGroup {
+ public:
+  ProcessGroup() = default;
+  ~ProcessGroup();  // kills whatever still runs (SIGKILL) and reaps it
+  ProcessGroup(const ProcessGroup&) = delete;
+  ProcessGroup& operator=(const ProcessGroup&) = delete;
+
+  /// Starts a child; it gets SIGTERM if the launcher dies (PR_SET_PDEATHSIG). Throws
+  /// std::runtime_error if fork/exec fails (exec failure is reported by the child's exit 127).
+  std::size_t Spawn(const ChildSpec& spec);
+  /// Starts child `index` again with the same command line.
+  void Respawn(std::size_t index);
+
+  /// Reaps exited children without blocking; returns the indices that ended now.
+  std::vector<std::size_t> Poll();
+  void Signal(std::size_t index, int sig);
+  /// Sends `sig` to every running child for which `pred(child)` is true.
+  template <typename Pred>
+  void SignalIf(int sig, Pred pred) {
+    for (std::size_t i = 0; i < children_.size(); ++i) {
+      if (children_[i].running && pred(children_[i])) Signal(i, sig);
+    }
+  }
+  /// Waits until every child selected by `pred` has ended or `timeout_s` passes; returns true
+  /// if all ended.
+  template <typename Pred>
+  bool WaitFor(Pred pred, double timeout_s);
+
+  [[nodiscard]] std::vector<Child>& children() { return children_; }
+  [[nodiscard]] bool AnyRunning() const;
+
+ private:
+  std::vector<Child> children_;
+};
+
+double MonotonicNow();
+void SleepSeconds(double s);
+
+template <typename Pred>
+bool ProcessGroup::WaitFor(Pred pred, double timeout_s) {
+  const double deadline = MonotonicNow() + timeout_s;
+  for (;;) {
+    Poll();
+    bool any = false;
+    for (const Child& c : children_) any = any || (c.running && pred(c));
+    if (!any) return true;
+    if (MonotonicNow() >= deadline) return false;
+    SleepSeconds(0.02);
+  }
+}
+
+}  // namespace auvsim::cli

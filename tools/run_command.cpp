@@ -1,0 +1,384 @@
+// `auvsim run SCENARIO`: the distributed run. One auv_agent process per vehicle, the
+// link_emulator between them and the formation_monitor recording, on a private DDS domain;
+// the launcher validates first, starts everything, waits for discovery, sets the shared epoch,
+// supervises, and stops everything cleanly.
+#include "tools/run_command.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/config.hpp"
+#include "common/run_output.hpp"
+#include "tools/cli_common.hpp"
+#include "tools/process_group.hpp"
+
+namespace auvsim::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_signal{0};
+void OnSignal(int sig) { g_signal.store(sig); }
+
+double UnixNow() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string Fixed(double x, int digits = 6) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
+bool WriteAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << text;
+    if (!f) return false;
+  }
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+}  // namespace
+
+int AcquireDomain(int requested, int& lock_fd) {
+  const char* tmp = std::getenv("TMPDIR");
+  const std::string dir = (tmp != nullptr && *tmp != '\0') ? tmp : "/tmp";
+  const auto try_lock = [&](int d) {
+    const std::string path = dir + "/auvsim-domain-" + std::to_string(d) + ".lock";
+    const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) return false;
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      close(fd);
+      return false;
+    }
+    lock_fd = fd;
+    return true;
+  };
+  if (requested >= 0) return try_lock(requested) ? requested : -1;
+  const int start = static_cast<int>(getpid() % 199);
+  for (int i = 0; i < 199; ++i) {
+    const int d = 1 + (start + i) % 199;
+    if (try_lock(d)) return d;
+  }
+  return -1;
+}
+
+void ReleaseDomain(int lock_fd) {
+  if (lock_fd >= 0) close(lock_fd);
+}
+
+void AddRunCommand(CLI::App& app, RunOptions& o) {
+  CLI::App* run = app.add_subcommand(
+      "run",
+      "Run a scenario distributed: one process per AUV over Fast DDS, the link emulator "
+      "between them, the formation monitor recording");
+  run->add_option("scenario", o.scenario, "Scenario file (YAML)")->required();
+  run->add_option("--out", o.out, "Run directory (default runs/<timestamp>-<scenario>)");
+  run->add_option("--time-scale", o.time_scale, "Sim seconds per real second (default 1)")
+      ->check(CLI::Range(0.01, 1000.0));
+  run->add_option("--duration", o.duration, "Sim seconds to run (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  run->add_option("--domain", o.domain, "DDS domain id (default: a free one)")
+      ->check(CLI::Range(0, 232));
+  run->add_option("--transport", o.transport, "shm (one machine, default) | loopback | udp")
+      ->check(CLI::IsMember({"shm", "loopback", "udp", "profile"}));
+  run->add_option("--on-death", o.on_death,
+                  "When a process dies: continue (report it, default), stop the run, or "
+                  "restart it")
+      ->check(CLI::IsMember({"continue", "stop", "restart"}));
+  run->add_option("--startup-timeout", o.startup_timeout_s,
+                  "Seconds to wait for every process to discover its peers")
+      ->check(CLI::PositiveNumber);
+  run->add_option("--profile", o.link_profile,
+                  "Link profile (name in deploy/profiles or a file), overriding the scenario's");
+  run->add_flag("--plot", o.plot, "Write the plots at the end");
+  run->add_flag("-q,--quiet", o.quiet, "No live status line");
+}
+
+int RunDistributed(const RunOptions& o) {
+  // 1. Validate everything before starting anything.
+  Scenario sc;
+  try {
+    sc = LoadScenario(o.scenario);
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  }
+  if (!o.link_profile.empty()) sc.communication.link_profile = o.link_profile;
+  // Distributed runs always exchange sampled positions.
+  sc.communication.mode = CommunicationSpec::Mode::kSampled;
+  const double duration = o.duration > 0.0 ? o.duration : sc.duration_s;
+  sc.duration_s = duration;
+  if (sc.metrics.transient_s >= duration) {
+    const double t = 0.3 * duration;
+    std::printf("note: metrics.transient_s %.1f s does not fit a %.1f s run: using %.1f s\n",
+                sc.metrics.transient_s, duration, t);
+    sc.metrics.transient_s = t;
+  }
+  const std::string bin = ExecutableDir();
+  for (const char* exe : {"auv_agent", "link_emulator", "formation_monitor"}) {
+    if (access((bin + "/" + exe).c_str(), X_OK) != 0) {
+      std::cerr << "auvsim run: " << bin << "/" << exe << " is missing: build it first\n";
+      return kExitBadInput;
+    }
+  }
+  const std::string dir = o.out.empty() ? DefaultRunDirectory(sc) : o.out;
+  std::error_code ec;
+  fs::create_directories(dir + "/logs", ec);
+  if (ec) {
+    std::cerr << "auvsim run: cannot create " << dir << ": " << ec.message() << '\n';
+    return kExitBadInput;
+  }
+  // The processes read the resolved scenario, so every one runs exactly the same thing.
+  const std::string scenario_file = fs::absolute(dir + "/scenario.yaml").string();
+  const std::string dumped = DumpScenario(sc);
+  try {  // what the processes will load must load: check it before starting any of them
+    ParseScenario(dumped, scenario_file, dir);
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  }
+  if (!WriteAtomically(scenario_file, dumped)) {
+    std::cerr << "auvsim run: cannot write " << scenario_file << '\n';
+    return kExitBadInput;
+  }
+  int lock_fd = -1;
+  const int domain = AcquireDomain(o.domain, lock_fd);
+  if (domain < 0) {
+    std::cerr << "auvsim run: no free DDS domain"
+              << (o.domain >= 0 ? " (domain " + std::to_string(o.domain) + " is in use)" : "")
+              << '\n';
+    return kExitBadInput;
+  }
+  // What makes a live run findable (`auvsim link set --run DIR`): kept after the run.
+  const nlohmann::json run_info = {{"domain", domain},
+                                   {"pid", static_cast<long>(getpid())},
+                                   {"transport", o.transport},
+                                   {"time_scale", o.time_scale},
+                                   {"scenario", scenario_file}};
+  WriteAtomically(dir + "/run.json", run_info.dump(2) + "\n");
+
+  const double t_launch = MonotonicNow();
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  const std::string epoch_file = fs::absolute(dir + "/epoch").string();
+  const std::string ready_dir = fs::absolute(dir + "/.ready").string();
+  fs::remove(epoch_file, ec);
+  fs::remove_all(ready_dir, ec);
+  fs::create_directories(ready_dir, ec);
+  const std::string ts = Fixed(o.time_scale);
+  const auto common_args = [&](const std::string& exe) {
+    return std::vector<std::string>{
+        bin + "/" + exe, "--scenario", scenario_file,  "--domain", std::to_string(domain),
+        "--epoch-file",  epoch_file,   "--time-scale", ts,         "--transport",
+        o.transport};
+  };
+  ProcessGroup group;
+  std::vector<std::string> ready_names;
+  try {
+    ChildSpec emu{"link_emulator", common_args("link_emulator"), dir + "/logs/link_emulator.log"};
+    emu.argv.insert(emu.argv.end(), {"--ready-file", ready_dir + "/link_emulator"});
+    group.Spawn(emu);
+    ready_names.emplace_back("link_emulator");
+    ChildSpec mon{"formation_monitor", common_args("formation_monitor"),
+                  dir + "/logs/formation_monitor.log", !o.quiet};
+    mon.argv.insert(mon.argv.end(),
+                    {"--out", fs::absolute(dir).string(), "--duration", Fixed(duration, 3),
+                     "--ready-file", ready_dir + "/formation_monitor"});
+    group.Spawn(mon);
+    ready_names.emplace_back("formation_monitor");
+    for (const VehicleSpec& v : sc.vehicles) {
+      const std::string name = "auv_agent[" + std::to_string(v.id) + "]";
+      ChildSpec a{name, common_args("auv_agent"),
+                  dir + "/logs/auv_agent_" + std::to_string(v.id) + ".log"};
+      a.argv.insert(
+          a.argv.end(),
+          {"--id", std::to_string(v.id), "--duration", Fixed(duration, 3), "--ready-file",
+           ready_dir + "/agent_" + std::to_string(v.id), "--stats-out",
+           fs::absolute(dir + "/logs/agent_" + std::to_string(v.id) + "_stats.json").string()});
+      group.Spawn(a);
+      ready_names.push_back("agent_" + std::to_string(v.id));
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "auvsim run: " << e.what() << '\n';
+    ReleaseDomain(lock_fd);
+    return kExitMiddleware;
+  }
+  std::printf("run %s: domain %d, %zu processes, time scale %g, logs in %s/logs\n", sc.name.c_str(),
+              domain, group.children().size(), o.time_scale, dir.c_str());
+  std::fflush(stdout);
+
+  // 2. Wait for discovery: every process reports ready once its DDS entities exist and (agents)
+  // its writers and readers have matched their peers.
+  bool all_ready = false;
+  while (MonotonicNow() - t_launch < o.startup_timeout_s && g_signal.load() == 0) {
+    all_ready = true;
+    for (const std::string& n : ready_names)
+      all_ready = all_ready && fs::exists(ready_dir + "/" + n, ec);
+    if (all_ready) break;
+    group.Poll();
+    bool died = false;
+    for (const Child& c : group.children()) died = died || !c.running;
+    if (died) break;
+    SleepSeconds(0.02);
+  }
+  const double t_ready = MonotonicNow() - t_launch;
+  int rc = kExitOk;
+  std::vector<std::string> reasons;
+  if (!all_ready) {
+    for (const Child& c : group.children()) {
+      if (!c.running) reasons.push_back(c.spec.name + " " + c.Describe() + " during start-up");
+    }
+    if (reasons.empty() && g_signal.load() == 0) {
+      reasons.push_back("discovery did not complete within " + Fixed(o.startup_timeout_s, 0) +
+                        " s");
+    }
+    if (g_signal.load() != 0) reasons.push_back("interrupted during start-up");
+    rc = kExitMiddleware;
+    for (const Child& c : group.children()) {
+      if (c.exit_code == kExitBadInput) rc = kExitBadInput;
+    }
+  } else {
+    // 3. The shared epoch, a little in the future so everyone starts stepping together.
+    const double epoch = UnixNow() + 0.5;
+    WriteAtomically(epoch_file, Fixed(epoch, 6) + "\n");
+    std::printf("all %zu processes ready after %.2f s; t = 0 at epoch %.3f\n",
+                group.children().size(), t_ready, epoch);
+    std::fflush(stdout);
+
+    // 4. Supervise until the agents finish (duration) or a stop is requested.
+    const auto is_agent = [](const Child& c) { return c.spec.name.rfind("auv_agent", 0) == 0; };
+    bool stop_run = false;
+    double next_sample = MonotonicNow();
+    while (!stop_run) {
+      // Resource use of every process, every 2 s: memory growth and CPU per process.
+      if (MonotonicNow() >= next_sample) {
+        next_sample += 2.0;
+        const double t_sim = (UnixNow() - epoch) * o.time_scale;
+        for (Child& c : group.children()) {
+          if (!c.running) continue;
+          const ProcStats st = ReadProcStats(c.pid);
+          if (!st.ok) continue;
+          if (c.rss_first_kb == 0 && t_sim >= 0.0) {
+            c.rss_first_kb = st.rss_kb;
+            c.rss_first_t = t_sim;
+          }
+          c.rss_last_kb = st.rss_kb;
+          c.rss_last_t = t_sim;
+          c.rss_max_kb = std::max(c.rss_max_kb, st.rss_kb);
+          c.cpu_s = st.cpu_s;
+        }
+      }
+      if (g_signal.load() != 0) {
+        reasons.push_back(std::string("stopped by ") + strsignal(g_signal.load()));
+        break;
+      }
+      for (std::size_t i : group.Poll()) {
+        Child& c = group.children()[i];
+        const double t_sim = (UnixNow() - epoch) * o.time_scale;
+        if (!c.Failed()) continue;
+        const std::string what = c.spec.name + " (pid " + std::to_string(c.pid) + ") " +
+                                 c.Describe() + " at t = " + Fixed(t_sim, 1) + " s";
+        std::fprintf(stderr, "\nauvsim run: %s\n", what.c_str());
+        reasons.push_back(what);
+        if (o.on_death == "stop") {
+          stop_run = true;
+        } else if (o.on_death == "restart" && is_agent(c)) {
+          std::fprintf(stderr, "auvsim run: restarting %s\n", c.spec.name.c_str());
+          group.Respawn(i);
+        }
+      }
+      bool agents_running = false;
+      for (const Child& c : group.children())
+        agents_running = agents_running || (c.running && is_agent(c));
+      if (!agents_running) break;
+      SleepSeconds(0.05);
+    }
+    // 5. Orderly stop: agents, then the emulator, then the monitor writes the run directory.
+    group.SignalIf(SIGTERM, is_agent);
+    group.WaitFor(is_agent, 5.0);
+    const double wait_monitor = 15.0;
+    if (g_signal.load() != 0 || stop_run) {
+      group.SignalIf(SIGTERM, [](const Child& c) { return c.spec.name == "formation_monitor"; });
+    }
+    group.WaitFor([](const Child& c) { return c.spec.name == "formation_monitor"; }, wait_monitor);
+  }
+  group.SignalIf(SIGTERM, [](const Child&) { return true; });
+  if (!group.WaitFor([](const Child&) { return true; }, 10.0)) {
+    group.SignalIf(SIGKILL, [](const Child&) { return true; });
+    group.WaitFor([](const Child&) { return true; }, 5.0);
+  }
+  for (const Child& c : group.children()) {
+    if (c.Failed() && rc == kExitOk) rc = kExitRunFailed;
+  }
+  if (!reasons.empty() && rc == kExitOk) rc = kExitRunFailed;
+
+  // 6. Record how every process ended, in summary.json (written by the monitor).
+  const std::string summary_path = dir + "/summary.json";
+  nlohmann::json summary = nlohmann::json::object();
+  if (std::ifstream f(summary_path); f) {
+    try {
+      f >> summary;
+    } catch (const std::exception&) {
+      summary = nlohmann::json::object();
+    }
+  }
+  nlohmann::json procs = nlohmann::json::array();
+  for (const Child& c : group.children()) {
+    const double span = c.rss_last_t - c.rss_first_t;
+    procs.push_back(
+        {{"name", c.spec.name},
+         {"status", c.Describe()},
+         {"failed", c.Failed()},
+         {"restarts", c.restarts},
+         {"cpu_s", c.cpu_s},
+         {"rss_kb",
+          {{"first", c.rss_first_kb},
+           {"last", c.rss_last_kb},
+           {"max", c.rss_max_kb},
+           {"first_t", c.rss_first_t},
+           {"last_t", c.rss_last_t},
+           {"growth_kb_per_sim_hour",
+            span > 60.0 ? static_cast<double>(c.rss_last_kb - c.rss_first_kb) * 3600.0 / span
+                        : 0.0}}}});
+  }
+  summary["processes"] = procs;
+  summary["launcher"] = {{"domain", domain},
+                         {"time_scale", o.time_scale},
+                         {"startup_s", t_ready},
+                         {"on_death", o.on_death},
+                         {"problems", reasons}};
+  if (!reasons.empty()) summary["complete"] = false;
+  WriteAtomically(summary_path, summary.dump(2) + "\n");
+  fs::remove_all(ready_dir, ec);
+  ReleaseDomain(lock_fd);
+
+  if (o.plot && fs::exists(dir + "/trajectory.csv", ec)) MakePlots(dir, o.quiet);
+  std::printf("\nrun directory: %s\n", dir.c_str());
+  for (const Child& c : group.children()) {
+    if (c.Failed()) std::printf("  %s: %s\n", c.spec.name.c_str(), c.Describe().c_str());
+  }
+  for (const std::string& r : reasons) std::printf("problem: %s\n", r.c_str());
+  std::printf("%s\n", rc == kExitOk ? "run completed" : "run FAILED");
+  return rc;
+}
+
+}  // namespace auvsim::cli

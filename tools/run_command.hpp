@@ -1,0 +1,31 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace auvsim::cli {
+
+struct RunOptions {
+  std::string scenario;
+  std::string out;
+  double time_scale = 1.0;
+  double duration = -1.0;  // < 0: the scenario's
+  int domain = -1;         // < 0: allocate a free one
+  std::string transport = "shm";
+  std::string on_death = "continue";  // continue | stop | restart
+  double startup_timeout_s = 30.0;
+  std::string link_profile;  // overrides the scenario's communication.link_profile
+  bool plot = false;
+  bool quiet = false;
+};
+
+void AddRunCommand(CLI::App& app, RunOptions& options);
+int RunDistributed(const RunOptions& options);
+
+/// Takes a DDS domain for this run: `requested` if >= 0, else the first free one in a
+/// pid-dependent order over 1..199, held by an advisory lock file under $TMPDIR (or /tmp)
+/// until `ReleaseDomain`. Returns -1 if none is free.
+int AcquireDomain(int requested, int& lock_fd);
+void ReleaseDomain(int lock_fd);
+
+}  // namespace auvsim::cli

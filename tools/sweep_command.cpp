@@ -1,0 +1,241 @@
+// `auvsim sweep SCENARIO`: many in-process runs over channel parameters (common/sweep.hpp), in
+// parallel, with a progress line, written as sweep.csv / sweep.json / scenario.yaml.
+#include "tools/sweep_command.hpp"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "common/config.hpp"
+#include "common/run_output.hpp"
+#include "common/sweep.hpp"
+#include "tools/cli_common.hpp"
+
+namespace auvsim::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+/// Runs tools/plot_sweep.py on a sweep directory; returns true if the plots were written.
+bool MakeSweepPlots(const std::string& dir, bool quiet) {
+  const std::string script = FindShared("plot_sweep.py");
+  if (script.empty()) {
+    std::cerr << "auvsim sweep: plot_sweep.py not found next to the executable; no plots\n";
+    return false;
+  }
+  // Debian's interpreter carries python3-matplotlib; fall back to whatever python3 is first.
+  const char* python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+  const std::string cmd = std::string(python) + " " + ShellQuote(script) + " " + ShellQuote(dir) +
+                          (quiet ? " > /dev/null" : "");
+  if (std::system(cmd.c_str()) != 0) {
+    std::cerr << "auvsim sweep: plotting failed (" << cmd << ")\n";
+    return false;
+  }
+  return true;
+}
+
+std::string FormatDuration(double s) {
+  char buf[32];
+  if (s < 60.0) {
+    std::snprintf(buf, sizeof buf, "%.0fs", s);
+  } else if (s < 3600.0) {
+    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s / 60.0),
+                  static_cast<int>(s) % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s / 3600.0),
+                  (static_cast<int>(s) / 60) % 60);
+  }
+  return buf;
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+}
+
+sweep::SweepSpec MakeSpec(const SweepOptions& o) {
+  sweep::SweepSpec spec;
+  const std::string* ranges[] = {&o.loss, &o.delay_ms, &o.period_s, &o.burst};
+  std::size_t k = 0;
+  for (const sweep::Axis axis : sweep::kAllAxes) {
+    const std::string& text = *ranges[k++];
+    if (text.empty()) continue;
+    const std::string opt(sweep::AxisOption(axis));
+    spec.axes.push_back({axis, sweep::Expand(sweep::ParseRange(text, opt), opt)});
+  }
+  spec.grid = o.grid;
+  spec.burst_loss = o.burst_loss;
+  spec.seeds = o.seeds;
+  spec.policies = sweep::ParsePolicies(o.policy);
+  if (o.duration_given) spec.duration_s = o.duration_s;
+  spec.allow_many_runs = o.grid_limit_free;
+  if (o.jobs < 1) throw sweep::SweepError("--jobs", "must be >= 1");
+  return spec;
+}
+
+}  // namespace
+
+void AddSweepCommand(CLI::App& app, SweepOptions& o) {
+  CLI::App* s = app.add_subcommand(
+      "sweep",
+      "Run a scenario (in process, sampled communication) over channel parameters and report "
+      "where the formation stops converging, for the hold and predict leader-input policies");
+  s->add_option("scenario", o.scenario, "Scenario file (YAML)")->required();
+  s->add_option("--loss", o.loss, "Bernoulli loss probability, A:B:STEP in [0, 1)");
+  s->add_option("--delay-ms", o.delay_ms, "Fixed packet delay (ms), A:B:STEP");
+  s->add_option("--period-s", o.period_s, "Leader update period (s), A:B:STEP, > 0");
+  s->add_option("--burst", o.burst,
+                "Mean burst length (packets, >= 1) of a Gilbert-Elliott channel, A:B:STEP");
+  s->add_option("--burst-loss", o.burst_loss,
+                "Stationary loss of the --burst channel (default 0.3)");
+  s->add_option("--seeds", o.seeds, "Runs per point, scenario seeds seed, seed+1, ... (default 1)");
+  s->add_option("--policy", o.policy,
+                "Leader-input policies, comma separated (default "
+                "hold,predict)");
+  s->add_option("--duration", o.duration_s, "Simulated time per run (s; default the scenario's)")
+      ->each([&o](const std::string&) { o.duration_given = true; });
+  s->add_flag("--grid", o.grid,
+              "Full Cartesian product of the given axes (default: one axis at "
+              "a time from the baseline)");
+  s->add_flag("--grid-limit-free", o.grid_limit_free,
+              "Allow more than 10000 runs (the default cap)");
+  s->add_option("--jobs", o.jobs, "Worker threads (default 2)");
+  s->add_option("--out", o.out, "Output directory (default runs/<timestamp>-sweep-<scenario>)");
+  s->add_flag("--plot", o.plot, "Also write plots/sweep_<axis>.png (Python 3 + matplotlib)");
+  s->add_flag("-q,--quiet", o.quiet, "No progress line");
+}
+
+int RunSweepCommand(const SweepOptions& o) {
+  Scenario loaded;
+  try {
+    loaded = LoadScenario(o.scenario);
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  }
+  sweep::SweepSpec spec;
+  sweep::Baseline base;
+  std::vector<sweep::SweepPoint> points;
+  try {
+    spec = MakeSpec(o);
+    base = sweep::MakeBaseline(loaded, spec);
+    points = sweep::BuildPoints(spec, base.period_s);
+  } catch (const sweep::SweepError& e) {
+    std::cerr << "auvsim sweep: " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  const std::vector<sweep::Job> jobs =
+      sweep::MakeJobs(points.size(), spec.policies.size(), spec.seeds);
+  std::vector<sweep::RunResult> results(jobs.size());
+
+  if (!o.quiet) {
+    std::fprintf(stderr,
+                 "sweep %s: %zu runs (%zu points x %zu policies x %d seeds), %.0f s "
+                 "each, on %d jobs\n",
+                 base.scenario.name.c_str(), jobs.size(), points.size(), spec.policies.size(),
+                 spec.seeds, base.scenario.duration_s, o.jobs);
+  }
+  const auto t0 = Clock::now();
+  double last_print = -1.0;  // on_done calls are serialised: no lock needed
+  const auto progress = [&](std::size_t done) {
+    if (o.quiet) return;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (done < jobs.size() && elapsed - last_print < 0.5) return;  // at most 2 lines a second
+    last_print = elapsed;
+    const double eta =
+        elapsed / static_cast<double>(done) * static_cast<double>(jobs.size() - done);
+    std::fprintf(stderr, "\rsweep: %zu/%zu runs (%3.0f%%), %s elapsed, ETA %s   ", done,
+                 jobs.size(), 100.0 * static_cast<double>(done) / static_cast<double>(jobs.size()),
+                 FormatDuration(elapsed).c_str(), FormatDuration(eta).c_str());
+    std::fflush(stderr);
+  };
+  ParallelFor(
+      jobs.size(), o.jobs,
+      [&](std::size_t i) { results[i] = sweep::RunOne(base, spec, points, jobs[i]); }, progress);
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!o.quiet) std::fprintf(stderr, "\n");
+
+  std::string dir = o.out;
+  if (dir.empty()) {
+    Scenario named = base.scenario;
+    named.name = "sweep-" + named.name;
+    dir = DefaultRunDirectory(named);
+  }
+  try {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
+    WriteFile(fs::path(dir) / "sweep.csv", sweep::ToCsv(spec, points, results));
+    WriteFile(fs::path(dir) / "sweep.json", sweep::ToJson(base, spec, points, results, wall));
+    std::string yaml =
+        "# The base scenario of `auvsim sweep`: sampled communication at the baseline rate, the "
+        "ideal channel.\n# Each run changes the channel (loss, delay, burst), the rate, every "
+        "follower's leader_input\n# and the seed; see sweep.json.\n";
+    WriteFile(fs::path(dir) / "scenario.yaml", yaml + DumpScenario(base.scenario));
+  } catch (const std::exception& e) {
+    std::cerr << "auvsim sweep: " << e.what() << '\n';
+    return kExitRunFailed;
+  }
+
+  std::printf("sweep directory: %s\n", dir.c_str());
+  std::printf("%zu runs of %.0f s in %.1f s wall on %d jobs\n", results.size(),
+              base.scenario.duration_s, wall, o.jobs);
+  std::printf("baseline: ideal channel, leader update period %.6g s (%.6g Hz)%s\n", base.period_s,
+              base.scenario.communication.rate_hz,
+              base.was_continuous ? "; the scenario is continuous: sampled at 10 Hz here" : "");
+  if (!base.ignored_link_profile.empty()) {
+    std::printf("note: the scenario's link_profile '%s' is not used (the baseline is ideal)\n",
+                base.ignored_link_profile.c_str());
+  }
+  std::printf("converged: not diverged and worst pair error max < %.3g m over t >= %.3g s\n",
+              sweep::kConvergenceLimitM, base.scenario.metrics.transient_s);
+  std::printf("frontier: smallest swept value at which some seed fails to converge%s\n",
+              spec.grid ? " (grid: slice at the other axes' first value)" : "");
+  std::printf("  %-10s", "axis");
+  for (const LeaderInputPolicy p : spec.policies) {
+    std::printf(" %12s", std::string(sweep::PolicyName(p)).c_str());
+  }
+  std::printf("\n");
+  const std::vector<sweep::Curve> curves = sweep::MakeCurves(spec, points, results);
+  for (const sweep::AxisValues& a : spec.axes) {
+    std::printf("  %-10s", std::string(sweep::AxisName(a.axis)).c_str());
+    for (const sweep::Curve& c : curves) {
+      if (c.axis == a.axis) std::printf(" %12s", sweep::FormatValue(c.frontier).c_str());
+    }
+    std::printf("\n");
+  }
+  std::fflush(stdout);  // before the plotting child writes to the same stream
+  if (o.plot) MakeSweepPlots(dir, o.quiet);
+  for (const sweep::RunResult& r : results) {
+    if (!r.error.empty()) {
+      std::cerr << "auvsim sweep: a run failed to start (seed " << r.seed << "): " << r.error
+                << '\n';
+      return kExitRunFailed;
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace auvsim::cli
