@@ -1,6 +1,7 @@
-add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp run_command.cpp process_group.cpp
+add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp run_command.cpp process_group.cpp soak_command.cpp
                sweep_command.cpp report_command.cpp)
-target_link_libraries(auvsim PRIVATE auvsim::core CLI11::CLI11)
+target_link_libraries(auvsim PRIVATE auvsim::core auvsim::recording CLI11::CLI11 yaml-cpp
+                      nlohmann_json::nlohmann_json)
 target_include_directories(auvsim PRIVATE ${PROJECT_SOURCE_DIR})
 auvsim_warnings(auvsim)
 # `auvsim link set|clear|show` talks DDS: only with the DDS build.
@@ -19,9 +20,13 @@ add_custom_target(auvsim_share ALL
           ${AUVSIM_SHARE}/
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/deploy/profiles
           ${AUVSIM_SHARE}/profiles
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/deploy/schedules
+          ${AUVSIM_SHARE}/schedules
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/deploy/thresholds
+          ${AUVSIM_SHARE}/thresholds
   COMMENT "Copying plot scripts and profiles to share/auvsim")
 add_dependencies(auvsim auvsim_share)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/formation_monitor/CMakeLists.txt AND AUVSIM_BUILD_DDS)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/formation_monitor/CMakeLists.txt)
   add_subdirectory(formation_monitor)
 endif()

@@ -9,6 +9,7 @@
 #include "tools/report_command.hpp"
 #include "tools/run_command.hpp"
 #include "tools/sim_command.hpp"
+#include "tools/soak_command.hpp"
 #include "tools/sweep_command.hpp"
 
 int main(int argc, char** argv) {
@@ -23,6 +24,8 @@ int main(int argc, char** argv) {
   AddSweepCommand(app, sweep);
   RunOptions run;
   AddRunCommand(app, run);
+  SoakOptions soak;
+  AddSoakCommand(app, soak);
   ReportOptions report;
   AddReportCommand(app, report);
 #ifdef AUVSIM_HAVE_DDS
@@ -39,6 +42,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("sweep")) return RunSweepCommand(sweep);
   if (app.got_subcommand("run")) return RunDistributed(run);
   if (app.got_subcommand("report")) return RunReport(report);
+  if (app.got_subcommand("soak")) return RunSoak(soak);
 #ifdef AUVSIM_HAVE_DDS
   if (app.got_subcommand("link")) return RunLinkCommand(link);
 #endif

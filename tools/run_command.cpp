@@ -117,7 +117,7 @@ int RunDistributed(const RunOptions& o) {
   // 1. Validate everything before starting anything.
   Scenario sc;
   try {
-    sc = LoadScenario(o.scenario);
+    sc = o.preloaded != nullptr ? *o.preloaded : LoadScenario(o.scenario);
   } catch (const ConfigError& e) {
     std::cerr << e.what() << '\n';
     return kExitBadInput;
@@ -268,7 +268,12 @@ int RunDistributed(const RunOptions& o) {
     const auto is_agent = [](const Child& c) { return c.spec.name.rfind("auv_agent", 0) == 0; };
     bool stop_run = false;
     double next_sample = MonotonicNow();
+    double next_progress = MonotonicNow();
     while (!stop_run) {
+      if (o.on_progress && MonotonicNow() >= next_progress) {
+        next_progress += 1.0;
+        o.on_progress((UnixNow() - epoch) * o.time_scale, duration);
+      }
       // Resource use of every process, every 2 s: memory growth and CPU per process.
       if (MonotonicNow() >= next_sample) {
         next_sample += 2.0;

@@ -1,7 +1,10 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <string>
+
+#include "common/scenario.hpp"
 
 namespace auvsim::cli {
 
@@ -17,6 +20,10 @@ struct RunOptions {
   std::string link_profile;  // overrides the scenario's communication.link_profile
   bool plot = false;
   bool quiet = false;
+  // Called about once a second while the run goes (sim time, planned duration).
+  std::function<void(double t_sim, double duration)> on_progress;
+  // If set, run this scenario instead of loading `scenario` (the soak adds its schedule).
+  const Scenario* preloaded = nullptr;
 };
 
 void AddRunCommand(CLI::App& app, RunOptions& options);

@@ -37,7 +37,12 @@ foreach(pair IN ITEMS "dds_emulator_test:link_emulator" "dds_monitor_test:format
 endforeach()
 
 # `auvsim run` end to end: the launcher and every process it starts.
-if(TARGET run_launcher_test)
-  target_link_libraries(run_launcher_test PRIVATE nlohmann_json::nlohmann_json)
-  add_dependencies(run_launcher_test auvsim auv_agent link_emulator formation_monitor)
+foreach(t run_launcher_test run_soak_test)
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE nlohmann_json::nlohmann_json)
+    add_dependencies(${t} auvsim auv_agent link_emulator formation_monitor)
+  endif()
+endforeach()
+if(TARGET dds_link_command_test)
+  add_dependencies(dds_link_command_test link_emulator)
 endif()

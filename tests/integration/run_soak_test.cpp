@@ -1,0 +1,113 @@
+// `auvsim soak`: a short soak (150 s of sim time at x5, with a harsh and a blackout phase),
+// distributed, judged against thresholds; and the report of a soak killed mid-run.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+pid_t Start(const std::vector<std::string>& args, const std::string& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (std::freopen(out.c_str(), "w", stdout) == nullptr) _exit(126);
+    dup2(fileno(stdout), STDERR_FILENO);
+    std::vector<char*> argv;
+    static const std::string exe = AUVSIM_BIN_DIR "/auvsim";
+    argv.push_back(const_cast<char*>(exe.c_str()));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string Dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("auvsim_soak_test_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d.string();
+}
+
+TEST(SoakRunTest, ShortSoakJudgesPhases) {
+  const std::string dir = Dir("short");
+  const int rc = Wait(
+      Start({"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", "--duration", "150",
+             "--time-scale", "5", "--schedule", AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml",
+             "--thresholds", AUVSIM_SOURCE_DIR "/tests/data/soak_thresholds.yaml", "--out", dir},
+            dir + ".out"));
+  const std::string out = Slurp(dir + ".out");
+  ASSERT_TRUE(fs::exists(dir + "/soak.json")) << out;
+  const auto soak = nlohmann::json::parse(Slurp(dir + "/soak.json"));
+  EXPECT_EQ(rc, soak["pass"].get<bool>() ? 0 : 1) << out;
+  EXPECT_TRUE(soak["pass"].get<bool>()) << soak.dump(2);
+  EXPECT_EQ(soak["unintended_losses"].get<long>(), 0);
+  EXPECT_EQ(soak["processes_died"].get<long>(), 0);
+  // The phases of the schedule, in order, and the blackout is the worst of them.
+  double baseline_max = 0.0, blackout_max = 0.0;
+  bool blackout_recovered = false;
+  for (const auto& p : soak["phases"]) {
+    if (p["profile"] == "baseline")
+      baseline_max = std::max(baseline_max, p["worst_pair_max_m"].get<double>());
+    if (p["profile"] == "blackout") {
+      blackout_max = p["worst_pair_max_m"].get<double>();
+      blackout_recovered = !p["recovery_s"].is_null();
+    }
+  }
+  EXPECT_GT(blackout_max, 2.0 * baseline_max) << soak.dump(2);
+  EXPECT_TRUE(blackout_recovered) << soak.dump(2);
+  EXPECT_TRUE(fs::exists(dir + "/soak_report.md"));
+  EXPECT_TRUE(fs::exists(dir + "/report.html"));
+  fs::remove_all(dir);
+}
+
+// A soak killed with SIGKILL mid-run: `auvsim report` still builds a report from what was
+// recorded, marked incomplete.
+TEST(SoakRunTest, KilledSoakStillReports) {
+  const std::string dir = Dir("killed");
+  const pid_t pid = Start({"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
+                           "--duration", "300", "--time-scale", "5", "--schedule",
+                           AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml", "--out", dir},
+                          dir + ".out");
+  for (int i = 0; i < 600 && !fs::exists(dir + "/epoch"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(8));
+  // Kill the whole soak: the launcher, and with it (PR_SET_PDEATHSIG) its children; the
+  // monitor is killed too, so nothing gets to write a summary.
+  kill(pid, SIGKILL);
+  Wait(pid);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  system(("pkill -9 -f " + dir + " > /dev/null 2>&1").c_str());
+  ASSERT_TRUE(fs::exists(dir + "/recording.sqlite"));
+  const int rc = Wait(Start({"report", dir}, dir + ".report"));
+  EXPECT_EQ(rc, 0) << Slurp(dir + ".report");
+  const std::string html = Slurp(dir + "/report.html");
+  EXPECT_NE(html.find("INCOMPLETE"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
