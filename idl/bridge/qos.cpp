@@ -55,6 +55,14 @@ fdds::DataWriterQos WriterQos(TopicKind kind) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   const Spec s = SpecOf(kind);
   Apply(s, s.depth, q);
+  if (kind == TopicKind::kPositionRx) {
+    // No writer-side content filtering: readers filter dst = %0 themselves. Debian's Fast DDS
+    // 2.9.1 crashed here (SIGSEGV in DDSFilterExpression::evaluate from DataWriter::write) when
+    // a filtered reader went away while the emulator was writing; a maximum of 0 reader
+    // filters on the writer turns that path off.
+    q.writer_resource_limits().reader_filters_allocation =
+        eprosima::fastrtps::ResourceLimitedContainerConfig(0u, 0u, 0u);
+  }
   return q;
 }
 
