@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Benchmarks (numbers to report, never asserted by tests). Builds first.
+#   deploy/bench.sh [quick|full]
+# quick: the engine benchmark and the relay latency/schedule benchmark (a minute);
+# full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
+#        tick jitter, CPU and RSS per process, time to first tick) and the agent-count scaling
+#        (12, 24, 48 agents at 100 Hz, 60 s each).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./deploy/setup.sh >/dev/null
+mode="${1:-quick}"
+bin=build/bin
+out="runs/bench-$(date -u +%Y%m%dT%H%M%SZ)"
+mkdir -p "$out"
+
+echo "== engine (Google Benchmark)"
+"$bin/engine_bench" --benchmark_min_time=1 | tee "$out/engine_bench.txt"
+
+echo "== relay latency and schedule accuracy (shared memory, ideal and 500 ms channels)"
+for rate in 10 100 1000; do
+  "$bin/relay_latency" --rate "$rate" --seconds 10 | tee -a "$out/relay_latency.txt"
+  "$bin/relay_latency" --rate "$rate" --seconds 10 --delay-ms 500 | tee -a "$out/relay_latency.txt"
+done
+
+[[ "$mode" == "full" ]] || exit 0
+
+summarise() {  # run dir -> one line per process and the agents' loop statistics
+  /usr/bin/python3 - "$1" <<'PY'
+import json, sys, glob, os
+d = sys.argv[1]
+s = json.load(open(os.path.join(d, "summary.json")))
+print("startup (launch -> all matched) %.2f s; first tick 0.5 s later" % s["launcher"]["startup_s"])
+for p in s["processes"]:
+    r = p["rss_kb"]
+    print("  %-20s cpu %6.1f s  rss %6.1f MB (max %6.1f)  %s" % (p["name"], p["cpu_s"], r["last"] / 1024, r["max"] / 1024, p["status"]))
+ticks = over = 0
+for f in sorted(glob.glob(os.path.join(d, "logs", "agent_*_stats.json"))):
+    a = json.load(open(f))
+    ticks += a["ticks"]; over += a["overruns"]
+    print("  agent %3d: ticks %7d overruns %5d  wake-up late p50 %6.0f us p99 %6.0f us max %7.0f us" % (
+        a["id"], a["ticks"], a["overruns"], a["wake_late_p50_s"] * 1e6, a["wake_late_p99_s"] * 1e6, a["wake_late_max_s"] * 1e6))
+print("deadline misses: %d of %d (%.3f %%)" % (over, ticks + over, 100.0 * over / max(1, ticks + over)))
+PY
+}
+
+echo "== 5 minutes, real time, 6 agents + emulator + monitor at 100 Hz"
+"$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 300 --out "$out/soak5min" -q
+summarise "$out/soak5min" | tee "$out/soak5min.txt"
+
+echo "== scaling: agents at 100 Hz, 60 s each"
+for n in 12 24 48; do
+  scen="$out/scale_$n.yaml"
+  /usr/bin/python3 - "$n" > "$scen" <<'PY'
+import sys
+n = int(sys.argv[1])
+print("name: scale_%d\nduration_s: 60\nstep_ms: 10\nvehicle_file: %s/deploy/vehicles/remus100.yaml" % (n, __import__("os").getcwd()))
+print("leader_trajectory: {type: line, origin_m: [0, 0, 5], velocity_mps: [1, 0.5, 0]}")
+print("communication: {mode: sampled, rate_hz: 100, link_profile: ideal}\nmetrics: {transient_s: 30}")
+print("vehicles:\n  - id: 1")
+for i in range(2, n + 1):
+    k = i - 2
+    print("  - {id: %d, leader: 1, offset_m: [%d, %d, 0], initial: {position_m: [0, %d, 0]}}" % (i, -8 * (k // 6 + 1), 8 * (k % 6 - 3), k))
+PY
+  "$bin/auvsim" run "$scen" --out "$out/scale_$n" -q --startup-timeout 120 || true
+  echo "-- $n agents"; summarise "$out/scale_$n" | tail -1 | tee -a "$out/scaling.txt"
+done
