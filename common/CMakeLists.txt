@@ -8,3 +8,5 @@ target_include_directories(auvsim_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvsim_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(auvsim_core PUBLIC EIGEN_MPL2_ONLY)
 auvsim_warnings(auvsim_core)
+# The model never reads errno: let sqrt and friends inline (measurably faster RK4 stages).
+target_compile_options(auvsim_core PRIVATE -fno-math-errno)

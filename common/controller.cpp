@@ -112,7 +112,9 @@ VirtualTrajectoryRates VirtualTrajectoryDot(const VirtualTrajectoryGains& k,
                                             const Vec3& d_N) {
   VirtualTrajectoryRates r;
   const Eigen::Array3d t1 = (x.eps.array() / k.lambda.array()).tanh();
-  const Eigen::Array3d t2 = (x.eps.array() / k.mu.array()).tanh();
+  // lambda = mu (the paper's choice) makes both tanh terms the same: compute them once.
+  const Eigen::Array3d t2 =
+      (k.mu.array() == k.lambda.array()).all() ? t1 : (x.eps.array() / k.mu.array()).tanh();
   const Eigen::Array3d alpha1 = k.lambda.array() * t1;         // alpha_1(eps), eq. (21)
   const Eigen::Array3d alpha2 = k.mu.array() * t2;             // alpha_2(eps), eq. (22)
   const Vec3 e_v = x.p_NV - (p_NL_N + d_N);                    // e_v = eta1v - eta1fd
