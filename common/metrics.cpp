@@ -4,18 +4,10 @@
 #include <cmath>
 #include <functional>
 
+#include "common/formation.hpp"
+
 namespace auvsim {
 namespace {
-
-Vec3 OffsetToGlobalLeader(const Scenario& sc, int id) {
-  Vec3 D = Vec3::Zero();
-  const VehicleSpec* v = sc.Find(id);
-  for (std::size_t guard = 0; v != nullptr && v->leader && guard <= sc.vehicles.size(); ++guard) {
-    D += v->offset_m;
-    v = sc.Find(*v->leader);
-  }
-  return D;
-}
 
 std::vector<bool> Validity(const RunRecord& rec, std::size_t i, int other) {
   std::vector<bool> ok(rec.t.size());
@@ -46,7 +38,7 @@ std::vector<Vec3> PairErrorSeries(const Scenario& sc, const RunRecord& rec, std:
 
 std::vector<Vec3> ShapeErrorSeries(const Scenario& sc, const RunRecord& rec, std::size_t i) {
   const int gi = rec.IndexOf(sc.GlobalLeader().id);
-  const Vec3 D = OffsetToGlobalLeader(sc, rec.ids[i]);
+  const Vec3 D = Formation(sc).OffsetToGlobalLeader(rec.ids[i]);
   std::vector<Vec3> e(rec.t.size(), Vec3::Zero());
   if (gi < 0) return e;
   for (std::size_t k = 0; k < rec.t.size(); ++k) {
@@ -106,6 +98,7 @@ ErrorStats Summarise(const std::vector<double>& t, const std::vector<Vec3>& e,
 
 RunMetrics ComputeMetrics(const Scenario& sc, const RunRecord& rec) {
   RunMetrics m;
+  const Formation formation(sc);
   m.converged = !rec.diverged;
   double shape_sq = 0.0;
   std::size_t shape_n = 0;
@@ -116,7 +109,7 @@ RunMetrics ComputeMetrics(const Scenario& sc, const RunRecord& rec) {
     vm.id = spec->id;
     vm.leader = spec->leader;
     vm.offset_m = spec->offset_m;
-    vm.offset_to_global_leader_m = OffsetToGlobalLeader(sc, spec->id);
+    vm.offset_to_global_leader_m = formation.OffsetToGlobalLeader(spec->id);
     const int li = spec->leader ? rec.IndexOf(*spec->leader) : -1;
     const std::vector<bool> valid = Validity(rec, i, li);
     vm.tracking = Summarise(rec.t, PairErrorSeries(sc, rec, i), valid, sc.metrics);

@@ -25,6 +25,7 @@
 #include "idl/bridge/participant.hpp"
 #include "idl/bridge/samples.hpp"
 #include "idl/bridge/sim_clock.hpp"
+#include "tests/integration/run_test_support.hpp"
 #include "tools/formation_monitor/recording.hpp"
 
 namespace fs = std::filesystem;
@@ -80,26 +81,16 @@ class Discovery : public fdds::DomainParticipantListener {
   std::vector<DiscoveredReader> readers_;
 };
 
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using auvsim::test::Slurp;
 
 TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
   const std::string dir =
       (fs::temp_directory_path() / ("auvsim_agents_test_" + std::to_string(getpid()))).string();
   fs::remove_all(dir);
-  const pid_t run = fork();
-  if (run == 0) {
-    if (std::freopen((dir + ".out").c_str(), "w", stdout) == nullptr) _exit(126);
-    dup2(fileno(stdout), STDERR_FILENO);
-    execl(AUVSIM_BIN_DIR "/auvsim", AUVSIM_BIN_DIR "/auvsim", "run",
-          AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", "--duration", "45", "--out",
-          dir.c_str(), "-q", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t run =
+      auvsim::test::StartAuvsim({"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
+                                 "--duration", "45", "--out", dir, "-q"},
+                                dir + ".out");
   for (int i = 0; i < 600 && !fs::exists(dir + "/epoch"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
@@ -148,12 +139,10 @@ TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
     }
   }
-  int status = 0;
-  waitpid(run, &status, 0);
+  const int exit_code = auvsim::test::WaitExit(run);
   const auto readers = discovery.ReadersByName();
   factory->delete_participant(watcher);
-  ASSERT_TRUE(WIFEXITED(status)) << Slurp(dir + ".out");
-  EXPECT_EQ(WEXITSTATUS(status), 0) << Slurp(dir + ".out");
+  EXPECT_EQ(exit_code, 0) << Slurp(dir + ".out");
 
   // Every agent's readers: a follower reads position_rx through the filter dst = its own id;
   // the global leader reads nothing; no agent reads truth.

@@ -17,6 +17,7 @@
 #include "common/config.hpp"
 #include "common/engine.hpp"
 #include "common/metrics.hpp"
+#include "tests/integration/run_test_support.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,33 +36,10 @@ struct RunResult {
   nlohmann::json summary;
 };
 
-/// Starts `auvsim run` in the background; returns its pid, output goes to out_dir + ".out".
-pid_t StartRun(const std::vector<std::string>& args, const std::string& out_file) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    FILE* f = std::freopen(out_file.c_str(), "w", stdout);
-    if (f == nullptr) _exit(126);
-    dup2(fileno(stdout), STDERR_FILENO);
-    std::vector<char*> argv;
-    static const std::string exe = AUVSIM_BIN_DIR "/auvsim";
-    argv.push_back(const_cast<char*>(exe.c_str()));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
 RunResult Finish(pid_t pid, const std::string& out_file, const std::string& dir) {
   RunResult r;
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream f(out_file);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  r.output = ss.str();
+  r.exit_code = auvsim::test::WaitExit(pid);
+  r.output = auvsim::test::Slurp(out_file);
   std::ifstream js(dir + "/summary.json");
   if (js) r.summary = nlohmann::json::parse(js, nullptr, false);
   return r;
@@ -69,7 +47,7 @@ RunResult Finish(pid_t pid, const std::string& out_file, const std::string& dir)
 
 RunResult RunCli(const std::vector<std::string>& args, const std::string& dir) {
   const std::string out = dir + ".out";
-  return Finish(StartRun(args, out), out, dir);
+  return Finish(auvsim::test::StartAuvsim(args, out), out, dir);
 }
 
 std::string Scenario(const char* name) {
@@ -152,8 +130,8 @@ TEST(RunLauncherTest, ConcurrentRunsAreIsolated) {
   std::vector<std::string> a2 = {"run", Scenario("paper_prism"), "--out", d2};
   a1.insert(a1.end(), common.begin(), common.end());
   a2.insert(a2.end(), common.begin(), common.end());
-  const pid_t p1 = StartRun(a1, d1 + ".out");
-  const pid_t p2 = StartRun(a2, d2 + ".out");
+  const pid_t p1 = auvsim::test::StartAuvsim(a1, d1 + ".out");
+  const pid_t p2 = auvsim::test::StartAuvsim(a2, d2 + ".out");
   const RunResult r1 = Finish(p1, d1 + ".out", d1), r2 = Finish(p2, d2 + ".out", d2);
   ASSERT_EQ(r1.exit_code, 0) << r1.output;
   ASSERT_EQ(r2.exit_code, 0) << r2.output;
@@ -196,9 +174,9 @@ pid_t FindAgentPid(int id, const std::string& scenario_path_part) {
 TEST(RunLauncherTest, KilledFollowerIsReported) {
   const std::string dir = TempDir("kill");
   const std::string out = dir + ".out";
-  const pid_t run = StartRun({"run", Scenario("prism_forward"), "--out", dir, "--time-scale", "2",
-                              "--duration", "40", "-q"},
-                             out);
+  const pid_t run = auvsim::test::StartAuvsim({"run", Scenario("prism_forward"), "--out", dir,
+                                               "--time-scale", "2", "--duration", "40", "-q"},
+                                              out);
   pid_t victim = -1;
   for (int i = 0; i < 400 && victim < 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

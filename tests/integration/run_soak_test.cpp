@@ -12,38 +12,13 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/integration/run_test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-pid_t Start(const std::vector<std::string>& args, const std::string& out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (std::freopen(out.c_str(), "w", stdout) == nullptr) _exit(126);
-    dup2(fileno(stdout), STDERR_FILENO);
-    std::vector<char*> argv;
-    static const std::string exe = AUVSIM_BIN_DIR "/auvsim";
-    argv.push_back(const_cast<char*>(exe.c_str()));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using auvsim::test::Slurp;
 
 std::string Dir(const std::string& name) {
   const fs::path d =
@@ -54,11 +29,11 @@ std::string Dir(const std::string& name) {
 
 TEST(SoakRunTest, ShortSoakJudgesPhases) {
   const std::string dir = Dir("short");
-  const int rc = Wait(
-      Start({"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", "--duration", "150",
-             "--time-scale", "5", "--schedule", AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml",
-             "--thresholds", AUVSIM_SOURCE_DIR "/tests/data/soak_thresholds.yaml", "--out", dir},
-            dir + ".out"));
+  const int rc = auvsim::test::WaitExit(auvsim::test::StartAuvsim(
+      {"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", "--duration", "150",
+       "--time-scale", "5", "--schedule", AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml",
+       "--thresholds", AUVSIM_SOURCE_DIR "/tests/data/soak_thresholds.yaml", "--out", dir},
+      dir + ".out"));
   const std::string out = Slurp(dir + ".out");
   ASSERT_TRUE(fs::exists(dir + "/soak.json")) << out;
   const auto soak = nlohmann::json::parse(Slurp(dir + "/soak.json"));
@@ -88,10 +63,11 @@ TEST(SoakRunTest, ShortSoakJudgesPhases) {
 // recorded, marked incomplete.
 TEST(SoakRunTest, KilledSoakStillReports) {
   const std::string dir = Dir("killed");
-  const pid_t pid = Start({"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
-                           "--duration", "300", "--time-scale", "5", "--schedule",
-                           AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml", "--out", dir},
-                          dir + ".out");
+  const pid_t pid =
+      auvsim::test::StartAuvsim({"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
+                                 "--duration", "300", "--time-scale", "5", "--schedule",
+                                 AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml", "--out", dir},
+                                dir + ".out");
   for (int i = 0; i < 600 && !fs::exists(dir + "/epoch"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
@@ -99,11 +75,12 @@ TEST(SoakRunTest, KilledSoakStillReports) {
   // Kill the whole soak: the launcher, and with it (PR_SET_PDEATHSIG) its children; the
   // monitor is killed too, so nothing gets to write a summary.
   kill(pid, SIGKILL);
-  Wait(pid);
+  auvsim::test::WaitExit(pid);
   std::this_thread::sleep_for(std::chrono::seconds(2));
   system(("pkill -9 -f " + dir + " > /dev/null 2>&1").c_str());
   ASSERT_TRUE(fs::exists(dir + "/recording.sqlite"));
-  const int rc = Wait(Start({"report", dir}, dir + ".report"));
+  const int rc =
+      auvsim::test::WaitExit(auvsim::test::StartAuvsim({"report", dir}, dir + ".report"));
   EXPECT_EQ(rc, 0) << Slurp(dir + ".report");
   const std::string html = Slurp(dir + "/report.html");
   EXPECT_NE(html.find("INCOMPLETE"), std::string::npos);

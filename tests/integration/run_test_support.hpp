@@ -1,0 +1,47 @@
+// Shared helpers of the tests that drive the `auvsim` front end as a child process.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace auvsim::test {
+
+/// Starts `auvsim ARGS...` in the background, stdout and stderr to `out_file`; returns its pid.
+inline pid_t StartAuvsim(const std::vector<std::string>& args, const std::string& out_file) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (std::freopen(out_file.c_str(), "w", stdout) == nullptr) _exit(126);
+    dup2(fileno(stdout), STDERR_FILENO);
+    std::vector<char*> argv;
+    static const std::string exe = AUVSIM_BIN_DIR "/auvsim";
+    argv.push_back(const_cast<char*>(exe.c_str()));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+/// Waits for a child; its exit status, or 128 + the signal that ended it.
+inline int WaitExit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+/// The whole content of a file (empty if it cannot be read).
+inline std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace auvsim::test
