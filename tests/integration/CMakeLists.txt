@@ -18,11 +18,15 @@ foreach(src IN LISTS AUVSIM_DDS_TESTS)
   endif()
   auvsim_warnings(${name})
   set(timeout 60)
+  set(serial FALSE)
   if(name MATCHES "^run_")
     set(timeout 300)  # whole distributed runs, some in real time
+    # Their formation figures depend on meeting 100 Hz deadlines: never share the 2 cores with
+    # another distributed run of the suite.
+    set(serial TRUE)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
-    PROPERTIES LABELS integration TIMEOUT ${timeout}
+    PROPERTIES LABELS integration TIMEOUT ${timeout} RUN_SERIAL ${serial}
     ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
 endforeach()
 
