@@ -2,8 +2,12 @@
 // (6 AUVs, 100 s at 10 ms = 10^4 steps x 4 stages x 6 vehicles) in under 50 ms on 2 cores.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <vector>
+
 #include "common/config.hpp"
 #include "common/engine.hpp"
+#include "common/fast_math.hpp"
 
 namespace {
 
@@ -68,6 +72,24 @@ void BM_PaperScenario(benchmark::State& state) {
       sc.duration_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PaperScenario)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// tanh: glibc's against the exp-based FastTanh the control laws use (common/fast_math.hpp).
+std::vector<double> TanhArguments() {
+  std::vector<double> xs(1024);
+  for (std::size_t i = 0; i < xs.size(); ++i) xs[i] = 3.0 * std::sin(0.37 * static_cast<double>(i));
+  return xs;
+}
+double StdTanh(double x) { return std::tanh(x); }
+template <double (*Tanh)(double)>
+void BM_Tanh(benchmark::State& state) {
+  const std::vector<double> xs = TanhArguments();
+  for (auto _ : state) {
+    for (double x : xs) benchmark::DoNotOptimize(Tanh(x));
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(xs.size()));
+}
+BENCHMARK(BM_Tanh<StdTanh>)->Name("BM_TanhStd");
+BENCHMARK(BM_Tanh<auvsim::FastTanh>)->Name("BM_TanhFast");
 
 }  // namespace
 

@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/fast_math.hpp"
+
 namespace auvsim {
 
 Mat36 InputMap() {
@@ -76,9 +78,9 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
   nu_e(0) -= out.y_d(0);
   nu_e(4) -= out.y_d(1);
   nu_e(5) -= out.y_d(2);
-  out.s = gains_.h * nu_e;                                                    // eq. (13)
-  const Vec3 F = gains_.xi * (out.s / gains_.kappa).array().tanh().matrix();  // eq. (17)
-  out.N = model_->N(R_NB, x.nu);                                              // eq. (5)
+  out.s = gains_.h * nu_e;                                          // eq. (13)
+  const Vec3 F = gains_.xi * FastTanh(Vec3(out.s / gains_.kappa));  // eq. (17)
+  out.N = model_->N(R_NB, x.nu);                                    // eq. (5)
 
   switch (gains_.nu_dot_d) {
     case NuDotDMode::kExact: {
@@ -111,10 +113,11 @@ VirtualTrajectoryRates VirtualTrajectoryDot(const VirtualTrajectoryGains& k,
                                             const VirtualTrajectoryState& x, const Vec3& p_NL_N,
                                             const Vec3& d_N) {
   VirtualTrajectoryRates r;
-  const Eigen::Array3d t1 = (x.eps.array() / k.lambda.array()).tanh();
+  const Eigen::Array3d t1 = FastTanh(Vec3(x.eps.cwiseQuotient(k.lambda))).array();
   // lambda = mu (the paper's choice) makes both tanh terms the same: compute them once.
-  const Eigen::Array3d t2 =
-      (k.mu.array() == k.lambda.array()).all() ? t1 : (x.eps.array() / k.mu.array()).tanh();
+  const Eigen::Array3d t2 = (k.mu.array() == k.lambda.array()).all()
+                                ? t1
+                                : FastTanh(Vec3(x.eps.cwiseQuotient(k.mu))).array();
   const Eigen::Array3d alpha1 = k.lambda.array() * t1;         // alpha_1(eps), eq. (21)
   const Eigen::Array3d alpha2 = k.mu.array() * t2;             // alpha_2(eps), eq. (22)
   const Vec3 e_v = x.p_NV - (p_NL_N + d_N);                    // e_v = eta1v - eta1fd

@@ -1,0 +1,54 @@
+// FastTanh (common/fast_math.hpp) against std::tanh: the absolute accuracy the control laws
+// rely on, oddness, the limits, and NaN.
+#include "common/fast_math.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace auvsim {
+namespace {
+
+TEST(FastTanh, AbsoluteErrorBelowTwoUlpOfOneEverywhere) {
+  double worst = 0.0, at = 0.0;
+  for (double x = -25.0; x <= 25.0; x += 1.0 / 4096.0) {
+    for (double y : {x, x * 1e-6, x * 1e-12}) {  // also near 0, where the form cancels
+      const double err = std::abs(FastTanh(y) - std::tanh(y));
+      if (err > worst) {
+        worst = err;
+        at = y;
+      }
+    }
+  }
+  EXPECT_LE(worst, 4.5e-16) << "at x = " << at;
+}
+
+TEST(FastTanh, OddLimitsAndNan) {
+  for (double x : {1e-300, 1e-8, 0.3, 1.0, 7.5, 18.0, 40.0, 1e300}) {
+    EXPECT_EQ(FastTanh(-x), -FastTanh(x)) << x;
+  }
+  EXPECT_EQ(FastTanh(0.0), 0.0);
+  EXPECT_TRUE(std::signbit(FastTanh(-0.0)));
+  EXPECT_EQ(FastTanh(50.0), 1.0);
+  EXPECT_EQ(FastTanh(-50.0), -1.0);
+  EXPECT_EQ(FastTanh(std::numeric_limits<double>::infinity()), 1.0);
+  EXPECT_EQ(FastTanh(-std::numeric_limits<double>::infinity()), -1.0);
+  EXPECT_TRUE(std::isnan(FastTanh(std::numeric_limits<double>::quiet_NaN())));
+  const Vec3 v = FastTanh(Vec3(-1.0, 0.0, 2.0));
+  EXPECT_NEAR(v(0), std::tanh(-1.0), 4.5e-16);
+  EXPECT_EQ(v(1), 0.0);
+  EXPECT_NEAR(v(2), std::tanh(2.0), 4.5e-16);
+}
+
+TEST(FastTanh, MonotoneOnAFineGrid) {
+  double prev = FastTanh(-20.0);
+  for (double x = -20.0; x <= 20.0; x += 1e-3) {
+    const double y = FastTanh(x);
+    EXPECT_GE(y, prev) << x;
+    prev = y;
+  }
+}
+
+}  // namespace
+}  // namespace auvsim
