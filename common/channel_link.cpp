@@ -13,17 +13,23 @@ ChannelLink::ChannelLink(const channel::LinkProfile& profile, std::uint64_t scen
                          int dst)
     : dst_(dst), model_(profile, channel::LinkSeed(scenario_seed, src, dst)) {}
 
-void ChannelLink::Send(const PositionSample& s, double t_now, double range_m) {
+SendOutcome ChannelLink::Send(const PositionSample& s, double t_now, double range_m) {
   const channel::SampleFate fate = model_.Submit(s, t_now, range_m);
-  if (!fate.delivered()) return;
+  SendOutcome out;
+  if (!fate.delivered()) {
+    out.drop_reason = channel::DropReasonName(*fate.drop);
+    return out;
+  }
   scheduler_.Push(fate.t_rx, dst_, s, false);
   if (fate.t_rx_duplicate) scheduler_.Push(*fate.t_rx_duplicate, dst_, s, true);
+  out.t_rx = fate.t_rx;
+  out.t_rx_duplicate = fate.t_rx_duplicate;
+  return out;
 }
 
-void ChannelLink::Deliver(double t,
-                          const std::function<void(const PositionSample&, double)>& deliver) {
+void ChannelLink::Deliver(double t, const DeliverFn& deliver) {
   model_.Due(t);
-  while (auto d = scheduler_.PopDue(t)) deliver(d->sample, d->t_rx);
+  while (auto d = scheduler_.PopDue(t)) deliver(d->sample, d->t_rx, d->duplicate);
 }
 
 double ChannelLink::NextDeliveryTime() const {

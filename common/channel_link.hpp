@@ -17,9 +17,8 @@ class ChannelLink final : public Link {
  public:
   ChannelLink(const channel::LinkProfile& profile, std::uint64_t scenario_seed, int src, int dst);
 
-  void Send(const PositionSample& s, double t_now, double range_m) override;
-  void Deliver(double t,
-               const std::function<void(const PositionSample&, double)>& deliver) override;
+  SendOutcome Send(const PositionSample& s, double t_now, double range_m) override;
+  void Deliver(double t, const DeliverFn& deliver) override;
   [[nodiscard]] double NextDeliveryTime() const override;
   [[nodiscard]] LinkCounters counters() const override;
 

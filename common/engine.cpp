@@ -111,8 +111,8 @@ void Engine::Exchange() {
       links_[i]->Send(s, t_, range);
     }
     LeaderInput& in = inputs_[i];
-    links_[i]->Deliver(t_,
-                       [&in, this](const PositionSample& s, double /*t_rx*/) { in.Offer(s, t_); });
+    links_[i]->Deliver(t_, [&in, this](const PositionSample& s, double /*t_rx*/,
+                                       bool /*duplicate*/) { in.Offer(s, t_); });
   }
   if (send) {
     for (std::size_t i = 0; i < n; ++i) ++seq_[i];

@@ -9,7 +9,9 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "common/types.hpp"
@@ -27,14 +29,26 @@ struct LinkCounters {
   double delay_mean_s = 0.0, delay_p50_s = 0.0, delay_p99_s = 0.0, delay_max_s = 0.0;
 };
 
+/// What a link decided for one sample at Send (the per-sample event log is built from it).
+struct SendOutcome {
+  std::string_view drop_reason;          // empty: scheduled for delivery; else why it was lost
+  double t_rx = 0.0;                     // scheduled delivery time (sim s), if not dropped
+  std::optional<double> t_rx_duplicate;  // a second copy is scheduled then
+  [[nodiscard]] bool delivered() const { return drop_reason.empty(); }
+};
+
+/// Receives one due delivery: the sample, its delivery time, and whether it is an extra copy
+/// made by the channel (a duplicate) rather than the sample itself.
+using DeliverFn = std::function<void(const PositionSample&, double t_rx, bool duplicate)>;
+
 class Link {
  public:
   virtual ~Link() = default;
   /// The source hands over a sample at sim time t_now; range_m is the true src-dst distance.
-  virtual void Send(const PositionSample& s, double t_now, double range_m) = 0;
-  /// Calls `deliver(sample, t_rx)` for every sample due at or before t, in delivery order.
-  virtual void Deliver(double t,
-                       const std::function<void(const PositionSample&, double)>& deliver) = 0;
+  virtual SendOutcome Send(const PositionSample& s, double t_now, double range_m) = 0;
+  /// Calls `deliver(sample, t_rx, duplicate)` for every sample due at or before t, in
+  /// delivery order.
+  virtual void Deliver(double t, const DeliverFn& deliver) = 0;
   /// Sim time of the next pending delivery, +inf if none.
   [[nodiscard]] virtual double NextDeliveryTime() const = 0;
   [[nodiscard]] virtual LinkCounters counters() const = 0;
@@ -43,9 +57,8 @@ class Link {
 /// Delivers every sample immediately (t_rx = t_now of the send), never drops.
 class IdealLink final : public Link {
  public:
-  void Send(const PositionSample& s, double t_now, double range_m) override;
-  void Deliver(double t,
-               const std::function<void(const PositionSample&, double)>& deliver) override;
+  SendOutcome Send(const PositionSample& s, double t_now, double range_m) override;
+  void Deliver(double t, const DeliverFn& deliver) override;
   [[nodiscard]] double NextDeliveryTime() const override;
   [[nodiscard]] LinkCounters counters() const override { return counters_; }
 

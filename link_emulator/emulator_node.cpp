@@ -3,8 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
+#include <thread>
 #include <utility>
 
 #include "auvsim_msgs.h"
@@ -54,6 +56,10 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
   participant_ = std::make_unique<dds::Participant>(options_.participant);
   rx_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionRx);
   stats_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkStats);
+  if (options_.event_log) {
+    relay_.EnableEventLog();
+    events_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkEvents);
+  }
   delivery_ = std::make_unique<DeliveryThread>(relay_, clock_, [this](const PositionDelivery& d) {
     msgs::PositionDelivery m = dds::ToMsg(d);
     if (!rx_writer_->write(&m)) write_failures_.fetch_add(1, std::memory_order_relaxed);
@@ -198,6 +204,35 @@ void EmulatorNode::PublishStats(double t) {
       write_failures_.load(), delivery_->worst_lateness());
 }
 
+bool EmulatorNode::WaitForEventLogReader(double timeout_s, const std::atomic<bool>& stop) const {
+  if (events_writer_ == nullptr) return false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!stop.load() && std::chrono::steady_clock::now() < deadline) {
+    fdds::PublicationMatchedStatus st{};
+    events_writer_->get_publication_matched_status(st);
+    if (st.current_count > 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+void EmulatorNode::PublishEvents() {
+  if (events_writer_ == nullptr) return;
+  const std::vector<LinkEvent> events = relay_.TakeEvents();
+  constexpr std::size_t kBatch = 4096;  // the IDL bound
+  for (std::size_t first = 0; first < events.size(); first += kBatch) {
+    const std::size_t last = std::min(events.size(), first + kBatch);
+    msgs::LinkEventBatch m;
+    m.batch_seq(++event_batches_);
+    std::vector<msgs::LinkEvent> batch;
+    batch.reserve(last - first);
+    for (std::size_t i = first; i < last; ++i) batch.push_back(dds::ToMsg(events[i]));
+    m.events(std::move(batch));
+    if (!events_writer_->write(&m)) write_failures_.fetch_add(1, std::memory_order_relaxed);
+    events_published_ += last - first;
+  }
+}
+
 void EmulatorNode::Run(const std::atomic<bool>& stop) {
   const double period = options_.stats_period_s;
   double t_next = std::ceil(clock_.Now() / period) * period;
@@ -207,6 +242,7 @@ void EmulatorNode::Run(const std::atomic<bool>& stop) {
     // Profile changes (schedule, commands): applied, logged, and reported at once so the
     // monitor sees the new profile at the time it took effect.
     if (ApplySchedule(now)) PublishStats(now);
+    PublishEvents();
     if (now >= t_next) {
       PublishStats(t_next);
       if (++reports % 10 == 0) {
@@ -228,6 +264,11 @@ void EmulatorNode::Run(const std::atomic<bool>& stop) {
   // Final report so the monitor sees the counters at the end.
   delivery_->Stop();
   PublishStats(clock_.Now());
+  PublishEvents();
+  if (events_writer_ != nullptr) {
+    log_->info("event log: {} events in {} batches", events_published_, event_batches_);
+    events_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0));
+  }
   stats_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0.5));
 }
 

@@ -31,6 +31,7 @@ struct EmulatorOptions {
   // says otherwise (and returns to when an override ends or is cleared).
   channel::LinkProfile base_profile = channel::IdealProfile();
   std::vector<std::filesystem::path> profile_dirs;  // where link_command profile names are
+  bool event_log = false;  // publish every sample's fate on link_events (for the recording)
 };
 
 class EmulatorNode {
@@ -44,9 +45,16 @@ class EmulatorNode {
   /// Runs until `stop` (or a run_control stop request); publishes link_stats every period.
   void Run(const std::atomic<bool>& stop);
 
+  /// With the event log on: waits up to `timeout_s` (wall) for a link_events reader (the
+  /// monitor) to match, so that no event is published before anyone listens. True if one did.
+  bool WaitForEventLogReader(double timeout_s, const std::atomic<bool>& stop) const;
+  /// Event batches published and events in them so far.
+  [[nodiscard]] std::uint64_t event_batches() const { return event_batches_; }
+
  private:
   class Listener;
   void PublishStats(double t);
+  void PublishEvents();
   /// Applies a link_command (common/link_schedule.hpp semantics); returns why it was refused,
   /// or an empty string.
   std::string ApplyCommand(const LinkCommand& c);
@@ -74,6 +82,9 @@ class EmulatorNode {
   eprosima::fastdds::dds::DataReader* control_reader_ = nullptr;
   eprosima::fastdds::dds::DataWriter* rx_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* stats_writer_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* events_writer_ = nullptr;  // only with event_log
+  std::uint64_t event_batches_ = 0;
+  std::uint64_t events_published_ = 0;
 };
 
 }  // namespace auvsim

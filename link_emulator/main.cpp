@@ -1,6 +1,7 @@
 // link_emulator: the emulated acoustic channel between the agents (DESIGN.md).
 //   link_emulator --domain N --scenario FILE [--epoch UNIX_S] [--time-scale X]
 //                 [--transport profile|shm|loopback|udp] [--participant-profile NAME]
+//                 [--event-log]
 // Every directed link runs the scenario's link profile (communication.link_profile: a name in
 // $AUVSIM_PROFILES_DIR, deploy/profiles or the build's share/auvsim/profiles, or a path) in a
 // ChannelLink seeded like the in-process engine's, switched by the scenario's link_schedule
@@ -72,6 +73,7 @@ int main(int argc, char** argv) {
   std::string transport_name = "profile";
   std::string profile;
   std::string ready_file, epoch_file;
+  bool event_log = false;
   app.add_option("--domain", domain, "DDS domain id of this run")
       ->required()
       ->check(CLI::Range(0, 232));
@@ -86,6 +88,8 @@ int main(int argc, char** argv) {
   app.add_option("--ready-file", ready_file, "create this file once the DDS entities exist");
   app.add_option("--epoch-file", epoch_file,
                  "wait for this file and read the epoch from it (the launcher's handshake)");
+  app.add_flag("--event-log", event_log,
+               "publish every sample's fate on link_events (the monitor records it)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -128,7 +132,13 @@ int main(int argc, char** argv) {
     options.participant.profile = profile;
     options.base_profile = base_profile;
     options.profile_dirs = auvsim::ProfileSearchDirs(scenario_path);
+    options.event_log = event_log;
     auvsim::EmulatorNode node(options, scenario, clock, make_link, log);
+    if (event_log && !node.WaitForEventLogReader(20.0, g_stop) && !g_stop.load()) {
+      log->warn(
+          "event log: no link_events reader after 20 s; events go unrecorded until one "
+          "matches");
+    }
     auvsim::TouchReadyFile(ready_file);
     if (!epoch_file.empty()) {
       if (!auvsim::WaitForEpochFile(epoch_file, g_stop, 120.0, epoch)) {

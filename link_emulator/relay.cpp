@@ -1,6 +1,7 @@
 #include "link_emulator/relay.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "common/channel_link.hpp"
@@ -58,9 +59,37 @@ bool Relay::Ingest(const PositionSample& s, double t_now) {
     } else {
       ++unknown_range_;
     }
-    st.link->Send(s, t_now, range_m);
+    const SendOutcome out = st.link->Send(s, t_now, range_m);
+    if (!event_log_) continue;
+    if (out.delivered()) {
+      LinkState::Scheduled& sch = st.scheduled[s.seq];
+      sch.t_in = t_now;
+      sch.copies += out.t_rx_duplicate ? 2 : 1;
+    } else {
+      LinkEvent e;
+      e.src = s.src;
+      e.dst = links_[i].dst;
+      e.seq = s.seq;
+      e.t_tx = s.t_tx;
+      e.t_in = t_now;
+      e.fate = LinkEvent::Fate::kDropped;
+      e.reason = std::string(out.drop_reason);
+      events_.push_back(std::move(e));
+    }
   }
   return true;
+}
+
+void Relay::EnableEventLog() {
+  std::lock_guard lock(mutex_);
+  event_log_ = true;
+}
+
+std::vector<LinkEvent> Relay::TakeEvents() {
+  std::lock_guard lock(mutex_);
+  std::vector<LinkEvent> out;
+  out.swap(events_);
+  return out;
 }
 
 void Relay::SetScheduler(std::unique_ptr<LinkScheduler> scheduler) {
@@ -116,9 +145,24 @@ std::vector<PositionDelivery> Relay::TakeDue(double t_now) {
   for (std::size_t i = 0; i < state_.size(); ++i) {
     LinkState& st = state_[i];
     const int dst = links_[i].dst;
-    st.link->Deliver(t_now, [&](const PositionSample& s, double t_rx) {
+    st.link->Deliver(t_now, [&](const PositionSample& s, double t_rx, bool duplicate) {
       st.delay.Add(t_rx - s.t_tx);
       due.push_back(PositionDelivery{dst, s, t_rx});
+      if (!event_log_) return;
+      LinkEvent e;
+      e.src = s.src;
+      e.dst = dst;
+      e.seq = s.seq;
+      e.t_tx = s.t_tx;
+      e.t_in = std::numeric_limits<double>::quiet_NaN();  // unknown: sent before the log began
+      if (const auto it = st.scheduled.find(s.seq); it != st.scheduled.end()) {
+        e.t_in = it->second.t_in;
+        if (--it->second.copies <= 0) st.scheduled.erase(it);
+      }
+      e.fate = duplicate ? LinkEvent::Fate::kDuplicate : LinkEvent::Fate::kDelivered;
+      e.t_rx = t_rx;
+      e.t_out = t_now;
+      events_.push_back(std::move(e));
     });
   }
   std::stable_sort(

@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -69,6 +70,12 @@ class Relay {
   /// Sim time of the next scheduled profile change, +inf if none.
   [[nodiscard]] double NextScheduleChange() const;
 
+  /// Turns the per-sample event log on (off by default, and then free): every drop is logged
+  /// when the channel decides it, every delivery when TakeDue releases it.
+  void EnableEventLog();
+  /// The events logged since the previous call, in the order they happened.
+  std::vector<LinkEvent> TakeEvents();
+
   /// Samples whose sequence number did not increase (duplicates or reordering upstream),
   /// samples from sources no link carries, and sends with no known range, since start.
   [[nodiscard]] std::uint64_t out_of_order_inputs() const;
@@ -82,6 +89,13 @@ class Relay {
     std::unique_ptr<Link> link;
     std::uint64_t unintended_gaps = 0;
     DelayStats delay;
+    // Event log only: when each scheduled sample was submitted, by seq, and how many copies
+    // of it are still to be released.
+    struct Scheduled {
+      double t_in = 0.0;
+      int copies = 0;
+    };
+    std::unordered_map<std::uint32_t, Scheduled> scheduled;
   };
   struct SourceState {
     std::optional<std::uint32_t> last_seq;
@@ -97,6 +111,8 @@ class Relay {
   std::vector<LinkState> state_;
   std::map<int, SourceState> sources_;
   std::map<int, Vec3> positions_;
+  bool event_log_ = false;
+  std::vector<LinkEvent> events_;
   std::uint64_t out_of_order_ = 0;
   std::uint64_t unrouted_ = 0;
   std::uint64_t unknown_range_ = 0;

@@ -2,12 +2,18 @@
 file(GLOB AUVSIM_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   get_filename_component(name ${src} NAME_WE)
+  if(name MATCHES "^relay_" AND NOT TARGET link_emulator_core)
+    continue()  # built without DDS
+  endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE auvsim::core GTest::gtest_main yaml-cpp
                         nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE
     AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVSIM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(name MATCHES "^relay_")  # the link emulator's DDS-free core
+    target_link_libraries(${name} PRIVATE link_emulator_core)
+  endif()
   auvsim_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
 endforeach()

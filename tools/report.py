@@ -486,6 +486,37 @@ def _columns(db, table):
     return [r[1] for r in db.execute(f"PRAGMA table_info({table})")]
 
 
+EVENT_LOG_POINTS = 20000  # per link and kind, at most, for the plot
+
+
+def _read_event_log(db):
+    """The per-sample event log (link_events, `auvsim run --event-log`), or None if empty:
+    counts by link, fate and reason (exact), lateness quantiles, and per link a subsample of
+    (t_in, delay) for delivered samples and (t_in, reason) for dropped ones."""
+    counts = db.execute("SELECT src, dst, fate, coalesce(reason, ''), count(*) FROM link_events "
+                        "GROUP BY src, dst, fate, reason ORDER BY src, dst").fetchall()
+    if not counts:
+        return None
+    log = {"counts": {}, "points": {}, "lateness": {}}
+    for src, dst, fate, reason, n in counts:
+        log["counts"].setdefault((int(src), int(dst)), {})[(str(fate), str(reason))] = int(n)
+    for key in log["counts"]:
+        n = sum(c for (f, _), c in log["counts"][key].items() if f != "dropped")
+        step = max(1, n // EVENT_LOG_POINTS)
+        rows = db.execute("SELECT t_in, t_out - t_tx, t_out - t_rx FROM link_events WHERE src = ? "
+                          "AND dst = ? AND fate != 'dropped' AND t_in IS NOT NULL", key).fetchall()
+        arr = np.array(rows, dtype=float).reshape(-1, 3)
+        late = arr[:, 2]
+        log["lateness"][key] = (
+            {q: float(np.quantile(late, v)) for q, v in (("p50", 0.5), ("p99", 0.99))} |
+            {"max": float(late.max())} if late.size else None)
+        drops = db.execute("SELECT t_in, reason FROM link_events WHERE src = ? AND dst = ? AND "
+                           "fate = 'dropped' AND t_in IS NOT NULL", key).fetchall()
+        dstep = max(1, len(drops) // EVENT_LOG_POINTS)
+        log["points"][key] = {"delivered": arr[::step, :2], "dropped": drops[::dstep]}
+    return log
+
+
 class Recording:
     def __init__(self, path):
         self.path = path
@@ -518,6 +549,9 @@ class Recording:
                     r = dict(zip(lwant, row))
                     key = (int(r["src"]), int(r["dst"]))
                     self.links.setdefault(key, []).append(r)
+            self.event_log = None
+            if "link_events" in tables:
+                self.event_log = _read_event_log(db)
             self.events = []
             if "events" in tables:
                 self.events = [{"t": _num(t), "kind": str(k), "text": "" if x is None else str(x)}
@@ -851,7 +885,8 @@ def _nearest(ts, grid, tol):
 _DURATION = re.compile(r"(?:duration(?:_s)?\s*[=:]?\s*|for\s+)([0-9.]+)\s*(ms|s)?", re.I)
 _LINKS = re.compile(r"links?\s*[=:]?\s*([0-9][0-9\-\s,>]*)", re.I)
 PHASE_KINDS = ("link_profile", "link_command", "blackout")
-_SWITCH = re.compile(r"^(\d+\s*-\s*\d+)\s*->\s*(\S.*)$")
+# "1-2 -> harsh" (in-process events) or "1-2: ideal -> harsh" (the monitor's link_profile).
+_SWITCH = re.compile(r"^(\d+\s*-\s*\d+)\s*(?::\s*\S.*?\s*)?->\s*(\S.*)$")
 
 
 def _profile_dirs(run):
@@ -1335,6 +1370,50 @@ def fig_links(run, series):
     return _png(fig), "; ".join(parts) + "."
 
 
+def fig_event_log(run, log):
+    keys = sorted(log["points"])
+    fig, axes = plt.subplots(len(keys), 1, figsize=(10, 1.9 * len(keys) + 0.8), sharex=True,
+                             squeeze=False)
+    reasons = sorted({r for k in keys for _, r in log["points"][k]["dropped"]})
+    rcols = dict(zip(reasons, _colors(max(1, len(reasons)))))
+    for ax, key in zip(axes[:, 0], keys):
+        pts = log["points"][key]
+        d = pts["delivered"]
+        if len(d):
+            ax.plot(d[:, 0], d[:, 1], ".", ms=1.5, color="0.25", label="delivered: delay")
+        top = float(np.nanmax(d[:, 1])) if len(d) else 1.0
+        for r in reasons:
+            ts = [t for t, rr in pts["dropped"] if rr == r]
+            if ts:
+                ax.plot(ts, np.full(len(ts), -0.06 * top), "|", ms=6, color=rcols[r],
+                        label=f"dropped: {r}")
+        _shade(ax, run, label=False)
+        ax.set_ylabel(f"{key[0]}→{key[1]}\ndelay (s)", fontsize="small")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="xx-small", ncol=4, loc="upper right")
+    axes[0, 0].set_title(run.title("every sample's fate (event log): delay t_out − t_tx of "
+                                   "delivered samples, drops marked below by reason"))
+    axes[-1, 0].set_xlabel("t submitted (s)")
+    fig.tight_layout()
+    return _png(fig)
+
+
+def event_log_rows(log):
+    rows = []
+    for key in sorted(log["counts"]):
+        c = log["counts"][key]
+        deliv = c.get(("delivered", ""), 0)
+        dup = c.get(("duplicate", ""), 0)
+        drops = {r: n for (f, r), n in c.items() if f == "dropped"}
+        total = deliv + sum(drops.values())
+        late = log["lateness"].get(key)
+        rows.append([f"{key[0]}→{key[1]}", str(total), str(deliv), str(dup),
+                     ", ".join(f"{r} {n}" for r, n in sorted(drops.items())) or "—",
+                     (f"{late['p50'] * 1e3:.2f} / {late['p99'] * 1e3:.2f} / "
+                      f"{late['max'] * 1e3:.1f}") if late else "—"])
+    return rows
+
+
 def fig_info_age(run):
     rec = run.recording
     have = [v for v in run.followers if rec is not None and v.id in rec.truth and
@@ -1603,6 +1682,18 @@ def build_html(run):
     else:
         parts.append("<p class='note'>No recording.sqlite (in-process run): link counters "
                      "over time are not recorded; the link table above holds the totals.</p>")
+    log = run.recording.event_log if run.recording is not None else None
+    if log is not None:
+        parts.append("<h2>Per-sample event log</h2>")
+        parts.append("<p class='note'>recording.sqlite, table link_events (auvsim run "
+                     "--event-log): one row per sample and link with the time it was submitted, "
+                     "its fate, the drop reason, the delivery time the channel decided (t_rx) "
+                     "and the time it was handed over (t_out). Samples still in flight at the "
+                     "end have no row. Lateness = t_out − t_rx (sim ms).</p>")
+        parts.append(_table(["link", "samples with a fate", "delivered", "duplicates",
+                             "dropped by reason", "lateness p50 / p99 / max (ms)"],
+                            event_log_rows(log), left=(0, 4)))
+        parts.append(_img(fig_event_log(run, log), "per-sample fates"))
     parts.append("<h2>Information age</h2>")
     png, text = fig_info_age(run)
     if png is not None:

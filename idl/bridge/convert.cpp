@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 
+#include "common/channel/link_model.hpp"
+
 namespace auvsim::dds {
 namespace {
 
@@ -169,6 +171,48 @@ LinkStatsSample FromMsg(const msgs::LinkStats& m) {
   s.profile = m.profile();
   s.t = m.t();
   return s;
+}
+
+msgs::LinkEvent ToMsg(const LinkEvent& e) {
+  msgs::LinkEvent m;
+  m.src(WireId(e.src));
+  m.dst(WireId(e.dst));
+  m.seq(e.seq);
+  m.t_tx(e.t_tx);
+  m.t_in(e.t_in);
+  m.fate(static_cast<std::uint8_t>(e.fate));
+  std::uint8_t code = 0;
+  if (!e.reason.empty()) {
+    code = 255;
+    for (std::size_t i = 0; i < channel::kAllDropReasons.size(); ++i) {
+      if (channel::DropReasonName(channel::kAllDropReasons[i]) == e.reason) {
+        code = static_cast<std::uint8_t>(i + 1);
+      }
+    }
+  }
+  m.reason(code);
+  m.t_rx(e.t_rx);
+  m.t_out(e.t_out);
+  return m;
+}
+
+LinkEvent FromMsg(const msgs::LinkEvent& m) {
+  LinkEvent e;
+  e.src = m.src();
+  e.dst = m.dst();
+  e.seq = m.seq();
+  e.t_tx = m.t_tx();
+  e.t_in = m.t_in();
+  e.fate = m.fate() <= 2 ? static_cast<LinkEvent::Fate>(m.fate()) : LinkEvent::Fate::kDropped;
+  const std::size_t code = m.reason();
+  if (code >= 1 && code <= channel::kAllDropReasons.size()) {
+    e.reason = std::string(channel::DropReasonName(channel::kAllDropReasons[code - 1]));
+  } else if (code != 0 || e.fate == LinkEvent::Fate::kDropped) {
+    e.reason = "other";
+  }
+  e.t_rx = m.t_rx();
+  e.t_out = m.t_out();
+  return e;
 }
 
 msgs::RunControl ToMsg(const RunControl& r) {

@@ -24,6 +24,11 @@ LinkCommand FromMsg(const msgs::LinkCommand& m);
 msgs::LinkStats ToMsg(const LinkStatsSample& s);
 LinkStatsSample FromMsg(const msgs::LinkStats& m);
 
+/// One event of the per-sample log; the reason travels as 1 + its DropReason index (0: none,
+/// 255: a name this build does not know, read back as "other").
+msgs::LinkEvent ToMsg(const LinkEvent& e);
+LinkEvent FromMsg(const msgs::LinkEvent& m);
+
 msgs::RunControl ToMsg(const RunControl& r);
 RunControl FromMsg(const msgs::RunControl& m);
 

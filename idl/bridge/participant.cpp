@@ -36,6 +36,8 @@ fdds::TypeSupport MakeType(TopicKind kind) {
       return fdds::TypeSupport(new msgs::LinkStatsPubSubType());
     case TopicKind::kRunControl:
       return fdds::TypeSupport(new msgs::RunControlPubSubType());
+    case TopicKind::kLinkEvents:
+      return fdds::TypeSupport(new msgs::LinkEventBatchPubSubType());
   }
   throw MiddlewareError("unknown topic kind");
 }

@@ -27,6 +27,8 @@ Spec SpecOf(TopicKind kind) {
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, kMaxLinkInstances};
     case TopicKind::kRunControl:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, 1};
+    case TopicKind::kLinkEvents:
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, kLinkEventsDepth, 1};
   }
   return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, 1};
 }

@@ -21,13 +21,17 @@ inline constexpr int kMaxLinkInstances = 1024;
 inline constexpr int kTruthRecorderDepth = 64;
 /// Depth of link_command kept for late-joining readers (transient local).
 inline constexpr int kLinkCommandDepth = 64;
+/// Batches of the per-sample event log kept unacknowledged: the emulator publishes one batch
+/// every 50 ms of wall time, so 256 are ~13 s of a stalled monitor (a lost batch is counted).
+inline constexpr int kLinkEventsDepth = 256;
 
 /// The writer QoS of a topic:
 ///  position_tx, position_rx: reliable, volatile, keep-last kPositionDepth per key;
 ///  truth:        best effort, volatile, keep-last 1 per key;
 ///  link_command: reliable, transient local, keep-last kLinkCommandDepth;
 ///  link_stats:   reliable, volatile, keep-last 1 per key (a report supersedes the previous);
-///  run_control:  reliable, transient local, keep-last 1.
+///  run_control:  reliable, transient local, keep-last 1;
+///  link_events:  reliable, volatile, keep-last kLinkEventsDepth batches.
 /// Data sharing is off everywhere: transport (shared memory or UDP) only, so that the
 /// history semantics above are the only ones in play and nothing else is left in /dev/shm.
 eprosima::fastdds::dds::DataWriterQos WriterQos(TopicKind kind);

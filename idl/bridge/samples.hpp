@@ -66,6 +66,37 @@ struct LinkStatsSample {
   double t = 0.0;       // sim time of this report (s)
 };
 
+/// The fate of one sample on one directed link: the per-sample event log (topic
+/// `link_events`, recording table link_events), written when the emulator runs with
+/// --event-log. A delivered sample (or a duplicate copy) is logged when it is handed over; a
+/// dropped one when the channel decides. Samples still in flight at the end are not logged:
+/// sent = delivered + dropped + in_flight of the last link_stats says how many.
+struct LinkEvent {
+  enum class Fate : std::uint8_t { kDelivered = 0, kDuplicate = 1, kDropped = 2 };
+  int src = 0;
+  int dst = 0;
+  std::uint32_t seq = 0;
+  double t_tx = 0.0;  // the sample's own time stamp (s)
+  double t_in = 0.0;  // sim time at which the emulator submitted it to the channel (s)
+  Fate fate = Fate::kDelivered;
+  std::string reason;  // dropped: the DropReasonName ("loss_random", "busy", ...); else empty
+  double t_rx = 0.0;   // delivered / duplicate: the delivery time the channel decided (s)
+  double t_out = 0.0;  // delivered / duplicate: sim time it was handed to DDS (s)
+};
+
+/// "delivered", "duplicate", "dropped".
+inline const char* FateName(LinkEvent::Fate f) {
+  switch (f) {
+    case LinkEvent::Fate::kDelivered:
+      return "delivered";
+    case LinkEvent::Fate::kDuplicate:
+      return "duplicate";
+    case LinkEvent::Fate::kDropped:
+      return "dropped";
+  }
+  return "?";
+}
+
 /// Launcher -> all: an orderly stop request (topic `run_control`).
 struct RunControl {
   std::uint64_t cmd_seq = 0;

@@ -3,7 +3,15 @@
 
 namespace auvsim::dds {
 
-enum class TopicKind { kPositionTx, kPositionRx, kTruth, kLinkCommand, kLinkStats, kRunControl };
+enum class TopicKind {
+  kPositionTx,
+  kPositionRx,
+  kTruth,
+  kLinkCommand,
+  kLinkStats,
+  kRunControl,
+  kLinkEvents
+};
 
 inline constexpr char kTopicPositionTx[] = "position_tx";
 inline constexpr char kTopicPositionRx[] = "position_rx";
@@ -11,6 +19,7 @@ inline constexpr char kTopicTruth[] = "truth";
 inline constexpr char kTopicLinkCommand[] = "link_command";
 inline constexpr char kTopicLinkStats[] = "link_stats";
 inline constexpr char kTopicRunControl[] = "run_control";
+inline constexpr char kTopicLinkEvents[] = "link_events";
 
 /// The expression of the ContentFilteredTopic a follower reads position_rx through.
 inline constexpr char kPositionRxFilter[] = "dst = %0";
@@ -29,6 +38,8 @@ constexpr const char* TopicName(TopicKind kind) {
       return kTopicLinkStats;
     case TopicKind::kRunControl:
       return kTopicRunControl;
+    case TopicKind::kLinkEvents:
+      return kTopicLinkEvents;
   }
   return "";
 }

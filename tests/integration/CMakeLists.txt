@@ -41,7 +41,8 @@ foreach(pair IN ITEMS "dds_emulator_test:link_emulator" "dds_monitor_test:format
 endforeach()
 
 # `auvsim run` end to end: the launcher and every process it starts.
-foreach(t run_launcher_test run_soak_test run_agents_test)
+foreach(t run_launcher_test run_soak_test run_agents_test run_event_log_test
+        run_agreement_test)
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE nlohmann_json::nlohmann_json)
     add_dependencies(${t} auvsim auv_agent link_emulator formation_monitor)

@@ -5,12 +5,21 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 namespace auvsim::test {
+
+/// A run directory under the temp dir, unique to this test process, removed if it exists.
+inline std::filesystem::path FreshRunDir(const std::string& name) {
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("auvsim_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(d);
+  return d;
+}
 
 /// Starts `auvsim ARGS...` in the background, stdout and stderr to `out_file`; returns its pid.
 inline pid_t StartAuvsim(const std::vector<std::string>& args, const std::string& out_file) {

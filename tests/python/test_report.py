@@ -192,7 +192,10 @@ CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
     db.executemany("INSERT INTO link_stats VALUES(" + ",".join("?" * 14) + ")", lrows)
     db.executemany("INSERT INTO events VALUES(?,?,?)",
                    [(-2.0, "monitor_start", "recording started"),
-                    (20.0, "link_command", "links 1-2: profile harsh, duration 10 s")])
+                    (20.0, "link_command", "links 1-2: profile harsh, duration 10 s"),
+                    # the monitor's record of each switch, in its own format
+                    (20.0, "link_profile", "1-2: ideal -> harsh"),
+                    (30.0, "link_profile", "1-2: harsh -> ideal")])
     db.executemany("INSERT INTO meta VALUES(?,?)",
                    [("scenario", "synth_chain"), ("time_scale", "5.000000"),
                     ("record_hz", "10.000"), ("duration_s", "60.000"), ("complete", "0")])
@@ -302,6 +305,66 @@ class InProcessRunTest(unittest.TestCase, SelfContained):
             self.assertIn(base64.b64encode(b"\x89PNG\r\n\x1a\nfig11_formation").decode(), page)
 
 
+def add_event_log(directory, t_end=45.0, rate=2.0):
+    """A link_events table as `auvsim run --event-log` leaves it: link 1->2 loses every third
+    sample at random and every seventh to a busy modem and delivers the rest 0.25 s later
+    (handed over 1 ms late), with one duplicate; link 2->3 delivers everything."""
+    db = sqlite3.connect(os.path.join(directory, "recording.sqlite"))
+    db.execute("CREATE TABLE link_events(src INTEGER NOT NULL, dst INTEGER NOT NULL, "
+               "seq INTEGER NOT NULL, t_tx REAL, t_in REAL, fate TEXT NOT NULL, reason TEXT, "
+               "t_rx REAL, t_out REAL)")
+    rows = []
+    for k in range(1, int(t_end * rate) + 1):
+        t = k / rate
+        for src, dst in ((1, 2), (2, 3)):
+            if src == 1 and k % 3 == 0:
+                rows.append((src, dst, k, t, t, "dropped", "loss_random", None, None))
+            elif src == 1 and k % 7 == 0:
+                rows.append((src, dst, k, t, t, "dropped", "busy", None, None))
+            else:
+                rows.append((src, dst, k, t, t, "delivered", None, t + 0.25, t + 0.251))
+    rows.append((1, 2, 1, 0.5, 0.5, "duplicate", None, 1.5, 1.5015))
+    db.executemany("INSERT INTO link_events VALUES(?,?,?,?,?,?,?,?,?)", rows)
+    db.commit()
+    db.close()
+
+
+class EventLogTest(unittest.TestCase, SelfContained):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.dir = cls.tmp.name
+        make_killed_recording(cls.dir)
+        add_event_log(cls.dir)
+        cls.result = run_report(cls.dir)
+        cls.page = read(os.path.join(cls.dir, "report.html"))
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_section_with_exact_counts(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        self.assert_self_contained(self.page)
+        text = text_of(self.page)
+        self.assertIn("Per-sample event log", text)
+        n = 90  # samples 1..90 at 2 Hz over 45 s
+        lost = len([k for k in range(1, n + 1) if k % 3 == 0])
+        busy = len([k for k in range(1, n + 1) if k % 3 != 0 and k % 7 == 0])
+        self.assertIn(f"1→2 {n} {n - lost - busy} 1 busy {busy}, loss_random {lost}", text)
+        self.assertIn(f"2→3 {n} {n} 0 —", text)
+        # lateness t_out - t_rx (ms): 1 ms for every sample, 1.5 ms for the duplicate
+        self.assertRegex(text, r"loss_random \d+ 1\.00 / 1\.\d\d / 1\.5 2→3")
+        self.assertIn("2→3 90 90 0 — 1.00 / 1.00 / 1.0", text)
+
+    def test_without_event_log_no_section(self):
+        with tempfile.TemporaryDirectory() as d:
+            make_killed_recording(d)
+            r = run_report(d)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertNotIn("Per-sample event log", text_of(read(os.path.join(d, "report.html"))))
+
+
 class KilledRunTest(unittest.TestCase, SelfContained):
     @classmethod
     def setUpClass(cls):
@@ -343,8 +406,8 @@ class KilledRunTest(unittest.TestCase, SelfContained):
 
     def test_degradation_phase_from_event_and_profile_column(self):
         text = text_of(self.page)
-        # the link_command event (20 s + 10 s) and the profile column (harsh 20-30 s) are
-        # one phase
+        # the link_command event (20 s + 10 s), the link_profile switches there and back and
+        # the profile column (harsh 20-30 s) are one phase
         self.assertIn("20.0–30.0 s", text)
         self.assertIn("phase 1 (", text)
         self.assertNotIn("phase 2 (", text)

@@ -1,7 +1,7 @@
 // formation_monitor: records the run durably and shows the formation error live.
 //   formation_monitor --domain N --scenario FILE [--epoch UNIX_S] [--time-scale X]
 //                     [--out DIR] [--duration S] [--transport profile|shm|loopback|udp]
-//                     [--participant-profile NAME]
+//                     [--participant-profile NAME] [--linger S]
 // Writes DIR/recording.sqlite while running (WAL, committed at least every second), then the
 // run directory (trajectory.csv, summary.json, scenario.yaml) through WriteRunDirectory.
 // Prints once per second: t=…s leader_err=…m worst_pair=…m (id) delivery=…% overruns=…
@@ -21,6 +21,7 @@
 #include <exception>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -130,6 +131,7 @@ int main(int argc, char** argv) {
   double epoch = -1.0;
   double time_scale = 1.0;
   double duration = -1.0;
+  double linger_s = 0.0;
   std::string scenario_path, out_dir, profile;
   std::string transport_name = "profile";
   std::string ready_file, epoch_file;
@@ -143,6 +145,11 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "run directory (default runs/<timestamp>-<scenario>)");
   app.add_option("--duration", duration,
                  "stop at this sim time (s); default the scenario's duration, 0 = never");
+  app.add_option("--linger", linger_s,
+                 "after the duration, keep recording until SIGTERM for at most this many wall "
+                 "seconds (the launcher stops the emulator first, so its final counters and "
+                 "event log are recorded)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--transport", transport_name, "profile | shm | loopback | udp")
       ->check(CLI::IsMember({"profile", "shm", "loopback", "udp"}));
   app.add_option("--participant-profile", profile,
@@ -218,6 +225,8 @@ int main(int argc, char** argv) {
     std::vector<auvsim::VehicleTruth> truth;
     std::vector<auvsim::LinkStatsSample> links;
     std::vector<auvsim::LinkCommand> commands;
+    std::vector<auvsim::LinkEvent> link_events;
+    std::uint64_t lost_event_batches = 0, lost_reported = 0, events_recorded = 0;
     std::map<std::pair<int, int>, std::string> link_profile;  // last reported, per link
     const std::vector<auvsim::LinkKey> scenario_links = auvsim::ScenarioLinks(scenario);
     const auto profile_dirs = auvsim::ProfileSearchDirs(scenario_path);
@@ -226,6 +235,17 @@ int main(int argc, char** argv) {
       links.clear();
       commands.clear();
       node.Drain(truth, links, commands);
+      link_events.clear();
+      node.DrainEvents(link_events, lost_event_batches);
+      for (const auto& e : link_events) rec->Insert(e);
+      events_recorded += link_events.size();
+      if (lost_event_batches > lost_reported) {
+        rec->Event(clock.Now(), "link_events_lost",
+                   std::to_string(lost_event_batches - lost_reported) +
+                       " batch(es) of the per-sample event log lost");
+        log->warn("event log: {} batch(es) lost", lost_event_batches - lost_reported);
+        lost_reported = lost_event_batches;
+      }
       for (const auto& c : commands) {
         const double t = clock.Now();
         const std::string text = DescribeCommand(c);
@@ -257,6 +277,7 @@ int main(int argc, char** argv) {
         }
       }
     };
+    std::optional<std::chrono::steady_clock::time_point> linger_until;
     auto last_commit = std::chrono::steady_clock::now();
     auto next_status = last_commit + kStatusEvery;
     while (true) {
@@ -267,7 +288,15 @@ int main(int argc, char** argv) {
       }
       if (duration > 0.0 && clock.Now() >= duration) {
         end_reason = "duration";
-        break;
+        if (linger_s <= 0.0) break;
+        if (!linger_until) {
+          linger_until = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(linger_s));
+        } else if (std::chrono::steady_clock::now() >= *linger_until) {
+          log->warn("no stop {} s after the duration; stopping", linger_s);
+          break;
+        }
       }
       std::this_thread::sleep_for(kPoll);
       drain();
@@ -290,6 +319,8 @@ int main(int argc, char** argv) {
     PrintStatus(st, clock.Now());
     rec->Event(clock.Now(), "monitor_stop", end_reason);
     rec->SetMeta("truth_gaps", std::to_string(st.truth_gaps));
+    rec->SetMeta("link_events", std::to_string(events_recorded));
+    rec->SetMeta("link_event_batches_lost", std::to_string(lost_event_batches));
   } catch (const auvsim::dds::MiddlewareError& e) {
     log->error("middleware: {}", e.what());
     rec->Event(clock.Now(), "monitor_error", e.what());

@@ -1,5 +1,6 @@
 #include "tools/formation_monitor/monitor_node.hpp"
 
+#include <algorithm>
 #include <utility>
 
 #include "auvsim_msgs.h"
@@ -32,6 +33,16 @@ class MonitorNode::Listener final : public fdds::DataReaderListener {
       while (dds::TakeNext(reader, m)) got.push_back(dds::FromMsg(m));
       std::lock_guard lock(node_.mutex_);
       node_.commands_.insert(node_.commands_.end(), got.begin(), got.end());
+    } else if (reader == node_.events_reader_) {
+      msgs::LinkEventBatch m;
+      std::lock_guard lock(node_.mutex_);
+      while (dds::TakeNext(reader, m)) {
+        if (m.batch_seq() > node_.last_batch_ + 1) {
+          node_.lost_batches_ += m.batch_seq() - node_.last_batch_ - 1;
+        }
+        node_.last_batch_ = std::max(node_.last_batch_, m.batch_seq());
+        for (const auto& e : m.events()) node_.events_.push_back(dds::FromMsg(e));
+      }
     } else if (reader == node_.control_reader_) {
       msgs::RunControl m;
       while (dds::TakeNext(reader, m)) {
@@ -56,6 +67,14 @@ MonitorNode::MonitorNode(const dds::ParticipantOptions& options,
   stats_reader_ = participant_->CreateReader(dds::TopicKind::kLinkStats, listener_.get());
   control_reader_ = participant_->CreateReader(dds::TopicKind::kRunControl, listener_.get());
   command_reader_ = participant_->CreateReader(dds::TopicKind::kLinkCommand, listener_.get());
+  events_reader_ = participant_->CreateReader(dds::TopicKind::kLinkEvents, listener_.get());
+}
+
+void MonitorNode::DrainEvents(std::vector<LinkEvent>& events, std::uint64_t& lost_batches) {
+  std::lock_guard lock(mutex_);
+  events.insert(events.end(), events_.begin(), events_.end());
+  events_.clear();
+  lost_batches = lost_batches_;
 }
 
 MonitorNode::~MonitorNode() { participant_.reset(); }

@@ -25,6 +25,9 @@ CREATE TABLE link_stats(
   sent INTEGER, delivered INTEGER, dropped INTEGER, in_flight INTEGER, unintended_gaps INTEGER,
   delay_mean REAL, delay_p50 REAL, delay_p99 REAL, delay_max REAL,
   dropped_by_reason TEXT, profile TEXT);
+CREATE TABLE link_events(
+  src INTEGER NOT NULL, dst INTEGER NOT NULL, seq INTEGER NOT NULL, t_tx REAL, t_in REAL,
+  fate TEXT NOT NULL, reason TEXT, t_rx REAL, t_out REAL);
 CREATE TABLE events(t REAL, kind TEXT NOT NULL, text TEXT);
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
 )sql";
@@ -78,6 +81,7 @@ RecordingWriter::RecordingWriter(const std::string& path) : path_(path) {
                      "?,?,?)");
     link_ = Prepare(db_, "INSERT INTO link_stats VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     event_ = Prepare(db_, "INSERT INTO events VALUES(?,?,?)");
+    link_event_ = Prepare(db_, "INSERT INTO link_events VALUES(?,?,?,?,?,?,?,?,?)");
     meta_ = Prepare(db_, "INSERT OR REPLACE INTO meta VALUES(?,?)");
     Exec("BEGIN");
   } catch (...) {
@@ -156,6 +160,32 @@ void RecordingWriter::Insert(const LinkStatsSample& s) {
   Step(link_);
 }
 
+void RecordingWriter::Insert(const LinkEvent& e) {
+  if (db_ == nullptr) return;
+  const auto real_or_null = [this](int col, double v) {
+    if (std::isfinite(v)) {
+      sqlite3_bind_double(link_event_, col, v);
+    } else {
+      sqlite3_bind_null(link_event_, col);
+    }
+  };
+  const bool dropped = e.fate == LinkEvent::Fate::kDropped;
+  sqlite3_bind_int(link_event_, 1, e.src);
+  sqlite3_bind_int(link_event_, 2, e.dst);
+  sqlite3_bind_int64(link_event_, 3, e.seq);
+  real_or_null(4, e.t_tx);
+  real_or_null(5, e.t_in);
+  sqlite3_bind_text(link_event_, 6, FateName(e.fate), -1, SQLITE_STATIC);
+  if (dropped) {
+    sqlite3_bind_text(link_event_, 7, e.reason.c_str(), -1, SQLITE_TRANSIENT);
+  } else {
+    sqlite3_bind_null(link_event_, 7);
+  }
+  real_or_null(8, dropped ? std::nan("") : e.t_rx);
+  real_or_null(9, dropped ? std::nan("") : e.t_out);
+  Step(link_event_);
+}
+
 void RecordingWriter::Event(double t, const std::string& kind, const std::string& text) {
   if (db_ == nullptr) return;
   sqlite3_bind_double(event_, 1, t);
@@ -175,32 +205,79 @@ void RecordingWriter::Commit() {
 void RecordingWriter::Close() {
   if (db_ == nullptr) return;
   if (sqlite3_get_autocommit(db_) == 0) sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
-  for (sqlite3_stmt* s : {truth_, link_, event_, meta_}) sqlite3_finalize(s);
-  truth_ = link_ = event_ = meta_ = nullptr;
+  for (sqlite3_stmt* s : {truth_, link_, event_, link_event_, meta_}) sqlite3_finalize(s);
+  truth_ = link_ = event_ = link_event_ = meta_ = nullptr;
   sqlite3_close(db_);
   db_ = nullptr;
 }
 
-Recording ReadRecording(const std::string& path) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
-    // Read-write so that SQLite can recover the WAL of a killed writer.
-    const std::string msg = Message(db, "cannot open recording " + path);
-    sqlite3_close(db);
-    throw RecordingError(msg);
+namespace {
+
+/// A recording opened for reading (read-write, so that SQLite can recover the WAL of a
+/// killed writer); `Each` runs a query row by row.
+class Reader {
+ public:
+  explicit Reader(const std::string& path) : path_(path) {
+    if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+      const std::string msg = Message(db_, "cannot open recording " + path);
+      sqlite3_close(db_);
+      throw RecordingError(msg);
+    }
   }
-  Recording rec;
-  struct Closer {
-    sqlite3* db;
-    ~Closer() { sqlite3_close(db); }
-  } closer{db};
-  const auto each = [&](const char* sql, auto&& row) {
-    sqlite3_stmt* stmt = Prepare(db, sql);
+  ~Reader() { sqlite3_close(db_); }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  template <class Row>
+  void Each(const char* sql, Row&& row) {
+    sqlite3_stmt* stmt = Prepare(db_, sql);
     int rc = 0;
     while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) row(stmt);
     sqlite3_finalize(stmt);
-    if (rc != SQLITE_DONE) throw RecordingError(Message(db, "cannot read " + path));
-  };
+    if (rc != SQLITE_DONE) throw RecordingError(Message(db_, "cannot read " + path_));
+  }
+
+ private:
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+double RealOrNan(sqlite3_stmt* s, int col) {
+  return sqlite3_column_type(s, col) == SQLITE_NULL ? std::nan("") : sqlite3_column_double(s, col);
+}
+
+}  // namespace
+
+std::vector<LinkEvent> ReadLinkEvents(const std::string& path) {
+  Reader reader(path);
+  std::vector<LinkEvent> out;
+  bool present = false;  // recordings made before the event log have no such table
+  reader.Each("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'link_events'",
+              [&](sqlite3_stmt* /*row*/) { present = true; });
+  if (!present) return out;
+  reader.Each("SELECT * FROM link_events ORDER BY src, dst, t_in, rowid", [&](sqlite3_stmt* s) {
+    LinkEvent e;
+    e.src = sqlite3_column_int(s, 0);
+    e.dst = sqlite3_column_int(s, 1);
+    e.seq = static_cast<std::uint32_t>(sqlite3_column_int64(s, 2));
+    e.t_tx = RealOrNan(s, 3);
+    e.t_in = RealOrNan(s, 4);
+    const std::string fate = Text(s, 5);
+    e.fate = fate == "delivered"   ? LinkEvent::Fate::kDelivered
+             : fate == "duplicate" ? LinkEvent::Fate::kDuplicate
+                                   : LinkEvent::Fate::kDropped;
+    e.reason = Text(s, 6);
+    e.t_rx = RealOrNan(s, 7);
+    e.t_out = RealOrNan(s, 8);
+    out.push_back(std::move(e));
+  });
+  return out;
+}
+
+Recording ReadRecording(const std::string& path) {
+  Reader reader(path);
+  Recording rec;
+  const auto each = [&](const char* sql, auto&& row) { reader.Each(sql, row); };
   each("SELECT key, value FROM meta", [&](sqlite3_stmt* s) { rec.meta[Text(s, 0)] = Text(s, 1); });
   each("SELECT * FROM truth ORDER BY t, id", [&](sqlite3_stmt* s) {
     VehicleTruth v;

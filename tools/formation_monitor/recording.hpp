@@ -7,6 +7,10 @@
 //   link_stats(t, src, dst, sent, delivered, dropped, in_flight, unintended_gaps,
 //              delay_mean, delay_p50, delay_p99, delay_max, dropped_by_reason,  -- JSON object
 //              profile)                                  -- the profile active on the link
+//   link_events(src, dst, seq, t_tx, t_in, fate, reason, t_rx, t_out)
+//                          -- one row per sample and link with the emulator's --event-log:
+//                          -- fate delivered | duplicate | dropped; reason (dropped) as in
+//                          -- link_stats; t_rx, t_out NULL when dropped; t_in NULL if unknown
 //   events(t, kind, text)  -- kinds include link_profile ("1-2: old -> new", at the report
 //                          -- that first shows the new profile) and link_command (each seen)
 //   meta(key PRIMARY KEY, value)  -- scenario, epoch, time_scale, domain, started_unix,
@@ -63,6 +67,7 @@ class RecordingWriter {
   void SetMeta(const std::string& key, const std::string& value);
   void Insert(const VehicleTruth& v);
   void Insert(const LinkStatsSample& s);
+  void Insert(const LinkEvent& e);
   void Event(double t, const std::string& kind, const std::string& text);
   /// Commits the open transaction and opens the next one.
   void Commit();
@@ -81,6 +86,7 @@ class RecordingWriter {
   sqlite3_stmt* truth_ = nullptr;
   sqlite3_stmt* link_ = nullptr;
   sqlite3_stmt* event_ = nullptr;
+  sqlite3_stmt* link_event_ = nullptr;
   sqlite3_stmt* meta_ = nullptr;
   std::uint64_t failures_ = 0;
   std::uint64_t rows_ = 0;
@@ -88,6 +94,10 @@ class RecordingWriter {
 
 /// Reads a whole recording (also one left by a killed monitor). Throws RecordingError.
 Recording ReadRecording(const std::string& path);
+
+/// The per-sample link events of a recording (empty without --event-log), ordered by
+/// (src, dst, t_in). Kept out of ReadRecording: an hour at 100 Hz is millions of rows.
+std::vector<LinkEvent> ReadLinkEvents(const std::string& path);
 
 /// The recording resampled to `record_hz` on t = k / record_hz, k = 0 .. t_end * record_hz
 /// (each vehicle's sample nearest in time within half a period, else invalid), with the last

@@ -1,0 +1,172 @@
+// A distributed run and the in-process engine, same scenario, same degraded link profile, same
+// seed: the same samples are lost, and the formation comes out the same. Real processes over
+// shared-memory DDS on a private domain; the in-process side is auvsim::Engine.
+//
+// Why these tolerances. The profile (tests/data/profiles/loss30_jitter.yaml: 30 % Bernoulli
+// loss, 2 % corruption, normal jitter, no capacity limit, no range terms) decides each fate
+// from the link's seeded stream in sequence order only, so both runs must drop exactly the
+// same sequence numbers: that is checked exactly. What remains different is timing: in the
+// engine a sample is handed over at the first 10 ms step at or after its delivery time, in
+// the distributed run at that time plus the emulator's scheduling lateness, and the agents'
+// ticks are not phase-locked to the exchange. That is the ideal-link situation of
+// run_launcher_test (measured differences of a few millimetres, 3 cm allowed) plus the
+// jitter, which moves deliveries by up to one tick either way. So: pair RMS within 3 cm.
+// And the run is the same realisation, not just the same statistics: its pair-error time
+// series differs from the reference's by less than another seed's does (measured: 1.4-2.4 cm
+// against 2.8-4.7 cm RMS; the timing differences above are the floor, so the margin is
+// required to be only 0.8, not a factor of 2).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "common/channel/link_profile.hpp"
+#include "common/channel_link.hpp"
+#include "common/config.hpp"
+#include "common/engine.hpp"
+#include "common/link_schedule.hpp"
+#include "common/metrics.hpp"
+#include "tests/integration/run_test_support.hpp"
+#include "tools/formation_monitor/recording.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kScenario[] = AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml";
+constexpr char kProfile[] = AUVSIM_SOURCE_DIR "/tests/data/profiles/loss30_jitter.yaml";
+constexpr double kDuration = 100.0;
+
+auvsim::Scenario Degraded(std::uint64_t seed) {
+  auvsim::Scenario sc = auvsim::LoadScenario(kScenario);
+  sc.duration_s = kDuration;
+  sc.seed = seed;
+  sc.communication.link_profile = kProfile;
+  return sc;
+}
+
+// Per-follower RMS of the difference between two runs' pair-error vectors, same grid.
+std::map<int, double> PairErrorRmsDiff(const auvsim::Scenario& sc, const auvsim::RunRecord& a,
+                                       const auvsim::RunRecord& b) {
+  std::map<int, double> out;
+  for (std::size_t i = 0; i < a.ids.size(); ++i) {
+    if (!sc.vehicles[i].leader) continue;
+    const int bi = b.IndexOf(a.ids[i]);
+    const std::vector<auvsim::Vec3> ea = auvsim::PairErrorSeries(sc, a, i);
+    const std::vector<auvsim::Vec3> eb =
+        auvsim::PairErrorSeries(sc, b, static_cast<std::size_t>(bi));
+    double s = 0.0;
+    int n = 0;
+    std::size_t j = 0;
+    for (std::size_t k = 0; k < a.t.size(); ++k) {
+      if (a.t[k] < sc.metrics.transient_s) continue;
+      while (j < b.t.size() && b.t[j] < a.t[k] - 1e-6) ++j;
+      if (j >= b.t.size() || std::abs(b.t[j] - a.t[k]) > 1e-6) continue;
+      const int la = a.IndexOf(*sc.vehicles[i].leader), lb = b.IndexOf(*sc.vehicles[i].leader);
+      if (!a.rows[k][i].valid || !b.rows[j][static_cast<std::size_t>(bi)].valid ||
+          !a.rows[k][static_cast<std::size_t>(la)].valid ||
+          !b.rows[j][static_cast<std::size_t>(lb)].valid) {
+        continue;
+      }
+      s += (ea[k] - eb[j]).squaredNorm();
+      ++n;
+    }
+    out[a.ids[i]] = std::sqrt(s / std::max(1, n));
+  }
+  return out;
+}
+
+TEST(RunAgreement, DegradedProfileSameSeedSameFatesSameFormation) {
+  const fs::path dir = auvsim::test::FreshRunDir("agreement_test");
+  const std::string out = dir.string() + ".out";
+  const pid_t pid = auvsim::test::StartAuvsim(
+      {"run", kScenario, "--profile", kProfile, "--time-scale", "5", "--duration",
+       std::to_string(kDuration), "--event-log", "-q", "--out", dir.string()},
+      out);
+  const int rc = auvsim::test::WaitExit(pid);
+  ASSERT_EQ(rc, 0) << auvsim::test::Slurp(out);
+
+  const auvsim::Scenario sc = Degraded(1);
+  const std::string db = (dir / "recording.sqlite").string();
+  const auvsim::RunRecord dist = auvsim::ToRunRecord(auvsim::ReadRecording(db), sc, sc.record_hz);
+  const std::vector<auvsim::LinkEvent> events = auvsim::ReadLinkEvents(db);
+  const auvsim::RunRecord ref = auvsim::Engine(sc).Run();
+  const auvsim::RunRecord other = auvsim::Engine(Degraded(2)).Run();
+
+  // 1. The same samples are lost: replay each link's channel (seeded as both runs seed it)
+  // over the sequence numbers the distributed run decided on.
+  const auvsim::channel::LinkProfile profile = auvsim::channel::LoadLinkProfile(kProfile);
+  for (const auvsim::LinkKey& l : auvsim::ScenarioLinks(sc)) {
+    SCOPED_TRACE("link " + std::to_string(l.src) + "->" + std::to_string(l.dst));
+    std::set<std::uint32_t> dropped, decided;
+    for (const auto& e : events) {
+      if (e.src != l.src || e.dst != l.dst || e.fate == auvsim::LinkEvent::Fate::kDuplicate) {
+        continue;
+      }
+      decided.insert(e.seq);
+      if (e.fate == auvsim::LinkEvent::Fate::kDropped) dropped.insert(e.seq);
+    }
+    ASSERT_GT(decided.size(), 1900U);
+    const std::uint32_t last = *decided.rbegin();
+    auvsim::ChannelLink replay(profile, sc.seed, l.src, l.dst);
+    std::set<std::uint32_t> want;
+    for (std::uint32_t seq = 1; seq <= last; ++seq) {
+      auvsim::PositionSample s;
+      s.src = l.src;
+      s.seq = seq;
+      s.t_tx = 0.05 * seq;
+      if (!replay.Send(s, s.t_tx, 0.0).delivered()) want.insert(seq);
+    }
+    EXPECT_EQ(dropped, want) << dropped.size() << " dropped in the distributed run, " << want.size()
+                             << " in the replay";
+    EXPECT_NEAR(static_cast<double>(want.size()) / last, 0.3 + 0.7 * 0.02, 0.05);
+    // ... and the engine, over its own samples, dropped what the replay drops.
+    for (const auto& lr : ref.links) {
+      if (lr.src != l.src || lr.dst != l.dst) continue;
+      auvsim::ChannelLink again(profile, sc.seed, l.src, l.dst);
+      std::uint64_t n = 0;
+      for (std::uint32_t seq = 1; seq <= lr.counters.sent; ++seq) {
+        auvsim::PositionSample s;
+        s.seq = seq;
+        n += again.Send(s, 0.05 * seq, 0.0).delivered() ? 0U : 1U;
+      }
+      EXPECT_EQ(lr.counters.dropped, n);
+    }
+  }
+
+  // 2. Formation RMS per pair within 3 cm.
+  const auvsim::RunMetrics md = auvsim::ComputeMetrics(sc, dist);
+  const auvsim::RunMetrics mr = auvsim::ComputeMetrics(sc, ref);
+  ASSERT_EQ(md.vehicles.size(), mr.vehicles.size());
+  for (std::size_t i = 0; i < md.vehicles.size(); ++i) {
+    if (!md.vehicles[i].leader) continue;
+    EXPECT_NEAR(md.vehicles[i].tracking.rms, mr.vehicles[i].tracking.rms, 0.03)
+        << "follower " << md.vehicles[i].id;
+    std::printf("follower %d: pair RMS distributed %.4f m, in-process %.4f m\n", md.vehicles[i].id,
+                md.vehicles[i].tracking.rms, mr.vehicles[i].tracking.rms);
+  }
+
+  // 3. The same realisation: the pair-error time series is closer to the reference than
+  // another seed's (which loses other samples).
+  const std::map<int, double> same = PairErrorRmsDiff(sc, ref, dist);
+  const std::map<int, double> seed2 = PairErrorRmsDiff(sc, ref, other);
+  for (const auto& v : sc.vehicles) {
+    if (!v.leader) continue;
+    EXPECT_LT(same.at(v.id), 0.8 * seed2.at(v.id)) << "vehicle " << v.id;
+    std::printf(
+        "follower %d: pair-error series vs the in-process run, RMS difference %.4f m "
+        "(seed 2 in-process: %.4f m)\n",
+        v.id, same.at(v.id), seed2.at(v.id));
+  }
+  fs::remove_all(dir);
+  fs::remove(out);
+}
+
+}  // namespace
