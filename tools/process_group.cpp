@@ -60,6 +60,25 @@ ProcStats ReadProcStats(pid_t pid) {
   return st;
 }
 
+double Child::RssGrowthKbPerSimHour() const {
+  if (rss_samples.size() < 4) return 0.0;
+  const double t_mid = 0.5 * (rss_samples.front().first + rss_samples.back().first);
+  double n = 0.0, st = 0.0, sr = 0.0, stt = 0.0, str = 0.0;
+  for (const auto& [t, kb] : rss_samples) {
+    if (t < t_mid) continue;
+    const double r = static_cast<double>(kb);
+    n += 1.0;
+    st += t;
+    sr += r;
+    stt += t * t;
+    str += t * r;
+  }
+  const double span = rss_samples.back().first - t_mid;
+  const double den = n * stt - st * st;
+  if (n < 3.0 || span < 60.0 || den <= 0.0) return 0.0;
+  return (n * str - st * sr) / den * 3600.0;
+}
+
 std::string Child::Describe() const {
   if (running) return "running";
   if (signal)
@@ -129,6 +148,7 @@ void ProcessGroup::Respawn(std::size_t index) {
   c.exit_code.reset();
   c.signal.reset();
   c.expected_exit = false;
+  c.rss_samples.clear();  // a new process: its growth is measured afresh
   ++c.restarts;
 }
 

@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace auvsim::cli {
@@ -32,7 +33,13 @@ struct Child {
   long rss_last_kb = 0;
   long rss_max_kb = 0;
   double cpu_s = 0.0;
-  double rss_first_t = 0.0, rss_last_t = 0.0;  // sim times of the first and last samples
+  double rss_first_t = 0.0, rss_last_t = 0.0;        // sim times of the first and last samples
+  std::vector<std::pair<double, long>> rss_samples;  // (sim time, RSS kB), every 2 s
+
+  /// RSS growth in kB per hour of sim time: the least-squares slope over the second half of
+  /// the samples (the first half holds the warm-up: allocator pools, DDS history caches,
+  /// SQLite's page cache filling up to its bound). 0 when that half spans less than 60 s.
+  [[nodiscard]] double RssGrowthKbPerSimHour() const;
   pid_t pid = -1;
   bool running = false;
   int restarts = 0;

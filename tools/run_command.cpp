@@ -110,6 +110,9 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
   run->add_option("--profile", o.link_profile,
                   "Link profile (name in deploy/profiles or a file), overriding the scenario's");
   run->add_flag("--plot", o.plot, "Write the plots at the end");
+  run->add_flag("--event-log", o.event_log,
+                "Record every sample's fate per link (sent at, fate, reason, delivered at) in "
+                "recording.sqlite, table link_events");
   run->add_flag("-q,--quiet", o.quiet, "No live status line");
 }
 
@@ -196,13 +199,14 @@ int RunDistributed(const RunOptions& o) {
   try {
     ChildSpec emu{"link_emulator", common_args("link_emulator"), dir + "/logs/link_emulator.log"};
     emu.argv.insert(emu.argv.end(), {"--ready-file", ready_dir + "/link_emulator"});
+    if (o.event_log) emu.argv.emplace_back("--event-log");
     group.Spawn(emu);
     ready_names.emplace_back("link_emulator");
     ChildSpec mon{"formation_monitor", common_args("formation_monitor"),
                   dir + "/logs/formation_monitor.log", !o.quiet};
     mon.argv.insert(mon.argv.end(),
                     {"--out", fs::absolute(dir).string(), "--duration", Fixed(duration, 3),
-                     "--ready-file", ready_dir + "/formation_monitor"});
+                     "--ready-file", ready_dir + "/formation_monitor", "--linger", "20"});
     group.Spawn(mon);
     ready_names.emplace_back("formation_monitor");
     for (const VehicleSpec& v : sc.vehicles) {
@@ -288,6 +292,7 @@ int RunDistributed(const RunOptions& o) {
           }
           c.rss_last_kb = st.rss_kb;
           c.rss_last_t = t_sim;
+          if (t_sim >= 0.0) c.rss_samples.emplace_back(t_sim, st.rss_kb);
           c.rss_max_kb = std::max(c.rss_max_kb, st.rss_kb);
           c.cpu_s = st.cpu_s;
         }
@@ -317,14 +322,17 @@ int RunDistributed(const RunOptions& o) {
       if (!agents_running) break;
       SleepSeconds(0.05);
     }
-    // 5. Orderly stop: agents, then the emulator, then the monitor writes the run directory.
+    // 5. Orderly stop: agents, then the emulator (it publishes its final counters and event
+    // log and waits until the monitor has them), then the monitor, which after its duration
+    // keeps recording until told (--linger) and then writes the run directory.
+    const auto is_monitor = [](const Child& c) { return c.spec.name == "formation_monitor"; };
+    const auto is_emulator = [](const Child& c) { return c.spec.name == "link_emulator"; };
     group.SignalIf(SIGTERM, is_agent);
     group.WaitFor(is_agent, 5.0);
-    const double wait_monitor = 15.0;
-    if (g_signal.load() != 0 || stop_run) {
-      group.SignalIf(SIGTERM, [](const Child& c) { return c.spec.name == "formation_monitor"; });
-    }
-    group.WaitFor([](const Child& c) { return c.spec.name == "formation_monitor"; }, wait_monitor);
+    group.SignalIf(SIGTERM, is_emulator);
+    group.WaitFor(is_emulator, 5.0);
+    group.SignalIf(SIGTERM, is_monitor);
+    group.WaitFor(is_monitor, 15.0);
   }
   group.SignalIf(SIGTERM, [](const Child&) { return true; });
   if (!group.WaitFor([](const Child&) { return true; }, 10.0)) {
@@ -348,22 +356,19 @@ int RunDistributed(const RunOptions& o) {
   }
   nlohmann::json procs = nlohmann::json::array();
   for (const Child& c : group.children()) {
-    const double span = c.rss_last_t - c.rss_first_t;
-    procs.push_back(
-        {{"name", c.spec.name},
-         {"status", c.Describe()},
-         {"failed", c.Failed()},
-         {"restarts", c.restarts},
-         {"cpu_s", c.cpu_s},
-         {"rss_kb",
-          {{"first", c.rss_first_kb},
-           {"last", c.rss_last_kb},
-           {"max", c.rss_max_kb},
-           {"first_t", c.rss_first_t},
-           {"last_t", c.rss_last_t},
-           {"growth_kb_per_sim_hour",
-            span > 60.0 ? static_cast<double>(c.rss_last_kb - c.rss_first_kb) * 3600.0 / span
-                        : 0.0}}}});
+    procs.push_back({{"name", c.spec.name},
+                     {"status", c.Describe()},
+                     {"failed", c.Failed()},
+                     {"restarts", c.restarts},
+                     {"cpu_s", c.cpu_s},
+                     {"rss_kb",
+                      {{"first", c.rss_first_kb},
+                       {"last", c.rss_last_kb},
+                       {"max", c.rss_max_kb},
+                       {"first_t", c.rss_first_t},
+                       {"last_t", c.rss_last_t},
+                       {"growth_kb_per_sim_hour", c.RssGrowthKbPerSimHour()},
+                       {"growth_method", "least-squares slope over the second half of the run"}}}});
   }
   summary["processes"] = procs;
   summary["launcher"] = {{"domain", domain},

@@ -19,6 +19,7 @@ struct RunOptions {
   double startup_timeout_s = 30.0;
   std::string link_profile;  // overrides the scenario's communication.link_profile
   bool plot = false;
+  bool event_log = false;  // the emulator's per-sample event log, recorded by the monitor
   bool quiet = false;
   // Called about once a second while the run goes (sim time, planned duration).
   std::function<void(double t_sim, double duration)> on_progress;

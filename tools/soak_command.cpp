@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +14,7 @@
 
 #include "common/channel/link_profile.hpp"
 #include "common/config.hpp"
+#include "common/engine.hpp"
 #include "common/run_output.hpp"
 #include "common/soak.hpp"
 #include "tools/cli_common.hpp"
@@ -186,6 +189,12 @@ void AddSoakCommand(CLI::App& app, SoakOptions& o) {
   c->add_option("--out", o.out, "Run directory (default runs/<timestamp>-soak-<scenario>)");
   c->add_option("--transport", o.transport, "shm | loopback | udp")
       ->check(CLI::IsMember({"shm", "loopback", "udp"}));
+  c->add_flag("--event-log", o.event_log,
+              "Record every sample's fate per link in recording.sqlite (table link_events)");
+  c->add_flag("--in-process", o.in_process,
+              "Run the same schedule in the in-process engine instead (seconds, not hours): "
+              "the reference a distributed soak is compared with; process, deadline and "
+              "memory checks do not apply");
 }
 
 int RunSoak(const SoakOptions& o) {
@@ -224,41 +233,68 @@ int RunSoak(const SoakOptions& o) {
     std::fprintf(stderr, "auvsim soak: %s\n", e.what());
     return kExitBadInput;
   }
-  RunOptions ro;
-  ro.scenario = o.scenario;
-  ro.preloaded = &sc;
-  ro.time_scale = o.time_scale;
-  ro.duration = duration;
-  ro.transport = o.transport;
-  ro.quiet = true;
-  ro.out = o.out.empty() ? "runs/" + DefaultRunDirectory(sc).substr(5) + "-soak" : o.out;
-  const double wall_total = duration / o.time_scale;
-  ro.on_progress = [&](double t, double d) {
-    const double left = std::max(0.0, (d - t) / o.time_scale);
+  const std::string dir = o.out.empty() ? "runs/" + DefaultRunDirectory(sc).substr(5) +
+                                              (o.in_process ? "-soak-in-process" : "-soak")
+                                        : o.out;
+  const auto show_progress = [&](double t, double d, double left_s) {
     std::string phase = "baseline";
     for (const SoakPhase& ph : phases) {
       if (t >= ph.start_s && t < ph.end_s) phase = ph.profile;
     }
+    const int left = static_cast<int>(std::max(0.0, left_s));
     std::fprintf(stderr, "\rsoak: t = %7.0f / %.0f s (%3.0f%%)  phase %-14s  ETA %02d:%02d ", t, d,
-                 100.0 * std::clamp(t / d, 0.0, 1.0), phase.c_str(), static_cast<int>(left) / 60,
-                 static_cast<int>(left) % 60);
+                 100.0 * std::clamp(t / d, 0.0, 1.0), phase.c_str(), left / 60, left % 60);
   };
-  std::printf("soak %s: %.0f s of sim time at x%.0f (about %.0f min), %zu phases\n",
-              sc.name.c_str(), duration, o.time_scale, wall_total / 60.0, phases.size());
-  const int run_rc = RunDistributed(ro);
-  std::fprintf(stderr, "\n");
-  if (run_rc == kExitBadInput || run_rc == kExitMiddleware) return run_rc;
-  const std::string dir = ro.out;
-
-  // Judge: from the recording (which survives a killed monitor) and the summary.
-  std::vector<std::string> fails;
   RunRecord rec;
-  try {
-    rec = ToRunRecord(ReadRecording(dir + "/recording.sqlite"), sc, sc.record_hz);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "auvsim soak: %s\n", e.what());
-    return kExitRunFailed;
+  int run_rc = kExitOk;
+  if (o.in_process) {
+    std::printf("soak %s (in-process engine): %.0f s of sim time, %zu phases\n", sc.name.c_str(),
+                duration, phases.size());
+    EngineOptions eo;
+    const auto t0 = std::chrono::steady_clock::now();
+    eo.on_progress = [&](double t) {
+      if (std::fmod(t, 60.0) > 1e-6) return;
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      show_progress(t, duration, t > 0.0 ? wall * (duration - t) / t : 0.0);
+    };
+    try {
+      Engine engine(sc, eo);
+      rec = engine.Run();
+      WriteRunDirectory(dir, sc, rec);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "\nauvsim soak: %s\n", e.what());
+      return kExitRunFailed;
+    }
+    std::fprintf(stderr, "\n");
+    if (rec.diverged) run_rc = kExitRunFailed;
+  } else {
+    RunOptions ro;
+    ro.scenario = o.scenario;
+    ro.preloaded = &sc;
+    ro.time_scale = o.time_scale;
+    ro.duration = duration;
+    ro.transport = o.transport;
+    ro.quiet = true;
+    ro.event_log = o.event_log;
+    ro.out = dir;
+    ro.on_progress = [&](double t, double d) { show_progress(t, d, (d - t) / o.time_scale); };
+    std::printf("soak %s: %.0f s of sim time at x%.0f (about %.0f min), %zu phases\n",
+                sc.name.c_str(), duration, o.time_scale, duration / o.time_scale / 60.0,
+                phases.size());
+    run_rc = RunDistributed(ro);
+    std::fprintf(stderr, "\n");
+    if (run_rc == kExitBadInput || run_rc == kExitMiddleware) return run_rc;
+    // Judge from the recording (which survives a killed monitor) and the summary.
+    try {
+      rec = ToRunRecord(ReadRecording(dir + "/recording.sqlite"), sc, sc.record_hz);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "auvsim soak: %s\n", e.what());
+      return kExitRunFailed;
+    }
   }
+
+  std::vector<std::string> fails;
   nlohmann::json summary;
   if (std::ifstream f(dir + "/summary.json"); f) summary = nlohmann::json::parse(f, nullptr, false);
   const std::vector<PhaseResult> results = EvaluatePhases(sc, rec, phases);
@@ -331,28 +367,41 @@ int RunSoak(const SoakOptions& o) {
     fails.push_back("deadline-miss rate " + Fmt("%.4f", miss_rate) + " > " +
                     Fmt("%.4f", thr.deadline_miss_rate));
   }
-  if (run_rc != kExitOk && died == 0) fails.push_back("the run itself failed (see summary.json)");
+  if (run_rc != kExitOk && died == 0) {
+    fails.push_back(rec.diverged ? "the run diverged: " + rec.failure
+                                 : "the run itself failed (see summary.json)");
+  }
 
-  nlohmann::json soak{{"pass", fails.empty()},
-                      {"failures", fails},
-                      {"duration_s", duration},
-                      {"time_scale", o.time_scale},
-                      {"phases", jphases},
-                      {"unintended_losses", gaps},
-                      {"deadline_miss_rate", miss_rate},
-                      {"ticks", ticks},
-                      {"overruns", overruns},
-                      {"processes_died", died},
-                      {"worst_memory_growth_kb_per_hour", growth_wall},
-                      {"worst_memory_growth_process", worst_growth_name}};
+  nlohmann::json soak{
+      {"pass", fails.empty()},
+      {"failures", fails},
+      {"mode", o.in_process ? "in_process" : "distributed"},
+      {"seed", sc.seed},
+      {"duration_s", duration},
+      {"time_scale", o.in_process ? nlohmann::json(nullptr) : nlohmann::json(o.time_scale)},
+      {"phases", jphases},
+      {"unintended_losses", gaps},
+      {"deadline_miss_rate", miss_rate},
+      {"ticks", ticks},
+      {"overruns", overruns},
+      {"processes_died", died},
+      {"worst_memory_growth_kb_per_hour", growth_wall},
+      {"worst_memory_growth_process", worst_growth_name}};
   std::ofstream(dir + "/soak.json") << soak.dump(2) << '\n';
   std::ostringstream md;
-  md << "# Soak: " << sc.name << " — " << (fails.empty() ? "PASS" : "FAIL") << "\n\n"
-     << duration << " s of sim time at time scale " << o.time_scale << ". Deadline-miss rate "
-     << Fmt("%.5f", miss_rate) << " (" << overruns << " of " << ticks + overruns
-     << " ticks), unintended losses " << gaps << ", processes died " << died
-     << ", worst memory growth " << Fmt("%.0f", growth_wall) << " kB/h (" << worst_growth_name
-     << ").\n\n| phase | from (s) | to (s) | worst pair RMS (m) | worst pair max (m) | recovery "
+  md << "# Soak: " << sc.name << " — " << (fails.empty() ? "PASS" : "FAIL") << "\n\n";
+  if (o.in_process) {
+    md << duration << " s of sim time in the in-process engine (seed " << sc.seed
+       << "): the reference for a distributed soak of the same schedule and seed. Process, "
+          "deadline and memory checks do not apply";
+  } else {
+    md << duration << " s of sim time at time scale " << o.time_scale << " (seed " << sc.seed
+       << "). Deadline-miss rate " << Fmt("%.5f", miss_rate) << " (" << overruns << " of "
+       << ticks + overruns << " ticks), unintended losses " << gaps << ", processes died " << died
+       << ", worst memory growth " << Fmt("%.0f", growth_wall) << " kB/h (" << worst_growth_name
+       << ")";
+  }
+  md << ".\n\n| phase | from (s) | to (s) | worst pair RMS (m) | worst pair max (m) | recovery "
         "(s) |\n"
      << "|---|---|---|---|---|---|\n";
   for (const PhaseResult& r : results) {

@@ -15,6 +15,9 @@ struct SoakOptions {
   double time_scale = 10.0;
   std::string out;
   std::string transport = "shm";
+  bool in_process = false;
+  bool event_log = false;  // record every sample's fate (recording.sqlite, link_events)  // the
+                           // in-process engine instead of processes (the reference)
 };
 
 void AddSoakCommand(CLI::App& app, SoakOptions& options);

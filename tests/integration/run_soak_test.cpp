@@ -1,5 +1,6 @@
-// `auvsim soak`: a short soak (150 s of sim time at x5, with a harsh and a blackout phase),
-// distributed, judged against thresholds; and the report of a soak killed mid-run.
+// `auvsim soak`: a short soak (150 s of sim time at x5, with a nominal and a blackout phase),
+// distributed, judged against thresholds; the report of a soak killed mid-run; and the shipped
+// default soak in the in-process engine against both shipped threshold files.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -85,6 +87,51 @@ TEST(SoakRunTest, KilledSoakStillReports) {
   const std::string html = Slurp(dir + "/report.html");
   EXPECT_NE(html.find("INCOMPLETE"), std::string::npos);
   fs::remove_all(dir);
+}
+
+// The shipped default soak (deploy/schedules/mixed.yaml, one cycle) in the in-process engine:
+// its budgets (deploy/thresholds/default.yaml) pass, and the 2 m tolerance of
+// deploy/thresholds/paper_tolerance.yaml fails, under nominal, harsh and burst_loss, with the
+// blackout judged by its recovery only.
+TEST(SoakRunTest, InProcessDefaultSoakPassesBudgetsAndFailsThePaperTolerance) {
+  const auto soak_with = [](const std::string& thresholds, const std::string& name) {
+    const std::string dir = Dir(name);
+    const int rc = auvsim::test::WaitExit(auvsim::test::StartAuvsim(
+        {"soak", AUVSIM_SOURCE_DIR "/deploy/scenarios/prism_forward.yaml", "--in-process",
+         "--duration", "1080", "--schedule", AUVSIM_SOURCE_DIR "/deploy/schedules/mixed.yaml",
+         "--thresholds", AUVSIM_SOURCE_DIR "/deploy/thresholds/" + thresholds, "--out", dir},
+        dir + ".out"));
+    nlohmann::json soak = nlohmann::json::parse(Slurp(dir + "/soak.json"), nullptr, false);
+    soak["exit"] = rc;
+    soak["output"] = Slurp(dir + ".out");
+    fs::remove_all(dir);
+    return soak;
+  };
+  const nlohmann::json budgets = soak_with("default.yaml", "inproc_default");
+  ASSERT_TRUE(budgets.is_object());
+  EXPECT_EQ(budgets["exit"], 0) << budgets["output"];
+  EXPECT_TRUE(budgets["pass"].get<bool>()) << budgets.dump(2);
+  EXPECT_EQ(budgets["mode"], "in_process");
+  std::set<std::string> profiles;
+  for (const auto& p : budgets["phases"]) {
+    profiles.insert(p["profile"].get<std::string>());
+    if (p["degraded"].get<bool>()) {
+      EXPECT_FALSE(p["recovery_s"].is_null()) << p.dump();  // each followed by the ideal link
+    }
+  }
+  EXPECT_EQ(profiles,
+            (std::set<std::string>{"baseline", "nominal", "harsh", "burst_loss", "blackout"}));
+
+  const nlohmann::json tolerance = soak_with("paper_tolerance.yaml", "inproc_tolerance");
+  ASSERT_TRUE(tolerance.is_object());
+  EXPECT_EQ(tolerance["exit"], 1) << tolerance["output"];
+  std::string failures;
+  for (const auto& f : tolerance["failures"]) failures += f.get<std::string>() + "\n";
+  for (const char* p : {"nominal [", "harsh [", "burst_loss ["}) {
+    EXPECT_NE(failures.find(p), std::string::npos) << p << " in\n" << failures;
+  }
+  EXPECT_EQ(failures.find("blackout ["), std::string::npos) << failures;
+  EXPECT_EQ(failures.find("baseline ["), std::string::npos) << failures;
 }
 
 }  // namespace
