@@ -48,8 +48,6 @@ class EmulatorNode {
   /// With the event log on: waits up to `timeout_s` (wall) for a link_events reader (the
   /// monitor) to match, so that no event is published before anyone listens. True if one did.
   bool WaitForEventLogReader(double timeout_s, const std::atomic<bool>& stop) const;
-  /// Event batches published and events in them so far.
-  [[nodiscard]] std::uint64_t event_batches() const { return event_batches_; }
 
  private:
   class Listener;

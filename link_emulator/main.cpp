@@ -24,6 +24,7 @@
 #include "common/config.hpp"
 #include "common/link_schedule.hpp"
 #include "idl/bridge/participant.hpp"
+#include "idl/bridge/process_cli.hpp"
 #include "idl/bridge/sim_clock.hpp"
 #include "idl/bridge/startup.hpp"
 #include "link_emulator/emulator_node.hpp"
@@ -66,42 +67,16 @@ int main(int argc, char** argv) {
   spdlog::cfg::load_env_levels();
 
   CLI::App app{"link_emulator: the emulated channel between the agents"};
-  int domain = 0;
-  double epoch = -1.0;
-  double time_scale = 1.0;
-  std::string scenario_path;
-  std::string transport_name = "profile";
-  std::string profile;
-  std::string ready_file, epoch_file;
+  auvsim::ProcessCli cli;
   bool event_log = false;
-  app.add_option("--domain", domain, "DDS domain id of this run")
-      ->required()
-      ->check(CLI::Range(0, 232));
-  app.add_option("--epoch", epoch, "UNIX time (s) of sim time 0 (default: now)");
-  app.add_option("--time-scale", time_scale, "sim seconds per real second")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--scenario", scenario_path, "scenario file")->required();
-  app.add_option("--transport", transport_name, "profile | shm | loopback | udp")
-      ->check(CLI::IsMember({"profile", "shm", "loopback", "udp"}));
-  app.add_option("--participant-profile", profile,
-                 "participant profile name in FASTRTPS_DEFAULT_PROFILES_FILE");
-  app.add_option("--ready-file", ready_file, "create this file once the DDS entities exist");
-  app.add_option("--epoch-file", epoch_file,
-                 "wait for this file and read the epoch from it (the launcher's handshake)");
+  auvsim::AddProcessOptions(app, cli);
   app.add_flag("--event-log", event_log,
                "publish every sample's fate on link_events (the monitor records it)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitConfig;
-  }
+  if (const auto rc = auvsim::ParseProcessArgs(app, argc, argv, kExitConfig)) return *rc;
 
   auvsim::Scenario scenario;
   try {
-    scenario = auvsim::LoadScenario(scenario_path);
+    scenario = auvsim::LoadScenario(cli.scenario_path);
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     return kExitConfig;
@@ -120,18 +95,18 @@ int main(int argc, char** argv) {
     return std::unique_ptr<auvsim::Link>(
         std::make_unique<auvsim::ChannelLink>(base_profile, seed, src, dst));
   };
-  if (epoch < 0.0) epoch = UnixNow();
-  auvsim::SimClock clock(epoch, time_scale);  // re-epoched below under the launcher
+  if (cli.epoch < 0.0) cli.epoch = UnixNow();
+  auvsim::SimClock clock(cli.epoch, cli.time_scale);  // re-epoched below under the launcher
 
   InstallSignalHandlers();
   try {
     auvsim::EmulatorOptions options;
-    options.participant.domain = domain;
+    options.participant.domain = cli.domain;
     options.participant.name = "link_emulator";
-    options.participant.transport = auvsim::dds::ParseTransport(transport_name);
-    options.participant.profile = profile;
+    options.participant.transport = auvsim::dds::ParseTransport(cli.transport);
+    options.participant.profile = cli.participant_profile;
     options.base_profile = base_profile;
-    options.profile_dirs = auvsim::ProfileSearchDirs(scenario_path);
+    options.profile_dirs = auvsim::ProfileSearchDirs(cli.scenario_path);
     options.event_log = event_log;
     auvsim::EmulatorNode node(options, scenario, clock, make_link, log);
     if (event_log && !node.WaitForEventLogReader(20.0, g_stop) && !g_stop.load()) {
@@ -139,17 +114,17 @@ int main(int argc, char** argv) {
           "event log: no link_events reader after 20 s; events go unrecorded until one "
           "matches");
     }
-    auvsim::TouchReadyFile(ready_file);
-    if (!epoch_file.empty()) {
-      if (!auvsim::WaitForEpochFile(epoch_file, g_stop, 120.0, epoch)) {
+    auvsim::TouchReadyFile(cli.ready_file);
+    if (!cli.epoch_file.empty()) {
+      if (!auvsim::WaitForEpochFile(cli.epoch_file, g_stop, 120.0, cli.epoch)) {
         if (g_stop.load()) return 0;
-        log->error("no epoch in {}", epoch_file);
+        log->error("no epoch in {}", cli.epoch_file);
         return kExitMiddleware;
       }
-      clock.Reset(epoch, time_scale);
+      clock.Reset(cli.epoch, cli.time_scale);
     }
     log->info("scenario '{}', domain {}, epoch {:.3f}, time scale {}, transport {}", scenario.name,
-              domain, epoch, time_scale, transport_name);
+              cli.domain, cli.epoch, cli.time_scale, cli.transport);
     node.Run(g_stop);
     log->info("stopping");
   } catch (const auvsim::dds::MiddlewareError& e) {

@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -83,30 +84,30 @@ TEST(RunAgreement, DegradedProfileSameSeedSameFatesSameFormation) {
     }
     ASSERT_GT(decided.size(), 1900U);
     const std::uint32_t last = *decided.rbegin();
+    const auvsim::LinkRecord* engine_link = nullptr;
+    for (const auto& lr : ref.links) {
+      if (lr.src == l.src && lr.dst == l.dst) engine_link = &lr;
+    }
+    ASSERT_NE(engine_link, nullptr);
+    // One replay over the longer of the two runs' sequences; each run is judged on its prefix.
+    const auto engine_sent = static_cast<std::uint32_t>(engine_link->counters.sent);
     auvsim::ChannelLink replay(profile, sc.seed, l.src, l.dst);
-    std::set<std::uint32_t> want;
-    for (std::uint32_t seq = 1; seq <= last; ++seq) {
+    std::set<std::uint32_t> want;   // replay drops among the distributed run's samples
+    std::uint64_t want_engine = 0;  // replay drops among the engine's samples
+    for (std::uint32_t seq = 1; seq <= std::max(last, engine_sent); ++seq) {
       auvsim::PositionSample s;
       s.src = l.src;
       s.seq = seq;
       s.t_tx = 0.05 * seq;
-      if (!replay.Send(s, s.t_tx, 0.0).delivered()) want.insert(seq);
+      if (replay.Send(s, s.t_tx, 0.0).delivered()) continue;
+      if (seq <= last) want.insert(seq);
+      if (seq <= engine_sent) ++want_engine;
     }
     EXPECT_EQ(dropped, want) << dropped.size() << " dropped in the distributed run, " << want.size()
                              << " in the replay";
     EXPECT_NEAR(static_cast<double>(want.size()) / last, 0.3 + 0.7 * 0.02, 0.05);
     // ... and the engine, over its own samples, dropped what the replay drops.
-    for (const auto& lr : ref.links) {
-      if (lr.src != l.src || lr.dst != l.dst) continue;
-      auvsim::ChannelLink again(profile, sc.seed, l.src, l.dst);
-      std::uint64_t n = 0;
-      for (std::uint32_t seq = 1; seq <= lr.counters.sent; ++seq) {
-        auvsim::PositionSample s;
-        s.seq = seq;
-        n += again.Send(s, 0.05 * seq, 0.0).delivered() ? 0U : 1U;
-      }
-      EXPECT_EQ(lr.counters.dropped, n);
-    }
+    EXPECT_EQ(engine_link->counters.dropped, want_engine);
   }
 
   // 2. Formation RMS per pair within 3 cm.

@@ -234,19 +234,29 @@ class SelfContained:
             self.assertTrue(src.startswith("data:image/png;base64,"), src[:40])
 
 
-class InProcessRunTest(unittest.TestCase, SelfContained):
+class ReportedRun(SelfContained):
+    """A run directory made once per class by `make(directory)`, and its report: cls.dir,
+    cls.result (the report.py process), cls.page (report.html)."""
+
+    @staticmethod
+    def make(directory):
+        raise NotImplementedError
+
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory()
         cls.dir = cls.tmp.name
-        make_in_process_run(cls.dir)
+        cls.make(cls.dir)
         cls.result = run_report(cls.dir)
-        path = os.path.join(cls.dir, "report.html")
-        cls.page = read(path)
+        cls.page = read(os.path.join(cls.dir, "report.html"))
 
     @classmethod
     def tearDownClass(cls):
         cls.tmp.cleanup()
+
+
+class InProcessRunTest(ReportedRun, unittest.TestCase):
+    make = staticmethod(make_in_process_run)
 
     def test_written_and_self_contained(self):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)
@@ -329,19 +339,11 @@ def add_event_log(directory, t_end=45.0, rate=2.0):
     db.close()
 
 
-class EventLogTest(unittest.TestCase, SelfContained):
-    @classmethod
-    def setUpClass(cls):
-        cls.tmp = tempfile.TemporaryDirectory()
-        cls.dir = cls.tmp.name
-        make_killed_recording(cls.dir)
-        add_event_log(cls.dir)
-        cls.result = run_report(cls.dir)
-        cls.page = read(os.path.join(cls.dir, "report.html"))
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.tmp.cleanup()
+class EventLogTest(ReportedRun, unittest.TestCase):
+    @staticmethod
+    def make(directory):
+        make_killed_recording(directory)
+        add_event_log(directory)
 
     def test_section_with_exact_counts(self):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)
@@ -365,19 +367,8 @@ class EventLogTest(unittest.TestCase, SelfContained):
             self.assertNotIn("Per-sample event log", text_of(read(os.path.join(d, "report.html"))))
 
 
-class KilledRunTest(unittest.TestCase, SelfContained):
-    @classmethod
-    def setUpClass(cls):
-        cls.tmp = tempfile.TemporaryDirectory()
-        cls.dir = cls.tmp.name
-        make_killed_recording(cls.dir)
-        cls.result = run_report(cls.dir)
-        path = os.path.join(cls.dir, "report.html")
-        cls.page = read(path)
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.tmp.cleanup()
+class KilledRunTest(ReportedRun, unittest.TestCase):
+    make = staticmethod(make_killed_recording)
 
     def test_built_and_marked_incomplete(self):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)

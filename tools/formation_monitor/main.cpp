@@ -31,6 +31,7 @@
 #include "common/link_schedule.hpp"
 #include "common/run_output.hpp"
 #include "idl/bridge/participant.hpp"
+#include "idl/bridge/process_cli.hpp"
 #include "idl/bridge/sim_clock.hpp"
 #include "idl/bridge/startup.hpp"
 #include "tools/formation_monitor/formation_status.hpp"
@@ -127,21 +128,11 @@ int main(int argc, char** argv) {
   spdlog::cfg::load_env_levels();
 
   CLI::App app{"formation_monitor: records the run and shows the formation error"};
-  int domain = 0;
-  double epoch = -1.0;
-  double time_scale = 1.0;
+  auvsim::ProcessCli cli;
   double duration = -1.0;
   double linger_s = 0.0;
-  std::string scenario_path, out_dir, profile;
-  std::string transport_name = "profile";
-  std::string ready_file, epoch_file;
-  app.add_option("--domain", domain, "DDS domain id of this run")
-      ->required()
-      ->check(CLI::Range(0, 232));
-  app.add_option("--epoch", epoch, "UNIX time (s) of sim time 0 (default: now)");
-  app.add_option("--time-scale", time_scale, "sim seconds per real second")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--scenario", scenario_path, "scenario file")->required();
+  std::string out_dir;
+  auvsim::AddProcessOptions(app, cli);
   app.add_option("--out", out_dir, "run directory (default runs/<timestamp>-<scenario>)");
   app.add_option("--duration", duration,
                  "stop at this sim time (s); default the scenario's duration, 0 = never");
@@ -150,33 +141,19 @@ int main(int argc, char** argv) {
                  "seconds (the launcher stops the emulator first, so its final counters and "
                  "event log are recorded)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--transport", transport_name, "profile | shm | loopback | udp")
-      ->check(CLI::IsMember({"profile", "shm", "loopback", "udp"}));
-  app.add_option("--participant-profile", profile,
-                 "participant profile name in FASTRTPS_DEFAULT_PROFILES_FILE");
-  app.add_option("--ready-file", ready_file, "create this file once the DDS entities exist");
-  app.add_option("--epoch-file", epoch_file,
-                 "wait for this file and read the epoch from it (the launcher's handshake)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitConfig;
-  }
+  if (const auto rc = auvsim::ParseProcessArgs(app, argc, argv, kExitConfig)) return *rc;
 
   auvsim::Scenario scenario;
   try {
-    scenario = auvsim::LoadScenario(scenario_path);
+    scenario = auvsim::LoadScenario(cli.scenario_path);
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     return kExitConfig;
   }
-  if (epoch < 0.0) epoch = auvsim::SimClock(0.0, 1.0).Now();
+  if (cli.epoch < 0.0) cli.epoch = auvsim::SimClock(0.0, 1.0).Now();
   if (duration < 0.0) duration = scenario.duration_s;
   if (out_dir.empty()) out_dir = auvsim::DefaultRunDirectory(scenario);
-  auvsim::SimClock clock(epoch, time_scale);  // re-epoched below under the launcher
+  auvsim::SimClock clock(cli.epoch, cli.time_scale);  // re-epoched below under the launcher
 
   std::unique_ptr<auvsim::RecordingWriter> rec;
   const std::string rec_path = (std::filesystem::path(out_dir) / "recording.sqlite").string();
@@ -189,9 +166,9 @@ int main(int argc, char** argv) {
   }
   rec->SetMeta("scenario", scenario.name);
   rec->SetMeta("scenario_file", scenario.source_file);
-  rec->SetMeta("epoch", Fixed(epoch, 6));
-  rec->SetMeta("time_scale", Fixed(time_scale, 6));
-  rec->SetMeta("domain", std::to_string(domain));
+  rec->SetMeta("epoch", Fixed(cli.epoch, 6));
+  rec->SetMeta("time_scale", Fixed(cli.time_scale, 6));
+  rec->SetMeta("domain", std::to_string(cli.domain));
   rec->SetMeta("duration_s", Fixed(duration, 3));
   rec->SetMeta("monitor_hz", Fixed(scenario.monitor_hz, 3));
   rec->SetMeta("record_hz", Fixed(scenario.record_hz, 3));
@@ -202,24 +179,24 @@ int main(int argc, char** argv) {
   std::string end_reason = "signal";
   try {
     auvsim::dds::ParticipantOptions options;
-    options.domain = domain;
+    options.domain = cli.domain;
     options.name = "formation_monitor";
-    options.transport = auvsim::dds::ParseTransport(transport_name);
-    options.profile = profile;
+    options.transport = auvsim::dds::ParseTransport(cli.transport);
+    options.profile = cli.participant_profile;
     auvsim::MonitorNode node(options, log);
-    auvsim::TouchReadyFile(ready_file);
-    if (!epoch_file.empty()) {
-      if (!auvsim::WaitForEpochFile(epoch_file, g_stop, 120.0, epoch)) {
-        log->error("no epoch in {}", epoch_file);
+    auvsim::TouchReadyFile(cli.ready_file);
+    if (!cli.epoch_file.empty()) {
+      if (!auvsim::WaitForEpochFile(cli.epoch_file, g_stop, 120.0, cli.epoch)) {
+        log->error("no epoch in {}", cli.epoch_file);
         return g_stop.load() ? 0 : 3;
       }
-      clock.Reset(epoch, time_scale);
-      rec->SetMeta("epoch", Fixed(epoch, 6));
+      clock.Reset(cli.epoch, cli.time_scale);
+      rec->SetMeta("epoch", Fixed(cli.epoch, 6));
       rec->Commit();
     }
     auvsim::FormationTracker tracker(scenario, scenario.monitor_hz);
     log->info("scenario '{}', domain {}, epoch {:.3f}, time scale {}, recording {}", scenario.name,
-              domain, epoch, time_scale, rec_path);
+              cli.domain, cli.epoch, cli.time_scale, rec_path);
     rec->Event(clock.Now(), "monitor_start", "recording started");
 
     std::vector<auvsim::VehicleTruth> truth;
@@ -229,7 +206,7 @@ int main(int argc, char** argv) {
     std::uint64_t lost_event_batches = 0, lost_reported = 0, events_recorded = 0;
     std::map<std::pair<int, int>, std::string> link_profile;  // last reported, per link
     const std::vector<auvsim::LinkKey> scenario_links = auvsim::ScenarioLinks(scenario);
-    const auto profile_dirs = auvsim::ProfileSearchDirs(scenario_path);
+    const auto profile_dirs = auvsim::ProfileSearchDirs(cli.scenario_path);
     const auto drain = [&] {
       truth.clear();
       links.clear();

@@ -1,0 +1,55 @@
+// The command line the launcher gives every run process that is not an agent (link_emulator,
+// formation_monitor): DDS domain and transport, scenario, the sim clock, and the ready /
+// epoch handshake files of idl/bridge/startup.hpp. Each process adds its own options next to
+// these.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+
+namespace auvsim {
+
+struct ProcessCli {
+  int domain = 0;
+  double epoch = -1.0;  // UNIX time of sim time 0; < 0: now
+  double time_scale = 1.0;
+  std::string scenario_path;
+  std::string transport = "profile";  // profile | shm | loopback | udp
+  std::string participant_profile;    // a participant profile in FASTRTPS_DEFAULT_PROFILES_FILE
+  std::string ready_file;
+  std::string epoch_file;
+};
+
+inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
+  app.add_option("--domain", o.domain, "DDS domain id of this run")
+      ->required()
+      ->check(CLI::Range(0, 232));
+  app.add_option("--epoch", o.epoch, "UNIX time (s) of sim time 0 (default: now)");
+  app.add_option("--time-scale", o.time_scale, "sim seconds per real second")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--scenario", o.scenario_path, "scenario file")->required();
+  app.add_option("--transport", o.transport, "profile | shm | loopback | udp")
+      ->check(CLI::IsMember({"profile", "shm", "loopback", "udp"}));
+  app.add_option("--participant-profile", o.participant_profile,
+                 "participant profile name in FASTRTPS_DEFAULT_PROFILES_FILE");
+  app.add_option("--ready-file", o.ready_file, "create this file once the DDS entities exist");
+  app.add_option("--epoch-file", o.epoch_file,
+                 "wait for this file and read the epoch from it (the launcher's handshake)");
+}
+
+/// Parses the command line. Returns the status to exit with (0 after --help, `bad_input` for
+/// bad arguments, with CLI11's message printed), or nothing to go on.
+inline std::optional<int> ParseProcessArgs(CLI::App& app, int argc, char** argv, int bad_input) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return bad_input;
+  }
+  return std::nullopt;
+}
+
+}  // namespace auvsim
