@@ -37,7 +37,7 @@ AgentVector VehicleAgent::InitialState() const {
   x(5) = q.y();
   x(6) = q.z();
   x.segment<6>(7) = spec_.initial.nu;
-  // eps(0) = 0 (eq. 21); eta1v(0) explicit (paper/NOTES.md item 5).
+  // eps(0) = 0 (eq. 21); eta1v(0) explicit (docs/paper.md item 5).
   if (!is_global_leader() && spec_.virtual_init == VirtualInit::kFollowerPosition) {
     x.segment<3>(16) = spec_.initial.position_m;
   }

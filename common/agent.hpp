@@ -42,7 +42,7 @@ class VehicleAgent {
   /// global leader).
   [[nodiscard]] AgentEval Evaluate(double t, const AgentVector& x, const Vec3& p_leader) const;
 
-  /// The initial state of the scenario, with eta1v(0) by spec.virtual_init (NOTES.md item 5).
+  /// The initial state of the scenario, with eta1v(0) by spec.virtual_init (docs/paper.md item 5).
   [[nodiscard]] AgentVector InitialState() const;
 
   /// Leader position to use before any sample has arrived: the one that makes the virtual

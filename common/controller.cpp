@@ -22,7 +22,7 @@ TrackingController::TrackingController(const VehicleModel& model, const Tracking
   if (!(std::abs(delta) > 0.0)) throw std::invalid_argument("rho_x_m must be non-zero");
   rho_ = Vec3(delta, 0.0, 0.0);                            // eq. (6)
   P_ << 1.0, 0.0, 0.0, 0.0, 0.0, -delta, 0.0, delta, 0.0;  // eq. (10)
-  // P^-1 [x, y, z] = [x, z/delta, -y/delta] (paper/NOTES.md item 4).
+  // P^-1 [x, y, z] = [x, z/delta, -y/delta] (docs/paper.md item 4).
   Pinv_ << 1.0, 0.0, 0.0, 0.0, 0.0, 1.0 / delta, 0.0, -1.0 / delta, 0.0;
   E_.setZero();
   E_(1, 1) = 1.0;
@@ -33,7 +33,7 @@ TrackingController::TrackingController(const VehicleModel& model, const Tracking
   const Mat6& Minv = model.Minv();
   hBt_ = h * B.transpose();
 
-  // Exact nu_dot_d (paper/NOTES.md item 6). With y = [u q r]_d from eq. (9),
+  // Exact nu_dot_d (docs/paper.md item 6). With y = [u q r]_d from eq. (9),
   // y_dot = P^-1 (c0 - E nu_dot), so s_dot = h nu_dot - h B^T y_dot = H nu_dot - h B^T P^-1 c0
   // with H = h + h B^T P^-1 E. Setting s_dot = -F with nu_dot = M^-1 (B^T u - N) gives
   // (H M^-1 B^T) u = -F + H M^-1 N + h B^T P^-1 c0: a constant 3x3 matrix, inverted once.
@@ -84,7 +84,7 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
 
   switch (gains_.nu_dot_d) {
     case NuDotDMode::kExact: {
-      // sigma_dot of eq. (8), final form (paper/NOTES.md item 3).
+      // sigma_dot of eq. (8), final form (docs/paper.md item 3).
       const Vec3 sigma_dot = -w.cross(out.sigma) + P_ * uqr + Enu - v_d_B;
       // d/dt (J1^T eta1d_dot) = -w x (J1^T eta1d_dot) + J1^T eta1d_ddot (Property 1).
       const Vec3 c0 = -gains_.k * sigma_dot - w.cross(v_d_B) + Rt * d.a;
@@ -102,7 +102,7 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
       out.u = ABt_inv_ * (-F + A_ * out.N);
       break;
   }
-  out.tau.setZero();  // tau = B^T u (paper/NOTES.md item 1)
+  out.tau.setZero();  // tau = B^T u (docs/paper.md item 1)
   out.tau(0) = out.u(0);
   out.tau(4) = out.u(1);
   out.tau(5) = out.u(2);
@@ -147,7 +147,7 @@ Vec3 SteadyVirtualLag(const VirtualTrajectoryGains& k, const Vec3& V) {
     }
     const double eps = 0.5 * (lo + hi);
     const double alpha1 = lam * std::tanh(eps / lam);
-    lag(i) = -(eps + alpha1 / k.K(i));  // e_v = -(eps + alpha1(eps)/k), paper/NOTES.md item 10
+    lag(i) = -(eps + alpha1 / k.K(i));  // e_v = -(eps + alpha1(eps)/k), docs/paper.md item 10
   }
   return lag;
 }

@@ -1,7 +1,7 @@
 // The paper's controllers.
 //
 // TrackingController: the global leader's backstepping + sliding-mode tracker, eqs. (6)-(18),
-// with the corrections of paper/NOTES.md: tau = B^T u (item 1), s_dot = h nu_dot - h nu_dot_d
+// with the corrections of docs/paper.md: tau = B^T u (item 1), s_dot = h nu_dot - h nu_dot_d
 // (item 2), P^-1 [x y z] = [x, z/delta, -y/delta] (item 4), and an exact nu_dot_d that closes
 // the algebraic loop through M^-1 (item 6). A follower uses the same law, eq. (31), to track
 // its virtual trajectory: the desired point is eta1v with derivatives v_v and v_v_dot.
@@ -98,7 +98,7 @@ VirtualTrajectoryRates VirtualTrajectoryDot(const VirtualTrajectoryGains& k,
                                             const Vec3& d_N);
 
 /// Closed-form steady state of (21)-(22) for a leader moving at constant velocity V
-/// (paper/NOTES.md item 10): per axis 2 lambda tanh(eps/lambda) = V (lambda = mu) and the
+/// (docs/paper.md item 10): per axis 2 lambda tanh(eps/lambda) = V (lambda = mu) and the
 /// virtual point lags the desired point by e_v = -(eps + alpha1(eps)/k). General lambda != mu
 /// is solved by bisection. Returns e_v (NED, m); components are NaN where |V| cannot be
 /// reached (|V| >= lambda + mu: the virtual trajectory falls behind without bound).

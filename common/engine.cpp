@@ -125,7 +125,7 @@ void Engine::Step() {
   Exchange();
   const double t = t_;
   // Classical RK4 over all vehicles at once, the control law evaluated at every stage
-  // (paper/NOTES.md item 7); in continuous mode the followers see their leaders' stage states.
+  // (docs/paper.md item 7); in continuous mode the followers see their leaders' stage states.
   for (std::size_t i = 0; i < n; ++i) {
     k1_[i] = agents_[i]->Evaluate(t, x_[i], LeaderPositionAt(i, t, x_)).x_dot;
   }

@@ -1,4 +1,4 @@
-// Formation metrics (DESIGN.md "Metrics"), computed the same way for every run:
+// Formation metrics (docs/design.md "Metrics"), computed the same way for every run:
 //   leader tracking error  e_gl(t) = eta1_gl - eta1_gld(t)
 //   pair error             e_i(t)  = eta1_fi - eta1_l(i) - d_i   (leader at the same instant)
 //   shape error            eta1_fi - eta1_gl - D_i               (D_i: offsets along the chain)

@@ -1,4 +1,4 @@
-// The run directory (DESIGN.md, a contract): trajectory.csv, summary.json, scenario.yaml.
+// The run directory (docs/design.md, a contract): trajectory.csv, summary.json, scenario.yaml.
 // Plots and the report are made from these files by tools/plot_run.py.
 #pragma once
 

@@ -13,7 +13,7 @@
 
 namespace auvsim {
 
-/// How the desired-velocity derivative nu_dot_d in (18)/(31) is obtained (paper/NOTES.md 6).
+/// How the desired-velocity derivative nu_dot_d in (18)/(31) is obtained (docs/paper.md 6).
 enum class NuDotDMode {
   kExact,               // closes the algebraic loop through M^-1 exactly (default)
   kBackwardDifference,  // finite difference of the desired [u q r] over the last step
@@ -38,13 +38,13 @@ struct VirtualTrajectoryGains {
   Vec3 K = Vec3(50.0, 45.0, 40.0);    // diag K (21)
 };
 
-/// What a follower does with the leader samples it receives (DESIGN.md "agent's loop").
+/// What a follower does with the leader samples it receives (docs/design.md "agent's loop").
 enum class LeaderInputPolicy {
   kHold,     // use the newest received position (the paper's assumption)
   kPredict,  // constant-velocity extrapolation from the two newest samples to now
 };
 
-/// Where the virtual trajectory starts, eta1v(0) (paper/NOTES.md 5; the paper is silent).
+/// Where the virtual trajectory starts, eta1v(0) (docs/paper.md 5; the paper is silent).
 enum class VirtualInit { kFollowerPosition, kZero };
 
 struct InitialState {
@@ -76,7 +76,7 @@ struct CommunicationSpec {
   std::string link_profile = "ideal";  // a name in deploy/profiles/ or a path to a profile file
 };
 
-/// Metric definitions (DESIGN.md "Metrics").
+/// Metric definitions (docs/design.md "Metrics").
 struct MetricsSpec {
   double transient_s = 30.0;        // summaries exclude t < transient_s
   double settle_threshold_m = 0.5;  // for settle time of each error norm

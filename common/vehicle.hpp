@@ -4,7 +4,7 @@
 //
 // Attitude is a unit quaternion q_NB (body -> NED) instead of the Euler angles of (2)/(4):
 // only the rotation J1 = R_NB and g(eta) enter the controller, and a quaternion has no
-// singularity at theta = +-90 deg, which some starts pass through (paper/NOTES.md item 13).
+// singularity at theta = +-90 deg, which some starts pass through (docs/paper.md item 13).
 // Euler angles (ZYX: psi, theta, phi) are derived for output only.
 //
 // The model is a pure function of (parameters, state, tau) returning the state derivative;

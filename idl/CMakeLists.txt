@@ -25,7 +25,7 @@ foreach(idl IN LISTS AUVSIM_IDL_FILES)
        ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.cxx)
 endforeach()
 
-# Generated code: no project warning flags (see STYLE.md); its headers are SYSTEM includes so
+# Generated code: no project warning flags (they are not our code); its headers are SYSTEM includes so
 # that our own targets' warnings do not fire inside them.
 add_library(auvsim_msgs STATIC ${AUVSIM_MSGS_SOURCES})
 add_library(auvsim::msgs ALIAS auvsim_msgs)

@@ -1,4 +1,4 @@
-// link_emulator: the emulated acoustic channel between the agents (DESIGN.md).
+// link_emulator: the emulated acoustic channel between the agents (docs/design.md).
 //   link_emulator --domain N --scenario FILE [--epoch UNIX_S] [--time-scale X]
 //                 [--transport profile|shm|loopback|udp] [--participant-profile NAME]
 //                 [--event-log]

@@ -4,7 +4,7 @@
 Usage: plot_run.py RUN_DIR [--only NAME[,NAME...]] [--format png|svg|pdf]
 
 Reads RUN_DIR/trajectory.csv and RUN_DIR/summary.json (the run-directory contract in
-DESIGN.md) and writes into RUN_DIR/plots/:
+docs/design.md) and writes into RUN_DIR/plots/:
 
   fig03_leader_trajectory   the global leader's actual vs desired 3-D trajectory (paper Fig 3)
   fig04_leader_error        ex, ey, ez of the global leader vs t (Fig 4)

@@ -3,7 +3,7 @@
 
 Usage: report.py RUN_DIR [--out FILE]
 
-Reads what the run directory holds (DESIGN.md, "The run directory"): summary.json,
+Reads what the run directory holds (docs/design.md, "The run directory"): summary.json,
 trajectory.csv, scenario.yaml, plots/ and, for distributed runs, recording.sqlite. Writes
 RUN_DIR/report.html (or FILE): one page with every image embedded (base64 PNG) and inline CSS,
 no external resource, for a control engineer to read:
@@ -568,7 +568,7 @@ class Recording:
 
 
 # ------------------------------------------------------------------------------------------
-# Metrics (DESIGN.md "Metrics"; the same definitions as common/metrics.cpp)
+# Metrics (docs/design.md "Metrics"; the same definitions as common/metrics.cpp)
 
 
 def summarise(t, e, spec):

@@ -1,5 +1,5 @@
 // Pure acoustic-channel physics: Thorp absorption, spreading loss, ambient noise, SNR, bit and
-// packet error rates (DESIGN.md "The link emulator's channel model"; Stojanovic 2007, the ns-3
+// packet error rates (docs/design.md "The link emulator's channel model"; Stojanovic 2007, the ns-3
 // UAN module). Frequencies are in kHz (the formulas' unit), ranges in metres, levels in dB.
 #pragma once
 

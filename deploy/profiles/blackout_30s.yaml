@@ -1,5 +1,5 @@
 # A 30 s total outage (e.g. a vehicle behind a thermocline or an obstacle), otherwise a clean
-# EvoLogics-class link (DESIGN.md: about 0.5 s for 32 bytes, half-duplex). The window starts at
+# EvoLogics-class link (docs/design.md: about 0.5 s for 32 bytes, half-duplex). The window starts at
 # t = 60 s, after the 30 s start-up transient the metrics exclude (scenario metrics.transient_s),
 # so the recovery time after t = 90 s can be measured. Window times are ASSUMPTIONS.
 name: blackout_30s

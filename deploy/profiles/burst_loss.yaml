@@ -2,7 +2,7 @@
 # 1963) that is lossless in the good state and loses every packet in the bad state.
 # Stationary P(bad) = p / (p + r) = 0.02 / 0.22 = 9.1 % of packets lost, in bursts of
 # 1 / r = 5 packets on average. The numbers are ASSUMPTIONS for stress testing; the modem is
-# EvoLogics-class (DESIGN.md: about 0.5 s for 32 bytes, half-duplex).
+# EvoLogics-class (docs/design.md: about 0.5 s for 32 bytes, half-duplex).
 name: burst_loss
 description: Gilbert-Elliott bursts, 9.1 % loss in bursts of 5 packets on average
 latency_ms: 50

@@ -1,8 +1,8 @@
-# A bad day: the slow WHOI FSK modem (DESIGN.md: 80 bps, 32-byte frame ~3.2 s on the air,
+# A bad day: the slow WHOI FSK modem (docs/design.md: 80 bps, 32-byte frame ~3.2 s on the air,
 # half-duplex), losses in bursts (Gilbert-Elliott), heavy-tailed correlated jitter, a
 # range-dependent loss table, a noisy sea for the physics model, and some duplicates.
 # Burst, jitter, range-table, duplicate and corruption numbers are ASSUMPTIONS picked to stress
-# the controller, not measurements. Physics: DESIGN.md formulas (Stojanovic 2007, ns-3 UAN)
+# the controller, not measurements. Physics: docs/design.md formulas (Stojanovic 2007, ns-3 UAN)
 # with heavy shipping (s = 1) and 10 m/s wind, and a weak 170 dB source (assumption).
 name: harsh
 description: FSK 80 bps, bursty loss, heavy-tailed jitter, range loss, noisy sea
@@ -15,7 +15,7 @@ jitter:
   shape: 2.5              # median 50 * 2^(1/2.5) = 66 ms, mean 83 ms, long tail
   correlation: 0.5
 modem:
-  bit_rate_bps: 80        # DESIGN.md: WHOI Micro-Modem FSK
+  bit_rate_bps: 80        # docs/design.md: WHOI Micro-Modem FSK
   packet_bytes: 32
   half_duplex: true
   queue_limit: 1

@@ -1,4 +1,4 @@
-// QoS of every topic (DESIGN.md "Topics"), in one place so writers and readers match.
+// QoS of every topic (docs/design.md "Topics"), in one place so writers and readers match.
 #pragma once
 
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>

@@ -1,4 +1,4 @@
-// The one clock of a distributed run (DESIGN.md "Time"):
+// The one clock of a distributed run (docs/design.md "Time"):
 //   sim time t = (CLOCK_REALTIME - epoch) * time_scale.
 // Header-only, no DDS. Every process builds one from --epoch and --time-scale.
 #pragma once

@@ -1,4 +1,4 @@
-// Topic names (DESIGN.md "Topics"). Every process uses these constants, never literals.
+// Topic names (docs/design.md "Topics"). Every process uses these constants, never literals.
 #pragma once
 
 namespace auvsim::dds {

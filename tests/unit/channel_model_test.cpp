@@ -312,7 +312,7 @@ TEST(ChannelDelay, FixedPartsAddUp) {
   ASSERT_TRUE(f.delivered());
   EXPECT_DOUBLE_EQ(f.t_air_start, 10.0);
   EXPECT_DOUBLE_EQ(f.t_rx, 10.0 + 1.0 + 0.2 + 1.0);
-  // ~0.67 ms of travel per metre at 1500 m/s (DESIGN.md: "~0.7 ms per metre").
+  // ~0.67 ms of travel per metre at 1500 m/s (docs/design.md: "~0.7 ms per metre").
   LinkModel q(Quiet(), 1);
   LinkProfile prop = Quiet();
   prop.propagation = true;

@@ -1,4 +1,4 @@
-// Acoustic physics of the channel model: golden values from DESIGN.md (Stojanovic 2007,
+// Acoustic physics of the channel model: golden values from docs/design.md (Stojanovic 2007,
 // ns-3 UAN) and monotonicity; the 50 % PER range of every modem preset is printed.
 #include <gtest/gtest.h>
 
@@ -16,7 +16,7 @@ namespace {
 const std::filesystem::path kProfiles =
     std::filesystem::path(AUVSIM_SOURCE_DIR) / "deploy" / "profiles";
 
-// DESIGN.md quotes the golden values to 3 decimals (dB/km) and 2 decimals (dB): the tolerances
+// docs/design.md quotes the golden values to 3 decimals (dB/km) and 2 decimals (dB): the tolerances
 // are half a unit of the last printed digit, rounded up.
 TEST(ChannelPhysics, ThorpGoldenValues) {
   EXPECT_NEAR(ThorpDbPerKm(10.0), 1.187, 0.001);

@@ -78,7 +78,7 @@ TEST(ChannelProfile, PresetsMatchTheirSources) {
   EXPECT_TRUE(paper.propagation);
   EXPECT_EQ(paper.loss.model, RandomLossModel::kNone);
   EXPECT_FALSE(paper.modem.present);
-  // DESIGN.md: WHOI FSK 80 bps, a 32-byte frame about 3.2 s on the air; PSK 5400 bps;
+  // docs/design.md: WHOI FSK 80 bps, a 32-byte frame about 3.2 s on the air; PSK 5400 bps;
   // EvoLogics S2C about 0.5 s for 32 bytes.
   const LinkProfile fsk = load("whoi_fsk80");
   EXPECT_DOUBLE_EQ(fsk.modem.AirtimeS(), 3.2);

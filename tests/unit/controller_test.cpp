@@ -1,5 +1,5 @@
 // The paper's controllers: the leader's convergence (Section IV, Fig. 4), the followers'
-// closed-form steady lag (paper/NOTES.md item 10), and the virtual trajectory equations.
+// closed-form steady lag (docs/paper.md item 10), and the virtual trajectory equations.
 #include "common/controller.hpp"
 
 #include <gtest/gtest.h>
@@ -178,7 +178,7 @@ TEST(PaperScenarioTest, ShapeErrorIsSumOfPairLagsAlongChain) {
   EXPECT_NEAR(r.rec.rows[last][2].p_N.y() - p1.y(), -8.0, 2.0);  // F2 at d1 + d2 = [8, -8, 0]
 }
 
-// NOTES.md item 9: with rho = +delta every vehicle ends up tail first; with -delta, forward.
+// docs/paper.md item 9: with rho = +delta every vehicle ends up tail first; with -delta, forward.
 TEST(PaperScenarioTest, TravelDirectionFollowsRhoSign) {
   for (const auto& [name, sign] :
        {std::pair{"paper_prism", -1.0}, std::pair{"prism_forward", 1.0}}) {
@@ -201,7 +201,7 @@ TEST(PaperScenarioTest, RollSettles) {
 }
 
 // The documented alternative to the exact nu_dot_d, a backward difference, agrees in steady
-// state; nu_dot_d = 0 is measurably worse in the transient (NOTES.md item 6) yet still runs.
+// state; nu_dot_d = 0 is measurably worse in the transient (docs/paper.md item 6) yet still runs.
 TEST(PaperScenarioTest, BackwardDifferenceNuDotDAgreesWithExact) {
   const PaperRun& exact = PaperRunOnce("prism_forward");
   Scenario sc = Paper("prism_forward");

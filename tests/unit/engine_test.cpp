@@ -35,7 +35,7 @@ std::string TempDir(const std::string& name) {
   return dir.string();
 }
 
-// Steps of 1 ms and 10 ms agree (paper/NOTES.md item 8). The start-up transient is violent
+// Steps of 1 ms and 10 ms agree (docs/paper.md item 8). The start-up transient is violent
 // (forces of 1e4 N in the first 0.25 s) and not robust to numerical choices, so positions are
 // compared after it: within 2 cm from 10 s on, and the steady pair errors within 1 mm.
 TEST(EngineTest, OneAndTenMillisecondStepsAgree) {

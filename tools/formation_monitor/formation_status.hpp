@@ -1,4 +1,4 @@
-// Online formation metrics for the live status line (no DDS, no clock): DESIGN.md "Metrics".
+// Online formation metrics for the live status line (no DDS, no clock): docs/design.md "Metrics".
 //   leader error  |eta1_gl - eta1_gld|   from the leader's own p_desired
 //   pair error    |eta1_f - eta1_l - d|  with the leader's truth sample nearest in time
 // The final summaries come from common/metrics.hpp over the whole recording.
