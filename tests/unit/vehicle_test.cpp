@@ -26,7 +26,7 @@ Vec6 RandomNu(std::mt19937_64& rng, double scale) {
 
 TEST(VehicleTest, MassMatrixMatchesPresteroTable) {
   const VehicleModel m(Remus());
-  // The M printed in vehicles/remus100_prestero.md (4 significant digits there).
+  // M = M_RB + M_A worked out by hand from the coefficients (docs/paper.md item 15).
   EXPECT_NEAR(m.M()(0, 0), 31.4091, 1e-3);
   EXPECT_NEAR(m.M()(1, 1), 65.9791, 1e-3);
   EXPECT_NEAR(m.M()(0, 4), 0.5974, 1e-4);

@@ -1,7 +1,7 @@
 # A zero moment of inertia.
 # REMUS 100 as modelled by T. Prestero, "Verification of a six-degree of freedom simulation
 # model for the REMUS autonomous underwater vehicle", MIT/WHOI MS thesis, 2001.
-# Sources (values compared across all four, see shared vehicles/remus100_prestero.md):
+# Sources (values compared across all four, docs/paper.md item 15):
 #   [S1] ArizaWilmerUTAS/Path-Following REMUS.m
 #   [S2] Psarhadi/AUV-Autonomous-Underwater-Vehicle-Six-DOF-Simulation AUV_model.py
 #   [S3] public REMUS.M vehicle simulator, labelled with Prestero tables A.3-A.4, C.1-C.10
