@@ -1,21 +1,15 @@
 #include "common/channel/link_profile.hpp"
 
-#include <yaml-cpp/yaml.h>
-
-#include <algorithm>
-#include <array>
-#include <charconv>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <initializer_list>
-#include <optional>
 #include <sstream>
-#include <system_error>
-#include <utility>
+
+#include "common/channel/profile_reader.hpp"
 
 namespace auvsim::channel {
 namespace {
+
+using namespace detail;  // NOLINT(google-build-using-namespace): the shared reader
 
 constexpr std::array<std::pair<std::string_view, JitterModel>, 4> kJitterNames = {{
     {"none", JitterModel::kNone},
@@ -33,276 +27,6 @@ constexpr std::array<std::pair<std::string_view, Modulation>, 3> kModulationName
     {"qpsk", Modulation::kQpsk},
     {"bfsk", Modulation::kBfsk},
 }};
-
-template <class E, std::size_t N>
-std::string_view NameOf(const std::array<std::pair<std::string_view, E>, N>& names, E value) {
-  for (const auto& [name, v] : names) {
-    if (v == value) return name;
-  }
-  return "?";
-}
-
-template <class E, std::size_t N>
-std::string NameList(const std::array<std::pair<std::string_view, E>, N>& names) {
-  std::string out;
-  for (const auto& [name, v] : names) {
-    if (!out.empty()) out += ", ";
-    out += name;
-  }
-  return out;
-}
-
-/// Shortest text that reads back to the same double.
-std::string FormatDouble(double x) {
-  std::array<char, 64> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), x);
-  return {buf.data(), res.ptr};
-}
-
-std::string Join(const std::string& parent, std::string_view key) {
-  if (parent.empty()) return std::string(key);
-  return parent + "." + std::string(key);
-}
-
-std::string Index(const std::string& parent, std::size_t i) {
-  return parent + "[" + std::to_string(i) + "]";
-}
-
-int LineOf(const YAML::Node& node) {
-  if (!node.IsDefined()) return 0;
-  const YAML::Mark mark = node.Mark();
-  return mark.line >= 0 ? mark.line + 1 : 0;
-}
-
-std::string Describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Map:
-      return "a map";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Null:
-      return "nothing";
-    case YAML::NodeType::Scalar:
-      return node.Tag() == "!" ? "the string \"" + node.Scalar() + "\"" : "'" + node.Scalar() + "'";
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "nothing";
-}
-
-/// A map's entries in file order, so each key's own node (and line) stays at hand.
-struct Field {
-  std::string key;
-  YAML::Node key_node;
-  YAML::Node value;
-};
-
-struct MapView {
-  YAML::Node node;
-  std::vector<Field> fields;
-
-  [[nodiscard]] const Field* Find(std::string_view key) const {
-    for (const auto& f : fields) {
-      if (f.key == key) return &f;
-    }
-    return nullptr;
-  }
-};
-
-enum class Bound { kAny, kNonNegative, kPositive, kUnitClosed, kUnitOpen };
-
-/// Reads values out of a YAML tree and collects every problem instead of stopping at the first.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  void Add(int line, const std::string& path, std::string message) {
-    issues_.push_back(ProfileIssue{file_, path, line, std::move(message)});
-  }
-  void Add(const YAML::Node& at, const std::string& path, std::string message) {
-    Add(LineOf(at), path, std::move(message));
-  }
-  [[nodiscard]] const std::vector<ProfileIssue>& issues() const { return issues_; }
-
-  std::optional<MapView> Map(const YAML::Node& node, const std::string& path) {
-    if (!node.IsMap()) {
-      Add(node, path, "expected a map of keys, got " + Describe(node));
-      return std::nullopt;
-    }
-    MapView view{node, {}};
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const YAML::Node key = it->first;
-      if (!key.IsScalar()) {
-        Add(key, path, "keys must be plain names, got " + Describe(key));
-        continue;
-      }
-      if (view.Find(key.Scalar()) != nullptr) {
-        Add(key, Join(path, key.Scalar()), "duplicate key '" + key.Scalar() + "'");
-        continue;
-      }
-      view.fields.push_back(Field{key.Scalar(), key, it->second});
-    }
-    return view;
-  }
-
-  void AllowOnly(const MapView& m, const std::string& path,
-                 std::initializer_list<std::string_view> allowed) {
-    for (const auto& f : m.fields) {
-      if (std::find(allowed.begin(), allowed.end(), f.key) != allowed.end()) continue;
-      std::string list;
-      for (const auto a : allowed) {
-        if (!list.empty()) list += ", ";
-        list += a;
-      }
-      Add(f.key_node, Join(path, f.key), "unknown key '" + f.key + "' (allowed: " + list + ")");
-    }
-  }
-
-  /// Issues for keys that exist but do not apply, e.g. to the chosen model.
-  void NotApplicable(const MapView& m, const std::string& path,
-                     std::initializer_list<std::string_view> keys, const std::string& why) {
-    for (const auto k : keys) {
-      if (const Field* f = m.Find(k)) {
-        Add(f->key_node, Join(path, k), "key '" + f->key + "' does not apply to " + why);
-      }
-    }
-  }
-
-  bool Require(const MapView& m, std::string_view key, const std::string& path,
-               const std::string& why) {
-    if (m.Find(key) != nullptr) return true;
-    Add(m.node, Join(path, key), "missing key '" + std::string(key) + "'" + why);
-    return false;
-  }
-
-  bool Number(const MapView& m, std::string_view key, const std::string& path, double& out,
-              Bound bound = Bound::kAny) {
-    const Field* f = m.Find(key);
-    if (f == nullptr) return false;
-    return NumberAt(f->value, Join(path, key), out, bound);
-  }
-
-  /// Reads the number `v` whose full key path is `p`.
-  bool NumberAt(const YAML::Node& v, const std::string& p, double& out, Bound bound) {
-    double x = 0.0;
-    bool ok = v.IsScalar() && v.Tag() != "!";
-    if (ok) {
-      try {
-        x = v.as<double>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok) {
-      Add(v, p, "expected a number, got " + Describe(v));
-      return false;
-    }
-    if (!std::isfinite(x)) {
-      Add(v, p, "must be a finite number, got " + v.Scalar());
-      return false;
-    }
-    const char* rule = nullptr;
-    switch (bound) {
-      case Bound::kAny:
-        break;
-      case Bound::kNonNegative:
-        if (x < 0.0) rule = "must be >= 0";
-        break;
-      case Bound::kPositive:
-        if (x <= 0.0) rule = "must be > 0";
-        break;
-      case Bound::kUnitClosed:
-        if (x < 0.0 || x > 1.0) rule = "must be in [0, 1]";
-        break;
-      case Bound::kUnitOpen:
-        if (x < 0.0 || x >= 1.0) rule = "must be in [0, 1)";
-        break;
-    }
-    if (rule != nullptr) {
-      Add(v, p, std::string(rule) + ", got " + FormatDouble(x));
-      return false;
-    }
-    out = x;
-    return true;
-  }
-
-  bool Integer(const MapView& m, std::string_view key, const std::string& path, int& out,
-               int min_value) {
-    const Field* f = m.Find(key);
-    if (f == nullptr) return false;
-    const std::string p = Join(path, key);
-    const YAML::Node& v = f->value;
-    int x = 0;
-    bool ok = v.IsScalar() && v.Tag() != "!";
-    if (ok) {
-      const std::string& s = v.Scalar();
-      const auto res = std::from_chars(s.data(), s.data() + s.size(), x);
-      ok = res.ec == std::errc() && res.ptr == s.data() + s.size();
-    }
-    if (!ok) {
-      Add(v, p, "expected an integer, got " + Describe(v));
-      return false;
-    }
-    if (x < min_value) {
-      Add(v, p, "must be >= " + std::to_string(min_value) + ", got " + std::to_string(x));
-      return false;
-    }
-    out = x;
-    return true;
-  }
-
-  bool Bool(const MapView& m, std::string_view key, const std::string& path, bool& out) {
-    const Field* f = m.Find(key);
-    if (f == nullptr) return false;
-    const YAML::Node& v = f->value;
-    bool ok = v.IsScalar() && v.Tag() != "!";
-    bool x = false;
-    if (ok) {
-      try {
-        x = v.as<bool>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok) {
-      Add(v, Join(path, key), "expected true or false, got " + Describe(v));
-      return false;
-    }
-    out = x;
-    return true;
-  }
-
-  bool String(const MapView& m, std::string_view key, const std::string& path, std::string& out) {
-    const Field* f = m.Find(key);
-    if (f == nullptr) return false;
-    if (!f->value.IsScalar()) {
-      Add(f->value, Join(path, key), "expected a text, got " + Describe(f->value));
-      return false;
-    }
-    out = f->value.Scalar();
-    return true;
-  }
-
-  template <class E, std::size_t N>
-  bool Enum(const MapView& m, std::string_view key, const std::string& path, E& out,
-            const std::array<std::pair<std::string_view, E>, N>& names, std::string_view what) {
-    std::string s;
-    if (!String(m, key, path, s)) return false;
-    for (const auto& [name, value] : names) {
-      if (name == s) {
-        out = value;
-        return true;
-      }
-    }
-    Add(m.Find(key)->value, Join(path, key),
-        "unknown " + std::string(what) + " '" + s + "' (expected one of: " + NameList(names) + ")");
-    return false;
-  }
-
- private:
-  std::string file_;
-  std::vector<ProfileIssue> issues_;
-};
 
 void ParseJitter(Reader& r, const YAML::Node& node, const std::string& path, JitterSpec& j) {
   const auto m = r.Map(node, path);
@@ -507,10 +231,10 @@ LinkProfile ParseRoot(Reader& r, const YAML::Node& root, const std::string& path
   p.name = std::filesystem::path(display_name).stem().string();
   const auto m = r.Map(root, path);
   if (!m) return p;
-  r.AllowOnly(
-      *m, path,
-      {"name", "description", "latency_ms", "propagation", "sound_speed_mps", "jitter", "reorder",
-       "modem", "loss", "range_loss", "blackouts", "duplicate", "corrupt_probability", "physics"});
+  r.AllowOnly(*m, path,
+              {"name", "description", "latency_ms", "propagation", "sound_speed_mps", "jitter",
+               "reorder", "modem", "loss", "range_loss", "blackouts", "duplicate",
+               "corrupt_probability", "physics", "medium", "mac"});
   if (r.String(*m, "name", path, p.name) && p.name.empty()) {
     r.Add(m->Find("name")->value, Join(path, "name"), "must not be empty");
   }
@@ -548,6 +272,7 @@ LinkProfile ParseRoot(Reader& r, const YAML::Node& root, const std::string& path
             "the physics model needs a modem block (bit_rate_bps, packet_bytes)");
     }
   }
+  ParseMediumBlocks(r, *m, path, p);
   return p;
 }
 
@@ -754,6 +479,7 @@ std::string LinkProfileToYaml(const LinkProfile& p) {
       << "\n  wind_mps: " << FormatDouble(f.wind_mps)
       << "\n  modulation: " << ModulationName(f.modulation) << "\n";
   }
+  o << MediumBlocksToYaml(p);
   return o.str();
 }
 

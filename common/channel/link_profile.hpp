@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/channel/medium_spec.hpp"
 #include "common/channel/physics.hpp"
 
 namespace YAML {
@@ -107,6 +108,12 @@ struct LinkProfile {
   bool physics_enabled = false;  // the `physics:` block is present
   PhysicsSpec physics;
 
+  // The shared broadcast medium (`medium:` and `mac:` blocks; medium.hpp). When present, every
+  // vehicle has one half-duplex modem on one channel, instead of one pipe per directed link;
+  // the loss / blackout / range-table keys above then apply on top, per directed link.
+  MediumSpec medium;
+  MacSpec mac;
+
   bool operator==(const LinkProfile&) const = default;
 };
 
@@ -122,6 +129,10 @@ double PacketErrorRate(const LinkProfile& profile, double range_m);
 /// Range (m) at which the physics PER equals `per` (see physics.hpp). Requires physics and
 /// a modem; throws std::invalid_argument otherwise.
 double RangeAtPer(const LinkProfile& profile, double per = 0.5);
+
+/// Time on the air of one packet on the shared medium: preamble + (payload + header) bits /
+/// bit rate + transmit delay (0 without a modem).
+double MediumAirtimeS(const LinkProfile& profile);
 
 struct ProfileIssue {
   std::string file;      // as given to the loader (display name)
@@ -162,6 +173,11 @@ std::filesystem::path ResolveProfile(const std::string& name_or_path,
 /// The profile as YAML text that ParseLinkProfile reads back to an equal profile (for the
 /// run directory's resolved scenario and for link_command payloads).
 std::string LinkProfileToYaml(const LinkProfile& profile);
+
+/// The checks of a medium profile that need the scenario's vehicles: every TDMA slot owner is
+/// one of `vehicle_ids` (a vehicle may own no slot: it never sends). Empty: the profile fits.
+std::vector<ProfileIssue> CheckMediumVehicles(const LinkProfile& profile,
+                                              const std::vector<int>& vehicle_ids);
 
 /// Enum names as written in profile files.
 std::string_view JitterModelName(JitterModel model);
