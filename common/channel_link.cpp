@@ -1,8 +1,10 @@
 #include "common/channel_link.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 #include "common/channel/rng.hpp"
@@ -34,6 +36,96 @@ void ChannelLink::Deliver(double t, const DeliverFn& deliver) {
 
 double ChannelLink::NextDeliveryTime() const {
   return scheduler_.NextTime().value_or(std::numeric_limits<double>::infinity());
+}
+
+namespace {
+
+std::vector<std::pair<int, int>> LeaderLinks(const Scenario& sc) {
+  std::vector<std::pair<int, int>> out;
+  for (const LinkKey& k : ScenarioLinks(sc)) out.emplace_back(k.src, k.dst);
+  return out;
+}
+
+std::vector<int> VehicleIds(const Scenario& sc) {
+  std::vector<int> ids;
+  for (const VehicleSpec& v : sc.vehicles) ids.push_back(v.id);
+  return ids;
+}
+
+std::map<std::string, std::uint64_t> ByOutcome(const channel::OutcomeCounts& c) {
+  std::map<std::string, std::uint64_t> out;
+  for (std::size_t k = 0; k < channel::kOutcomeCount; ++k) {
+    out[std::string(channel::OutcomeName(static_cast<channel::Outcome>(k)))] = c[k];
+  }
+  return out;
+}
+
+}  // namespace
+
+MediumChannel::MediumChannel(const channel::LinkProfile& profile, const Scenario& scenario)
+    : medium_(profile, VehicleIds(scenario), LeaderLinks(scenario), scenario.seed) {}
+
+std::string MediumChannel::Apply(const LinkProfileChange& change) {
+  const channel::LinkProfile& p = *change.profile;
+  if (p.medium.present && !(p == medium_.profile())) {
+    const std::vector<channel::ProfileIssue> issues = medium_.SetProfile(p);
+    if (!issues.empty()) return channel::ProfileError(issues).what();
+  }
+  medium_.SetLinkOverlay(change.key.src, change.key.dst, p);
+  return "";
+}
+
+LinkCounters MediumChannel::Counters(int src, int dst) const {
+  const channel::PairCounters& pc = medium_.pair(src, dst);
+  LinkCounters c;
+  c.sent = medium_.node(src).emissions;
+  c.delivered = pc.due;
+  for (std::size_t k = 0; k < channel::kOutcomeCount; ++k) {
+    const auto o = static_cast<channel::Outcome>(k);
+    if (o == channel::Outcome::kDelivered) continue;
+    c.dropped_by_reason[std::string(channel::OutcomeName(o))] = pc.outcomes[k];
+    c.dropped += pc.outcomes[k];
+  }
+  c.in_flight = c.sent - std::min(c.sent, c.delivered + c.dropped);
+  if (medium_.listens(src, dst)) {
+    const channel::DelayHistogram& d = medium_.delay(src, dst);
+    c.delay_mean_s = d.mean();
+    c.delay_p50_s = d.Quantile(0.5);
+    c.delay_p99_s = d.Quantile(0.99);
+    c.delay_max_s = d.max();
+  }
+  return c;
+}
+
+MediumRecord MediumChannel::Record() const {
+  MediumRecord r;
+  r.present = true;
+  const channel::LinkProfile& p = medium_.profile();
+  r.profile = p.name;
+  r.mac = channel::MacTypeName(p.mac.type);
+  r.mode = channel::MediumModeName(p.medium.mode);
+  r.airtime_s = medium_.airtime_s();
+  r.cycle_s = medium_.mac().type() == channel::MacType::kTdma ? medium_.mac().cycle_s()
+                                                              : medium_.mac().slot_s();
+  for (const int id : medium_.node_ids()) {
+    const channel::NodeCounters& n = medium_.node(id);
+    MediumNodeRecord nr;
+    nr.id = id;
+    nr.sender = {{"offered", n.offered},     {"replaced", n.replaced},
+                 {"mac_busy", n.mac_busy},   {"no_fit", n.no_fit},
+                 {"deferred", n.deferred},   {"waited", n.waited},
+                 {"emissions", n.emissions}, {"aborted_receptions", n.aborted_receptions}};
+    nr.airtime_s = n.airtime_s;
+    nr.received = ByOutcome(n.received);
+    nr.overheard = n.overheard;
+    r.nodes.push_back(std::move(nr));
+    for (const int dst : medium_.node_ids()) {
+      if (dst == id || medium_.pair(id, dst).Total() == 0) continue;
+      r.pairs.push_back(MediumPairRecord{id, dst, medium_.listens(id, dst),
+                                         ByOutcome(medium_.pair(id, dst).outcomes)});
+    }
+  }
+  return r;
 }
 
 LinkCounters ToLinkCounters(const channel::LinkCounters& c) {

@@ -8,7 +8,10 @@
 
 #include "common/channel/delivery_scheduler.hpp"
 #include "common/channel/link_model.hpp"
+#include "common/channel/medium.hpp"
 #include "common/link.hpp"
+#include "common/link_schedule.hpp"
+#include "common/run_record.hpp"
 #include "common/scenario.hpp"
 
 namespace auvsim {
@@ -30,6 +33,35 @@ class ChannelLink final : public Link {
   int dst_;
   channel::LinkModel model_;
   channel::DeliveryScheduler scheduler_;
+};
+
+/// The shared acoustic medium of a scenario (channel/medium.hpp): every vehicle is a node, in
+/// scenario order, and listens to its leader. Used by the in-process engine; the link emulator
+/// can drive it the same way (Offer on each input sample, Advance with the true positions).
+class MediumChannel {
+ public:
+  /// Throws channel::ProfileError when the profile does not fit the scenario's vehicles.
+  MediumChannel(const channel::LinkProfile& profile, const Scenario& scenario);
+
+  void Offer(const PositionSample& s, double t) { medium_.Offer(s.src, s, t); }
+  std::vector<channel::MediumDelivery> Advance(double t, const std::vector<Vec3>& positions) {
+    return medium_.Advance(t, positions);
+  }
+
+  /// Applies a live profile change of one directed link: a profile with a medium block switches
+  /// the medium (and MAC) for everyone; any profile's loss / blackouts / range table apply on
+  /// top on that link. Returns why it was refused (the medium then stays as it was), or empty.
+  std::string Apply(const LinkProfileChange& change);
+
+  /// The pipe-style counters of the directed link src -> dst: sent = src's emissions,
+  /// delivered = handed over, dropped by outcome, delay of the deliveries.
+  [[nodiscard]] LinkCounters Counters(int src, int dst) const;
+  /// Every counter of the medium, for summary.json.
+  [[nodiscard]] MediumRecord Record() const;
+  [[nodiscard]] const channel::Medium& medium() const { return medium_; }
+
+ private:
+  channel::Medium medium_;
 };
 
 /// Converts the channel model's counters to the run record's (reason names as strings).

@@ -20,15 +20,20 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
   }
   const bool scheduled = !continuous_ && !scenario_.link_schedule.empty();
   if (!options_.make_link && !continuous_ &&
-      (scenario_.communication.link_profile != "ideal" || scheduled)) {
+      (options_.profile || scenario_.communication.link_profile != "ideal" || scheduled)) {
     // The scenario's channel, the same model and per-link seeds the link emulator uses.
-    const channel::LinkProfile profile = scenario_.communication.link_profile == "ideal"
+    const channel::LinkProfile profile = options_.profile ? *options_.profile
+                                         : scenario_.communication.link_profile == "ideal"
                                              ? channel::IdealProfile()
                                              : LoadScenarioProfile(scenario_);
-    const std::uint64_t seed = scenario_.seed;
-    options_.make_link = [profile, seed](int src, int dst) -> std::unique_ptr<Link> {
-      return std::make_unique<ChannelLink>(profile, seed, src, dst);
-    };
+    if (profile.medium.present) {
+      medium_ = std::make_unique<MediumChannel>(profile, scenario_);
+    } else {
+      const std::uint64_t seed = scenario_.seed;
+      options_.make_link = [profile, seed](int src, int dst) -> std::unique_ptr<Link> {
+        return std::make_unique<ChannelLink>(profile, seed, src, dst);
+      };
+    }
   }
   leader_index_.assign(n, -1);
   links_.resize(n);
@@ -44,6 +49,7 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
     if (leader_index_[i] < 0) {
       throw std::invalid_argument("vehicle " + std::to_string(spec.id) + ": unknown leader");
     }
+    if (medium_) continue;  // the medium carries every leader's frames
     links_[i] = options_.make_link ? options_.make_link(*spec.leader, spec.id)
                                    : std::make_unique<IdealLink>();
   }
@@ -52,14 +58,15 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
     // ScenarioLinks order (vehicle order).
     std::vector<LinkKey> keys;
     for (std::size_t i = 0; i < n; ++i) {
-      if (!links_[i]) continue;
+      if (!links_[i] && !(medium_ && leader_index_[i] >= 0)) continue;
       keys.push_back({*scenario_.vehicles[i].leader, scenario_.vehicles[i].id});
       schedule_vehicle_.push_back(i);
     }
     const auto* first =
         keys.empty() ? nullptr : dynamic_cast<ChannelLink*>(links_[schedule_vehicle_[0]].get());
-    channel::LinkProfile base =
-        first != nullptr ? first->model().profile() : channel::IdealProfile();
+    channel::LinkProfile base = medium_            ? medium_->medium().profile()
+                                : first != nullptr ? first->model().profile()
+                                                   : channel::IdealProfile();
     schedule_ = std::make_unique<LinkScheduler>(std::move(keys), std::move(base));
     schedule_->AddScenarioSchedule(scenario_);
   }
@@ -80,6 +87,19 @@ Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
 void Engine::ApplySchedule() {
   if (!schedule_) return;
   for (const LinkProfileChange& c : schedule_->Advance(t_)) {
+    if (medium_) {
+      const std::string refused = medium_->Apply(c);
+      events_.push_back(refused.empty()
+                            ? RunEvent{c.t, "link_profile", c.Describe()}
+                            : RunEvent{c.t, "link_profile_refused", c.Describe() + ": " + refused});
+      continue;
+    }
+    if (c.profile->medium.present) {  // the pipes cannot become one shared channel mid-run
+      events_.push_back(RunEvent{c.t, "link_profile_refused",
+                                 c.Describe() + ": a shared-medium profile needs the run to "
+                                                "start on one (communication.link_profile)"});
+      continue;
+    }
     auto* link = dynamic_cast<ChannelLink*>(links_[schedule_vehicle_[c.link]].get());
     if (link == nullptr) continue;  // a custom factory's link: profiles do not apply
     link->SetProfile(*c.profile);
@@ -96,6 +116,10 @@ void Engine::Exchange() {
   const bool send = t_ + 1e-9 >= static_cast<double>(next_send_step_) * period;
   if (send) {
     while (static_cast<double>(next_send_step_) * period <= t_ + 1e-9) ++next_send_step_;
+  }
+  if (medium_) {
+    ExchangeMedium(send);
+    return;
   }
   for (std::size_t i = 0; i < n; ++i) {
     const int li = leader_index_[i];
@@ -116,6 +140,27 @@ void Engine::Exchange() {
   }
   if (send) {
     for (std::size_t i = 0; i < n; ++i) ++seq_[i];
+  }
+}
+
+void Engine::ExchangeMedium(bool send) {
+  const std::size_t n = agents_.size();
+  positions_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    positions_[i] = x_[i].segment<3>(0);
+    if (!send) continue;
+    // Every vehicle broadcasts its position (its followers listen, the others overhear).
+    PositionSample s;
+    s.src = agents_[i]->id();
+    s.seq = ++seq_[i];
+    s.t_tx = t_;
+    s.p_N = positions_[i];
+    medium_->Offer(s, t_);
+  }
+  for (const channel::MediumDelivery& d : medium_->Advance(t_, positions_)) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (agents_[i]->id() == d.dst) inputs_[i].Offer(d.sample, t_);
+    }
   }
 }
 
@@ -211,12 +256,13 @@ RunRecord Engine::Run() {
     rec.diverged = true;
     rec.failure = failure_;
   }
+  if (medium_) rec.medium = medium_->Record();
   for (std::size_t i = 0; i < agents_.size(); ++i) {
-    if (!links_[i]) continue;
+    if (leader_index_[i] < 0 || (!links_[i] && !medium_)) continue;
     LinkRecord lr;
     lr.src = scenario_.vehicles[static_cast<std::size_t>(leader_index_[i])].id;
     lr.dst = agents_[i]->id();
-    lr.counters = links_[i]->counters();
+    lr.counters = medium_ ? medium_->Counters(lr.src, lr.dst) : links_[i]->counters();
     lr.delay_mean_s = lr.counters.delay_mean_s;
     lr.delay_p50_s = lr.counters.delay_p50_s;
     lr.delay_p99_s = lr.counters.delay_p99_s;

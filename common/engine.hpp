@@ -8,9 +8,11 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "common/agent.hpp"
+#include "common/channel_link.hpp"
 #include "common/leader_input.hpp"
 #include "common/link.hpp"
 #include "common/link_schedule.hpp"
@@ -23,7 +25,10 @@ namespace auvsim {
 using LinkFactory = std::function<std::unique_ptr<Link>(int src, int dst)>;
 
 struct EngineOptions {
-  LinkFactory make_link;                      // empty: IdealLink
+  LinkFactory make_link;  // empty: IdealLink
+  // The channel to run instead of the scenario's link_profile (when make_link is empty); a
+  // profile with a medium block runs the shared medium.
+  std::optional<channel::LinkProfile> profile;
   bool record = true;                         // fill the RunRecord at scenario.record_hz
   std::function<void(double t)> on_progress;  // called about once per simulated second
   double max_speed_mps = 100.0;               // beyond this a vehicle counts as diverged
@@ -48,8 +53,9 @@ class Engine {
   [[nodiscard]] const std::vector<RunEvent>& events() const { return events_; }
 
  private:
-  void Exchange();       // sampled mode: send due samples, deliver due ones
-  void ApplySchedule();  // sampled mode: switch link profiles (link_schedule)
+  void Exchange();                 // sampled mode: send due samples, deliver due ones
+  void ApplySchedule();            // sampled mode: switch link profiles (link_schedule)
+  void ExchangeMedium(bool send);  // the shared medium: offer every vehicle, hand over
   void Record(RunRecord& rec) const;
   [[nodiscard]] Vec3 LeaderPositionAt(std::size_t i, double t,
                                       const std::vector<AgentVector>& stage) const;
@@ -62,6 +68,9 @@ class Engine {
   std::vector<int> leader_index_;  // index of each vehicle's leader, -1 for the global leader
   std::vector<LeaderInput> inputs_;
   std::vector<std::unique_ptr<Link>> links_;  // links_[i]: leader(i) -> i, null for the leader
+  // The shared medium (a profile with a `medium:` block): then links_ are all null.
+  std::unique_ptr<MediumChannel> medium_;
+  std::vector<Vec3> positions_;  // medium: true positions, vehicle order
   std::vector<std::uint32_t> seq_;
   // The scenario's link_schedule over the ChannelLinks (empty when there is none).
   std::unique_ptr<LinkScheduler> schedule_;

@@ -32,6 +32,34 @@ json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 json Num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
+/// The shared medium's counters (absent: null). Per node: as sender (MAC, modem) and receiver;
+/// per directed pair: every outcome; `update_interval_s`: simulated time per delivery on each
+/// listened pair (the per-follower update interval).
+json Medium(const MediumRecord& m, const RunRecord& rec) {
+  if (!m.present) return nullptr;
+  json nodes = json::array();
+  for (const MediumNodeRecord& n : m.nodes) {
+    json sender(n.sender);
+    sender["airtime_s"] = n.airtime_s;
+    nodes.push_back(
+        {{"id", n.id}, {"sender", sender}, {"received", n.received}, {"overheard", n.overheard}});
+  }
+  const double simulated = rec.t.empty() ? 0.0 : rec.t.back();
+  json pairs = json::array();
+  for (const MediumPairRecord& p : m.pairs) {
+    json jp{{"src", p.src}, {"dst", p.dst}, {"listened", p.listened}, {"outcomes", p.outcomes}};
+    if (p.listened) {
+      const auto it = p.outcomes.find("delivered");
+      const double n = it == p.outcomes.end() ? 0.0 : static_cast<double>(it->second);
+      jp["update_interval_s"] = n > 0.0 ? json(simulated / n) : json(nullptr);
+    }
+    pairs.push_back(jp);
+  }
+  return json{
+      {"profile", m.profile}, {"mac", m.mac},   {"mode", m.mode}, {"airtime_s", m.airtime_s},
+      {"cycle_s", m.cycle_s}, {"nodes", nodes}, {"pairs", pairs}};
+}
+
 json Stats(const ErrorStats& s) {
   return json{{"rms_m", Num(s.rms)},
               {"p95_m", Num(s.p95)},
@@ -155,6 +183,7 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
                      {"dropped_by_reason", reasons}});
   }
   j["links"] = links;
+  j["medium"] = Medium(rec.medium, rec);
   json events = json::array();
   for (const RunEvent& e : rec.events)
     events.push_back({{"t", e.t}, {"kind", e.kind}, {"text", e.text}});

@@ -31,6 +31,34 @@ struct LinkRecord {
   double delay_mean_s = 0.0, delay_p50_s = 0.0, delay_p99_s = 0.0, delay_max_s = 0.0;
 };
 
+/// The shared acoustic medium of a run (profiles with a `medium:` block;
+/// common/channel/medium.hpp), its counters by name: outcomes are those of channel::OutcomeName.
+struct MediumNodeRecord {
+  int id = 0;
+  std::map<std::string, std::uint64_t> sender;    // offered, replaced, mac_busy, no_fit, ...
+  double airtime_s = 0.0;                         // time on the air, each emission counted once
+  std::map<std::string, std::uint64_t> received;  // outcome -> arrivals at this node
+  std::uint64_t overheard = 0;  // decoded from a vehicle it does not listen to: discarded
+};
+
+struct MediumPairRecord {
+  int src = 0;
+  int dst = 0;
+  bool listened = false;  // dst's leader is src (the frames it uses)
+  std::map<std::string, std::uint64_t> outcomes;
+};
+
+struct MediumRecord {
+  bool present = false;
+  std::string profile;  // the profile the medium ran at the end of the run
+  std::string mac;      // tdma, aloha, slotted_aloha, csma
+  std::string mode;     // physics, protocol
+  double airtime_s = 0.0;
+  double cycle_s = 0.0;  // TDMA cycle / slot length; 0 for unslotted MACs
+  std::vector<MediumNodeRecord> nodes;
+  std::vector<MediumPairRecord> pairs;  // every directed pair that saw an emission
+};
+
 /// A timed event worth showing on plots (degradation start/end, process death, ...).
 struct RunEvent {
   double t = 0.0;
@@ -43,6 +71,7 @@ struct RunRecord {
   std::vector<double> t;                    // sample times (s)
   std::vector<std::vector<TruthRow>> rows;  // rows[k][i]: vehicle ids[i] at t[k]
   std::vector<LinkRecord> links;
+  MediumRecord medium;  // present: the links' counters are views of the shared medium
   std::vector<RunEvent> events;
   bool complete = true;  // false: the run ended early (killed, diverged, stopped)
   bool diverged = false;

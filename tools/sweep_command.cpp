@@ -121,6 +121,11 @@ void AddSweepCommand(CLI::App& app, SweepOptions& o) {
               "a time from the baseline)");
   s->add_flag("--grid-limit-free", o.grid_limit_free,
               "Allow more than 10000 runs (the default cap)");
+  s->add_option("--medium", o.medium,
+                "Shared-medium profiles P1,P2,... (docs/medium): sweep them instead of the axes");
+  s->add_option("--vehicles", o.vehicles, "With --medium: vehicles sharing the channel, N1,N2,...");
+  s->add_option("--slot-s", o.slot_s,
+                "With --medium: TDMA / slotted-ALOHA slot lengths (s), S1,...");
   s->add_option("--jobs", o.jobs, "Worker threads (default 2)");
   s->add_option("--out", o.out, "Output directory (default runs/<timestamp>-sweep-<scenario>)");
   s->add_flag("--plot", o.plot, "Also write plots/sweep_<axis>.png (Python 3 + matplotlib)");
@@ -128,6 +133,7 @@ void AddSweepCommand(CLI::App& app, SweepOptions& o) {
 }
 
 int RunSweepCommand(const SweepOptions& o) {
+  if (!o.medium.empty()) return RunMediumSweepCommand(o);
   Scenario loaded;
   try {
     loaded = LoadScenario(o.scenario);

@@ -34,10 +34,17 @@ struct SweepOptions {
   std::string out;
   bool plot = false;
   bool quiet = false;
+  // The shared-medium sweep (tools/medium_sweep_command.cpp): comma lists; --medium selects it.
+  std::string medium;    // medium profiles
+  std::string vehicles;  // vehicles sharing the channel
+  std::string slot_s;    // TDMA / slotted-ALOHA slot lengths (s)
 };
 
 void AddSweepCommand(CLI::App& app, SweepOptions& options);
 int RunSweepCommand(const SweepOptions& options);
+/// `auvsim sweep SCENARIO --medium P1,P2 [--vehicles N,..] [--slot-s S,..]`
+/// (common/medium_sweep.hpp).
+int RunMediumSweepCommand(const SweepOptions& options);
 
 /// Runs body(i) for i in [0, n) on `jobs` worker threads (at least one, at most n). Each index
 /// runs exactly once; the caller writes results by index, so the outcome does not depend on

@@ -1,0 +1,144 @@
+// The in-process engine on the shared medium (common/engine.cpp, common/channel_link.hpp): the
+// paper's formation on a TDMA preset gets one leader frame per cycle, the fates are the same
+// for the same seed, and live changes (a blackout on one link, a MAC switch, a refused profile)
+// act on the running medium.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "common/channel/link_profile.hpp"
+#include "common/config.hpp"
+#include "common/engine.hpp"
+
+namespace auvsim {
+namespace {
+
+const std::string kRoot = AUVSIM_SOURCE_DIR;
+
+Scenario Paper(double duration_s) {
+  Scenario sc = LoadScenario(kRoot + "/deploy/scenarios/paper_prism.yaml");
+  sc.communication.mode = CommunicationSpec::Mode::kSampled;
+  sc.communication.rate_hz = 10.0;
+  sc.duration_s = duration_s;
+  return sc;
+}
+
+channel::LinkProfile Preset(const std::string& name) {
+  return channel::LoadLinkProfile(kRoot + "/deploy/profiles/" + name + ".yaml");
+}
+
+RunRecord RunWith(const Scenario& sc, const channel::LinkProfile& profile) {
+  EngineOptions eo;
+  eo.profile = profile;
+  eo.record = false;
+  Engine engine(sc, eo);
+  return engine.Run();
+}
+
+const LinkRecord& LinkOf(const RunRecord& rec, int src, int dst) {
+  for (const LinkRecord& l : rec.links) {
+    if (l.src == src && l.dst == dst) return l;
+  }
+  throw std::runtime_error("no link");
+}
+
+TEST(EngineMedium, TdmaGivesEachFollowerOneFramePerCycle) {
+  const Scenario sc = Paper(100.0);
+  const RunRecord rec = RunWith(sc, Preset("medium_tdma_evologics"));
+  ASSERT_TRUE(rec.medium.present);
+  EXPECT_EQ(rec.medium.mac, "tdma");
+  const double cycle = 6 * (0.5 + 500.0 / 1500.0);  // one slot per vehicle: 5.0 s
+  EXPECT_NEAR(rec.medium.cycle_s, cycle, 1e-12);
+  for (const LinkRecord& l : rec.links) {
+    // Vehicle k's slot starts at (k - 1) x 0.833 s in each 5 s cycle: 20 frames in 100 s, all
+    // decoded (the formation spans ~30 m: no collision, no noise loss at 180 dB).
+    EXPECT_EQ(l.counters.sent, 20U) << l.src << "-" << l.dst;
+    EXPECT_GE(l.counters.delivered, 19U) << l.src << "-" << l.dst;
+    EXPECT_EQ(l.counters.dropped, 0U) << l.src << "-" << l.dst;
+    // Delay = wait for the slot (< 0.1 s sample period) + 0.5 s airtime + 50 ms latency.
+    EXPECT_LT(l.counters.delay_max_s, 0.5 + 0.05 + 0.1 + 0.02 + 1e-9);
+  }
+  ASSERT_EQ(rec.medium.nodes.size(), 6U);
+  for (const MediumNodeRecord& n : rec.medium.nodes) {
+    EXPECT_EQ(n.sender.at("emissions"), 20U);
+    EXPECT_EQ(n.received.at("collision"), 0U);
+    // Every decoded frame not from its leader is overheard (the leader listens to nobody).
+    const std::uint64_t from_leader =
+        n.id == 1 ? 0U : LinkOf(rec, n.id - 1, n.id).counters.delivered;
+    EXPECT_EQ(n.overheard + from_leader, n.received.at("delivered"));
+  }
+}
+
+TEST(EngineMedium, SameSeedSameFatesAndStates) {
+  Scenario sc = Paper(60.0);
+  const channel::LinkProfile p = Preset("medium_aloha_evologics");
+  const RunRecord a = RunWith(sc, p);
+  const RunRecord b = RunWith(sc, p);
+  ASSERT_EQ(a.medium.pairs.size(), b.medium.pairs.size());
+  for (std::size_t i = 0; i < a.medium.pairs.size(); ++i) {
+    EXPECT_EQ(a.medium.pairs[i].outcomes, b.medium.pairs[i].outcomes);
+  }
+  std::uint64_t collisions = 0;
+  for (const MediumNodeRecord& n : a.medium.nodes) collisions += n.received.at("collision");
+  EXPECT_GT(collisions, 0U);  // ALOHA among 6 vehicles does collide
+  sc.seed = 2;
+  const RunRecord c = RunWith(sc, p);
+  bool differ = false;
+  for (std::size_t i = 0; i < a.medium.pairs.size() && i < c.medium.pairs.size(); ++i) {
+    differ = differ || a.medium.pairs[i].outcomes != c.medium.pairs[i].outcomes;
+  }
+  EXPECT_TRUE(differ);
+}
+
+LinkScheduleEntry Entry(double at, std::optional<double> duration, const std::string& links,
+                        const channel::LinkProfile& p) {
+  LinkScheduleEntry e;
+  e.at_s = at;
+  e.duration_s = duration;
+  e.links = links;
+  e.profile_yaml = channel::LinkProfileToYaml(p);
+  return e;
+}
+
+TEST(EngineMedium, LiveBlackoutOnOneLinkMacSwitchAndRefusedChange) {
+  Scenario sc = Paper(60.0);
+  const channel::LinkProfile tdma = Preset("medium_tdma_evologics");
+  channel::LinkProfile bad = channel::ParseLinkProfile(
+      channel::LinkProfileToYaml(tdma) + "  slots:\n    - {owner: 9, length_s: 1}\n", "bad.yaml");
+  sc.link_schedule.push_back(Entry(10.0, 20.0, "1-2", Preset("blackout")));
+  sc.link_schedule.push_back(Entry(35.0, std::nullopt, "all", bad));
+  sc.link_schedule.push_back(Entry(40.0, std::nullopt, "all", Preset("medium_csma_evologics")));
+  const RunRecord rec = RunWith(sc, tdma);
+  // 20 s of blackout on 1-2 = 4 cycles of frames lost on top of the medium; 2-3 untouched.
+  const auto& l12 = LinkOf(rec, 1, 2);
+  EXPECT_EQ(l12.counters.dropped_by_reason.at("link_loss"), 4U);
+  EXPECT_EQ(LinkOf(rec, 2, 3).counters.dropped_by_reason.at("link_loss"), 0U);
+  int refused = 0;
+  for (const RunEvent& e : rec.events) {
+    if (e.kind != "link_profile_refused") continue;
+    ++refused;
+    EXPECT_NE(e.text.find("slot owner 9 is not a vehicle"), std::string::npos) << e.text;
+  }
+  EXPECT_EQ(refused, 5);              // one per link of the "all" selection
+  EXPECT_EQ(rec.medium.mac, "csma");  // the later switch went through
+  // After the refusal (35-40 s) TDMA kept running: every vehicle still sent once per cycle.
+  for (const MediumNodeRecord& n : rec.medium.nodes) EXPECT_GE(n.sender.at("emissions"), 8U);
+}
+
+TEST(EngineMedium, SlotOwnerThatIsNoVehicleIsRefusedBeforeTheRun) {
+  const channel::LinkProfile tdma = Preset("medium_tdma_evologics");
+  const channel::LinkProfile bad = channel::ParseLinkProfile(
+      channel::LinkProfileToYaml(tdma) + "  slots:\n    - {owner: 9, length_s: 1}\n", "bad.yaml");
+  EngineOptions eo;
+  eo.profile = bad;
+  try {
+    Engine engine(Paper(10.0), eo);
+    FAIL() << "accepted";
+  } catch (const channel::ProfileError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mac.slots[0].owner"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace auvsim

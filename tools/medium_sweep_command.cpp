@@ -1,0 +1,140 @@
+// `auvsim sweep SCENARIO --medium P1,P2 [--vehicles N,...] [--slot-s S,...]`: the paper's
+// formation on shared acoustic media (common/medium_sweep.hpp), hold and predict side by side;
+// writes sweep_medium.csv and sweep_medium.md (the table) and prints the table.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "common/config.hpp"
+#include "common/link_schedule.hpp"
+#include "common/medium_sweep.hpp"
+#include "common/run_output.hpp"
+#include "common/sweep.hpp"
+#include "tools/cli_common.hpp"
+#include "tools/sweep_command.hpp"
+
+namespace auvsim::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+template <class T>
+std::vector<T> Numbers(const std::string& text, const std::string& option, T min_value) {
+  std::vector<T> out;
+  for (const std::string& s : SplitList(text)) {
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != s.size() || !(x >= static_cast<double>(min_value))) {
+      throw sweep::SweepError(option, "expected numbers >= " + std::to_string(min_value) +
+                                          " separated by commas, got '" + s + "'");
+    }
+    out.push_back(static_cast<T>(x));
+  }
+  return out;
+}
+
+medium_sweep::Spec MakeMediumSpec(const SweepOptions& o) {
+  medium_sweep::Spec spec;
+  spec.profiles = SplitList(o.medium);
+  if (spec.profiles.empty()) throw sweep::SweepError("--medium", "no profile given");
+  spec.vehicles = Numbers<int>(o.vehicles, "--vehicles", 2);
+  spec.slot_s = Numbers<double>(o.slot_s, "--slot-s", 1e-6);
+  spec.policies = sweep::ParsePolicies(o.policy);
+  if (o.seeds < 1) throw sweep::SweepError("--seeds", "must be >= 1");
+  spec.seeds = o.seeds;
+  spec.duration_s = o.duration_s;
+  return spec;
+}
+
+void Write(const fs::path& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+}
+
+}  // namespace
+
+int RunMediumSweepCommand(const SweepOptions& o) {
+  Scenario base;
+  medium_sweep::Spec spec;
+  std::vector<medium_sweep::Case> cases;
+  try {
+    base = LoadScenario(o.scenario);
+    spec = MakeMediumSpec(o);
+    const auto dirs = ProfileSearchDirs(o.scenario);
+    std::vector<channel::LinkProfile> profiles;
+    for (const std::string& ref : spec.profiles) {
+      profiles.push_back(LoadProfileRef(ref, dirs));
+      if (!profiles.back().medium.present) {
+        throw sweep::SweepError("--medium", "profile '" + ref + "' has no medium block");
+      }
+    }
+    cases = medium_sweep::BuildCases(spec, base, profiles);
+  } catch (const std::exception& e) {  // ConfigError, ProfileError, SweepError
+    std::cerr << "auvsim sweep: " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  std::vector<medium_sweep::Result> results(cases.size());
+  std::vector<std::string> errors(cases.size());
+  if (!o.quiet) std::fprintf(stderr, "medium sweep: %zu runs on %d jobs\n", cases.size(), o.jobs);
+  const auto t0 = std::chrono::steady_clock::now();
+  ParallelFor(
+      cases.size(), o.jobs,
+      [&](std::size_t i) {
+        try {
+          results[i] = medium_sweep::RunCase(base, cases[i], spec.duration_s);
+        } catch (const std::exception& e) {
+          errors[i] = e.what();
+        }
+      },
+      [&](std::size_t done) {
+        if (!o.quiet) std::fprintf(stderr, "\rmedium sweep: %zu/%zu runs", done, cases.size());
+      });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!o.quiet) std::fprintf(stderr, "\n");
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    if (errors[i].empty()) continue;
+    std::cerr << "auvsim sweep: " << cases[i].profile_name << ", " << cases[i].vehicles
+              << " vehicles: " << errors[i] << '\n';
+    return kExitBadInput;
+  }
+  std::string dir = o.out;
+  if (dir.empty()) {
+    Scenario named = base;
+    named.name = "sweep-medium-" + base.name;
+    dir = DefaultRunDirectory(named);
+  }
+  const std::string table = medium_sweep::MarkdownTable(results);
+  try {
+    fs::create_directories(dir);
+    Write(fs::path(dir) / "sweep_medium.csv", medium_sweep::Csv(results));
+    Write(fs::path(dir) / "sweep_medium.md", table);
+  } catch (const std::exception& e) {
+    std::cerr << "auvsim sweep: " << e.what() << '\n';
+    return kExitRunFailed;
+  }
+  std::printf("sweep directory: %s\n%zu runs in %.1f s wall\n%s", dir.c_str(), results.size(), wall,
+              table.c_str());
+  return kExitOk;
+}
+
+}  // namespace auvsim::cli
