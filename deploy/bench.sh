@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
 #   deploy/bench.sh [quick|full]
-# quick: the engine benchmark and the relay latency/schedule benchmark (a minute);
+# quick: the engine and shared-medium benchmarks and the relay latency/schedule benchmark (a minute);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
 #        tick jitter, CPU and RSS per process, time to first tick) and the agent-count scaling
 #        (12, 24, 48 agents at 100 Hz, 60 s each).
@@ -15,6 +15,9 @@ mkdir -p "$out"
 
 echo "== engine (Google Benchmark)"
 "$bin/engine_bench" --benchmark_min_time=1 | tee "$out/engine_bench.txt"
+
+echo "== shared acoustic medium (Google Benchmark): cost per emission at 6, 50, 250 nodes"
+"$bin/medium_bench" --benchmark_min_time=0.5 | tee "$out/medium_bench.txt"
 
 echo "== relay latency and schedule accuracy (shared memory, ideal and 500 ms channels)"
 for rate in 10 100 1000; do
