@@ -71,7 +71,8 @@ std::optional<TimeWindow> MacSchedule::NextSlot(std::size_t node, double t) cons
 }
 
 std::optional<TimeWindow> MacSchedule::SlotAt(std::size_t node, double t) const {
-  if (spec_.type != MacType::kTdma || node >= node_slots_.size() || t < -kTimeEps) {
+  if (spec_.type != MacType::kTdma || node >= node_slots_.size() || node_slots_[node].empty() ||
+      t < -kTimeEps) {
     return std::nullopt;
   }
   const double cycle = std::floor(std::max(t, 0.0) / cycle_s_);

@@ -226,6 +226,24 @@ TEST(MediumPhysics, AloneAtThirtyDbIsDelivered) {
   EXPECT_EQ(m.pair(2, 3).Count(Outcome::kOutOfRange), 1U);  // 200 km: below detection in silence
 }
 
+TEST(MediumPhysics, LiveNoiseLevelChangeActsOnTheNextFrames) {
+  LinkProfile p = MediumProfile("  mode: physics\n", "  type: aloha\n", 80.0,
+                                "physics:\n  source_level_db: 185\n  frequency_khz: 25\n"
+                                "  bandwidth_khz: 4\n  modulation: bfsk\n");
+  const std::vector<Vec3> pos = {Vec3(0, 0, 0), Vec3(3000, 0, 0)};
+  Medium m(p, Ids(2), {{2, 1}}, 3);
+  m.Offer(2, Sample(2, 1, 0.0), 0.0);
+  m.Advance(10.0, pos);
+  EXPECT_EQ(m.pair(2, 1).Count(Outcome::kDelivered), 1U);
+  // 60 dB more noise (a live `noise_offset_db`): the same frame no longer stands out of it.
+  p.medium.noise_offset_db = 60.0;
+  ASSERT_TRUE(m.SetProfile(p).empty());
+  m.Offer(2, Sample(2, 2, 10.0), 10.0);
+  m.Advance(20.0, pos);
+  EXPECT_EQ(m.pair(2, 1).Count(Outcome::kDelivered), 1U);
+  EXPECT_EQ(m.pair(2, 1).Count(Outcome::kOutOfRange), 1U);  // below detection even in silence
+}
+
 // ---------------------------------------------------------------------------------------------
 // Pure ALOHA: S = G [e^(-lambda T) / (1 + lambda T)]^(N-1), G = N lambda T / (1 + lambda T)
 
