@@ -4,11 +4,15 @@
 // act on the running medium.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "common/channel/link_profile.hpp"
 #include "common/config.hpp"
 #include "common/engine.hpp"
+#include "common/metrics.hpp"
+#include "common/run_output.hpp"
 
 namespace auvsim {
 namespace {
@@ -27,10 +31,10 @@ channel::LinkProfile Preset(const std::string& name) {
   return channel::LoadLinkProfile(kRoot + "/deploy/profiles/" + name + ".yaml");
 }
 
-RunRecord RunWith(const Scenario& sc, const channel::LinkProfile& profile) {
+RunRecord RunWith(const Scenario& sc, const channel::LinkProfile& profile, bool record = false) {
   EngineOptions eo;
   eo.profile = profile;
-  eo.record = false;
+  eo.record = record;  // summary.json's simulated time and intervals need the record
   Engine engine(sc, eo);
   return engine.Run();
 }
@@ -67,6 +71,32 @@ TEST(EngineMedium, TdmaGivesEachFollowerOneFramePerCycle) {
         n.id == 1 ? 0U : LinkOf(rec, n.id - 1, n.id).counters.delivered;
     EXPECT_EQ(n.overheard + from_leader, n.received.at("delivered"));
   }
+}
+
+TEST(EngineMedium, SummaryJsonCountsOutcomesPerPairAndNode) {
+  const Scenario sc = Paper(30.0);
+  const RunRecord rec = RunWith(sc, Preset("medium_tdma_evologics"), true);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "engine_medium_summary.json").string();
+  const nlohmann::json j =
+      nlohmann::json::parse(WriteSummaryJson(path, sc, rec, ComputeMetrics(sc, rec)));
+  std::filesystem::remove(path);
+  const nlohmann::json& m = j.at("medium");
+  EXPECT_EQ(m.at("mac"), "tdma");
+  EXPECT_EQ(m.at("nodes").size(), 6U);
+  EXPECT_EQ(m.at("nodes")[0].at("sender").at("emissions"), 6U);  // 30 s / 5 s cycle
+  EXPECT_DOUBLE_EQ(m.at("nodes")[0].at("sender").at("airtime_s"), 3.0);
+  // Every ordered pair heard something: 30 pairs, 5 of them listened (leader -> follower).
+  EXPECT_EQ(m.at("pairs").size(), 30U);
+  int listened = 0;
+  for (const auto& p : m.at("pairs")) {
+    if (!p.at("listened")) continue;
+    ++listened;
+    EXPECT_NEAR(p.at("update_interval_s").get<double>(), 5.0, 1.0);
+    EXPECT_EQ(p.at("outcomes").at("collision"), 0U);
+  }
+  EXPECT_EQ(listened, 5);
+  EXPECT_EQ(j.at("links")[0].at("dropped_by_reason").count("half_duplex"), 1U);
 }
 
 TEST(EngineMedium, SameSeedSameFatesAndStates) {
