@@ -145,7 +145,7 @@ void Medium::Push(double t, int kind, std::size_t node, std::uint64_t emission) 
 
 bool Medium::Offer(int node_id, const PositionSample& sample, double t_in) {
   const std::size_t i = IndexOf(node_id);
-  if (i >= ids_.size()) return false;
+  if (i >= ids_.size() || !std::isfinite(t_in)) return false;
   const double t = std::max(t_in, t_);
   NodeState& st = nodes_[i];
   ++st.counters.offered;
@@ -311,9 +311,17 @@ void Medium::Transmit(std::size_t i, double t) {
     if (j == i) continue;
     Arrival& a = em.arrivals[j];
     a.range = (positions_[i] - positions_[j]).norm();
+    ++em.open;
+    if (!std::isfinite(a.range)) {  // an unknown (non-finite) position: heard by no one
+      a.range = kInf;
+      a.start = t;
+      a.end = t + airtime_;
+      a.outcome = Outcome::kOutOfRange;
+      Push(a.end, kArrivalEnd, j, key);
+      continue;
+    }
     a.start = t + a.range / profile_.sound_speed_mps;
     a.end = a.start + airtime_;
-    ++em.open;
     if (md.mode == MediumMode::kPhysics) {
       a.power = Lin(phy.source_level_db -
                     TransmissionLossDb(a.range, phy.frequency_khz, phy.spreading_k));

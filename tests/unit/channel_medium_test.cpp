@@ -101,6 +101,18 @@ TEST(MediumBroadcast, WaitPolicyHoldsTheTransmissionUntilTheReceptionEnds) {
   }
 }
 
+TEST(MediumBroadcast, NonFinitePositionOrTimeDoesNotStallTheMedium) {
+  Medium m(Protocol("  type: aloha\n"), Ids(3), {{1, 2}, {1, 3}}, 7);
+  std::vector<Vec3> pos = {Vec3(0, 0, 0), Vec3(100, 0, 0), Vec3(0, 0, 0)};
+  pos[2].x() = std::nan("");
+  EXPECT_FALSE(m.Offer(1, Sample(1, 1, std::nan("")), std::nan("")));
+  EXPECT_FALSE(m.Offer(9, Sample(9, 1, 0.0), 0.0));  // not a node
+  m.Offer(1, Sample(1, 1, 0.0), 0.0);
+  EXPECT_EQ(m.Advance(10.0, pos).size(), 1U);  // 1 -> 2 delivered
+  EXPECT_EQ(m.pair(1, 3).Count(Outcome::kOutOfRange), 1U);
+  EXPECT_TRUE(std::isinf(m.NextEventTime()));  // nothing left pending
+}
+
 // ---------------------------------------------------------------------------------------------
 // Protocol mode: space-time collision
 
