@@ -1,6 +1,6 @@
 // `auvsim sweep SCENARIO --medium P1,P2 [--vehicles N,...] [--slot-s S,...]`: the paper's
 // formation on shared acoustic media (common/medium_sweep.hpp), hold and predict side by side;
-// writes sweep_medium.csv and sweep_medium.md (the table) and prints the table.
+// writes sweep_medium.csv and sweep_medium_table.txt (a Markdown table) and prints the table.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -127,7 +127,7 @@ int RunMediumSweepCommand(const SweepOptions& o) {
   try {
     fs::create_directories(dir);
     Write(fs::path(dir) / "sweep_medium.csv", medium_sweep::Csv(results));
-    Write(fs::path(dir) / "sweep_medium.md", table);
+    Write(fs::path(dir) / "sweep_medium_table.txt", table);
   } catch (const std::exception& e) {
     std::cerr << "auvsim sweep: " << e.what() << '\n';
     return kExitRunFailed;
