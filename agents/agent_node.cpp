@@ -101,7 +101,7 @@ void AgentNode::PublishPosition(double t) {
   s.src = options_.id;
   s.seq = ++seq_;
   s.t_tx = t;
-  s.p_N = x_.segment<3>(0);
+  s.p_N = agent_->PositionEstimate(x_);  // a leader knows only its estimate
   msgs::PositionSample msg = dds::ToMsg(s);
   position_writer_->write(&msg);
 }

@@ -22,7 +22,12 @@ VehicleAgent::VehicleAgent(const Scenario& scenario, const VehicleSpec& spec,
     : spec_(spec),
       model_(scenario.vehicle),
       controller_(model_, spec.tracking),
-      trajectory_(std::move(leader_trajectory)) {
+      trajectory_(std::move(leader_trajectory)),
+      step_s_(scenario.step_s),
+      actuators_(scenario.actuators, scenario.vehicle.actuators),
+      current_(scenario.current, scenario.seed, scenario.step_s),
+      nav_(scenario.navigation, scenario.seed, spec.id),
+      effects_(!actuators_.ideal() || scenario.current.enabled() || nav_.enabled()) {
   if (is_global_leader() && !trajectory_) {
     throw std::invalid_argument("the global leader needs a desired trajectory");
   }
@@ -48,6 +53,14 @@ Vec3 VehicleAgent::NoInformationLeader(const AgentVector& x) const {
   return Vec3(x.segment<3>(16)) - spec_.offset_m;
 }
 
+namespace {
+/// What the controller measures: the plant with its estimated position.
+PlantState Sensed(PlantState plant, const DeadReckoning& nav) {
+  if (nav.enabled()) plant.p_N += nav.error();
+  return plant;
+}
+}  // namespace
+
 AgentEval VehicleAgent::Evaluate(double t, const AgentVector& x, const Vec3& p_leader) const {
   AgentEval e;
   const PlantState plant = UnpackPlant(x);
@@ -64,8 +77,16 @@ AgentEval VehicleAgent::Evaluate(double t, const AgentVector& x, const Vec3& p_l
     e.x_dot.segment<3>(13) = r.eps_dot;
     e.x_dot.segment<3>(16) = r.v_v;  // eq. (19)
   }
-  e.control = controller_.Control(t, plant, R_NB, e.desired, memory_);
-  const PlantRates pr = model_.Rates(plant, R_NB, e.control.N, e.control.tau);
+  if (!effects_) {  // the paper's path
+    e.control = controller_.Control(t, plant, R_NB, e.desired, memory_);
+    e.tau_delivered = e.control.tau;
+  } else {
+    e.control = controller_.Control(t, Sensed(plant, nav_), R_NB, e.desired, memory_);
+    e.tau_delivered =
+        actuators_.ideal() ? e.control.tau : actuators_.Delivered(e.control.u, plant.nu(0));
+  }
+  PlantRates pr = model_.Rates(plant, R_NB, e.control.N, e.tau_delivered);
+  if (effects_) pr.p_dot += current_.At(t);  // nu is relative to the water
   e.x_dot.segment<3>(0) = pr.p_dot;
   e.x_dot.segment<4>(3) = pr.q_dot;
   e.x_dot.segment<6>(7) = pr.nu_dot;
@@ -88,7 +109,14 @@ void VehicleAgent::CommitStep(double t_new, AgentVector& x, const Vec3& p_leader
       d.v = r.v_v;
       d.a = r.v_v_dot;
     }
-    memory_.Push(controller_.DesiredRates(plant, R_NB, d), t_new);
+    memory_.Push(controller_.DesiredRates(Sensed(plant, nav_), R_NB, d), t_new);
+  }
+  if (!effects_) return;
+  const PlantState plant = UnpackPlant(x);
+  nav_.Advance(step_s_, plant.q_NB.toRotationMatrix());
+  current_.Advance();
+  if (!actuators_.ideal()) {
+    actuators_.Update(Evaluate(t_new, x, p_leader).control.u, plant.nu(0), step_s_);
   }
 }
 

@@ -4,9 +4,13 @@
 // Both the in-process engine and the auv_agent process step exactly this code.
 #pragma once
 
+#include <cmath>
 #include <memory>
 
+#include "common/actuators.hpp"
 #include "common/controller.hpp"
+#include "common/navigation.hpp"
+#include "common/ocean_current.hpp"
 #include "common/scenario.hpp"
 #include "common/trajectory.hpp"
 #include "common/vehicle.hpp"
@@ -25,6 +29,7 @@ struct AgentEval {
   AgentVector x_dot = AgentVector::Zero();
   TrackingOutput control;
   TrajectoryPoint desired;  // what the tracker followed: eta1_gld or the virtual trajectory
+  Vec6 tau_delivered = Vec6::Zero();  // what the actuators gave the plant (= control.tau ideal)
 };
 
 class VehicleAgent {
@@ -50,10 +55,21 @@ class VehicleAgent {
   [[nodiscard]] Vec3 NoInformationLeader(const AgentVector& x) const;
 
   /// Called once per completed step (not per stage): re-normalises the quaternion and updates
-  /// the backward-difference memory of nu_dot_d.
+  /// the backward-difference memory of nu_dot_d; with the scenario's effects on, advances the
+  /// navigation error, the current and the actuators (once per step, so both engines draw
+  /// the same random sequences).
   void CommitStep(double t_new, AgentVector& x, const Vec3& p_leader);
 
+  /// The position this vehicle believes it is at (the truth plus its navigation error): what
+  /// its controller uses and what it broadcasts as a leader.
+  [[nodiscard]] Vec3 PositionEstimate(const AgentVector& x) const {
+    return nav_.enabled() ? Vec3(x.segment<3>(0) + nav_.error()) : Vec3(x.segment<3>(0));
+  }
+
   [[nodiscard]] const DesiredRateMemory& memory() const { return memory_; }
+  [[nodiscard]] const ActuatorModel& actuators() const { return actuators_; }
+  [[nodiscard]] const OceanCurrent& current() const { return current_; }
+  [[nodiscard]] const DeadReckoning& navigation() const { return nav_; }
 
  private:
   VehicleSpec spec_;
@@ -61,6 +77,11 @@ class VehicleAgent {
   TrackingController controller_;
   std::shared_ptr<const DesiredTrajectory> trajectory_;
   DesiredRateMemory memory_;
+  double step_s_;
+  ActuatorModel actuators_;
+  OceanCurrent current_;
+  DeadReckoning nav_;
+  bool effects_;  // any of the three is on (otherwise the paper's path, bit for bit)
 };
 
 /// One classical RK4 step of a single agent, the control law evaluated at every stage.
@@ -74,7 +95,10 @@ void Rk4Step(VehicleAgent& agent, double t, double dt, AgentVector& x, LeaderAt&
       agent.Evaluate(t + 0.5 * dt, x + 0.5 * dt * k2, leader_at(t + 0.5 * dt)).x_dot;
   const AgentVector k4 = agent.Evaluate(t + dt, x + dt * k3, leader_at(t + dt)).x_dot;
   x += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  agent.CommitStep(t + dt, x, leader_at(t + dt));
+  // The step's end as the engine computes it, (k + 1) dt rather than k dt + dt, so that what
+  // is evaluated there (the actuators' next command) is the same in both engines.
+  const double t_new = static_cast<double>(std::lround(t / dt) + 1) * dt;
+  agent.CommitStep(t_new, x, leader_at(t_new));
 }
 
 }  // namespace auvsim

@@ -16,6 +16,11 @@
 //       lawnmower: origin_m*, leg_length_m*, spacing_m*, legs*, speed_mps*, heading_deg (0)
 //   communication: {mode: continuous|sampled, rate_hz, link_profile}
 //   metrics: {transient_s, settle_threshold_m, tolerance_m}
+//   actuators: {model*: ideal|saturation|propeller_fins|off}  (default ideal; the last three
+//              but off need the vehicle file's actuators block)
+//   current: {velocity_mps ([0,0,0], NED), gm_sigma_mps (0), gm_time_constant_s (60, > 0)}
+//   navigation: {model*: truth|dead_reckoning, bias_sigma_mps (0), noise_mps_rthz (0),
+//                fix_period_s (> 0; absent: no fixes), fix_sigma_m (0)}
 //   link_schedule: list of {at_s* (>= 0), duration_s (> 0; absent: until the end),
 //                  links* (all | S-D | vehicle:N, naming links of the formation),
 //                  profile* (a profile name or path, or an inline profile mapping)}
@@ -26,7 +31,10 @@
 // Vehicle file: name (default: file stem), weight_n*, buoyancy_n*, gravity_mps2 (9.81), r_g_m*,
 //   r_b_m ([0,0,0]), inertia_kgm2*, added_mass* {Xudot Yvdot Yrdot Zwdot Zqdot Kpdot Mwdot Mqdot
 //   Nvdot Nrdot}, drag* {Xuu Yvv Yrr Zww Zqq Kpp Mww Mqq Nvv Nrr}, lift* {Yuv Yur Zuw Zuq Muw Muq
-//   Nuv Nur}; every coefficient is required.
+//   Nuv Nur}; every coefficient is required. Optional actuators {propeller* {max_thrust_n* (> 0),
+//   min_thrust_n* (<= 0), time_constant_s* (>= 0), roll_torque_per_thrust_m*, max_torque_nm*
+//   (> 0)}, fins* {deflection_limit_deg* (0, 90), rate_limit_dps* (> 0), Yuudr*, Zuuds*, Muuds*
+//   (!= 0), Nuudr* (!= 0)}, axis_limits* {tauX_n*, tauM_nm*, tauN_nm* (> 0)}}.
 #include "common/config.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -534,11 +542,81 @@ void ReadCoefficients(MapView& parent, const char* group, const std::vector<Coef
   m.Finish();
 }
 
+// The vehicle file's optional `actuators:` block (actuators.hpp).
+const Check<double> kNonZero = [](const double& v) -> std::optional<std::string> {
+  if (v != 0.0) return std::nullopt;
+  return "must not be 0 (the fin would have no authority)";
+};
+
+void ReadPropeller(MapView& parent, PropellerParams* p) {
+  const auto node = parent.Require("propeller");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("propeller"),
+            {"max_thrust_n", "min_thrust_n", "time_constant_s", "roll_torque_per_thrust_m",
+             "max_torque_nm"});
+  if (!m.valid()) return;
+  Field<double>(m, "max_thrust_n", &p->max_thrust_n, true, kPositive);
+  Field<double>(m, "min_thrust_n", &p->min_thrust_n, true,
+                [](const double& v) -> std::optional<std::string> {
+                  if (v <= 0.0) return std::nullopt;
+                  return "must be <= 0 (the reverse-thrust limit; 0: no reverse), got " + Num(v);
+                });
+  Field<double>(m, "time_constant_s", &p->time_constant_s, true, kNonNegative);
+  Field<double>(m, "roll_torque_per_thrust_m", &p->roll_torque_per_thrust_m, true);
+  Field<double>(m, "max_torque_nm", &p->max_torque_nm, true, kPositive);
+  m.Finish();
+}
+
+void ReadFins(MapView& parent, FinParams* f) {
+  const auto node = parent.Require("fins");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("fins"),
+            {"deflection_limit_deg", "rate_limit_dps", "Yuudr", "Zuuds", "Muuds", "Nuudr"});
+  if (!m.valid()) return;
+  double limit_deg = 0.0;
+  if (Field<double>(m, "deflection_limit_deg", &limit_deg, true,
+                    [](const double& v) -> std::optional<std::string> {
+                      if (v > 0.0 && v < 90.0) return std::nullopt;
+                      return "must be > 0 and < 90 deg, got " + Num(v);
+                    })) {
+    f->deflection_limit = limit_deg * kDegToRad;
+  }
+  double rate_dps = 0.0;
+  if (Field<double>(m, "rate_limit_dps", &rate_dps, true, kPositive)) {
+    f->rate_limit = rate_dps * kDegToRad;
+  }
+  Field<double>(m, "Yuudr", &f->Yuudr, true);
+  Field<double>(m, "Zuuds", &f->Zuuds, true);
+  Field<double>(m, "Muuds", &f->Muuds, true, kNonZero);
+  Field<double>(m, "Nuudr", &f->Nuudr, true, kNonZero);
+  m.Finish();
+}
+
+void ReadActuatorParams(MapView& parent, ActuatorParams* a) {
+  const auto node = parent.Get("actuators");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("actuators"), {"propeller", "fins", "axis_limits"});
+  if (!m.valid()) return;
+  a->present = true;
+  ReadPropeller(m, &a->propeller);
+  ReadFins(m, &a->fins);
+  if (const auto lim = m.Require("axis_limits")) {
+    MapView l(m.ctx(), *lim, m.Path("axis_limits"), {"tauX_n", "tauM_nm", "tauN_nm"});
+    if (l.valid()) {
+      Field<double>(l, "tauX_n", &a->axis_limits(0), true, kPositive);
+      Field<double>(l, "tauM_nm", &a->axis_limits(1), true, kPositive);
+      Field<double>(l, "tauN_nm", &a->axis_limits(2), true, kPositive);
+      l.Finish();
+    }
+  }
+  m.Finish();
+}
+
 void ReadVehicle(Ctx& ctx, const YAML::Node& node, const std::string& path,
                  const std::string& default_name, VehicleParams* p) {
   MapView m(ctx, node, path,
             {"name", "weight_n", "buoyancy_n", "gravity_mps2", "r_g_m", "r_b_m", "inertia_kgm2",
-             "added_mass", "drag", "lift"});
+             "added_mass", "drag", "lift", "actuators"});
   if (!m.valid()) return;
   p->name = default_name;
   Field<std::string>(m, "name", &p->name, false,
@@ -555,6 +633,7 @@ void ReadVehicle(Ctx& ctx, const YAML::Node& node, const std::string& path,
   ReadCoefficients(m, "added_mass", kAddedMass, p);
   ReadCoefficients(m, "drag", kDrag, p);
   ReadCoefficients(m, "lift", kLift, p);
+  ReadActuatorParams(m, &p->actuators);
   m.Finish();
 }
 
@@ -746,6 +825,62 @@ void ReadMetrics(MapView& parent, MetricsSpec* s) {
   m.Finish();
 }
 
+// ---------------------------------------------------------------------------------------------
+// Beyond the paper: actuators, current, navigation (actuators.hpp, ocean_current.hpp,
+// navigation.hpp). All optional; absent = the paper's idealisation.
+
+const std::vector<std::pair<std::string, ActuatorSpec::Model>> kActuatorModelNames = {
+    {"ideal", ActuatorSpec::Model::kIdeal},
+    {"saturation", ActuatorSpec::Model::kSaturation},
+    {"propeller_fins", ActuatorSpec::Model::kPropellerFins},
+    {"off", ActuatorSpec::Model::kOff}};
+const std::vector<std::pair<std::string, NavigationSpec::Model>> kNavigationModelNames = {
+    {"truth", NavigationSpec::Model::kTruth},
+    {"dead_reckoning", NavigationSpec::Model::kDeadReckoning}};
+
+void ReadActuatorSpec(MapView& parent, const VehicleParams& vehicle, ActuatorSpec* a) {
+  const auto node = parent.Get("actuators");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("actuators"), {"model"});
+  if (!m.valid()) return;
+  const bool ok = EnumField(m, "model", &a->model, true, kActuatorModelNames);
+  m.Finish();
+  const bool needs_params = a->model == ActuatorSpec::Model::kSaturation ||
+                            a->model == ActuatorSpec::Model::kPropellerFins;
+  // Judged only when the vehicle was read (weight_n > 0): otherwise its own errors say why.
+  if (ok && needs_params && !vehicle.actuators.present && vehicle.weight_n > 0.0) {
+    parent.ctx().AddAt(m.Path("model"), "model '" + NameOf(kActuatorModelNames, a->model) +
+                                            "' needs the vehicle's 'actuators' block (propeller, "
+                                            "fins, axis_limits), which it does not have");
+  }
+}
+
+void ReadCurrent(MapView& parent, CurrentSpec* c) {
+  const auto node = parent.Get("current");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("current"),
+            {"velocity_mps", "gm_sigma_mps", "gm_time_constant_s"});
+  if (!m.valid()) return;
+  Field<Vec3>(m, "velocity_mps", &c->velocity_mps, false);
+  Field<double>(m, "gm_sigma_mps", &c->gm_sigma_mps, false, kNonNegative);
+  Field<double>(m, "gm_time_constant_s", &c->gm_time_constant_s, false, kPositive);
+  m.Finish();
+}
+
+void ReadNavigation(MapView& parent, NavigationSpec* n) {
+  const auto node = parent.Get("navigation");
+  if (!node) return;
+  MapView m(parent.ctx(), *node, parent.Path("navigation"),
+            {"model", "bias_sigma_mps", "noise_mps_rthz", "fix_period_s", "fix_sigma_m"});
+  if (!m.valid()) return;
+  EnumField(m, "model", &n->model, true, kNavigationModelNames);
+  Field<double>(m, "bias_sigma_mps", &n->bias_sigma_mps, false, kNonNegative);
+  Field<double>(m, "noise_mps_rthz", &n->noise_mps_rthz, false, kNonNegative);
+  Field<double>(m, "fix_period_s", &n->fix_period_s, false, kPositive);
+  Field<double>(m, "fix_sigma_m", &n->fix_sigma_m, false, kNonNegative);
+  m.Finish();
+}
+
 void ReadInitial(MapView& parent, InitialState* init) {
   const auto node = parent.Get("initial");
   if (!node) return;
@@ -882,7 +1017,7 @@ void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir,
   MapView m(ctx, root, "",
             {"name", "seed", "duration_s", "step_ms", "record_hz", "monitor_hz", "vehicle_file",
              "vehicle", "controller", "leader_trajectory", "communication", "metrics", "vehicles",
-             "link_schedule"});
+             "link_schedule", "actuators", "current", "navigation"});
   if (!m.valid()) return;
 
   Field<std::string>(m, "name", &s->name, false,
@@ -941,6 +1076,9 @@ void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir,
   ReadTrajectory(m, &s->leader_trajectory);
   ReadCommunication(m, &s->communication);
   ReadMetrics(m, &s->metrics);
+  ReadActuatorSpec(m, s->vehicle, &s->actuators);
+  ReadCurrent(m, &s->current);
+  ReadNavigation(m, &s->navigation);
 
   // Vehicles, then the formation they describe.
   std::vector<VehicleSpec> checkable;
@@ -1135,6 +1273,61 @@ void EmitKeyList(YAML::Emitter& out, const char* key, const V& v) {
   EmitList(out, v);
 }
 
+void EmitActuatorParams(YAML::Emitter& out, const ActuatorParams& a) {
+  out << YAML::Key << "actuators" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "propeller" << YAML::Value << YAML::BeginMap;
+  EmitKeyNum(out, "max_thrust_n", a.propeller.max_thrust_n);
+  EmitKeyNum(out, "min_thrust_n", a.propeller.min_thrust_n);
+  EmitKeyNum(out, "time_constant_s", a.propeller.time_constant_s);
+  EmitKeyNum(out, "roll_torque_per_thrust_m", a.propeller.roll_torque_per_thrust_m);
+  EmitKeyNum(out, "max_torque_nm", a.propeller.max_torque_nm);
+  out << YAML::EndMap;
+  out << YAML::Key << "fins" << YAML::Value << YAML::BeginMap;
+  EmitKeyNum(out, "deflection_limit_deg", ToFileUnit(a.fins.deflection_limit, kDegToRad));
+  EmitKeyNum(out, "rate_limit_dps", ToFileUnit(a.fins.rate_limit, kDegToRad));
+  EmitKeyNum(out, "Yuudr", a.fins.Yuudr);
+  EmitKeyNum(out, "Zuuds", a.fins.Zuuds);
+  EmitKeyNum(out, "Muuds", a.fins.Muuds);
+  EmitKeyNum(out, "Nuudr", a.fins.Nuudr);
+  out << YAML::EndMap;
+  out << YAML::Key << "axis_limits" << YAML::Value << YAML::BeginMap;
+  EmitKeyNum(out, "tauX_n", a.axis_limits(0));
+  EmitKeyNum(out, "tauM_nm", a.axis_limits(1));
+  EmitKeyNum(out, "tauN_nm", a.axis_limits(2));
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+}
+
+/// The scenario's actuators, current and navigation blocks, each only when it is not the
+/// paper's idealisation (so the paper scenarios dump as before).
+void EmitEffects(YAML::Emitter& out, const Scenario& s) {
+  if (s.actuators.model != ActuatorSpec::Model::kIdeal) {
+    out << YAML::Key << "actuators" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "model" << YAML::Value << NameOf(kActuatorModelNames, s.actuators.model);
+    out << YAML::EndMap;
+  }
+  const CurrentSpec c0;
+  if (s.current.velocity_mps != c0.velocity_mps || s.current.gm_sigma_mps != c0.gm_sigma_mps ||
+      s.current.gm_time_constant_s != c0.gm_time_constant_s) {
+    out << YAML::Key << "current" << YAML::Value << YAML::BeginMap;
+    EmitKeyList(out, "velocity_mps", s.current.velocity_mps);
+    EmitKeyNum(out, "gm_sigma_mps", s.current.gm_sigma_mps);
+    EmitKeyNum(out, "gm_time_constant_s", s.current.gm_time_constant_s);
+    out << YAML::EndMap;
+  }
+  const NavigationSpec& n = s.navigation;
+  if (n.model != NavigationSpec::Model::kTruth || n.bias_sigma_mps != 0.0 ||
+      n.noise_mps_rthz != 0.0 || n.fix_period_s != 0.0 || n.fix_sigma_m != 0.0) {
+    out << YAML::Key << "navigation" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "model" << YAML::Value << NameOf(kNavigationModelNames, n.model);
+    EmitKeyNum(out, "bias_sigma_mps", n.bias_sigma_mps);
+    EmitKeyNum(out, "noise_mps_rthz", n.noise_mps_rthz);
+    if (n.fix_period_s > 0.0) EmitKeyNum(out, "fix_period_s", n.fix_period_s);
+    EmitKeyNum(out, "fix_sigma_m", n.fix_sigma_m);
+    out << YAML::EndMap;
+  }
+}
+
 void EmitVehicle(YAML::Emitter& out, const VehicleParams& p) {
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << p.name;
@@ -1151,6 +1344,7 @@ void EmitVehicle(YAML::Emitter& out, const VehicleParams& p) {
     for (const auto& c : *table) EmitKeyNum(out, c.key, p.*c.member);
     out << YAML::EndMap;
   }
+  if (p.actuators.present) EmitActuatorParams(out, p.actuators);
   out << YAML::EndMap;
 }
 
@@ -1277,6 +1471,7 @@ std::string DumpScenario(const Scenario& s) {
   EmitKeyNum(out, "settle_threshold_m", s.metrics.settle_threshold_m);
   EmitKeyNum(out, "tolerance_m", s.metrics.tolerance_m);
   out << YAML::EndMap;
+  EmitEffects(out, s);
 
   if (!s.link_schedule.empty()) {
     out << YAML::Key << "link_schedule" << YAML::Value << YAML::BeginSeq;

@@ -79,7 +79,10 @@ Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
                               const std::vector<AgentVector>& stage) const {
   const int li = leader_index_[i];
   if (li < 0) return Vec3::Zero();
-  if (continuous_) return stage[static_cast<std::size_t>(li)].segment<3>(0);
+  if (continuous_) {
+    const auto l = static_cast<std::size_t>(li);
+    return agents_[l]->PositionEstimate(stage[l]);
+  }
   const LeaderInput& in = inputs_[i];
   return in.has_sample() ? in.Estimate(t) : agents_[i]->NoInformationLeader(stage[i]);
 }
@@ -130,7 +133,7 @@ void Engine::Exchange() {
       s.src = agents_[l]->id();
       s.seq = seq_[l] + 1;  // per-sender sequence, same value on every outgoing link
       s.t_tx = t_;
-      s.p_N = x_[l].segment<3>(0);
+      s.p_N = agents_[l]->PositionEstimate(x_[l]);  // a leader knows only its estimate
       const double range = (x_[l].segment<3>(0) - x_[i].segment<3>(0)).norm();
       links_[i]->Send(s, t_, range);
     }
@@ -226,6 +229,8 @@ void Engine::Record(RunRecord& rec) const {
     r.euler = EulerFromRotation(p.q_NB.toRotationMatrix());
     r.nu = p.nu;
     r.u = e.control.u;
+    r.u_delivered = ControlAxes(e.tau_delivered);
+    r.p_estimate = agents_[i]->PositionEstimate(x_[i]);
     r.p_desired = e.desired.p;
     r.info_age_s = (leader_index_[i] < 0 || continuous_) ? 0.0 : inputs_[i].InformationAge(t_);
     r.valid = true;

@@ -76,8 +76,10 @@ json Stats(const ErrorStats& s) {
 
 void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec) {
   std::ofstream f = OpenOrThrow(path);
-  static const char* kCols[] = {"x", "y", "z", "phi",  "theta", "psi",  "u",  "v",  "w",
-                                "p", "q", "r", "tauX", "tauM",  "tauN", "xd", "yd", "zd"};
+  static const char* kCols[] = {"x",    "y",    "z",    "phi",      "theta",    "psi",
+                                "u",    "v",    "w",    "p",        "q",        "r",
+                                "tauX", "tauM", "tauN", "xd",       "yd",       "zd",
+                                "xe",   "ye",   "ze",   "tauX_dlv", "tauM_dlv", "tauN_dlv"};
   f << "t";
   for (int id : rec.ids) {
     for (const char* c : kCols) f << ',' << id << '.' << c;
@@ -109,6 +111,13 @@ void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRe
       for (int j = 0; j < 6; ++j) f << ',' << r.nu(j);
       f << ',' << r.u.x() << ',' << r.u.y() << ',' << r.u.z();
       f << ',' << pd.x() << ',' << pd.y() << ',' << pd.z();
+      // Empty cells where the source did not report the estimate / delivered tau.
+      for (const Vec3* v : {&r.p_estimate, &r.u_delivered}) {
+        for (int j = 0; j < 3; ++j) {
+          f << ',';
+          if (std::isfinite((*v)(j))) f << (*v)(j);
+        }
+      }
     }
     f << '\n';
   }

@@ -10,8 +10,13 @@
 
 namespace auvsim {
 
-/// Header: t, then per vehicle <id>.x y z phi theta psi u v w p q r tauX tauM tauN xd yd zd.
-/// xd yd zd: the vehicle's desired position (global leader: eta1_gld; follower: leader + d).
+/// Header: t, then per vehicle <id>.x y z phi theta psi u v w p q r tauX tauM tauN xd yd zd
+/// xe ye ze tauX_dlv tauM_dlv tauN_dlv. x..r: the true state; tauX tauM tauN: what the
+/// controller asked; xd yd zd: the vehicle's desired position (global leader: eta1_gld;
+/// follower: leader's true position + d); xe ye ze: the vehicle's own position estimate (the
+/// truth unless the scenario has navigation error); tauX_dlv tauM_dlv tauN_dlv: what the
+/// actuators delivered (= asked with ideal actuators). Empty cells: not reported (distributed
+/// runs record the truth message, which carries neither).
 void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec);
 
 /// summary.json: metrics, "complete", per-vehicle travel direction, links, and the numbers

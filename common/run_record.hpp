@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -14,10 +15,14 @@
 namespace auvsim {
 
 struct TruthRow {
-  Vec3 p_N = Vec3::Zero();        // position, NED (m)
-  Vec3 euler = Vec3::Zero();      // phi theta psi (rad)
-  Vec6 nu = Vec6::Zero();         // u v w p q r
-  Vec3 u = Vec3::Zero();          // tauX (N), tauM, tauN (N m)
+  Vec3 p_N = Vec3::Zero();    // position, NED (m)
+  Vec3 euler = Vec3::Zero();  // phi theta psi (rad)
+  Vec6 nu = Vec6::Zero();     // u v w p q r
+  Vec3 u = Vec3::Zero();      // tauX (N), tauM, tauN (N m): what the controller asked
+  // What the actuators delivered ([X, M, N] of the plant's tau) and the vehicle's own position
+  // estimate; NaN where the source does not report them (distributed runs' truth message).
+  Vec3 u_delivered = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  Vec3 p_estimate = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   Vec3 p_desired = Vec3::Zero();  // global leader: eta1_gld(t); follower: its virtual point
   double info_age_s = 0.0;        // age of the newest leader sample (followers; 0 if ideal)
   bool valid = false;             // false where nothing was recorded for this vehicle

@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "common/actuators.hpp"
+#include "common/navigation.hpp"
+#include "common/ocean_current.hpp"
 #include "common/trajectory.hpp"
 #include "common/types.hpp"
 #include "common/vehicle_params.hpp"
@@ -111,6 +114,11 @@ struct Scenario {
   CommunicationSpec communication;
   MetricsSpec metrics;
   std::vector<LinkScheduleEntry> link_schedule;  // in file order
+  // Beyond the paper (all off by default: the paper's idealisations): actuators between the
+  // controller and the plant, an ocean current in the plant, dead-reckoning navigation.
+  ActuatorSpec actuators;
+  CurrentSpec current;
+  NavigationSpec navigation;
 
   [[nodiscard]] const VehicleSpec* Find(int id) const {
     for (const auto& v : vehicles) {

@@ -99,33 +99,36 @@ std::vector<double> Expand(const Range& range, const std::string& option) {
   return values;
 }
 
-std::string_view AxisName(Axis axis) {
-  switch (axis) {
-    case Axis::kLoss:
-      return "loss";
-    case Axis::kDelayMs:
-      return "delay_ms";
-    case Axis::kPeriodS:
-      return "period_s";
-    case Axis::kBurst:
-      return "burst";
+namespace {
+struct AxisInfo {
+  Axis axis;
+  std::string_view name, option, unit, label;
+};
+constexpr AxisInfo kAxisInfo[] = {
+    {Axis::kLoss, "loss", "--loss", "probability", "Bernoulli loss probability"},
+    {Axis::kDelayMs, "delay_ms", "--delay-ms", "ms", "fixed delay (ms)"},
+    {Axis::kPeriodS, "period_s", "--period-s", "s", "leader update period (s)"},
+    {Axis::kBurst, "burst", "--burst", "packets", "mean burst length (packets, Gilbert-Elliott)"},
+    {Axis::kCurrentMps, "current_mps", "--current-mps", "m/s",
+     "constant current towards east (m/s)"},
+    {Axis::kNavDriftMps, "nav_drift_mps", "--nav-drift-mps", "m/s",
+     "dead-reckoning velocity bias sd per vehicle (m/s)"},
+    {Axis::kActuatorScale, "actuator_scale", "--actuator-scale", "factor",
+     "thrust limits and fin lift, x REMUS 100"},
+    {Axis::kTurnRateDps, "turn_rate_dps", "--turn-rate-dps", "deg/s", "mission turn rate (deg/s)"},
+};
+const AxisInfo& Info(Axis axis) {
+  for (const AxisInfo& a : kAxisInfo) {
+    if (a.axis == axis) return a;
   }
-  return "?";
+  return kAxisInfo[0];
 }
+}  // namespace
 
-std::string_view AxisOption(Axis axis) {
-  switch (axis) {
-    case Axis::kLoss:
-      return "--loss";
-    case Axis::kDelayMs:
-      return "--delay-ms";
-    case Axis::kPeriodS:
-      return "--period-s";
-    case Axis::kBurst:
-      return "--burst";
-  }
-  return "?";
-}
+std::string_view AxisName(Axis axis) { return Info(axis).name; }
+std::string_view AxisOption(Axis axis) { return Info(axis).option; }
+std::string_view AxisUnit(Axis axis) { return Info(axis).unit; }
+std::string_view AxisLabel(Axis axis) { return Info(axis).label; }
 
 std::string_view PolicyName(LeaderInputPolicy policy) {
   return policy == LeaderInputPolicy::kHold ? "hold" : "predict";
@@ -189,6 +192,9 @@ Baseline MakeBaseline(const Scenario& loaded, const SweepSpec& spec) {
                                       " (needs L >= loss / (1 - loss))");
           }
           break;
+        default:
+          CheckEffectValue(a.axis, v, loaded);
+          break;
       }
     }
   }
@@ -213,6 +219,17 @@ Baseline MakeBaseline(const Scenario& loaded, const SweepSpec& spec) {
     b.ignored_link_profile = sc.communication.link_profile;
   }
   sc.communication.link_profile = "ideal";
+  if (!spec.link_profile.empty()) {
+    Scenario with_profile = loaded;
+    with_profile.communication.link_profile = spec.link_profile;
+    try {
+      b.profile = LoadScenarioProfile(with_profile);
+    } catch (const std::exception& e) {
+      throw SweepError("--link-profile", e.what());
+    }
+    sc.communication.link_profile = spec.link_profile;
+    b.ignored_link_profile.clear();
+  }
   b.period_s = 1.0 / sc.communication.rate_hz;
 
   std::size_t points = 1;
@@ -247,6 +264,18 @@ void SetAxis(PointParams& p, Axis axis, double v) {
     case Axis::kBurst:
       p.burst = v;
       break;
+    case Axis::kCurrentMps:
+      p.current_mps = v;
+      break;
+    case Axis::kNavDriftMps:
+      p.nav_drift_mps = v;
+      break;
+    case Axis::kActuatorScale:
+      p.actuator_scale = v;
+      break;
+    case Axis::kTurnRateDps:
+      p.turn_rate_dps = v;
+      break;
   }
 }
 
@@ -260,6 +289,14 @@ std::optional<double> AxisValue(const PointParams& p, Axis axis) {
       return p.period_s;
     case Axis::kBurst:
       return p.burst;
+    case Axis::kCurrentMps:
+      return p.current_mps;
+    case Axis::kNavDriftMps:
+      return p.nav_drift_mps;
+    case Axis::kActuatorScale:
+      return p.actuator_scale;
+    case Axis::kTurnRateDps:
+      return p.turn_rate_dps;
   }
   return std::nullopt;
 }
@@ -312,10 +349,11 @@ std::vector<SweepPoint> BuildPoints(const SweepSpec& spec, double baseline_perio
   }
 }
 
-channel::LinkProfile MakeProfile(const PointParams& params, double burst_loss) {
-  channel::LinkProfile p = channel::IdealProfile();
-  p.name = "sweep";
-  p.latency_s = params.delay_ms * 1e-3;
+channel::LinkProfile MakeProfile(const PointParams& params, double burst_loss,
+                                 const channel::LinkProfile& base) {
+  channel::LinkProfile p = base;
+  p.name = base.name == channel::IdealProfile().name ? "sweep" : base.name + "+sweep";
+  if (params.delay_ms != 0.0 || base.latency_s == 0.0) p.latency_s = params.delay_ms * 1e-3;
   if (params.burst) {
     const double r = 1.0 / *params.burst;
     p.loss.model = channel::RandomLossModel::kGilbertElliott;
@@ -349,6 +387,7 @@ Scenario MakeRunScenario(const Baseline& base, const SweepPoint& point, LeaderIn
   for (VehicleSpec& v : sc.vehicles) {
     if (v.leader) v.leader_input = policy;
   }
+  ApplyEffects(point.params, sc);
   return sc;
 }
 
@@ -359,7 +398,7 @@ RunResult RunOne(const Baseline& base, const SweepSpec& spec, const std::vector<
   RunResult r;
   r.seed = sc.seed;
   try {
-    const channel::LinkProfile profile = MakeProfile(point.params, spec.burst_loss);
+    const channel::LinkProfile profile = MakeProfile(point.params, spec.burst_loss, base.profile);
     EngineOptions eo;
     const std::uint64_t seed = sc.seed;
     eo.make_link = [profile, seed](int src, int dst) -> std::unique_ptr<Link> {
@@ -486,7 +525,8 @@ std::string ToCsv(const SweepSpec& spec, const std::vector<SweepPoint>& points,
                   const std::vector<RunResult>& results) {
   std::ostringstream os;
   os << "axis,value,policy,seed,worst_pair_rms_m,worst_pair_p95_m,worst_pair_max_m,"
-        "settle_time_s,diverged,converged,loss,delay_ms,period_s,burst\n";
+        "settle_time_s,diverged,converged,loss,delay_ms,period_s,burst,current_mps,"
+        "nav_drift_mps,actuator_scale,turn_rate_dps\n";
   const std::vector<Job> jobs = MakeJobs(points.size(), spec.policies.size(), spec.seeds);
   for (std::size_t j = 0; j < jobs.size() && j < results.size(); ++j) {
     const SweepPoint& pt = points[jobs[j].point];
@@ -498,7 +538,12 @@ std::string ToCsv(const SweepSpec& spec, const std::vector<SweepPoint>& points,
        << (r.settle_time_s ? CsvNumber(*r.settle_time_s) : std::string()) << ','
        << (r.diverged ? 1 : 0) << ',' << (r.converged ? 1 : 0) << ',' << CsvNumber(pt.params.loss)
        << ',' << CsvNumber(pt.params.delay_ms) << ',' << CsvNumber(pt.params.period_s) << ','
-       << (pt.params.burst ? CsvNumber(*pt.params.burst) : std::string()) << '\n';
+       << (pt.params.burst ? CsvNumber(*pt.params.burst) : std::string());
+    for (const auto* v : {&pt.params.current_mps, &pt.params.nav_drift_mps,
+                          &pt.params.actuator_scale, &pt.params.turn_rate_dps}) {
+      os << ',' << (*v ? CsvNumber(**v) : std::string());
+    }
+    os << '\n';
   }
   return os.str();
 }
@@ -530,33 +575,6 @@ json StatsJson(const std::vector<SeedStats>& stats) {
           {"diverged", diverged}};
 }
 
-std::string_view AxisUnit(Axis axis) {
-  switch (axis) {
-    case Axis::kLoss:
-      return "probability";
-    case Axis::kDelayMs:
-      return "ms";
-    case Axis::kPeriodS:
-      return "s";
-    case Axis::kBurst:
-      return "packets";
-  }
-  return "";
-}
-
-std::string_view AxisLabel(Axis axis) {
-  switch (axis) {
-    case Axis::kLoss:
-      return "Bernoulli loss probability";
-    case Axis::kDelayMs:
-      return "fixed delay (ms)";
-    case Axis::kPeriodS:
-      return "leader update period (s)";
-    case Axis::kBurst:
-      return "mean burst length (packets, Gilbert-Elliott)";
-  }
-  return "";
-}
 }  // namespace
 
 std::string ToJson(const Baseline& base, const SweepSpec& spec,
@@ -579,7 +597,7 @@ std::string ToJson(const Baseline& base, const SweepSpec& spec,
                    {"delay_ms", 0.0},
                    {"period_s", base.period_s},
                    {"burst", nullptr},
-                   {"channel", "ideal"},
+                   {"channel", spec.link_profile.empty() ? "ideal" : spec.link_profile},
                    {"rate_hz", sc.communication.rate_hz},
                    {"scenario_was_continuous", base.was_continuous}};
   if (base.was_continuous) {
@@ -624,7 +642,11 @@ std::string ToJson(const Baseline& base, const SweepSpec& spec,
       pt["params"] = {{"loss", pp.loss},
                       {"delay_ms", pp.delay_ms},
                       {"period_s", pp.period_s},
-                      {"burst", Opt(pp.burst)}};
+                      {"burst", Opt(pp.burst)},
+                      {"current_mps", Opt(pp.current_mps)},
+                      {"nav_drift_mps", Opt(pp.nav_drift_mps)},
+                      {"actuator_scale", Opt(pp.actuator_scale)},
+                      {"turn_rate_dps", Opt(pp.turn_rate_dps)}};
       for (std::size_t p = 0; p < np; ++p) {
         const std::size_t first = (i * np + p) * seeds;
         const std::vector<RunResult> rs(

@@ -11,6 +11,16 @@
 //   burst     mean burst length L (packets, >= 1) of a Gilbert-Elliott channel: r = 1/L,
 //             loss_bad = 1, loss_good = 0, and p such that the stationary loss p / (p + r)
 //             equals the sweep's burst_loss
+// and beyond the paper's idealisations (sweep_effects.cpp; each replaces the scenario's own
+// setting of that effect, the others stay as the scenario has them):
+//   current_mps     a constant current of this speed towards east (NED +y), >= 0
+//   nav_drift_mps   dead-reckoning navigation with this per-vehicle bias sd, >= 0
+//   actuator_scale  the REMUS 100 propeller and fins (model propeller_fins) with the thrust
+//                   and torque limits and the fin lift (fin area) scaled by this factor, > 0
+//   turn_rate_dps   the mission's turn rate: circle / helix radius, lawnmower half-spacing,
+//                   polyline corner radius = speed / rate, > 0
+// With a link_profile in the spec, the baseline channel is that profile (the channel axes
+// then change its loss, latency or burst model) instead of the ideal one.
 //
 // The sweep's convergence criterion (the issue: "pair error above 2 m, or diverging" is not
 // converging): a run converged when the engine did not diverge, every metric is finite, and
@@ -64,11 +74,24 @@ Range ParseRange(std::string_view text, const std::string& option);
 /// 0.30000000000000004. Throws SweepError when there would be more than kMaxValuesPerAxis.
 std::vector<double> Expand(const Range& range, const std::string& option = "range");
 
-enum class Axis { kLoss, kDelayMs, kPeriodS, kBurst };
-inline constexpr Axis kAllAxes[] = {Axis::kLoss, Axis::kDelayMs, Axis::kPeriodS, Axis::kBurst};
+enum class Axis {
+  kLoss,
+  kDelayMs,
+  kPeriodS,
+  kBurst,
+  kCurrentMps,
+  kNavDriftMps,
+  kActuatorScale,
+  kTurnRateDps
+};
+inline constexpr Axis kAllAxes[] = {Axis::kLoss,          Axis::kDelayMs,    Axis::kPeriodS,
+                                    Axis::kBurst,         Axis::kCurrentMps, Axis::kNavDriftMps,
+                                    Axis::kActuatorScale, Axis::kTurnRateDps};
 
-std::string_view AxisName(Axis axis);    // "loss", "delay_ms", "period_s", "burst"
-std::string_view AxisOption(Axis axis);  // "--loss", "--delay-ms", "--period-s", "--burst"
+std::string_view AxisName(Axis axis);    // "loss", "delay_ms", ..., "turn_rate_dps"
+std::string_view AxisOption(Axis axis);  // "--loss", "--delay-ms", ..., "--turn-rate-dps"
+std::string_view AxisUnit(Axis axis);    // "probability", "ms", ...
+std::string_view AxisLabel(Axis axis);   // for plots: "Bernoulli loss probability", ...
 
 /// Parses "hold,predict" (any order, duplicates ignored). Throws SweepError("--policy").
 std::vector<LeaderInputPolicy> ParsePolicies(std::string_view text);
@@ -80,6 +103,8 @@ struct PointParams {
   double delay_ms = 0.0;        // fixed latency
   double period_s = 0.1;        // leader update period
   std::optional<double> burst;  // Gilbert-Elliott mean burst length; empty: no burst channel
+  // The effect axes; empty: as the scenario has it.
+  std::optional<double> current_mps, nav_drift_mps, actuator_scale, turn_rate_dps;
 };
 
 struct SweepPoint {
@@ -101,6 +126,7 @@ struct SweepSpec {
   std::vector<LeaderInputPolicy> policies = {LeaderInputPolicy::kHold, LeaderInputPolicy::kPredict};
   std::optional<double> duration_s;  // overrides the scenario's
   bool allow_many_runs = false;      // lifts kMaxRuns
+  std::string link_profile;          // the baseline channel (a profile name or path); empty: ideal
 };
 
 /// The base scenario every run starts from: sampled mode forced (at the scenario's rate, or
@@ -110,6 +136,7 @@ struct Baseline {
   double period_s = 0.1;
   bool was_continuous = false;
   std::string ignored_link_profile;  // the scenario's non-ideal link_profile, if any
+  channel::LinkProfile profile = channel::IdealProfile();  // the baseline channel
 };
 
 /// Checks the spec (values of each axis in range, seeds >= 1, duration beyond the metrics
@@ -121,8 +148,17 @@ Baseline MakeBaseline(const Scenario& loaded, const SweepSpec& spec);
 /// Throws SweepError when grid combines loss and burst (both set the random-loss model).
 std::vector<SweepPoint> BuildPoints(const SweepSpec& spec, double baseline_period_s);
 
-/// The channel of a point: the ideal profile with its loss, latency and burst model.
-channel::LinkProfile MakeProfile(const PointParams& params, double burst_loss);
+/// The channel of a point: `base` (the ideal profile by default) with the point's loss,
+/// latency and burst model where the point sets them.
+channel::LinkProfile MakeProfile(const PointParams& params, double burst_loss,
+                                 const channel::LinkProfile& base = channel::IdealProfile());
+
+/// Checks one value of an effect axis against the scenario (sweep_effects.cpp). Throws
+/// SweepError naming the axis's option.
+void CheckEffectValue(Axis axis, double value, const Scenario& scenario);
+
+/// Applies the point's effect axes to a run's scenario (sweep_effects.cpp).
+void ApplyEffects(const PointParams& params, Scenario& scenario);
 
 /// One run of the sweep.
 struct Job {
@@ -188,7 +224,8 @@ std::vector<Curve> MakeCurves(const SweepSpec& spec, const std::vector<SweepPoin
 
 /// sweep.csv: one row per run: axis, value, policy, seed, worst_pair_rms_m, worst_pair_p95_m,
 /// worst_pair_max_m, settle_time_s (empty: never settled), diverged, converged, then the
-/// point's full parameters loss, delay_ms, period_s, burst (empty: no burst channel).
+/// point's full parameters loss, delay_ms, period_s, burst (empty: no burst channel), and
+/// current_mps, nav_drift_mps, actuator_scale, turn_rate_dps (empty: the scenario's own).
 std::string ToCsv(const SweepSpec& spec, const std::vector<SweepPoint>& points,
                   const std::vector<RunResult>& results);
 

@@ -9,6 +9,33 @@
 
 namespace auvsim {
 
+/// The propeller (vehicle file `actuators.propeller`). Thrust T acts along body x; the
+/// propeller's reaction torque K = roll_torque_per_thrust_m * T acts about body x.
+struct PropellerParams {
+  double max_thrust_n = 0.0;              // forward thrust limit (N)
+  double min_thrust_n = 0.0;              // reverse thrust limit (N, <= 0)
+  double time_constant_s = 0.0;           // first-order thrust response (s), 0 = instant
+  double roll_torque_per_thrust_m = 0.0;  // K / T (N m per N)
+  double max_torque_nm = 0.0;             // |K| limit (N m): bounds the thrust too
+};
+
+/// The fins (vehicle file `actuators.fins`): stern planes delta_s (pitch) and rudder delta_r
+/// (yaw), each with a deflection and a rate limit, lift in Prestero's coefficients:
+/// Y = Yuudr u|u| delta_r, N = Nuudr u|u| delta_r, Z = Zuuds u|u| delta_s, M = Muuds u|u| delta_s.
+struct FinParams {
+  double deflection_limit = 0.0;  // |delta| limit (rad; file: deflection_limit_deg)
+  double rate_limit = 0.0;        // |delta_dot| limit (rad/s; file: rate_limit_dps)
+  double Yuudr = 0.0, Nuudr = 0.0, Zuuds = 0.0, Muuds = 0.0;  // kg/(m rad), kg/rad
+};
+
+/// Everything the actuator models of actuators.hpp need from the vehicle file.
+struct ActuatorParams {
+  bool present = false;  // the vehicle file has an `actuators:` block
+  PropellerParams propeller;
+  FinParams fins;
+  Vec3 axis_limits = Vec3::Zero();  // saturation model: |tauX| (N), |tauM|, |tauN| (N m)
+};
+
 struct VehicleParams {
   std::string name;
   double weight_n = 0.0;    // W (N)
@@ -28,6 +55,8 @@ struct VehicleParams {
   // Speed-linear body and fin lift: the part of Prestero's totals NOT already produced by the
   // added-mass Coriolis matrix C_A(nu) (see the vehicle file for the split).
   double Yuv = 0, Yur = 0, Zuw = 0, Zuq = 0, Muw = 0, Muq = 0, Nuv = 0, Nur = 0;
+
+  ActuatorParams actuators;  // optional in the file; needed by the non-ideal actuator models
 
   [[nodiscard]] double mass_kg() const { return weight_n / gravity_mps2; }
 };

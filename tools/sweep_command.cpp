@@ -77,7 +77,10 @@ void WriteFile(const fs::path& path, const std::string& text) {
 
 sweep::SweepSpec MakeSpec(const SweepOptions& o) {
   sweep::SweepSpec spec;
-  const std::string* ranges[] = {&o.loss, &o.delay_ms, &o.period_s, &o.burst};
+  const std::string* ranges[] = {&o.loss,           &o.delay_ms,     &o.period_s,
+                                 &o.burst,          &o.current_mps,  &o.nav_drift_mps,
+                                 &o.actuator_scale, &o.turn_rate_dps};
+  static_assert(std::size(ranges) == std::size(sweep::kAllAxes));
   std::size_t k = 0;
   for (const sweep::Axis axis : sweep::kAllAxes) {
     const std::string& text = *ranges[k++];
@@ -91,6 +94,7 @@ sweep::SweepSpec MakeSpec(const SweepOptions& o) {
   spec.policies = sweep::ParsePolicies(o.policy);
   if (o.duration_given) spec.duration_s = o.duration_s;
   spec.allow_many_runs = o.grid_limit_free;
+  spec.link_profile = o.link_profile;
   if (o.jobs < 1) throw sweep::SweepError("--jobs", "must be >= 1");
   return spec;
 }
@@ -108,6 +112,16 @@ void AddSweepCommand(CLI::App& app, SweepOptions& o) {
   s->add_option("--period-s", o.period_s, "Leader update period (s), A:B:STEP, > 0");
   s->add_option("--burst", o.burst,
                 "Mean burst length (packets, >= 1) of a Gilbert-Elliott channel, A:B:STEP");
+  s->add_option("--current-mps", o.current_mps,
+                "Constant current towards east (m/s, >= 0), A:B:STEP (plant only)");
+  s->add_option("--nav-drift-mps", o.nav_drift_mps,
+                "Dead-reckoning velocity bias sd per vehicle (m/s, >= 0), A:B:STEP");
+  s->add_option("--actuator-scale", o.actuator_scale,
+                "Propeller and fins on, thrust limits and fin lift times this factor, A:B:STEP");
+  s->add_option("--turn-rate-dps", o.turn_rate_dps,
+                "Mission turn rate (deg/s; circle, helix, lawnmower, polyline), A:B:STEP");
+  s->add_option("--link-profile", o.link_profile,
+                "Baseline channel: a profile name or file (default: ideal)");
   s->add_option("--burst-loss", o.burst_loss,
                 "Stationary loss of the --burst channel (default 0.3)");
   s->add_option("--seeds", o.seeds, "Runs per point, scenario seeds seed, seed+1, ... (default 1)");
@@ -197,8 +211,9 @@ int RunSweepCommand(const SweepOptions& o) {
     WriteFile(fs::path(dir) / "sweep.json", sweep::ToJson(base, spec, points, results, wall));
     std::string yaml =
         "# The base scenario of `auvsim sweep`: sampled communication at the baseline rate, the "
-        "ideal channel.\n# Each run changes the channel (loss, delay, burst), the rate, every "
-        "follower's leader_input\n# and the seed; see sweep.json.\n";
+        "baseline channel.\n# Each run changes the channel (loss, delay, burst), the rate, the "
+        "effects (current, navigation,\n# actuators, turn rate), every follower's leader_input "
+        "and the seed; see sweep.json.\n";
     WriteFile(fs::path(dir) / "scenario.yaml", yaml + DumpScenario(base.scenario));
   } catch (const std::exception& e) {
     std::cerr << "auvsim sweep: " << e.what() << '\n';
@@ -208,7 +223,8 @@ int RunSweepCommand(const SweepOptions& o) {
   std::printf("sweep directory: %s\n", dir.c_str());
   std::printf("%zu runs of %.0f s in %.1f s wall on %d jobs\n", results.size(),
               base.scenario.duration_s, wall, o.jobs);
-  std::printf("baseline: ideal channel, leader update period %.6g s (%.6g Hz)%s\n", base.period_s,
+  std::printf("baseline: %s channel, leader update period %.6g s (%.6g Hz)%s\n",
+              spec.link_profile.empty() ? "ideal" : spec.link_profile.c_str(), base.period_s,
               base.scenario.communication.rate_hz,
               base.was_continuous ? "; the scenario is continuous: sampled at 10 Hz here" : "");
   if (!base.ignored_link_profile.empty()) {
@@ -219,14 +235,14 @@ int RunSweepCommand(const SweepOptions& o) {
               sweep::kConvergenceLimitM, base.scenario.metrics.transient_s);
   std::printf("frontier: smallest swept value at which some seed fails to converge%s\n",
               spec.grid ? " (grid: slice at the other axes' first value)" : "");
-  std::printf("  %-10s", "axis");
+  std::printf("  %-14s", "axis");
   for (const LeaderInputPolicy p : spec.policies) {
     std::printf(" %12s", std::string(sweep::PolicyName(p)).c_str());
   }
   std::printf("\n");
   const std::vector<sweep::Curve> curves = sweep::MakeCurves(spec, points, results);
   for (const sweep::AxisValues& a : spec.axes) {
-    std::printf("  %-10s", std::string(sweep::AxisName(a.axis)).c_str());
+    std::printf("  %-14s", std::string(sweep::AxisName(a.axis)).c_str());
     for (const sweep::Curve& c : curves) {
       if (c.axis == a.axis) std::printf(" %12s", sweep::FormatValue(c.frontier).c_str());
     }

@@ -23,6 +23,8 @@ namespace auvsim::cli {
 struct SweepOptions {
   std::string scenario;
   std::string loss, delay_ms, period_s, burst;  // ranges A:B:STEP, empty: not swept
+  std::string current_mps, nav_drift_mps, actuator_scale, turn_rate_dps;  // the effect axes
+  std::string link_profile;  // baseline channel; empty: ideal
   double burst_loss = 0.3;
   int seeds = 1;
   std::string policy = "hold,predict";

@@ -50,3 +50,26 @@ lift:                      # speed-linear lift: Prestero's total minus the added
   Muq: -3.93               # kg m/rad; total -2.00, Munk 1.93 (S3 Muqf)
   Nuv: 10.57               # kg;      total -24.0, Munk -34.57
   Nur: -3.93               # kg m/rad; total -2.00, Munk 1.93 (S3 Nurf)
+
+# Actuators (used only by scenarios with `actuators: {model: saturation | propeller_fins}`;
+# the paper applies tau directly). Prestero's values where he gives them; the rest are marked
+# as assumptions (and swept in docs/realism/).
+actuators:
+  propeller:
+    max_thrust_n: 10.0     # assumption: a top speed of sqrt(10 / 1.62) = 2.5 m/s against Xuu;
+                           # Prestero Table C.9: Xprop = 3.86 N at the 1.5 m/s cruise
+    min_thrust_n: -5.0     # assumption: reverse thrust half the forward limit
+    time_constant_s: 0.5   # assumption: first-order thrust response
+    roll_torque_per_thrust_m: -0.1407  # Prestero Table C.9: Kprop / Xprop = -0.543 N m / 3.86 N
+    max_torque_nm: 1.5     # assumption: just above 10 N x 0.1407 m (the thrust limit binds)
+  fins:
+    deflection_limit_deg: 13.6  # Prestero 2001 (fin angle limit of the REMUS simulation)
+    rate_limit_dps: 20.0        # assumption: a small servo; not given by Prestero
+    Yuudr: 9.64                 # kg/(m rad); Prestero Appendix C fin lift (S3)
+    Zuuds: -9.64                # kg/(m rad)
+    Muuds: -6.15                # kg/rad
+    Nuudr: -6.15                # kg/rad
+  axis_limits:             # for `model: saturation` (clip each of tauX, tauM, tauN)
+    tauX_n: 10.0           # the propeller's limit above
+    tauM_nm: 3.28          # |Muuds| u^2 delta_max at 1.5 m/s: 6.15 x 2.25 x 0.2374 rad
+    tauN_nm: 3.28          # |Nuudr| u^2 delta_max at 1.5 m/s

@@ -1,0 +1,79 @@
+# A circle of 30 m radius at 1 m/s (turn rate 1.9 deg/s), the prism formation (NED-fixed
+# offsets, so every follower flies the same circle shifted by its offset), on the REMUS 100's
+# real actuators, in a 0.1 m/s current with a Gauss-Markov part, with dead-reckoning
+# navigation, over the `nominal` acoustic link at 1 Hz. docs/realism/ runs it with hold and
+# predict and other channels.
+name: realistic_circle
+seed: 1
+duration_s: 200
+step_ms: 10
+record_hz: 10
+vehicle_file: ../vehicles/remus100.yaml
+
+controller:                 # Section IV gains, shared by every vehicle
+  rho_x_m: -0.1             # rho = [-delta, 0, 0]: a look-ahead point, vehicles travel forward
+  k: 0.5
+  h: [[1, 0, 0, 0, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1]]
+  xi: 50
+  kappa: 0.5
+  nu_dot_d: exact           # exact | backward_difference | zero
+  lambda: [2, 1, 0.1]
+  mu: [2, 1, 0.1]
+  K: [50, 45, 40]
+
+leader_trajectory:          # starts at [0, 0, 5] heading north, turning to starboard
+  type: circle
+  center_m: [0, 30, 5]
+  radius_m: 30
+  speed_mps: 1
+  start_angle_deg: -90
+  direction: 1
+
+communication:
+  mode: sampled
+  rate_hz: 1                # one leader position a second: the acoustic regime
+  link_profile: nominal     # deploy/profiles/nominal.yaml
+
+actuators:
+  model: propeller_fins     # ideal | saturation | propeller_fins | off
+
+current:                    # NED, in the plant only
+  velocity_mps: [0, 0.1, 0]
+  gm_sigma_mps: 0.03
+  gm_time_constant_s: 120
+
+navigation:
+  model: dead_reckoning     # truth | dead_reckoning
+  bias_sigma_mps: 0.005     # per vehicle, per horizontal body axis
+  noise_mps_rthz: 0.01
+  fix_period_s: 100         # a position fix every 100 s
+  fix_sigma_m: 1.0
+
+metrics:
+  transient_s: 60
+  settle_threshold_m: 1.0
+  tolerance_m: 2.0
+
+vehicles:                   # id 1 = global leader, 2..6 = followers 1..5 (a chain)
+  - id: 1
+    initial: {position_m: [0, 0, 0]}
+  - id: 2
+    leader: 1
+    offset_m: [8, 8, 0]
+    initial: {position_m: [0, 1, 0]}
+  - id: 3
+    leader: 2
+    offset_m: [0, -16, 0]
+    initial: {position_m: [0, -1, 0]}
+  - id: 4
+    leader: 3
+    offset_m: [0, 0, -3]    # NED: 3 m shallower than its leader
+    initial: {position_m: [0, -0.5, 0]}
+  - id: 5
+    leader: 4
+    offset_m: [0, 16, 0]
+    initial: {position_m: [0, 1.5, 0]}
+  - id: 6
+    leader: 5
+    offset_m: [-8, -8, 0]
+    initial: {position_m: [0, 0.5, 0]}

@@ -1,0 +1,196 @@
+// Loading the realism keys (actuators, current, navigation, missions): each malformed fixture
+// refused with file, key path and line; several at once; the dump round trip of the new keys.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "common/config.hpp"
+
+namespace auvsim {
+namespace {
+
+std::string Src(const std::string& rel) { return std::string(AUVSIM_SOURCE_DIR) + "/" + rel; }
+
+std::vector<ConfigIssue> IssuesOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const ConfigError& e) {
+    return e.issues;
+  }
+  ADD_FAILURE() << "did not throw ConfigError";
+  return {};
+}
+
+std::string Describe(const std::vector<ConfigIssue>& issues) {
+  std::string s;
+  for (const auto& i : issues) s += "  " + ToString(i) + "\n";
+  return s;
+}
+
+bool Has(const std::vector<ConfigIssue>& issues, const std::string& file_part,
+         const std::string& key, int line, const std::string& fragment) {
+  for (const auto& i : issues) {
+    if (i.file.find(file_part) != std::string::npos && i.key_path == key && i.line == line &&
+        i.message.find(fragment) != std::string::npos) {
+      return true;
+    }
+  }
+  return false;
+}
+
+struct Case {
+  const char* file;
+  bool vehicle;  // a vehicle file (LoadVehicle)
+  const char* defect_file;
+  const char* key;
+  int line;
+  const char* fragment;
+};
+
+class RealismBad : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RealismBad, RefusedWithFileLineAndKey) {
+  const Case& c = GetParam();
+  const std::string path = Src(std::string("tests/data/bad/") + c.file);
+  const auto issues = IssuesOf([&] {
+    if (c.vehicle) {
+      LoadVehicle(path);
+    } else {
+      LoadScenario(path);
+    }
+  });
+  EXPECT_TRUE(Has(issues, c.defect_file, c.key, c.line, c.fragment)) << Describe(issues);
+  EXPECT_EQ(issues.size(), 1U) << Describe(issues);
+}
+
+const Case kCases[] = {
+    {"helix_zero_radius.yaml", false, "helix_zero_radius.yaml", "leader_trajectory.radius_m", 9,
+     "must be > 0 (got 0)"},
+    {"polyline_one_waypoint.yaml", false, "polyline_one_waypoint.yaml",
+     "leader_trajectory.waypoints_m", 8, "at least 2 waypoints, got 1"},
+    {"unknown_actuator_model.yaml", false, "unknown_actuator_model.yaml", "actuators.model", 8,
+     "unknown value 'thrusters'; expected one of: ideal saturation propeller_fins off"},
+    {"actuators_without_vehicle_block.yaml", false, "actuators_without_vehicle_block.yaml",
+     "actuators.model", 8, "needs the vehicle's 'actuators' block"},
+    {"navigation_negative_noise.yaml", false, "navigation_negative_noise.yaml",
+     "navigation.noise_mps_rthz", 9, "must be >= 0 (got -0.01)"},
+    {"current_unknown_key.yaml", false, "current_unknown_key.yaml", "current.velocity", 8,
+     "unknown key 'velocity'; accepted here: velocity_mps"},
+    {"vehicle_negative_fin_limit.yaml", true, "vehicle_negative_fin_limit.yaml",
+     "actuators.fins.deflection_limit_deg", 67, "must be > 0 and < 90 deg, got -13.6"},
+    {"vehicle_negative_axis_limit.yaml", true, "vehicle_negative_axis_limit.yaml",
+     "actuators.axis_limits.tauM_nm", 75, "must be > 0 (got -3.28)"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Fixtures, RealismBad, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<Case>& p) {
+                           std::string n = p.param.file;
+                           for (char& ch : n) {
+                             if (ch == '.' || ch == '-') ch = '_';
+                           }
+                           return n;
+                         });
+
+TEST(RealismConfig, EveryErrorAtOnce) {
+  const auto issues =
+      IssuesOf([] { LoadScenario(Src("tests/data/bad/realism_several_errors.yaml")); });
+  EXPECT_EQ(issues.size(), 3U) << Describe(issues);
+  EXPECT_TRUE(Has(issues, "realism_several_errors", "leader_trajectory.radius_m", 6, "> 0"));
+  EXPECT_TRUE(Has(issues, "realism_several_errors", "actuators.model", 7, "'fins_only'"));
+  EXPECT_TRUE(Has(issues, "realism_several_errors", "navigation.bias_sigma_mps", 8, ">= 0"));
+}
+
+TEST(RealismConfig, ScenarioKeysConvertedOnce) {
+  const std::string text = R"(
+name: t
+duration_s: 60
+step_ms: 10
+vehicle_file: deploy/vehicles/remus100.yaml
+leader_trajectory: {type: circle, center_m: [0, 0, 5], radius_m: 30, speed_mps: 1}
+actuators: {model: saturation}
+current: {velocity_mps: [0.1, 0.2, 0], gm_sigma_mps: 0.05, gm_time_constant_s: 120}
+navigation: {model: dead_reckoning, bias_sigma_mps: 0.01, noise_mps_rthz: 0.002,
+             fix_period_s: 60, fix_sigma_m: 2}
+vehicles:
+  - id: 1
+)";
+  const Scenario s = ParseScenario(text, "inline.yaml", AUVSIM_SOURCE_DIR);
+  EXPECT_EQ(s.actuators.model, ActuatorSpec::Model::kSaturation);
+  EXPECT_EQ(s.current.velocity_mps, Vec3(0.1, 0.2, 0.0));
+  EXPECT_EQ(s.current.gm_sigma_mps, 0.05);
+  EXPECT_EQ(s.current.gm_time_constant_s, 120.0);
+  EXPECT_EQ(s.navigation.model, NavigationSpec::Model::kDeadReckoning);
+  EXPECT_EQ(s.navigation.fix_period_s, 60.0);
+  EXPECT_EQ(s.vehicle.actuators.fins.rate_limit, 20.0 * std::numbers::pi / 180.0);
+  EXPECT_EQ(s.leader_trajectory.type, TrajectorySpec::Type::kHelix);
+  EXPECT_EQ(s.leader_trajectory.vertical_rate_mps, 0.0);
+}
+
+/// The dump without its provenance comments (source_file, vehicle_file).
+std::string WithoutComments(const std::string& yaml) {
+  std::string out;
+  std::size_t pos = 0;
+  while (pos < yaml.size()) {
+    const std::size_t end = std::min(yaml.find('\n', pos), yaml.size());
+    if (yaml[pos] != '#') out += yaml.substr(pos, end - pos) + "\n";
+    pos = end + 1;
+  }
+  return out;
+}
+
+void ExpectSameEffects(const Scenario& a, const Scenario& b) {
+  EXPECT_EQ(a.actuators.model, b.actuators.model);
+  EXPECT_EQ(a.current.velocity_mps, b.current.velocity_mps);
+  EXPECT_EQ(a.current.gm_sigma_mps, b.current.gm_sigma_mps);
+  EXPECT_EQ(a.current.gm_time_constant_s, b.current.gm_time_constant_s);
+  EXPECT_EQ(a.navigation.model, b.navigation.model);
+  EXPECT_EQ(a.navigation.bias_sigma_mps, b.navigation.bias_sigma_mps);
+  EXPECT_EQ(a.navigation.noise_mps_rthz, b.navigation.noise_mps_rthz);
+  EXPECT_EQ(a.navigation.fix_period_s, b.navigation.fix_period_s);
+  EXPECT_EQ(a.navigation.fix_sigma_m, b.navigation.fix_sigma_m);
+  const ActuatorParams &x = a.vehicle.actuators, &y = b.vehicle.actuators;
+  EXPECT_EQ(x.present, y.present);
+  EXPECT_EQ(x.propeller.max_thrust_n, y.propeller.max_thrust_n);
+  EXPECT_EQ(x.propeller.min_thrust_n, y.propeller.min_thrust_n);
+  EXPECT_EQ(x.propeller.time_constant_s, y.propeller.time_constant_s);
+  EXPECT_EQ(x.propeller.roll_torque_per_thrust_m, y.propeller.roll_torque_per_thrust_m);
+  EXPECT_EQ(x.propeller.max_torque_nm, y.propeller.max_torque_nm);
+  EXPECT_EQ(x.fins.deflection_limit, y.fins.deflection_limit);
+  EXPECT_EQ(x.fins.rate_limit, y.fins.rate_limit);
+  EXPECT_EQ(x.fins.Yuudr, y.fins.Yuudr);
+  EXPECT_EQ(x.fins.Zuuds, y.fins.Zuuds);
+  EXPECT_EQ(x.fins.Muuds, y.fins.Muuds);
+  EXPECT_EQ(x.fins.Nuudr, y.fins.Nuudr);
+  EXPECT_EQ(x.axis_limits, y.axis_limits);
+  EXPECT_EQ(a.leader_trajectory.type, b.leader_trajectory.type);
+  EXPECT_EQ(a.leader_trajectory.radius_m, b.leader_trajectory.radius_m);
+  EXPECT_EQ(a.leader_trajectory.waypoints_m, b.leader_trajectory.waypoints_m);
+}
+
+TEST(RealismConfig, DumpRoundTripsTheNewKeys) {
+  for (const char* name : {"realistic_prism", "realistic_circle", "realistic_helix",
+                           "realistic_lawnmower", "realistic_waypoints"}) {
+    const Scenario s = LoadScenario(Src(std::string("deploy/scenarios/") + name + ".yaml"));
+    const Scenario back = ParseScenario(DumpScenario(s), "dump.yaml", "");
+    ExpectSameEffects(s, back);
+    EXPECT_EQ(WithoutComments(DumpScenario(back)), WithoutComments(DumpScenario(s))) << name;
+  }
+}
+
+TEST(RealismConfig, PaperScenariosKeepTheIdealisations) {
+  for (const char* name : {"paper_prism", "prism_forward"}) {
+    const Scenario s = LoadScenario(Src(std::string("deploy/scenarios/") + name + ".yaml"));
+    EXPECT_EQ(s.actuators.model, ActuatorSpec::Model::kIdeal) << name;
+    EXPECT_FALSE(s.current.enabled()) << name;
+    EXPECT_EQ(s.navigation.model, NavigationSpec::Model::kTruth) << name;
+    const std::string dump = DumpScenario(s);
+    EXPECT_EQ(dump.find("navigation:"), std::string::npos);
+    EXPECT_EQ(dump.find("current:"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace auvsim
