@@ -157,7 +157,7 @@ void Engine::ExchangeMedium(bool send) {
     s.src = agents_[i]->id();
     s.seq = ++seq_[i];
     s.t_tx = t_;
-    s.p_N = positions_[i];
+    s.p_N = agents_[i]->PositionEstimate(x_[i]);  // what it believes; the medium uses the truth
     medium_->Offer(s, t_);
   }
   for (const channel::MediumDelivery& d : medium_->Advance(t_, positions_)) {

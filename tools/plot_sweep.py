@@ -213,7 +213,8 @@ def plot_axis(doc, name, axis, runs, limit, out_path):
     nseeds = len(seeds) if isinstance(seeds, list) else "?"
     base = doc.get("baseline") if isinstance(doc.get("baseline"), dict) else {}
     period = base.get("period_s")
-    subtitle = f"{nseeds} seeds per point; baseline: ideal channel"
+    channel = base.get("channel") if isinstance(base.get("channel"), str) else "ideal"
+    subtitle = f"{nseeds} seeds per point; baseline: {channel} channel"
     if isinstance(period, (int, float)):
         subtitle += f", leader update every {period:g} s"
     if doc.get("mode") == "grid":
