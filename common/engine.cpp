@@ -4,6 +4,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "common/channel_link.hpp"
 
@@ -87,26 +88,40 @@ Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
   return in.has_sample() ? in.Estimate(t) : agents_[i]->NoInformationLeader(stage[i]);
 }
 
+namespace {
+
+/// The event of a profile change of the link_schedule (common/run_record.hpp RunEvent).
+RunEvent ProfileEvent(const LinkProfileChange& c, const std::string& kind, std::string text) {
+  RunEvent e(c.t, kind, std::move(text));
+  e.link = LinkName(c.key);
+  e.from = c.from;
+  e.to = c.to;
+  e.issuer = c.origin;
+  return e;
+}
+
+}  // namespace
+
 void Engine::ApplySchedule() {
   if (!schedule_) return;
   for (const LinkProfileChange& c : schedule_->Advance(t_)) {
     if (medium_) {
       const std::string refused = medium_->Apply(c);
-      events_.push_back(refused.empty()
-                            ? RunEvent{c.t, "link_profile", c.Describe()}
-                            : RunEvent{c.t, "link_profile_refused", c.Describe() + ": " + refused});
+      events_.push_back(
+          refused.empty() ? ProfileEvent(c, "link_profile", c.Describe())
+                          : ProfileEvent(c, "link_profile_refused", c.Describe() + ": " + refused));
       continue;
     }
     if (c.profile->medium.present) {  // the pipes cannot become one shared channel mid-run
-      events_.push_back(RunEvent{c.t, "link_profile_refused",
-                                 c.Describe() + ": a shared-medium profile needs the run to "
-                                                "start on one (communication.link_profile)"});
+      events_.push_back(ProfileEvent(c, "link_profile_refused",
+                                     c.Describe() + ": a shared-medium profile needs the run to "
+                                                    "start on one (communication.link_profile)"));
       continue;
     }
     auto* link = dynamic_cast<ChannelLink*>(links_[schedule_vehicle_[c.link]].get());
     if (link == nullptr) continue;  // a custom factory's link: profiles do not apply
     link->SetProfile(*c.profile);
-    events_.push_back(RunEvent{c.t, "link_profile", c.Describe()});
+    events_.push_back(ProfileEvent(c, "link_profile", c.Describe()));
   }
 }
 

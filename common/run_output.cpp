@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "common/config.hpp"
+#include "common/soak.hpp"
 
 namespace auvsim {
 namespace {
@@ -70,6 +71,38 @@ json Stats(const ErrorStats& s) {
               {"within_tolerance", Num(s.within_tolerance)},
               {"mean_vector_m", Vec(s.mean_vector)},
               {"samples", s.samples}};
+}
+
+json OrNull(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
+
+json EventJson(const RunEvent& e) {
+  return json{{"t", Num(e.t)},
+              {"kind", e.kind},
+              {"link", OrNull(e.link)},
+              {"from", OrNull(e.from)},
+              {"to", OrNull(e.to)},
+              {"t_end", e.t_end ? Num(*e.t_end) : json(nullptr)},
+              {"issuer", OrNull(e.issuer)},
+              {"text", e.text}};
+}
+
+/// The run's phases (common/soak.hpp) with their formation statistics and recovery times.
+json PhasesJson(const Scenario& sc, const RunRecord& rec) {
+  json out = json::array();
+  if (rec.t.empty()) return out;
+  for (const PhaseResult& r : EvaluatePhases(sc, rec, PhasesFromEvents(rec.events, rec.t.back()))) {
+    out.push_back({{"t", r.phase.start_s},
+                   {"t_end", r.phase.end_s},
+                   {"profile", r.phase.profile},
+                   {"links", OrNull(r.phase.links)},
+                   {"degraded", r.phase.degraded},
+                   {"worst_pair_rms_m", Num(r.worst_pair_rms_m)},
+                   {"worst_pair_max_m", Num(r.worst_pair_max_m)},
+                   {"samples", r.samples},
+                   {"recovery_s", r.recovery_s ? Num(*r.recovery_s) : json(nullptr)},
+                   {"recovered", r.recovered}});
+  }
+  return out;
 }
 
 }  // namespace
@@ -194,9 +227,9 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
   j["links"] = links;
   j["medium"] = Medium(rec.medium, rec);
   json events = json::array();
-  for (const RunEvent& e : rec.events)
-    events.push_back({{"t", e.t}, {"kind", e.kind}, {"text", e.text}});
+  for (const RunEvent& e : rec.events) events.push_back(EventJson(e));
   j["events"] = events;
+  j["phases"] = PhasesJson(sc, rec);
   json numbers = json::object();
   for (const auto& [k, v] : rec.numbers) numbers[k] = Num(v);
   j["numbers"] = numbers;

@@ -19,8 +19,9 @@ namespace auvsim {
 /// runs record the truth message, which carries neither).
 void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec);
 
-/// summary.json: metrics, "complete", per-vehicle travel direction, links, and the numbers
-/// of rec.numbers. Returns the JSON text it wrote.
+/// summary.json: metrics, "complete", per-vehicle travel direction, links, the events, the
+/// phases (degraded stretches from the link_profile events, with recovery times:
+/// common/soak.hpp) and the numbers of rec.numbers. Returns the JSON text it wrote.
 std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const RunRecord& rec,
                              const RunMetrics& metrics);
 

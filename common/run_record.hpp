@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/link.hpp"
@@ -64,10 +66,26 @@ struct MediumRecord {
   std::vector<MediumPairRecord> pairs;  // every directed pair that saw an emission
 };
 
-/// A timed event worth showing on plots (degradation start/end, process death, ...).
+/// A timed event of a run, in structured fields (nothing to parse back from text):
+///   link_profile  the active profile of `link` ("1-2") changed from `from` to `to` at t;
+///   link_command  a command asked the links `link` (a selector: "all", "1-2", "vehicle:3")
+///                 to run `to` ("" clears) from t until t_end (empty: until cleared);
+///   other kinds   (monitor_start, truth_gap, ...) say what happened in `text` alone.
+/// `issuer` is what caused it: "link_schedule[0]", "link_command #3 from 'cli'", "link_stats".
+/// `text` is always a human-readable description, for logs and tables.
 struct RunEvent {
+  RunEvent() = default;
+  /// An event described by its text alone (no link, profiles or issuer).
+  RunEvent(double t_s, std::string kind_name, std::string description)
+      : t(t_s), kind(std::move(kind_name)), text(std::move(description)) {}
+
   double t = 0.0;
   std::string kind;
+  std::string link;
+  std::string from;
+  std::string to;
+  std::optional<double> t_end;
+  std::string issuer;
   std::string text;
 };
 

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
+#include <utility>
 
 #include "common/metrics.hpp"
 
@@ -28,7 +31,7 @@ std::vector<SoakPhase> ExpandSchedule(const SoakSchedule& s, double duration_s,
       phases.back().end_s = b;  // merge consecutive baseline steps
       return;
     }
-    phases.push_back({a, b, name, !baseline});
+    phases.push_back({a, b, name, !baseline, ""});
   };
   double t = std::min(s.start_s, duration_s);
   add(0.0, t, "baseline");
@@ -46,6 +49,73 @@ std::vector<SoakPhase> ExpandSchedule(const SoakSchedule& s, double duration_s,
       if (t >= duration_s) break;
     }
   }
+  return phases;
+}
+
+namespace {
+
+/// A stretch of one link on another profile than its first.
+struct Stretch {
+  double start_s;
+  double end_s;
+  std::string profile;
+  std::string link;
+};
+
+std::vector<Stretch> DegradedStretches(const std::vector<RunEvent>& events, double t_end) {
+  std::vector<const RunEvent*> switches;
+  for (const RunEvent& e : events) {
+    if (e.kind == "link_profile" && !e.link.empty()) switches.push_back(&e);
+  }
+  std::stable_sort(switches.begin(), switches.end(),
+                   [](const RunEvent* a, const RunEvent* b) { return a->t < b->t; });
+  std::map<std::string, std::string> first;                    // link -> its first profile
+  std::map<std::string, std::pair<double, std::string>> open;  // link -> (start, profile)
+  std::vector<Stretch> out;
+  for (const RunEvent* e : switches) {
+    const std::string& base = first.try_emplace(e->link, e->from).first->second;
+    if (const auto it = open.find(e->link); it != open.end()) {
+      out.push_back({it->second.first, e->t, it->second.second, e->link});
+      open.erase(it);
+    }
+    if (e->to != base) open[e->link] = {e->t, e->to};
+  }
+  for (const auto& [link, o] : open) out.push_back({o.first, t_end, o.second, link});
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Stretch& a, const Stretch& b) { return a.start_s < b.start_s; });
+  return out;
+}
+
+void AddToList(std::string& list, const std::string& item) {
+  if (list.empty()) {
+    list = item;
+  } else if ((", " + list + ", ").find(", " + item + ", ") == std::string::npos) {
+    list += ", " + item;
+  }
+}
+
+}  // namespace
+
+std::vector<SoakPhase> PhasesFromEvents(const std::vector<RunEvent>& events, double t_end) {
+  std::vector<SoakPhase> phases;
+  double t = 0.0;
+  for (const Stretch& s : DegradedStretches(events, t_end)) {
+    const double a = std::clamp(s.start_s, 0.0, t_end);
+    const double b = std::min(s.end_s, t_end);
+    if (b <= a) continue;
+    if (!phases.empty() && phases.back().degraded && a < phases.back().end_s) {
+      SoakPhase& p = phases.back();  // overlaps the previous degradation: one phase
+      p.end_s = std::max(p.end_s, b);
+      AddToList(p.profile, s.profile);
+      AddToList(p.links, s.link);
+      t = p.end_s;
+      continue;
+    }
+    if (a > t) phases.push_back({t, a, "baseline", false, ""});
+    phases.push_back({a, b, s.profile, true, s.link});
+    t = b;
+  }
+  if (t < t_end) phases.push_back({t, t_end, "baseline", false, ""});
   return phases;
 }
 
@@ -125,6 +195,71 @@ std::vector<PhaseResult> EvaluatePhases(const Scenario& sc, const RunRecord& rec
     stats(out[i], from);
   }
   return out;
+}
+
+}  // namespace auvsim
+
+namespace auvsim {
+namespace {
+
+std::string Fixed(double v, int digits) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+void JudgePhase(const PhaseResult& r, const SoakThresholds& thr, double duration,
+                std::vector<std::string>& fails) {
+  const double rms_limit = thr.Rms(r.phase.profile), max_limit = thr.Max(r.phase.profile);
+  const std::string name =
+      r.phase.profile + " [" + Fixed(r.phase.start_s, 0) + ", " + Fixed(r.phase.end_s, 0) + ") s";
+  if (r.samples > 0 && r.worst_pair_rms_m > rms_limit) {
+    fails.push_back(name + ": worst pair RMS " + Fixed(r.worst_pair_rms_m, 2) + " m > " +
+                    Fixed(rms_limit, 2));
+  }
+  if (r.samples > 0 && r.worst_pair_max_m > max_limit) {
+    fails.push_back(name + ": worst pair max " + Fixed(r.worst_pair_max_m, 2) + " m > " +
+                    Fixed(max_limit, 2));
+  }
+  if (r.phase.degraded && r.phase.end_s < duration - thr.recovery_time_s &&
+      (!r.recovered || !r.recovery_s || *r.recovery_s > thr.recovery_time_s)) {
+    fails.push_back(name + ": recovery " +
+                    (r.recovery_s ? Fixed(*r.recovery_s, 1) + " s" : std::string("never")) + " > " +
+                    Fixed(thr.recovery_time_s, 0) + " s");
+  }
+}
+
+}  // namespace
+
+SoakVerdict JudgeSoak(const Scenario& sc, const RunRecord& rec,
+                      const std::vector<SoakPhase>& phases, const SoakThresholds& thr,
+                      const SoakRunFacts& facts) {
+  SoakVerdict v;
+  v.phases = EvaluatePhases(sc, rec, phases);
+  for (const PhaseResult& r : v.phases) JudgePhase(r, thr, sc.duration_s, v.failures);
+  if (facts.unintended_losses > thr.unintended_losses) {
+    v.failures.push_back("unintended losses: " + std::to_string(facts.unintended_losses));
+  }
+  if (facts.dead_processes.size() > static_cast<std::size_t>(std::max(0, thr.processes_died))) {
+    for (const std::string& p : facts.dead_processes) v.failures.push_back("process " + p);
+  }
+  if (facts.worst_memory_growth_kb_per_hour > thr.memory_growth_kb_per_hour) {
+    v.failures.push_back("memory growth of " + facts.worst_memory_growth_process + ": " +
+                         Fixed(facts.worst_memory_growth_kb_per_hour, 0) + " kB/h > " +
+                         Fixed(thr.memory_growth_kb_per_hour, 0));
+  }
+  const std::uint64_t all = facts.ticks + facts.overruns;
+  v.deadline_miss_rate =
+      all > 0 ? static_cast<double>(facts.overruns) / static_cast<double>(all) : 0.0;
+  if (v.deadline_miss_rate > thr.deadline_miss_rate) {
+    v.failures.push_back("deadline-miss rate " + Fixed(v.deadline_miss_rate, 4) + " > " +
+                         Fixed(thr.deadline_miss_rate, 4));
+  }
+  if ((facts.run_failed || rec.diverged) && facts.dead_processes.empty()) {
+    v.failures.push_back(rec.diverged ? "the run diverged: " + rec.failure
+                                      : "the run itself failed (see summary.json)");
+  }
+  return v;
 }
 
 }  // namespace auvsim

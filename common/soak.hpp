@@ -3,6 +3,7 @@
 // timed, and the whole is judged against thresholds.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@ struct SoakPhase {
   double end_s = 0.0;
   std::string profile;  // "baseline" for the scenario's own profile
   bool degraded = false;
+  std::string links;  // the degraded links ("1-2, 2-3"); empty: all (a soak schedule)
 };
 
 /// A repeating cycle of link profiles applied to all links, from `start_s` on.
@@ -56,11 +58,44 @@ struct PhaseResult {
 std::vector<SoakPhase> ExpandSchedule(const SoakSchedule& s, double duration_s,
                                       const std::string& base_profile);
 
+/// The phases of a run from its link_profile events (RunEvent): a degraded phase while some
+/// link runs another profile than the one it started with, baseline phases in between,
+/// together covering [0, t_end). Degraded stretches of several links that overlap are one
+/// phase (their profiles and links listed, comma-separated).
+std::vector<SoakPhase> PhasesFromEvents(const std::vector<RunEvent>& events, double t_end);
+
 /// Per-phase formation statistics. Recovery after a degraded phase: the first time after its
 /// end at which the worst pair error is back within max(settle threshold, 1.25 x the
 /// first baseline phase's RMS) and stays there for 5 s. A baseline phase that follows a
 /// degraded one is measured from that recovery on; the start-up transient is excluded.
 std::vector<PhaseResult> EvaluatePhases(const Scenario& sc, const RunRecord& rec,
                                         const std::vector<SoakPhase>& phases);
+
+/// What a distributed soak measured besides its recording (from summary.json and the agents'
+/// stats files). An in-process soak leaves it empty: those checks then pass trivially.
+struct SoakRunFacts {
+  std::uint64_t unintended_losses = 0;           // the links' unintended gaps, summed
+  std::vector<std::string> dead_processes;       // "<name> <status>" of every process that failed
+  double worst_memory_growth_kb_per_hour = 0.0;  // per hour of wall time
+  std::string worst_memory_growth_process;
+  std::uint64_t ticks = 0;     // over all agents
+  std::uint64_t overruns = 0;  // deadline misses, over all agents
+  bool run_failed = false;     // the run's own exit status was not ok
+};
+
+struct SoakVerdict {
+  std::vector<PhaseResult> phases;
+  std::vector<std::string> failures;  // one line per threshold missed; empty: pass
+  double deadline_miss_rate = 0.0;    // overruns / (ticks + overruns)
+  [[nodiscard]] bool pass() const { return failures.empty(); }
+};
+
+/// Judges a soak of sc.duration_s: every phase's worst pair RMS and max against the
+/// thresholds of its profile, every degraded phase's recovery time (unless it ends within
+/// recovery_time_s of the end of the run), unintended losses, processes that died, memory
+/// growth, the deadline-miss rate, and the run's own failure (divergence).
+SoakVerdict JudgeSoak(const Scenario& sc, const RunRecord& rec,
+                      const std::vector<SoakPhase>& phases, const SoakThresholds& thresholds,
+                      const SoakRunFacts& facts);
 
 }  // namespace auvsim

@@ -27,5 +27,6 @@ find_program(AUVSIM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(AUVSIM_PYTHON3 AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python)
   add_test(NAME python_tools COMMAND ${AUVSIM_PYTHON3} -m unittest discover -s
            ${CMAKE_CURRENT_SOURCE_DIR}/python -p "test_*.py")
-  set_tests_properties(python_tools PROPERTIES LABELS unit TIMEOUT 300)
+  set_tests_properties(python_tools PROPERTIES LABELS unit TIMEOUT 300
+                       ENVIRONMENT "AUVSIM_BIN=${CMAKE_BINARY_DIR}/bin/auvsim")
 endif()

@@ -1,7 +1,7 @@
 add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp run_command.cpp process_group.cpp soak_command.cpp
                sweep_command.cpp medium_sweep_command.cpp report_command.cpp)
 target_link_libraries(auvsim PRIVATE auvsim::core auvsim::recording CLI11::CLI11 yaml-cpp
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json fmt::fmt)
 target_include_directories(auvsim PRIVATE ${PROJECT_SOURCE_DIR})
 auvsim_warnings(auvsim)
 # `auvsim link set|clear|show` talks DDS: only with the DDS build.
@@ -16,6 +16,8 @@ set(AUVSIM_SHARE ${CMAKE_BINARY_DIR}/share/auvsim)
 file(GLOB AUVSIM_PY_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.py)
 add_custom_target(auvsim_share ALL
   COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVSIM_SHARE}/profiles
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/auvsim_py
+          ${AUVSIM_SHARE}/auvsim_py
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${AUVSIM_PY_TOOLS} ${PROJECT_SOURCE_DIR}/README.md
           ${AUVSIM_SHARE}/
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/deploy/profiles
@@ -24,7 +26,7 @@ add_custom_target(auvsim_share ALL
           ${AUVSIM_SHARE}/schedules
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/deploy/thresholds
           ${AUVSIM_SHARE}/thresholds
-  COMMENT "Copying plot scripts and profiles to share/auvsim")
+  COMMENT "Copying the Python tools (auvsim_py), profiles, schedules, thresholds to share/auvsim")
 add_dependencies(auvsim auvsim_share)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/formation_monitor/CMakeLists.txt)

@@ -1,8 +1,11 @@
 #include "tools/cli_common.hpp"
 
+#include <fcntl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
@@ -26,33 +29,55 @@ std::string FindShared(const std::string& relative) {
   return {};
 }
 
-namespace {
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
+int RunPythonTool(const std::string& script, const std::vector<std::string>& args, bool quiet) {
+  const std::string path = FindShared(script);
+  if (path.empty()) {
+    std::cerr << "auvsim: " << script << " not found next to the executable (share/auvsim/)\n";
+    return -1;
+  }
+  const bool debian = access("/usr/bin/python3", X_OK) == 0;
+  std::vector<std::string> argv_s = {debian ? "/usr/bin/python3" : "python3", path};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    std::cerr << "auvsim: fork failed: " << std::strerror(errno) << '\n';
+    return -1;
+  }
+  if (pid == 0) {
+    if (quiet) {
+      const int null_fd = open("/dev/null", O_WRONLY);
+      if (null_fd >= 0) dup2(null_fd, STDOUT_FILENO);
+    }
+    if (debian) {
+      execv(argv[0], argv.data());
     } else {
-      out += c;
+      execvp(argv[0], argv.data());
+    }
+    const char msg[] = "auvsim: cannot run python3\n";
+    (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      std::cerr << "auvsim: waitpid failed: " << std::strerror(errno) << '\n';
+      return -1;
     }
   }
-  return out + "'";
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  std::cerr << "auvsim: " << script << " was killed by signal "
+            << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << '\n';
+  return -1;
 }
-}  // namespace
 
 bool MakePlots(const std::string& run_dir, bool quiet) {
-  const std::string script = FindShared("plot_run.py");
-  if (script.empty()) {
-    std::cerr << "auvsim: plot_run.py not found next to the executable; no plots\n";
-    return false;
-  }
-  // Debian's interpreter carries python3-matplotlib; fall back to whatever python3 is first.
-  const char* python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-  const std::string cmd = std::string(python) + " " + Quote(script) + " " + Quote(run_dir) +
-                          (quiet ? " > /dev/null" : "");
-  const int rc = std::system(cmd.c_str());
+  const int rc = RunPythonTool("plot_run.py", {run_dir}, quiet);
   if (rc != 0) {
-    std::cerr << "auvsim: plotting failed (" << cmd << ")\n";
+    std::cerr << "auvsim: plotting failed (plot_run.py " << run_dir << ": status " << rc << ")\n";
     return false;
   }
   return true;

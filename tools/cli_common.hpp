@@ -1,15 +1,19 @@
-// Shared pieces of the auvsim front end: exit codes, locating helper files, plotting.
+// Shared pieces of the auvsim front end: exit codes, locating helper files, running the
+// Python tools.
 #pragma once
 
 #include <string>
+#include <vector>
+
+#include "tools/exit_status.hpp"
 
 namespace auvsim::cli {
 
-// Exit status of every auvsim command.
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitRunFailed = 1;   // the run failed (diverged, a process died, ...)
-inline constexpr int kExitBadInput = 2;    // bad command line or configuration
-inline constexpr int kExitMiddleware = 3;  // DDS could not be set up
+// Exit status of every auvsim command (tools/exit_status.hpp).
+using auvsim::kExitBadInput;
+using auvsim::kExitMiddleware;
+using auvsim::kExitOk;
+using auvsim::kExitRunFailed;
 
 /// Directory holding the running executable (build/bin).
 std::string ExecutableDir();
@@ -17,6 +21,13 @@ std::string ExecutableDir();
 /// A data file shipped with the build (copied next to the executables at build time, under
 /// share/auvsim/), or empty if not found.
 std::string FindShared(const std::string& relative);
+
+/// Runs a Python tool shipped in share/auvsim/ (`script`, e.g. "report.py") with `args`, by
+/// Debian's /usr/bin/python3 (which carries numpy, matplotlib, yaml and jinja2) or else the
+/// first python3 on the PATH; its stdout goes to /dev/null when `quiet`. Returns the tool's
+/// exit status, or -1 (with a message) if it could not be found, started or was killed.
+int RunPythonTool(const std::string& script, const std::vector<std::string>& args,
+                  bool quiet = false);
 
 /// Runs tools/plot_run.py on a run directory; returns true if the plots were written.
 bool MakePlots(const std::string& run_dir, bool quiet = false);

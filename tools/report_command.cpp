@@ -1,77 +1,83 @@
-// `auvsim report RUN_DIR`: runs tools/report.py (found next to the executable, share/auvsim/)
-// with Debian's /usr/bin/python3 (which carries numpy and matplotlib) and returns its status.
+// `auvsim report RUN_DIR`: makes sure the run directory has its metrics (for a killed
+// distributed run, rebuilds trajectory.csv and summary.json from recording.sqlite with the
+// same code the monitor uses), then runs tools/report.py, which only draws and renders.
 #include "tools/report_command.hpp"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
-#include <cerrno>
-#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
-#include <vector>
+#include <nlohmann/json.hpp>
 
+#include "common/config.hpp"
+#include "common/run_output.hpp"
 #include "tools/cli_common.hpp"
+#include "tools/formation_monitor/recording.hpp"
 
 namespace auvsim::cli {
+
+namespace fs = std::filesystem;
 
 void AddReportCommand(CLI::App& app, ReportOptions& o) {
   CLI::App* report = app.add_subcommand(
       "report",
       "Write a self-contained HTML report of a run directory (RUN_DIR/report.html); "
-      "works from recording.sqlite alone for a killed run");
+      "for a killed run, first rebuilds trajectory.csv and summary.json from recording.sqlite");
   report->add_option("run_dir", o.run_dir, "Run directory")->required();
   report->add_option("--out", o.out, "Output file (default RUN_DIR/report.html)");
 }
 
+namespace {
+
+/// trajectory.csv and summary.json of a run that left only its recording (the monitor was
+/// killed): ToRunRecord and WriteRunDirectory's writers, as at the end of a run, and
+/// "rebuilt_from": "recording.sqlite" in the summary.
+int RebuildFromRecording(const std::string& dir) {
+  const std::string scenario_path = dir + "/scenario.yaml";
+  if (!fs::exists(scenario_path)) {
+    std::cerr << "auvsim report: " << scenario_path
+              << ": missing: needed to rebuild the metrics from recording.sqlite\n";
+    return kExitBadInput;
+  }
+  try {
+    const Scenario sc = LoadScenario(scenario_path);
+    const Recording recording = ReadRecording(dir + "/recording.sqlite");
+    const RunRecord rec = ToRunRecord(recording, sc, sc.record_hz);
+    WriteTrajectoryCsv(dir + "/trajectory.csv", sc, rec);
+    nlohmann::json summary = nlohmann::json::parse(
+        WriteSummaryJson(dir + "/summary.json", sc, rec, ComputeMetrics(sc, rec)));
+    summary["rebuilt_from"] = "recording.sqlite";
+    std::ofstream(dir + "/summary.json") << summary.dump(2) << '\n';
+    std::cout << "auvsim report: rebuilt trajectory.csv and summary.json from " << dir
+              << "/recording.sqlite\n";
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const RecordingError& e) {
+    std::cerr << "auvsim report: " << dir << "/recording.sqlite: " << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "auvsim report: " << e.what() << '\n';
+    return kExitRunFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
 int RunReport(const ReportOptions& o) {
-  const std::string script = FindShared("report.py");
-  if (script.empty()) {
-    std::cerr << "auvsim report: report.py not found next to the executable (share/auvsim/)\n";
-    return kExitRunFailed;
+  const std::string& dir = o.run_dir;
+  std::error_code ec;
+  const bool have_metrics =
+      fs::exists(dir + "/summary.json", ec) && fs::exists(dir + "/trajectory.csv", ec);
+  if (fs::is_directory(dir, ec) && !have_metrics && fs::exists(dir + "/recording.sqlite", ec)) {
+    if (const int rc = RebuildFromRecording(dir); rc != kExitOk) return rc;
   }
-  // Debian's interpreter carries python3-matplotlib; fall back to whatever python3 is first.
-  const bool debian = access("/usr/bin/python3", X_OK) == 0;
-  const std::string python = debian ? "/usr/bin/python3" : "python3";
-  std::vector<std::string> args = {python, script, o.run_dir};
-  if (!o.out.empty()) {
-    args.push_back("--out");
-    args.push_back(o.out);
-  }
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::cout.flush();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    std::cerr << "auvsim report: fork failed: " << std::strerror(errno) << '\n';
-    return kExitRunFailed;
-  }
-  if (pid == 0) {
-    if (debian) {
-      execv(argv[0], argv.data());
-    } else {
-      execvp(argv[0], argv.data());
-    }
-    const char msg[] = "auvsim report: cannot run python3\n";
-    (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
-    _exit(127);
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) {
-      std::cerr << "auvsim report: waitpid failed: " << std::strerror(errno) << '\n';
-      return kExitRunFailed;
-    }
-  }
-  if (WIFEXITED(status)) {
-    const int rc = WEXITSTATUS(status);
-    if (rc == kExitOk || rc == kExitBadInput) return rc;
-    std::cerr << "auvsim report: " << script << " failed (exit status " << rc << ")\n";
-    return kExitRunFailed;
-  }
-  std::cerr << "auvsim report: " << script << " was killed by signal "
-            << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << '\n';
+  std::vector<std::string> args = {dir};
+  if (!o.out.empty()) args.insert(args.end(), {"--out", o.out});
+  const int rc = RunPythonTool("report.py", args);
+  if (rc == kExitOk || rc == kExitBadInput) return rc;
+  std::cerr << "auvsim report: report.py failed (exit status " << rc << ")\n";
   return kExitRunFailed;
 }
 

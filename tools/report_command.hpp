@@ -1,5 +1,7 @@
 // `auvsim report RUN_DIR [--out FILE]`: writes the run directory's self-contained HTML report
-// (RUN_DIR/report.html) by running tools/report.py, shipped in share/auvsim/.
+// (RUN_DIR/report.html) by running tools/report.py, shipped in share/auvsim/. A run that left
+// only recording.sqlite (a killed monitor) first gets its trajectory.csv and summary.json
+// rebuilt from the recording: the metrics are always computed here, in C++.
 #pragma once
 
 #include <string>
@@ -17,7 +19,7 @@ struct ReportOptions {
 
 void AddReportCommand(CLI::App& app, ReportOptions& options);
 
-/// Runs report.py; returns its exit status (0 ok, 2 bad input), 1 if it could not be run.
+/// Rebuilds the metrics if needed and runs report.py; returns 0 ok, 2 bad input, 1 otherwise.
 int RunReport(const ReportOptions& options);
 
 }  // namespace auvsim::cli

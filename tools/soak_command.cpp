@@ -1,5 +1,6 @@
 #include "tools/soak_command.hpp"
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -165,10 +166,201 @@ std::string ShippedOr(const std::string& given, const std::string& rel) {
   return shipped.empty() ? rel : shipped;
 }
 
-std::string Fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
+/// What a soak runs and how it is judged, checked before anything starts.
+struct SoakPlan {
+  Scenario sc;
+  SoakThresholds thresholds;
+  std::vector<SoakPhase> phases;
+  std::string dir;
+};
+
+/// Loads and checks everything; throws ConfigError, FileError or std::invalid_argument.
+SoakPlan MakePlan(const SoakOptions& o) {
+  SoakPlan p;
+  const double duration = ParseDuration(o.duration);
+  p.sc = LoadScenario(o.scenario);
+  const SoakSchedule schedule = LoadSchedule(ShippedOr(o.schedule, "schedules/mixed.yaml"));
+  p.thresholds = LoadThresholds(ShippedOr(o.thresholds, "thresholds/default.yaml"));
+  p.sc.duration_s = duration;
+  p.sc.communication.mode = CommunicationSpec::Mode::kSampled;
+  p.phases = ExpandSchedule(schedule, duration, p.sc.communication.link_profile);
+  const std::string profiles = FindShared("profiles");
+  for (const SoakPhase& ph : p.phases) {
+    if (!ph.degraded) continue;
+    fs::path file = ph.profile;
+    if (!file.has_extension()) file = channel::ResolveProfile(ph.profile, profiles);
+    LinkScheduleEntry e;
+    e.at_s = ph.start_s;
+    e.duration_s = ph.end_s - ph.start_s;
+    e.links = "all";
+    e.profile_ref = ph.profile;
+    e.profile_yaml = channel::LinkProfileToYaml(channel::LoadLinkProfile(file));
+    p.sc.link_schedule.push_back(e);
+  }
+  p.dir = o.out.empty() ? "runs/" + DefaultRunDirectory(p.sc).substr(5) +
+                              (o.in_process ? "-soak-in-process" : "-soak")
+                        : o.out;
+  return p;
+}
+
+void ShowProgress(const std::vector<SoakPhase>& phases, double t, double d, double left_s) {
+  std::string phase = "baseline";
+  for (const SoakPhase& ph : phases) {
+    if (t >= ph.start_s && t < ph.end_s) phase = ph.profile;
+  }
+  const int left = static_cast<int>(std::max(0.0, left_s));
+  std::fprintf(stderr, "\rsoak: t = %7.0f / %.0f s (%3.0f%%)  phase %-14s  ETA %02d:%02d ", t, d,
+               100.0 * std::clamp(t / d, 0.0, 1.0), phase.c_str(), left / 60, left % 60);
+}
+
+/// The soak in the in-process engine: fills `rec`, returns the run's status.
+int RunInProcess(const SoakPlan& p, RunRecord& rec) {
+  const double duration = p.sc.duration_s;
+  std::printf("soak %s (in-process engine): %.0f s of sim time, %zu phases\n", p.sc.name.c_str(),
+              duration, p.phases.size());
+  EngineOptions eo;
+  const auto t0 = std::chrono::steady_clock::now();
+  eo.on_progress = [&](double t) {
+    if (std::fmod(t, 60.0) > 1e-6) return;
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ShowProgress(p.phases, t, duration, t > 0.0 ? wall * (duration - t) / t : 0.0);
+  };
+  try {
+    Engine engine(p.sc, eo);
+    rec = engine.Run();
+    WriteRunDirectory(p.dir, p.sc, rec);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nauvsim soak: %s\n", e.what());
+    return kExitRunFailed;
+  }
+  std::fprintf(stderr, "\n");
+  return rec.diverged ? kExitRunFailed : kExitOk;
+}
+
+/// The soak as a distributed run; `rec` from its recording (which survives a killed monitor),
+/// `judged` false if there is none to judge.
+int RunDistributedSoak(const SoakOptions& o, const SoakPlan& p, RunRecord& rec, bool& judged) {
+  RunOptions ro;
+  ro.scenario = o.scenario;
+  ro.preloaded = &p.sc;
+  ro.time_scale = o.time_scale;
+  ro.duration = p.sc.duration_s;
+  ro.transport = o.transport;
+  ro.quiet = true;
+  ro.event_log = o.event_log;
+  ro.out = p.dir;
+  ro.on_progress = [&](double t, double d) {
+    ShowProgress(p.phases, t, d, (d - t) / o.time_scale);
+  };
+  std::printf("soak %s: %.0f s of sim time at x%.0f (about %.0f min), %zu phases\n",
+              p.sc.name.c_str(), p.sc.duration_s, o.time_scale,
+              p.sc.duration_s / o.time_scale / 60.0, p.phases.size());
+  const int rc = RunDistributed(ro);
+  std::fprintf(stderr, "\n");
+  if (rc == kExitBadInput || rc == kExitMiddleware) return rc;
+  try {
+    rec = ToRunRecord(ReadRecording(p.dir + "/recording.sqlite"), p.sc, p.sc.record_hz);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "auvsim soak: %s\n", e.what());
+    judged = false;
+  }
+  return rc;
+}
+
+/// What the launcher and the agents measured: summary.json's links and processes, the agents'
+/// stats files. Memory growth is per hour of wall time (what a long run feels).
+SoakRunFacts CollectFacts(const std::string& dir, const Scenario& sc, double time_scale,
+                          int run_rc) {
+  SoakRunFacts f;
+  f.run_failed = run_rc != kExitOk;
+  nlohmann::json summary;
+  if (std::ifstream in(dir + "/summary.json"); in) {
+    summary = nlohmann::json::parse(in, nullptr, false);
+  }
+  if (!summary.is_object()) summary = nlohmann::json::object();
+  for (const auto& l : summary.value("links", nlohmann::json::array())) {
+    f.unintended_losses += l.value("unintended_gaps", 0ULL);
+  }
+  for (const auto& p : summary.value("processes", nlohmann::json::array())) {
+    const std::string name = p.value("name", std::string("?"));
+    if (p.value("failed", false)) f.dead_processes.push_back(name + " " + p.value("status", "?"));
+    const double g = p.contains("rss_kb") ? p["rss_kb"].value("growth_kb_per_sim_hour", 0.0) : 0.0;
+    if (g * time_scale > f.worst_memory_growth_kb_per_hour) {
+      f.worst_memory_growth_kb_per_hour = g * time_scale;
+      f.worst_memory_growth_process = name;
+    }
+  }
+  for (const VehicleSpec& v : sc.vehicles) {
+    std::ifstream in(dir + "/logs/agent_" + std::to_string(v.id) + "_stats.json");
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded()) continue;
+    f.ticks += j.value("ticks", 0ULL);
+    f.overruns += j.value("overruns", 0ULL);
+  }
+  return f;
+}
+
+nlohmann::json SoakJson(const SoakOptions& o, const SoakPlan& p, const SoakVerdict& v,
+                        const SoakRunFacts& f) {
+  nlohmann::json phases = nlohmann::json::array();
+  for (const PhaseResult& r : v.phases) {
+    phases.push_back({{"profile", r.phase.profile},
+                      {"start_s", r.phase.start_s},
+                      {"end_s", r.phase.end_s},
+                      {"degraded", r.phase.degraded},
+                      {"worst_pair_rms_m", r.worst_pair_rms_m},
+                      {"worst_pair_max_m", r.worst_pair_max_m},
+                      {"samples", r.samples},
+                      {"recovery_s", r.recovery_s ? nlohmann::json(*r.recovery_s) : nullptr}});
+  }
+  return {{"pass", v.pass()},
+          {"failures", v.failures},
+          {"mode", o.in_process ? "in_process" : "distributed"},
+          {"seed", p.sc.seed},
+          {"duration_s", p.sc.duration_s},
+          {"time_scale", o.in_process ? nlohmann::json(nullptr) : nlohmann::json(o.time_scale)},
+          {"phases", phases},
+          {"unintended_losses", f.unintended_losses},
+          {"deadline_miss_rate", v.deadline_miss_rate},
+          {"ticks", f.ticks},
+          {"overruns", f.overruns},
+          {"processes_died", f.dead_processes.size()},
+          {"worst_memory_growth_kb_per_hour", f.worst_memory_growth_kb_per_hour},
+          {"worst_memory_growth_process", f.worst_memory_growth_process}};
+}
+
+std::string SoakMarkdown(const SoakOptions& o, const SoakPlan& p, const SoakVerdict& v,
+                         const SoakRunFacts& f) {
+  std::string md = fmt::format("# Soak: {} — {}\n\n", p.sc.name, v.pass() ? "PASS" : "FAIL");
+  if (o.in_process) {
+    md += fmt::format(
+        "{} s of sim time in the in-process engine (seed {}): the reference for a distributed "
+        "soak of the same schedule and seed. Process, deadline and memory checks do not apply",
+        p.sc.duration_s, p.sc.seed);
+  } else {
+    md += fmt::format(
+        "{} s of sim time at time scale {} (seed {}). Deadline-miss rate {:.5f} ({} of {} "
+        "ticks), unintended losses {}, processes died {}, worst memory growth {:.0f} kB/h ({})",
+        p.sc.duration_s, o.time_scale, p.sc.seed, v.deadline_miss_rate, f.overruns,
+        f.ticks + f.overruns, f.unintended_losses, f.dead_processes.size(),
+        f.worst_memory_growth_kb_per_hour, f.worst_memory_growth_process);
+  }
+  md +=
+      ".\n\n| phase | from (s) | to (s) | worst pair RMS (m) | worst pair max (m) | recovery "
+      "(s) |\n|---|---|---|---|---|---|\n";
+  for (const PhaseResult& r : v.phases) {
+    const std::string rec = !r.phase.degraded ? ""
+                            : r.recovery_s    ? fmt::format("{:.1f}", *r.recovery_s)
+                                              : "never";
+    md += fmt::format("| {} | {} | {} | {:.3f} | {:.3f} | {} |\n", r.phase.profile, r.phase.start_s,
+                      r.phase.end_s, r.worst_pair_rms_m, r.worst_pair_max_m, rec);
+  }
+  if (!v.failures.empty()) {
+    md += "\n## Failures\n\n";
+    for (const auto& line : v.failures) md += "* " + line + "\n";
+  }
+  return md;
 }
 
 }  // namespace
@@ -198,34 +390,9 @@ void AddSoakCommand(CLI::App& app, SoakOptions& o) {
 }
 
 int RunSoak(const SoakOptions& o) {
-  // Everything is checked before anything starts.
-  Scenario sc;
-  SoakSchedule schedule;
-  SoakThresholds thr;
-  double duration = 0.0;
-  std::vector<SoakPhase> phases;
+  SoakPlan plan;
   try {
-    duration = ParseDuration(o.duration);
-    sc = LoadScenario(o.scenario);
-    const std::string schedule_file = ShippedOr(o.schedule, "schedules/mixed.yaml");
-    schedule = LoadSchedule(schedule_file);
-    thr = LoadThresholds(ShippedOr(o.thresholds, "thresholds/default.yaml"));
-    sc.duration_s = duration;
-    sc.communication.mode = CommunicationSpec::Mode::kSampled;
-    phases = ExpandSchedule(schedule, duration, sc.communication.link_profile);
-    const std::string profiles = FindShared("profiles");
-    for (const SoakPhase& ph : phases) {
-      if (!ph.degraded) continue;
-      fs::path p = ph.profile;
-      if (!p.has_extension()) p = channel::ResolveProfile(ph.profile, profiles);
-      LinkScheduleEntry e;
-      e.at_s = ph.start_s;
-      e.duration_s = ph.end_s - ph.start_s;
-      e.links = "all";
-      e.profile_ref = ph.profile;
-      e.profile_yaml = channel::LinkProfileToYaml(channel::LoadLinkProfile(p));
-      sc.link_schedule.push_back(e);
-    }
+    plan = MakePlan(o);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
@@ -233,193 +400,23 @@ int RunSoak(const SoakOptions& o) {
     std::fprintf(stderr, "auvsim soak: %s\n", e.what());
     return kExitBadInput;
   }
-  const std::string dir = o.out.empty() ? "runs/" + DefaultRunDirectory(sc).substr(5) +
-                                              (o.in_process ? "-soak-in-process" : "-soak")
-                                        : o.out;
-  const auto show_progress = [&](double t, double d, double left_s) {
-    std::string phase = "baseline";
-    for (const SoakPhase& ph : phases) {
-      if (t >= ph.start_s && t < ph.end_s) phase = ph.profile;
-    }
-    const int left = static_cast<int>(std::max(0.0, left_s));
-    std::fprintf(stderr, "\rsoak: t = %7.0f / %.0f s (%3.0f%%)  phase %-14s  ETA %02d:%02d ", t, d,
-                 100.0 * std::clamp(t / d, 0.0, 1.0), phase.c_str(), left / 60, left % 60);
-  };
   RunRecord rec;
-  int run_rc = kExitOk;
-  if (o.in_process) {
-    std::printf("soak %s (in-process engine): %.0f s of sim time, %zu phases\n", sc.name.c_str(),
-                duration, phases.size());
-    EngineOptions eo;
-    const auto t0 = std::chrono::steady_clock::now();
-    eo.on_progress = [&](double t) {
-      if (std::fmod(t, 60.0) > 1e-6) return;
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      show_progress(t, duration, t > 0.0 ? wall * (duration - t) / t : 0.0);
-    };
-    try {
-      Engine engine(sc, eo);
-      rec = engine.Run();
-      WriteRunDirectory(dir, sc, rec);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "\nauvsim soak: %s\n", e.what());
-      return kExitRunFailed;
-    }
-    std::fprintf(stderr, "\n");
-    if (rec.diverged) run_rc = kExitRunFailed;
-  } else {
-    RunOptions ro;
-    ro.scenario = o.scenario;
-    ro.preloaded = &sc;
-    ro.time_scale = o.time_scale;
-    ro.duration = duration;
-    ro.transport = o.transport;
-    ro.quiet = true;
-    ro.event_log = o.event_log;
-    ro.out = dir;
-    ro.on_progress = [&](double t, double d) { show_progress(t, d, (d - t) / o.time_scale); };
-    std::printf("soak %s: %.0f s of sim time at x%.0f (about %.0f min), %zu phases\n",
-                sc.name.c_str(), duration, o.time_scale, duration / o.time_scale / 60.0,
-                phases.size());
-    run_rc = RunDistributed(ro);
-    std::fprintf(stderr, "\n");
-    if (run_rc == kExitBadInput || run_rc == kExitMiddleware) return run_rc;
-    // Judge from the recording (which survives a killed monitor) and the summary.
-    try {
-      rec = ToRunRecord(ReadRecording(dir + "/recording.sqlite"), sc, sc.record_hz);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "auvsim soak: %s\n", e.what());
-      return kExitRunFailed;
-    }
-  }
-
-  std::vector<std::string> fails;
-  nlohmann::json summary;
-  if (std::ifstream f(dir + "/summary.json"); f) summary = nlohmann::json::parse(f, nullptr, false);
-  const std::vector<PhaseResult> results = EvaluatePhases(sc, rec, phases);
-  nlohmann::json jphases = nlohmann::json::array();
-  for (const PhaseResult& r : results) {
-    const double rms_limit = thr.Rms(r.phase.profile), max_limit = thr.Max(r.phase.profile);
-    const std::string name = r.phase.profile + " [" + Fmt("%.0f", r.phase.start_s) + ", " +
-                             Fmt("%.0f", r.phase.end_s) + ") s";
-    if (r.samples > 0 && r.worst_pair_rms_m > rms_limit) {
-      fails.push_back(name + ": worst pair RMS " + Fmt("%.2f", r.worst_pair_rms_m) + " m > " +
-                      Fmt("%.2f", rms_limit));
-    }
-    if (r.samples > 0 && r.worst_pair_max_m > max_limit) {
-      fails.push_back(name + ": worst pair max " + Fmt("%.2f", r.worst_pair_max_m) + " m > " +
-                      Fmt("%.2f", max_limit));
-    }
-    if (r.phase.degraded && r.phase.end_s < duration - thr.recovery_time_s &&
-        (!r.recovered || *r.recovery_s > thr.recovery_time_s)) {
-      fails.push_back(name + ": recovery " +
-                      (r.recovery_s ? Fmt("%.1f s", *r.recovery_s) : std::string("never")) + " > " +
-                      Fmt("%.0f s", thr.recovery_time_s));
-    }
-    jphases.push_back({{"profile", r.phase.profile},
-                       {"start_s", r.phase.start_s},
-                       {"end_s", r.phase.end_s},
-                       {"degraded", r.phase.degraded},
-                       {"worst_pair_rms_m", r.worst_pair_rms_m},
-                       {"worst_pair_max_m", r.worst_pair_max_m},
-                       {"samples", r.samples},
-                       {"recovery_s", r.recovery_s ? nlohmann::json(*r.recovery_s) : nullptr}});
-  }
-  std::uint64_t gaps = 0;
-  for (const auto& l : summary.value("links", nlohmann::json::array())) {
-    gaps += l.value("unintended_gaps", 0ULL);
-  }
-  if (gaps > thr.unintended_losses) fails.push_back("unintended losses: " + std::to_string(gaps));
-  int died = 0;
-  double worst_growth = 0.0;
-  std::string worst_growth_name;
-  for (const auto& p : summary.value("processes", nlohmann::json::array())) {
-    if (p.value("failed", false)) {
-      ++died;
-      fails.push_back("process " + p.value("name", std::string("?")) + " " +
-                      p.value("status", std::string("?")));
-    }
-    const double g = p.contains("rss_kb") ? p["rss_kb"].value("growth_kb_per_sim_hour", 0.0) : 0.0;
-    if (g > worst_growth) {
-      worst_growth = g;
-      worst_growth_name = p.value("name", std::string("?"));
-    }
-  }
-  // Memory growth per hour of wall time (what a long run feels).
-  const double growth_wall = worst_growth * o.time_scale;
-  if (growth_wall > thr.memory_growth_kb_per_hour) {
-    fails.push_back("memory growth of " + worst_growth_name + ": " + Fmt("%.0f", growth_wall) +
-                    " kB/h > " + Fmt("%.0f", thr.memory_growth_kb_per_hour));
-  }
-  std::uint64_t ticks = 0, overruns = 0;
-  for (const VehicleSpec& v : sc.vehicles) {
-    std::ifstream f(dir + "/logs/agent_" + std::to_string(v.id) + "_stats.json");
-    const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
-    if (j.is_discarded()) continue;
-    ticks += j.value("ticks", 0ULL);
-    overruns += j.value("overruns", 0ULL);
-  }
-  const double miss_rate =
-      ticks + overruns > 0 ? static_cast<double>(overruns) / static_cast<double>(ticks + overruns)
-                           : 0.0;
-  if (miss_rate > thr.deadline_miss_rate) {
-    fails.push_back("deadline-miss rate " + Fmt("%.4f", miss_rate) + " > " +
-                    Fmt("%.4f", thr.deadline_miss_rate));
-  }
-  if (run_rc != kExitOk && died == 0) {
-    fails.push_back(rec.diverged ? "the run diverged: " + rec.failure
-                                 : "the run itself failed (see summary.json)");
-  }
-
-  nlohmann::json soak{
-      {"pass", fails.empty()},
-      {"failures", fails},
-      {"mode", o.in_process ? "in_process" : "distributed"},
-      {"seed", sc.seed},
-      {"duration_s", duration},
-      {"time_scale", o.in_process ? nlohmann::json(nullptr) : nlohmann::json(o.time_scale)},
-      {"phases", jphases},
-      {"unintended_losses", gaps},
-      {"deadline_miss_rate", miss_rate},
-      {"ticks", ticks},
-      {"overruns", overruns},
-      {"processes_died", died},
-      {"worst_memory_growth_kb_per_hour", growth_wall},
-      {"worst_memory_growth_process", worst_growth_name}};
-  std::ofstream(dir + "/soak.json") << soak.dump(2) << '\n';
-  std::ostringstream md;
-  md << "# Soak: " << sc.name << " — " << (fails.empty() ? "PASS" : "FAIL") << "\n\n";
-  if (o.in_process) {
-    md << duration << " s of sim time in the in-process engine (seed " << sc.seed
-       << "): the reference for a distributed soak of the same schedule and seed. Process, "
-          "deadline and memory checks do not apply";
-  } else {
-    md << duration << " s of sim time at time scale " << o.time_scale << " (seed " << sc.seed
-       << "). Deadline-miss rate " << Fmt("%.5f", miss_rate) << " (" << overruns << " of "
-       << ticks + overruns << " ticks), unintended losses " << gaps << ", processes died " << died
-       << ", worst memory growth " << Fmt("%.0f", growth_wall) << " kB/h (" << worst_growth_name
-       << ")";
-  }
-  md << ".\n\n| phase | from (s) | to (s) | worst pair RMS (m) | worst pair max (m) | recovery "
-        "(s) |\n"
-     << "|---|---|---|---|---|---|\n";
-  for (const PhaseResult& r : results) {
-    md << "| " << r.phase.profile << " | " << r.phase.start_s << " | " << r.phase.end_s << " | "
-       << Fmt("%.3f", r.worst_pair_rms_m) << " | " << Fmt("%.3f", r.worst_pair_max_m) << " | "
-       << (r.phase.degraded ? (r.recovery_s ? Fmt("%.1f", *r.recovery_s) : "never") : "") << " |\n";
-  }
-  if (!fails.empty()) {
-    md << "\n## Failures\n\n";
-    for (const auto& f : fails) md << "* " << f << "\n";
-  }
-  std::ofstream(dir + "/soak_report.md") << md.str();
+  bool judged = true;
+  const int run_rc =
+      o.in_process ? RunInProcess(plan, rec) : RunDistributedSoak(o, plan, rec, judged);
+  if (run_rc == kExitBadInput || run_rc == kExitMiddleware) return run_rc;
+  if (!judged) return kExitRunFailed;
+  const SoakRunFacts facts = CollectFacts(plan.dir, plan.sc, o.time_scale, run_rc);
+  const SoakVerdict verdict = JudgeSoak(plan.sc, rec, plan.phases, plan.thresholds, facts);
+  std::ofstream(plan.dir + "/soak.json") << SoakJson(o, plan, verdict, facts).dump(2) << '\n';
+  const std::string md = SoakMarkdown(o, plan, verdict, facts);
+  std::ofstream(plan.dir + "/soak_report.md") << md;
   ReportOptions rep;
-  rep.run_dir = dir;
+  rep.run_dir = plan.dir;
   RunReport(rep);
-  std::printf("%s", md.str().c_str());
-  std::printf("\nsoak report: %s/soak_report.md, %s/report.html\n", dir.c_str(), dir.c_str());
-  return fails.empty() ? kExitOk : kExitRunFailed;
+  std::printf("%s\nsoak report: %s/soak_report.md, %s/report.html\n", md.c_str(), plan.dir.c_str(),
+              plan.dir.c_str());
+  return verdict.pass() ? kExitOk : kExitRunFailed;
 }
 
 }  // namespace auvsim::cli

@@ -24,12 +24,19 @@ VEHICLES = [{"id": 1, "leader": None, "offset_m": [0, 0, 0]},
             {"id": 3, "leader": 2, "offset_m": [0, -16, -3]}]
 STEADY = (0.3, -0.2, 0.1)  # m: each follower's steady pair error
 
+ROOT = os.path.normpath(os.path.join(TOOLS, os.pardir))
+VEHICLE_FILE = os.path.join(ROOT, "deploy", "vehicles", "remus100.yaml")
+# `auvsim report` (the C++ front end) rebuilds a killed run's summary.json from its recording.
+AUVSIM = os.environ.get("AUVSIM_BIN", os.path.join(ROOT, "build", "bin", "auvsim"))
+
 SCENARIO_YAML = """# Resolved scenario (synthetic, for the report test).
 name: synth_chain
 seed: 7
 duration_s: {duration}
 step_ms: 10
 record_hz: 10
+vehicle_file: """ + VEHICLE_FILE + """
+leader_trajectory: {{type: line, origin_m: [0, 0, 5], velocity_mps: [1, 0.5, 0]}}
 communication:
   mode: sampled
   rate_hz: 2
@@ -39,7 +46,7 @@ metrics:
   settle_threshold_m: 1
   tolerance_m: 2
 link_schedule:
-  - {{at_s: 20, duration_s: 10, links: [1-2], profile: harsh}}
+  - {{at_s: 20, duration_s: 10, links: 1-2, profile: harsh}}
 vehicles:
   - id: 1
     initial:
@@ -135,7 +142,21 @@ def make_in_process_run(directory, duration=60.0, rate=10.0):
                    "delivery_ratio": 1.0,
                    "delay_s": {"mean": 0.1, "p50": 0.1, "p99": 0.1, "max": 0.1},
                    "dropped_by_reason": {}}],
-        "events": [{"t": 20.0, "kind": "link_profile", "text": "links 1-2: harsh for 10 s"}],
+        "events": [
+            {"t": 20.0, "kind": "link_profile", "link": "1-2", "from": "ideal", "to": "harsh",
+             "t_end": None, "issuer": "link_schedule[0]", "text": "1-2 -> harsh"},
+            {"t": 30.0, "kind": "link_profile", "link": "1-2", "from": "harsh", "to": "ideal",
+             "t_end": None, "issuer": "link_schedule[0]", "text": "1-2 -> ideal"}],
+        "phases": [
+            {"t": 0.0, "t_end": 20.0, "profile": "baseline", "links": None, "degraded": False,
+             "worst_pair_rms_m": 0.37, "worst_pair_max_m": 0.4, "samples": 100,
+             "recovery_s": None, "recovered": True},
+            {"t": 20.0, "t_end": 30.0, "profile": "harsh", "links": "1-2", "degraded": True,
+             "worst_pair_rms_m": 1.2, "worst_pair_max_m": 2.3456, "samples": 100,
+             "recovery_s": 1.7, "recovered": True},
+            {"t": 30.0, "t_end": duration, "profile": "baseline", "links": None,
+             "degraded": False, "worst_pair_rms_m": 0.4, "worst_pair_max_m": 2.0,
+             "samples": 300, "recovery_s": None, "recovered": True}],
         "numbers": {"real_time_factor": 1500.0, "wall_time_s": 0.04},
     }
     with open(os.path.join(directory, "summary.json"), "w", encoding="utf-8") as f:
@@ -162,7 +183,8 @@ CREATE TABLE link_stats(
   sent INTEGER, delivered INTEGER, dropped INTEGER, in_flight INTEGER, unintended_gaps INTEGER,
   delay_mean REAL, delay_p50 REAL, delay_p99 REAL, delay_max REAL,
   dropped_by_reason TEXT, profile TEXT);
-CREATE TABLE events(t REAL, kind TEXT NOT NULL, text TEXT);
+CREATE TABLE events(t REAL, kind TEXT NOT NULL, text TEXT, link TEXT, from_profile TEXT,
+  to_profile TEXT, t_end REAL, issuer TEXT);
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
 """)
     rows = []
@@ -190,12 +212,15 @@ CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
             lrows.append((t, src, dst, sent, sent - dropped, dropped, 0, 0, 0.1, 0.1, 0.2, 0.3,
                           json.dumps({"bernoulli": dropped} if dropped else {}), profile))
     db.executemany("INSERT INTO link_stats VALUES(" + ",".join("?" * 14) + ")", lrows)
-    db.executemany("INSERT INTO events VALUES(?,?,?)",
-                   [(-2.0, "monitor_start", "recording started"),
-                    (20.0, "link_command", "links 1-2: profile harsh, duration 10 s"),
-                    # the monitor's record of each switch, in its own format
-                    (20.0, "link_profile", "1-2: ideal -> harsh"),
-                    (30.0, "link_profile", "1-2: harsh -> ideal")])
+    db.executemany("INSERT INTO events VALUES(?,?,?,?,?,?,?,?)",
+                   [(-2.0, "monitor_start", "recording started", None, None, None, None, None),
+                    (20.0, "link_command", "links 1-2: profile harsh, duration 10 s", "1-2",
+                     None, "harsh", 30.0, "link_command #1 from 'cli'"),
+                    # the monitor's record of each switch (common/run_record.hpp RunEvent)
+                    (20.0, "link_profile", "1-2: ideal -> harsh", "1-2", "ideal", "harsh", None,
+                     "link_stats"),
+                    (30.0, "link_profile", "1-2: harsh -> ideal", "1-2", "harsh", "ideal", None,
+                     "link_stats")])
     db.executemany("INSERT INTO meta VALUES(?,?)",
                    [("scenario", "synth_chain"), ("time_scale", "5.000000"),
                     ("record_hz", "10.000"), ("duration_s", "60.000"), ("complete", "0")])
@@ -212,6 +237,15 @@ def read(path):
 
 def run_report(*args):
     return subprocess.run([sys.executable, SCRIPT, *args], capture_output=True, text=True,
+                          timeout=120)
+
+
+def run_auvsim_report(*args):
+    """`auvsim report`: rebuilds summary.json and trajectory.csv of a run that left only its
+    recording (with the C++ metrics), then runs report.py."""
+    if not os.access(AUVSIM, os.X_OK):
+        raise unittest.SkipTest(f"{AUVSIM} not built (set AUVSIM_BIN)")
+    return subprocess.run([AUVSIM, "report", *args], capture_output=True, text=True,
                           timeout=120)
 
 
@@ -242,12 +276,14 @@ class ReportedRun(SelfContained):
     def make(directory):
         raise NotImplementedError
 
+    report = staticmethod(run_report)
+
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory()
         cls.dir = cls.tmp.name
         cls.make(cls.dir)
-        cls.result = run_report(cls.dir)
+        cls.result = cls.report(cls.dir)
         cls.page = read(os.path.join(cls.dir, "report.html"))
 
     @classmethod
@@ -340,6 +376,8 @@ def add_event_log(directory, t_end=45.0, rate=2.0):
 
 
 class EventLogTest(ReportedRun, unittest.TestCase):
+    report = staticmethod(run_auvsim_report)
+
     @staticmethod
     def make(directory):
         make_killed_recording(directory)
@@ -362,13 +400,14 @@ class EventLogTest(ReportedRun, unittest.TestCase):
     def test_without_event_log_no_section(self):
         with tempfile.TemporaryDirectory() as d:
             make_killed_recording(d)
-            r = run_report(d)
+            r = run_auvsim_report(d)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertNotIn("Per-sample event log", text_of(read(os.path.join(d, "report.html"))))
 
 
 class KilledRunTest(ReportedRun, unittest.TestCase):
     make = staticmethod(make_killed_recording)
+    report = staticmethod(run_auvsim_report)
 
     def test_built_and_marked_incomplete(self):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)
@@ -451,22 +490,22 @@ class BadInputTest(unittest.TestCase):
         self.assert_bad(self.dir, "scenario.yaml: not valid YAML")
 
 
-class YamlSubsetTest(unittest.TestCase):
-    def test_matches_pyyaml_on_the_scenario_subset(self):
+class ScenarioYamlTest(unittest.TestCase):
+    def test_scenario_read_with_python3_yaml(self):
         sys.path.insert(0, TOOLS)
-        import report
-        doc = report.parse_yaml(SCENARIO_YAML.format(duration=60.0))
-        self.assertEqual(doc["vehicles"][1], {"id": 2, "leader": 1, "offset_m": [8, 8, 0],
-                                              "initial": {"position_m": [0, 1, 0]}})
-        self.assertEqual(doc["link_schedule"], [{"at_s": 20, "duration_s": 10, "links": ["1-2"],
-                                                 "profile": "harsh"}])
-        self.assertEqual(report.parse_yaml("description: a [60 s, 90 s) window # c\n"),
-                         {"description": "a [60 s, 90 s) window"})
-        try:
-            import yaml
-        except ImportError:
-            return
-        self.assertEqual(doc, yaml.safe_load(SCENARIO_YAML.format(duration=60.0)))
+        from auvsim_py import rundir
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "scenario.yaml")
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(SCENARIO_YAML.format(duration=60.0))
+            doc = rundir.load_yaml(path)
+            self.assertEqual(doc["vehicles"][1], {"id": 2, "leader": 1, "offset_m": [8, 8, 0],
+                                                  "initial": {"position_m": [0, 1, 0]}})
+            self.assertEqual(doc["link_schedule"], [{"at_s": 20, "duration_s": 10,
+                                                     "links": "1-2", "profile": "harsh"}])
+            with open(path, "w", encoding="utf-8") as f:
+                f.write("description: a [60 s, 90 s) window # c\n")
+            self.assertEqual(rundir.load_yaml(path), {"description": "a [60 s, 90 s) window"})
 
 
 if __name__ == "__main__":

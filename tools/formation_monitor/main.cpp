@@ -5,9 +5,10 @@
 // Writes DIR/recording.sqlite while running (WAL, committed at least every second), then the
 // run directory (trajectory.csv, summary.json, scenario.yaml) through WriteRunDirectory.
 // Prints once per second: t=…s leader_err=…m worst_pair=…m (id) delivery=…% overruns=…
-// Events recorded: every link_command seen (kind link_command; link_command_refused when it
-// cannot apply: bad selector or profile, the emulator refuses it too) and every change of a
-// link's reported profile (kind link_profile, "src-dst: old -> new", at the report's time).
+// Events recorded (common/run_record.hpp RunEvent): every link_command seen (kind
+// link_command: selector, profile, start, end, issuer; link_command_refused when it cannot
+// apply: bad selector or profile, the emulator refuses it too) and every change of a link's
+// reported profile (kind link_profile: link, from, to, at the report's time).
 // Exit status: 0 ok, 1 run directory not written, 2 configuration error, 3 middleware error.
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -34,15 +35,16 @@
 #include "idl/bridge/process_cli.hpp"
 #include "idl/bridge/sim_clock.hpp"
 #include "idl/bridge/startup.hpp"
+#include "tools/exit_status.hpp"
 #include "tools/formation_monitor/formation_status.hpp"
 #include "tools/formation_monitor/monitor_node.hpp"
 #include "tools/formation_monitor/recording.hpp"
 
 namespace {
 
-constexpr int kExitOutput = 1;
-constexpr int kExitConfig = 2;
-constexpr int kExitMiddleware = 3;
+constexpr int kExitOutput = auvsim::kExitRunFailed;  // the run directory was not written
+constexpr int kExitConfig = auvsim::kExitBadInput;
+using auvsim::kExitMiddleware;
 constexpr auto kPoll = std::chrono::milliseconds(50);          // drain / stop check period
 constexpr auto kCommitEvery = std::chrono::milliseconds(500);  // < 1 s: SIGKILL loses < 1 s
 constexpr auto kStatusEvery = std::chrono::seconds(1);
@@ -79,27 +81,36 @@ void PrintStatus(const auvsim::FormationStatus& st, double t_now) {
 }
 
 /// One line for the events table: "#seq from 'issuer': links SEL, profile P, start T, duration D".
-std::string DescribeCommand(const auvsim::LinkCommand& c) {
-  std::string profile;
-  if (c.profile_yaml.empty()) {
-    profile = "clear";
-  } else if (c.profile_yaml.find('\n') == std::string::npos &&
-             c.profile_yaml.find(": ") == std::string::npos) {
-    profile = c.profile_yaml;
-  } else {
-    profile = "inline (" + std::to_string(c.profile_yaml.size()) + " bytes)";
-    const auto at = c.profile_yaml.find("name:");
-    if (at != std::string::npos) {
-      std::string name = c.profile_yaml.substr(at + 5, c.profile_yaml.find('\n', at) - at - 5);
-      name.erase(0, name.find_first_not_of(" '\""));
-      name.erase(name.find_last_not_of(" '\"") + 1);
-      profile = "inline '" + name + "'";
-    }
+/// The profile a command asks for: its name, "inline" for an inline profile without a name,
+/// empty for a clear.
+std::string CommandProfile(const auvsim::LinkCommand& c) {
+  if (c.profile_yaml.empty()) return "";
+  if (c.profile_yaml.find('\n') == std::string::npos &&
+      c.profile_yaml.find(": ") == std::string::npos) {
+    return c.profile_yaml;
   }
-  return "#" + std::to_string(c.cmd_seq) + " from '" + c.issuer + "': links " + c.selector +
-         ", profile " + profile + ", start " +
-         (c.start_t < 0.0 ? std::string("now") : Fixed(c.start_t, 3)) + ", duration " +
-         (c.duration_s > 0.0 ? Fixed(c.duration_s, 3) : std::string("until cleared"));
+  const auto at = c.profile_yaml.find("name:");
+  if (at == std::string::npos) return "inline";
+  std::string name = c.profile_yaml.substr(at + 5, c.profile_yaml.find('\n', at) - at - 5);
+  name.erase(0, name.find_first_not_of(" '\""));
+  name.erase(name.find_last_not_of(" '\"") + 1);
+  return name;
+}
+
+/// The link_command event: from its start (now, if it is in the past) for its duration.
+auvsim::RunEvent CommandEvent(const auvsim::LinkCommand& c, double t_now) {
+  auvsim::RunEvent e;
+  e.t = c.start_t < t_now ? t_now : c.start_t;
+  e.kind = "link_command";
+  e.link = c.selector;
+  e.to = CommandProfile(c);
+  if (c.duration_s > 0.0) e.t_end = e.t + c.duration_s;
+  e.issuer = "link_command #" + std::to_string(c.cmd_seq) + " from '" + c.issuer + "'";
+  e.text = e.issuer + ": links " + c.selector + ", profile " + (e.to.empty() ? "clear" : e.to) +
+           ", start " + (c.start_t < 0.0 ? std::string("now") : Fixed(c.start_t, 3)) +
+           ", duration " +
+           (c.duration_s > 0.0 ? Fixed(c.duration_s, 3) : std::string("until cleared"));
+  return e;
 }
 
 /// Why the emulator will refuse `c` (the same checks, common/link_schedule.hpp), or empty.
@@ -120,6 +131,219 @@ std::string RefusalOf(const auvsim::LinkCommand& c, const std::vector<auvsim::Li
   return {};
 }
 
+/// One recording session of a live run: drains the monitor node into the recording, tracks
+/// the formation for the status line, and records what happened as events.
+class Session {
+ public:
+  Session(const auvsim::Scenario& scenario, const std::string& scenario_path,
+          auvsim::RecordingWriter& rec, auvsim::MonitorNode& node, const auvsim::SimClock& clock,
+          std::shared_ptr<spdlog::logger> log)
+      : rec_(rec),
+        node_(node),
+        clock_(clock),
+        log_(std::move(log)),
+        tracker_(scenario, scenario.monitor_hz),
+        scenario_links_(auvsim::ScenarioLinks(scenario)),
+        profile_dirs_(auvsim::ProfileSearchDirs(scenario_path)) {}
+
+  /// Records until the duration (0: never), a stop request or a signal; returns why it ended
+  /// ("duration", "run_control", "signal"). After the duration it lingers (at most linger_s
+  /// wall seconds) so the emulator's final counters still arrive.
+  std::string Run(double duration, double linger_s) {
+    rec_.Event(clock_.Now(), "monitor_start", "recording started");
+    std::string end_reason = "signal";
+    std::optional<std::chrono::steady_clock::time_point> linger_until;
+    auto last_commit = std::chrono::steady_clock::now();
+    auto next_status = last_commit + kStatusEvery;
+    while (!g_stop.load()) {
+      if (node_.stop_requested()) return Ended("run_control");
+      if (duration > 0.0 && clock_.Now() >= duration) {
+        end_reason = "duration";
+        const auto now = std::chrono::steady_clock::now();
+        if (linger_s <= 0.0) break;
+        if (!linger_until) {
+          linger_until = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                   std::chrono::duration<double>(linger_s));
+        } else if (now >= *linger_until) {
+          log_->warn("no stop {} s after the duration; stopping", linger_s);
+          break;
+        }
+      }
+      std::this_thread::sleep_for(kPoll);
+      Drain();
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_commit >= kCommitEvery) {
+        rec_.Commit();
+        last_commit = now;
+      }
+      if (now >= next_status) {
+        PrintStatus(tracker_.Status(), clock_.Now());
+        next_status += kStatusEvery;
+        if (next_status < now) next_status = now + kStatusEvery;
+      }
+    }
+    return Ended(end_reason);
+  }
+
+ private:
+  /// The last drain (what is still in the readers' queues) and the session's counters.
+  std::string Ended(const std::string& end_reason) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    Drain();
+    const auto st = tracker_.Status();
+    PrintStatus(st, clock_.Now());
+    rec_.Event(clock_.Now(), "monitor_stop", end_reason);
+    rec_.SetMeta("truth_gaps", std::to_string(st.truth_gaps));
+    rec_.SetMeta("link_events", std::to_string(events_recorded_));
+    rec_.SetMeta("link_event_batches_lost", std::to_string(lost_event_batches_));
+    return end_reason;
+  }
+
+  void Drain() {
+    truth_.clear();
+    links_.clear();
+    commands_.clear();
+    node_.Drain(truth_, links_, commands_);
+    RecordEventLog();
+    for (const auto& c : commands_) RecordCommand(c);
+    for (const auto& v : truth_) {
+      rec_.Insert(v);
+      if (const auto missing = tracker_.Add(v); missing > 0) {
+        rec_.Event(v.t, "truth_gap",
+                   std::to_string(missing) + " truth sample(s) of vehicle " + std::to_string(v.id) +
+                       " missing");
+      }
+    }
+    for (const auto& l : links_) RecordLinkStats(l);
+  }
+
+  void RecordEventLog() {
+    link_events_.clear();
+    node_.DrainEvents(link_events_, lost_event_batches_);
+    for (const auto& e : link_events_) rec_.Insert(e);
+    events_recorded_ += link_events_.size();
+    if (lost_event_batches_ > lost_reported_) {
+      rec_.Event(clock_.Now(), "link_events_lost",
+                 std::to_string(lost_event_batches_ - lost_reported_) +
+                     " batch(es) of the per-sample event log lost");
+      log_->warn("event log: {} batch(es) lost", lost_event_batches_ - lost_reported_);
+      lost_reported_ = lost_event_batches_;
+    }
+  }
+
+  void RecordCommand(const auvsim::LinkCommand& c) {
+    const double t = clock_.Now();
+    const auvsim::RunEvent e = CommandEvent(c, t);
+    rec_.Event(e);
+    log_->info("{}", e.text);
+    if (const std::string why = RefusalOf(c, scenario_links_, profile_dirs_); !why.empty()) {
+      rec_.Event(t, "link_command_refused", "#" + std::to_string(c.cmd_seq) + ": " + why);
+      log_->warn("link_command #{} will be refused: {}", c.cmd_seq, why);
+    }
+  }
+
+  /// Records the report; a change of the link's reported profile is a link_profile event.
+  void RecordLinkStats(const auvsim::LinkStatsSample& l) {
+    rec_.Insert(l);
+    tracker_.Add(l);
+    auto [it, first] = link_profile_.try_emplace({l.src, l.dst}, l.profile);
+    if (first || it->second == l.profile) return;
+    auvsim::RunEvent e;
+    e.t = l.t;
+    e.kind = "link_profile";
+    e.link = auvsim::LinkName({l.src, l.dst});
+    e.from = it->second;
+    e.to = l.profile;
+    e.issuer = "link_stats";
+    e.text = e.link + ": " + e.from + " -> " + e.to;
+    rec_.Event(e);
+    log_->info("t={:.3f} s: link {}", l.t, e.text);
+    it->second = l.profile;
+  }
+
+  auvsim::RecordingWriter& rec_;
+  auvsim::MonitorNode& node_;
+  const auvsim::SimClock& clock_;
+  std::shared_ptr<spdlog::logger> log_;
+  auvsim::FormationTracker tracker_;
+  const std::vector<auvsim::LinkKey> scenario_links_;
+  const std::vector<std::filesystem::path> profile_dirs_;
+  std::vector<auvsim::VehicleTruth> truth_;
+  std::vector<auvsim::LinkStatsSample> links_;
+  std::vector<auvsim::LinkCommand> commands_;
+  std::vector<auvsim::LinkEvent> link_events_;
+  std::uint64_t lost_event_batches_ = 0, lost_reported_ = 0, events_recorded_ = 0;
+  std::map<std::pair<int, int>, std::string> link_profile_;  // last reported, per link
+};
+
+struct MonitorOptions {
+  auvsim::ProcessCli cli;
+  double duration = -1.0;
+  double linger_s = 0.0;
+  std::string out_dir;
+};
+
+/// Creates the recording and writes the run's meta data. Throws on failure.
+std::unique_ptr<auvsim::RecordingWriter> OpenRecording(const MonitorOptions& o,
+                                                       const auvsim::Scenario& scenario) {
+  std::filesystem::create_directories(o.out_dir);
+  auto rec = std::make_unique<auvsim::RecordingWriter>(
+      (std::filesystem::path(o.out_dir) / "recording.sqlite").string());
+  rec->SetMeta("scenario", scenario.name);
+  rec->SetMeta("scenario_file", scenario.source_file);
+  rec->SetMeta("epoch", Fixed(o.cli.epoch, 6));
+  rec->SetMeta("time_scale", Fixed(o.cli.time_scale, 6));
+  rec->SetMeta("domain", std::to_string(o.cli.domain));
+  rec->SetMeta("duration_s", Fixed(o.duration, 3));
+  rec->SetMeta("monitor_hz", Fixed(scenario.monitor_hz, 3));
+  rec->SetMeta("record_hz", Fixed(scenario.record_hz, 3));
+  rec->SetMeta("complete", "0");
+  rec->Commit();
+  return rec;
+}
+
+/// Records the live run; returns the exit status (0, or kExitMiddleware), `end_reason` why
+/// the recording ended.
+int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::RecordingWriter& rec,
+           const std::shared_ptr<spdlog::logger>& log, std::string& end_reason) {
+  auvsim::SimClock clock(o.cli.epoch, o.cli.time_scale);  // re-epoched under the launcher
+  try {
+    auvsim::dds::ParticipantOptions options;
+    options.domain = o.cli.domain;
+    options.name = "formation_monitor";
+    options.transport = auvsim::dds::ParseTransport(o.cli.transport);
+    options.profile = o.cli.participant_profile;
+    auvsim::MonitorNode node(options, log);
+    auvsim::TouchReadyFile(o.cli.ready_file);
+    if (!o.cli.epoch_file.empty()) {
+      if (!auvsim::WaitForEpochFile(o.cli.epoch_file, g_stop, 120.0, o.cli.epoch)) {
+        log->error("no epoch in {}", o.cli.epoch_file);
+        end_reason.clear();  // nothing was recorded: no run directory
+        return g_stop.load() ? 0 : kExitMiddleware;
+      }
+      clock.Reset(o.cli.epoch, o.cli.time_scale);
+      rec.SetMeta("epoch", Fixed(o.cli.epoch, 6));
+      rec.Commit();
+    }
+    log->info("scenario '{}', domain {}, epoch {:.3f}, time scale {}, recording {}", scenario.name,
+              o.cli.domain, o.cli.epoch, o.cli.time_scale, rec.path());
+    Session session(scenario, o.cli.scenario_path, rec, node, clock, log);
+    end_reason = session.Run(o.duration, o.linger_s);
+  } catch (const auvsim::dds::MiddlewareError& e) {
+    log->error("middleware: {}", e.what());
+    rec.Event(clock.Now(), "monitor_error", e.what());
+    rec.Close();
+    return kExitMiddleware;
+  }
+  rec.SetMeta("end_reason", end_reason);
+  rec.SetMeta("t_end", Fixed(clock.Now(), 6));
+  rec.SetMeta("write_failures", std::to_string(rec.failures()));
+  rec.SetMeta("complete", "1");
+  rec.Close();
+  log->info("recording closed ({}), end: {}", rec.path(), end_reason);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -128,15 +352,12 @@ int main(int argc, char** argv) {
   spdlog::cfg::load_env_levels();
 
   CLI::App app{"formation_monitor: records the run and shows the formation error"};
-  auvsim::ProcessCli cli;
-  double duration = -1.0;
-  double linger_s = 0.0;
-  std::string out_dir;
-  auvsim::AddProcessOptions(app, cli);
-  app.add_option("--out", out_dir, "run directory (default runs/<timestamp>-<scenario>)");
-  app.add_option("--duration", duration,
+  MonitorOptions o;
+  auvsim::AddProcessOptions(app, o.cli);
+  app.add_option("--out", o.out_dir, "run directory (default runs/<timestamp>-<scenario>)");
+  app.add_option("--duration", o.duration,
                  "stop at this sim time (s); default the scenario's duration, 0 = never");
-  app.add_option("--linger", linger_s,
+  app.add_option("--linger", o.linger_s,
                  "after the duration, keep recording until SIGTERM for at most this many wall "
                  "seconds (the launcher stops the emulator first, so its final counters and "
                  "event log are recorded)")
@@ -144,180 +365,33 @@ int main(int argc, char** argv) {
   if (const auto rc = auvsim::ParseProcessArgs(app, argc, argv, kExitConfig)) return *rc;
 
   auvsim::Scenario scenario;
+  std::unique_ptr<auvsim::RecordingWriter> rec;
   try {
-    scenario = auvsim::LoadScenario(cli.scenario_path);
+    scenario = auvsim::LoadScenario(o.cli.scenario_path);
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     return kExitConfig;
   }
-  if (cli.epoch < 0.0) cli.epoch = auvsim::SimClock(0.0, 1.0).Now();
-  if (duration < 0.0) duration = scenario.duration_s;
-  if (out_dir.empty()) out_dir = auvsim::DefaultRunDirectory(scenario);
-  auvsim::SimClock clock(cli.epoch, cli.time_scale);  // re-epoched below under the launcher
-
-  std::unique_ptr<auvsim::RecordingWriter> rec;
-  const std::string rec_path = (std::filesystem::path(out_dir) / "recording.sqlite").string();
+  if (o.cli.epoch < 0.0) o.cli.epoch = auvsim::SimClock(0.0, 1.0).Now();
+  if (o.duration < 0.0) o.duration = scenario.duration_s;
+  if (o.out_dir.empty()) o.out_dir = auvsim::DefaultRunDirectory(scenario);
   try {
-    std::filesystem::create_directories(out_dir);
-    rec = std::make_unique<auvsim::RecordingWriter>(rec_path);
+    rec = OpenRecording(o, scenario);
   } catch (const std::exception& e) {
     log->error("cannot create the recording: {}", e.what());
     return kExitConfig;
   }
-  rec->SetMeta("scenario", scenario.name);
-  rec->SetMeta("scenario_file", scenario.source_file);
-  rec->SetMeta("epoch", Fixed(cli.epoch, 6));
-  rec->SetMeta("time_scale", Fixed(cli.time_scale, 6));
-  rec->SetMeta("domain", std::to_string(cli.domain));
-  rec->SetMeta("duration_s", Fixed(duration, 3));
-  rec->SetMeta("monitor_hz", Fixed(scenario.monitor_hz, 3));
-  rec->SetMeta("record_hz", Fixed(scenario.record_hz, 3));
-  rec->SetMeta("complete", "0");
-  rec->Commit();
-
   InstallSignalHandlers();
   std::string end_reason = "signal";
+  if (const int rc = Record(o, scenario, *rec, log, end_reason); rc != 0) return rc;
+  if (end_reason.empty()) return 0;  // stopped before the epoch
   try {
-    auvsim::dds::ParticipantOptions options;
-    options.domain = cli.domain;
-    options.name = "formation_monitor";
-    options.transport = auvsim::dds::ParseTransport(cli.transport);
-    options.profile = cli.participant_profile;
-    auvsim::MonitorNode node(options, log);
-    auvsim::TouchReadyFile(cli.ready_file);
-    if (!cli.epoch_file.empty()) {
-      if (!auvsim::WaitForEpochFile(cli.epoch_file, g_stop, 120.0, cli.epoch)) {
-        log->error("no epoch in {}", cli.epoch_file);
-        return g_stop.load() ? 0 : 3;
-      }
-      clock.Reset(cli.epoch, cli.time_scale);
-      rec->SetMeta("epoch", Fixed(cli.epoch, 6));
-      rec->Commit();
-    }
-    auvsim::FormationTracker tracker(scenario, scenario.monitor_hz);
-    log->info("scenario '{}', domain {}, epoch {:.3f}, time scale {}, recording {}", scenario.name,
-              cli.domain, cli.epoch, cli.time_scale, rec_path);
-    rec->Event(clock.Now(), "monitor_start", "recording started");
-
-    std::vector<auvsim::VehicleTruth> truth;
-    std::vector<auvsim::LinkStatsSample> links;
-    std::vector<auvsim::LinkCommand> commands;
-    std::vector<auvsim::LinkEvent> link_events;
-    std::uint64_t lost_event_batches = 0, lost_reported = 0, events_recorded = 0;
-    std::map<std::pair<int, int>, std::string> link_profile;  // last reported, per link
-    const std::vector<auvsim::LinkKey> scenario_links = auvsim::ScenarioLinks(scenario);
-    const auto profile_dirs = auvsim::ProfileSearchDirs(cli.scenario_path);
-    const auto drain = [&] {
-      truth.clear();
-      links.clear();
-      commands.clear();
-      node.Drain(truth, links, commands);
-      link_events.clear();
-      node.DrainEvents(link_events, lost_event_batches);
-      for (const auto& e : link_events) rec->Insert(e);
-      events_recorded += link_events.size();
-      if (lost_event_batches > lost_reported) {
-        rec->Event(clock.Now(), "link_events_lost",
-                   std::to_string(lost_event_batches - lost_reported) +
-                       " batch(es) of the per-sample event log lost");
-        log->warn("event log: {} batch(es) lost", lost_event_batches - lost_reported);
-        lost_reported = lost_event_batches;
-      }
-      for (const auto& c : commands) {
-        const double t = clock.Now();
-        const std::string text = DescribeCommand(c);
-        rec->Event(t, "link_command", text);
-        log->info("link_command {}", text);
-        if (const std::string why = RefusalOf(c, scenario_links, profile_dirs); !why.empty()) {
-          rec->Event(t, "link_command_refused", "#" + std::to_string(c.cmd_seq) + ": " + why);
-          log->warn("link_command #{} will be refused: {}", c.cmd_seq, why);
-        }
-      }
-      for (const auto& v : truth) {
-        rec->Insert(v);
-        if (const auto missing = tracker.Add(v); missing > 0) {
-          rec->Event(v.t, "truth_gap",
-                     std::to_string(missing) + " truth sample(s) of vehicle " +
-                         std::to_string(v.id) + " missing");
-        }
-      }
-      for (const auto& l : links) {
-        rec->Insert(l);
-        tracker.Add(l);
-        auto [it, first] = link_profile.try_emplace({l.src, l.dst}, l.profile);
-        if (!first && it->second != l.profile) {
-          const std::string text = std::to_string(l.src) + "-" + std::to_string(l.dst) + ": " +
-                                   it->second + " -> " + l.profile;
-          rec->Event(l.t, "link_profile", text);
-          log->info("t={:.3f} s: link {}", l.t, text);
-          it->second = l.profile;
-        }
-      }
-    };
-    std::optional<std::chrono::steady_clock::time_point> linger_until;
-    auto last_commit = std::chrono::steady_clock::now();
-    auto next_status = last_commit + kStatusEvery;
-    while (true) {
-      if (g_stop.load()) break;
-      if (node.stop_requested()) {
-        end_reason = "run_control";
-        break;
-      }
-      if (duration > 0.0 && clock.Now() >= duration) {
-        end_reason = "duration";
-        if (linger_s <= 0.0) break;
-        if (!linger_until) {
-          linger_until = std::chrono::steady_clock::now() +
-                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                             std::chrono::duration<double>(linger_s));
-        } else if (std::chrono::steady_clock::now() >= *linger_until) {
-          log->warn("no stop {} s after the duration; stopping", linger_s);
-          break;
-        }
-      }
-      std::this_thread::sleep_for(kPoll);
-      drain();
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_commit >= kCommitEvery) {
-        rec->Commit();
-        last_commit = now;
-      }
-      if (now >= next_status) {
-        PrintStatus(tracker.Status(), clock.Now());
-        next_status += kStatusEvery;
-        if (next_status < now) next_status = now + kStatusEvery;
-      }
-    }
-    // What is still in the readers' queues; the emulator publishes its final counters
-    // when it stops, which may be after this.
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    drain();
-    const auto st = tracker.Status();
-    PrintStatus(st, clock.Now());
-    rec->Event(clock.Now(), "monitor_stop", end_reason);
-    rec->SetMeta("truth_gaps", std::to_string(st.truth_gaps));
-    rec->SetMeta("link_events", std::to_string(events_recorded));
-    rec->SetMeta("link_event_batches_lost", std::to_string(lost_event_batches));
-  } catch (const auvsim::dds::MiddlewareError& e) {
-    log->error("middleware: {}", e.what());
-    rec->Event(clock.Now(), "monitor_error", e.what());
-    rec->Close();
-    return kExitMiddleware;
-  }
-  rec->SetMeta("end_reason", end_reason);
-  rec->SetMeta("t_end", Fixed(clock.Now(), 6));
-  rec->SetMeta("write_failures", std::to_string(rec->failures()));
-  rec->SetMeta("complete", "1");
-  rec->Close();
-  log->info("recording closed ({}), end: {}", rec_path, end_reason);
-
-  try {
-    const auvsim::Recording recording = auvsim::ReadRecording(rec_path);
+    const auvsim::Recording recording = auvsim::ReadRecording(rec->path());
     const auvsim::RunRecord run = auvsim::ToRunRecord(recording, scenario, scenario.record_hz);
-    auvsim::WriteRunDirectory(out_dir, scenario, run);
-    log->info("run directory written: {}", out_dir);
+    auvsim::WriteRunDirectory(o.out_dir, scenario, run);
+    log->info("run directory written: {}", o.out_dir);
   } catch (const std::exception& e) {
-    log->error("cannot write the run directory {}: {}", out_dir, e.what());
+    log->error("cannot write the run directory {}: {}", o.out_dir, e.what());
     return kExitOutput;
   }
   return 0;

@@ -28,7 +28,8 @@ CREATE TABLE link_stats(
 CREATE TABLE link_events(
   src INTEGER NOT NULL, dst INTEGER NOT NULL, seq INTEGER NOT NULL, t_tx REAL, t_in REAL,
   fate TEXT NOT NULL, reason TEXT, t_rx REAL, t_out REAL);
-CREATE TABLE events(t REAL, kind TEXT NOT NULL, text TEXT);
+CREATE TABLE events(t REAL, kind TEXT NOT NULL, text TEXT, link TEXT, from_profile TEXT,
+  to_profile TEXT, t_end REAL, issuer TEXT);
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
 )sql";
 
@@ -80,7 +81,7 @@ RecordingWriter::RecordingWriter(const std::string& path) : path_(path) {
                      "INSERT INTO truth VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,"
                      "?,?,?)");
     link_ = Prepare(db_, "INSERT INTO link_stats VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-    event_ = Prepare(db_, "INSERT INTO events VALUES(?,?,?)");
+    event_ = Prepare(db_, "INSERT INTO events VALUES(?,?,?,?,?,?,?,?)");
     link_event_ = Prepare(db_, "INSERT INTO link_events VALUES(?,?,?,?,?,?,?,?,?)");
     meta_ = Prepare(db_, "INSERT OR REPLACE INTO meta VALUES(?,?)");
     Exec("BEGIN");
@@ -187,10 +188,30 @@ void RecordingWriter::Insert(const LinkEvent& e) {
 }
 
 void RecordingWriter::Event(double t, const std::string& kind, const std::string& text) {
+  Event(RunEvent(t, kind, text));
+}
+
+void RecordingWriter::Event(const RunEvent& e) {
   if (db_ == nullptr) return;
-  sqlite3_bind_double(event_, 1, t);
-  sqlite3_bind_text(event_, 2, kind.c_str(), -1, SQLITE_TRANSIENT);
-  sqlite3_bind_text(event_, 3, text.c_str(), -1, SQLITE_TRANSIENT);
+  const auto text_or_null = [this](int col, const std::string& v) {
+    if (v.empty()) {
+      sqlite3_bind_null(event_, col);
+    } else {
+      sqlite3_bind_text(event_, col, v.c_str(), -1, SQLITE_TRANSIENT);
+    }
+  };
+  sqlite3_bind_double(event_, 1, e.t);
+  sqlite3_bind_text(event_, 2, e.kind.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(event_, 3, e.text.c_str(), -1, SQLITE_TRANSIENT);
+  text_or_null(4, e.link);
+  text_or_null(5, e.from);
+  text_or_null(6, e.to);
+  if (e.t_end) {
+    sqlite3_bind_double(event_, 7, *e.t_end);
+  } else {
+    sqlite3_bind_null(event_, 7);
+  }
+  text_or_null(8, e.issuer);
   Step(event_);
 }
 
@@ -320,9 +341,21 @@ Recording ReadRecording(const std::string& path) {
     l.profile = Text(s, c++);
     rec.link_stats.push_back(std::move(l));
   });
-  each("SELECT t, kind, text FROM events ORDER BY t", [&](sqlite3_stmt* s) {
-    rec.events.push_back({sqlite3_column_double(s, 0), Text(s, 1), Text(s, 2)});
-  });
+  each(
+      "SELECT t, kind, text, link, from_profile, to_profile, t_end, issuer FROM events "
+      "ORDER BY t",
+      [&](sqlite3_stmt* s) {
+        RunEvent e;
+        e.t = sqlite3_column_double(s, 0);
+        e.kind = Text(s, 1);
+        e.text = Text(s, 2);
+        e.link = Text(s, 3);
+        e.from = Text(s, 4);
+        e.to = Text(s, 5);
+        if (sqlite3_column_type(s, 6) != SQLITE_NULL) e.t_end = sqlite3_column_double(s, 6);
+        e.issuer = Text(s, 7);
+        rec.events.push_back(std::move(e));
+      });
   return rec;
 }
 
@@ -393,7 +426,7 @@ RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double rec
     lr.delay_max_s = l->delay_max;
     out.links.push_back(std::move(lr));
   }
-  for (const auto& e : rec.events) out.events.push_back({e.t, e.kind, e.text});
+  out.events = rec.events;
   std::uint64_t overruns = 0;
   for (const auto& [id, samples] : by_id) overruns += samples.back()->overruns;
   out.numbers["overruns"] = static_cast<double>(overruns);

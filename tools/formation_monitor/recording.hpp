@@ -11,8 +11,10 @@
 //                          -- one row per sample and link with the emulator's --event-log:
 //                          -- fate delivered | duplicate | dropped; reason (dropped) as in
 //                          -- link_stats; t_rx, t_out NULL when dropped; t_in NULL if unknown
-//   events(t, kind, text)  -- kinds include link_profile ("1-2: old -> new", at the report
-//                          -- that first shows the new profile) and link_command (each seen)
+//   events(t, kind, text, link, from_profile, to_profile, t_end, issuer)
+//                          -- RunEvent (common/run_record.hpp): link_profile (a link's
+//                          -- reported profile changed, at the report that first shows it),
+//                          -- link_command (each seen), and kinds described by text alone
 //   meta(key PRIMARY KEY, value)  -- scenario, epoch, time_scale, domain, started_unix,
 //                                 -- complete (0/1: closed cleanly), end_reason, t_end, ...
 // Durability: WAL journal, synchronous=NORMAL, one transaction committed at least every
@@ -39,18 +41,12 @@ class RecordingError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct RecordedEvent {
-  double t = 0.0;
-  std::string kind;
-  std::string text;
-};
-
 /// Everything in a recording, as read back.
 struct Recording {
   std::map<std::string, std::string> meta;
   std::vector<VehicleTruth> truth;          // ordered by (t, id)
   std::vector<LinkStatsSample> link_stats;  // ordered by (t, src, dst)
-  std::vector<RecordedEvent> events;        // ordered by t
+  std::vector<RunEvent> events;             // ordered by t
   [[nodiscard]] bool complete() const;      // meta complete == "1"
 };
 
@@ -68,6 +64,8 @@ class RecordingWriter {
   void Insert(const VehicleTruth& v);
   void Insert(const LinkStatsSample& s);
   void Insert(const LinkEvent& e);
+  void Event(const RunEvent& e);
+  /// An event described by its text alone (monitor_start, truth_gap, ...).
   void Event(double t, const std::string& kind, const std::string& text);
   /// Commits the open transaction and opens the next one.
   void Commit();
