@@ -37,7 +37,14 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   std::shared_ptr<const DesiredTrajectory> trajectory = MakeTrajectory(scenario_.leader_trajectory);
   agent_ = std::make_unique<VehicleAgent>(scenario_, *spec_, trajectory);
   x_ = agent_->InitialState();
-  input_ = LeaderInput(spec_->leader.value_or(0), spec_->leader_input);
+  PositionLimits limits;
+  limits.max_future_s = ClockToleranceS(scenario_.step_s, options.time_scale);
+  if (spec_->leader) {
+    if (const VehicleSpec* leader = scenario_.Find(*spec_->leader)) {
+      limits.start = leader->initial.position_m;
+    }
+  }
+  input_ = LeaderInput(spec_->leader.value_or(0), spec_->leader_input, limits);
 
   dds::ParticipantOptions po;
   po.domain = options.domain;
@@ -175,6 +182,7 @@ int AgentNode::Run() {
     ++counters_.ticks;
     if (!x_.allFinite() || x_.segment<3>(7).norm() > 100.0) {
       spdlog::error("vehicle {} diverged at t = {:.3f} s: stopping", options_.id, t + dt);
+      diverged_at_ = t + dt;
       status = 1;
       break;
     }
@@ -218,7 +226,17 @@ void AgentNode::WriteStats() const {
     << ", \"tick_p99_s\": " << tick_duration_.Quantile(0.99)
     << ", \"accepted\": " << input_.counters().accepted
     << ", \"stale\": " << input_.counters().stale
-    << ", \"rejected\": " << input_.counters().rejected << "}\n";
+    << ", \"rejected\": " << input_.counters().rejected << ", \"rejected_by\": {";
+  const char* sep = "";
+  for (int r = 0; r < kRejectReasons; ++r) {
+    const std::uint64_t n = input_.counters().rejected_by[static_cast<std::size_t>(r)];
+    if (n == 0) continue;
+    f << sep << "\"position_rx/" << RejectReasonName(static_cast<RejectReason>(r)) << "\": " << n;
+    sep = ", ";
+  }
+  f << "}";
+  if (diverged_at_) f << ", \"diverged_at\": " << *diverged_at_;
+  f << "}\n";
 }
 
 }  // namespace auvsim

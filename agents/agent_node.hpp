@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "agents/tick_stats.hpp"
@@ -76,6 +77,7 @@ class AgentNode {
   std::uint32_t seq_ = 0;
   double next_position_t_ = 0.0;
   double next_truth_t_ = 0.0;
+  std::optional<double> diverged_at_;  // sim time the vehicle diverged (it stops then)
 
   std::unique_ptr<dds::Participant> participant_;
   eprosima::fastdds::dds::DataWriter* position_writer_ = nullptr;

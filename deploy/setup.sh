@@ -13,6 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy python3-yaml python3-jinja2
   procps
+  cyclonedds-dev cyclonedds-tools openssl
 )
 
 build=1

@@ -11,6 +11,7 @@
 
 #include "auvsim_msgs.h"
 #include "common/link_schedule.hpp"
+#include "idl/bridge/command_guard.hpp"
 #include "idl/bridge/convert.hpp"
 
 namespace auvsim {
@@ -49,7 +50,15 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
       clock_(clock),
       log_(std::move(log)),
       relay_(LinksFromScenario(scenario), make_link),
+      rejections_(log_),
       listener_(std::make_unique<Listener>(*this)) {
+  PositionLimits limits;
+  limits.max_future_s = ClockToleranceS(scenario.step_s, clock_.time_scale());
+  for (const VehicleSpec& v : scenario.vehicles) {
+    limits.start = v.initial.position_m;
+    validators_.emplace(v.id, PositionValidator(v.id, limits));
+    truth_validators_.emplace(v.id, PositionValidator(v.id, limits));
+  }
   auto scheduler = std::make_unique<LinkScheduler>(relay_.links(), options_.base_profile);
   scheduler->AddScenarioSchedule(scenario);
   relay_.SetScheduler(std::move(scheduler));
@@ -86,11 +95,26 @@ EmulatorNode::~EmulatorNode() {
   participant_.reset();
 }
 
+bool EmulatorNode::ValidatePosition(const PositionSample& s, double t_now) {
+  std::lock_guard lock(validate_mutex_);
+  const auto it = validators_.find(s.src);
+  RejectReason why = RejectReason::kWrongSource;
+  if (it != validators_.end() && it->second.Check(s, t_now, &why) != SampleVerdict::kRejected) {
+    return true;
+  }
+  rejections_.Count(
+      std::string("position_tx/") + RejectReasonName(why),
+      fmt::format("src {} seq {} t_tx {} at t={:.3f} s", s.src, s.seq, s.t_tx, t_now));
+  return false;
+}
+
 void EmulatorNode::OnPositionTx() {
   msgs::PositionSample m;
   bool any = false;
   while (dds::TakeNext(tx_reader_, m)) {
-    any = relay_.Ingest(dds::FromMsg(m), clock_.Now()) || any;
+    const PositionSample s = dds::FromMsg(m);
+    const double now = clock_.Now();
+    if (ValidatePosition(s, now)) any = relay_.Ingest(s, now) || any;
   }
   if (any) delivery_->Notify();
 }
@@ -99,7 +123,23 @@ void EmulatorNode::OnTruth() {
   msgs::VehicleTruth m;
   while (dds::TakeNext(truth_reader_, m)) {
     const auto& eta = m.eta();
-    relay_.UpdatePosition(m.id(), Vec3(eta[0], eta[1], eta[2]));
+    // Only the geometry is used here: the position of a known vehicle, checked like a
+    // position sample (its tick count orders it).
+    PositionSample s;
+    s.src = m.id();
+    s.seq = static_cast<std::uint32_t>(m.ticks());
+    s.t_tx = m.t();
+    s.p_N = Vec3(eta[0], eta[1], eta[2]);
+    RejectReason why = RejectReason::kWrongSource;
+    const auto it = truth_validators_.find(s.src);
+    const SampleVerdict v = it == truth_validators_.end() ? SampleVerdict::kRejected
+                                                          : it->second.Check(s, clock_.Now(), &why);
+    if (v == SampleVerdict::kAccepted) {
+      relay_.UpdatePosition(s.src, s.p_N);
+    } else if (v == SampleVerdict::kRejected) {
+      rejections_.Count(std::string("truth/") + RejectReasonName(why),
+                        fmt::format("id {} t {}", s.src, s.t_tx));
+    }
   }
 }
 
@@ -107,6 +147,12 @@ void EmulatorNode::OnLinkCommand() {
   msgs::LinkCommand m;
   while (dds::TakeNext(command_reader_, m)) {
     const LinkCommand c = dds::FromMsg(m);
+    if (const auto problem = dds::CheckLinkCommand(c)) {
+      commands_refused_.fetch_add(1, std::memory_order_relaxed);
+      rejections_.Count("link_command/" + problem->kind,
+                        fmt::format("#{}: {}", c.cmd_seq, problem->message));
+      continue;
+    }
     const std::string error = ApplyCommand(c);
     if (error.empty()) {
       commands_applied_.fetch_add(1, std::memory_order_relaxed);

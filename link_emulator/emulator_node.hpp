@@ -11,13 +11,17 @@
 
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "common/channel/link_profile.hpp"
+#include "common/leader_input.hpp"
 #include "common/scenario.hpp"
 #include "idl/bridge/participant.hpp"
+#include "idl/bridge/rejections.hpp"
 #include "idl/bridge/sim_clock.hpp"
 #include "link_emulator/delivery_thread.hpp"
 #include "link_emulator/relay.hpp"
@@ -49,6 +53,9 @@ class EmulatorNode {
   /// monitor) to match, so that no event is published before anyone listens. True if one did.
   bool WaitForEventLogReader(double timeout_s, const std::atomic<bool>& stop) const;
 
+  /// What was turned away from the wire, per "topic/reason".
+  [[nodiscard]] const dds::Rejections& rejections() const { return rejections_; }
+
  private:
   class Listener;
   void PublishStats(double t);
@@ -58,6 +65,9 @@ class EmulatorNode {
   std::string ApplyCommand(const LinkCommand& c);
   /// Applies the schedule up to t, logs every change; true if there was one.
   bool ApplySchedule(double t);
+  /// Validates a position_tx sample before it is relayed (common/leader_input.hpp); false
+  /// (counted) when it is invalid. Stale samples are relayed (the relay counts them).
+  bool ValidatePosition(const PositionSample& s, double t_now);
   void OnPositionTx();
   void OnTruth();
   void OnLinkCommand();
@@ -67,6 +77,10 @@ class EmulatorNode {
   const SimClock& clock_;
   std::shared_ptr<spdlog::logger> log_;
   Relay relay_;
+  dds::Rejections rejections_;
+  std::mutex validate_mutex_;
+  std::map<int, PositionValidator> validators_;        // position_tx, per vehicle of the scenario
+  std::map<int, PositionValidator> truth_validators_;  // truth (one reader thread)
   std::atomic<bool> stop_requested_{false};
   std::atomic<std::uint64_t> write_failures_{0};
   std::atomic<std::uint64_t> commands_applied_{0};

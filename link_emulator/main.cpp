@@ -126,6 +126,7 @@ int main(int argc, char** argv) {
     log->info("scenario '{}', domain {}, epoch {:.3f}, time scale {}, transport {}", scenario.name,
               cli.domain, cli.epoch, cli.time_scale, cli.transport);
     node.Run(g_stop);
+    node.rejections().WriteJson(cli.stats_out);
     log->info("stopping");
   } catch (const auvsim::dds::MiddlewareError& e) {
     log->error("middleware: {}", e.what());

@@ -38,15 +38,13 @@ bool Relay::Ingest(const PositionSample& s, double t_now) {
   }
   AdvanceLocked(t_now);  // the profile active at the sample's time decides its fate
   SourceState& src = it->second;
-  // Sequence numbers start at 1, so a first sample with seq > 1 also reveals a local loss.
-  const std::uint32_t expected = src.last_seq ? *src.last_seq + 1 : 1;
-  std::uint64_t missing = 0;
-  if (s.seq > expected) {
-    missing = s.seq - expected;
-  } else if (src.last_seq && s.seq <= *src.last_seq) {
-    ++out_of_order_;
-  }
-  if (!src.last_seq || s.seq > *src.last_seq) src.last_seq = s.seq;
+  // Sequence numbers start at 1, so a first sample with seq > 1 also reveals a local loss. The
+  // guard handles wraparound and refuses jumps no sender's counter makes (a poisoned sample
+  // counts no gaps and the next one re-synchronises).
+  const SequenceGuard::Result order = src.seq.Offer(s.seq, true);
+  const std::uint64_t missing = order.missing;
+  if (order.order == SequenceGuard::Order::kOld) ++out_of_order_;
+  if (order.order == SequenceGuard::Order::kJump) ++seq_jumps_;
 
   const auto p_src = positions_.find(s.src);
   for (const std::size_t i : src.links) {
@@ -205,6 +203,11 @@ std::vector<LinkStatsSample> Relay::Stats(double t_now) const {
 std::uint64_t Relay::out_of_order_inputs() const {
   std::lock_guard lock(mutex_);
   return out_of_order_;
+}
+
+std::uint64_t Relay::seq_jumps() const {
+  std::lock_guard lock(mutex_);
+  return seq_jumps_;
 }
 
 std::uint64_t Relay::unrouted_inputs() const {

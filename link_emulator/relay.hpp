@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/leader_input.hpp"
 #include "common/link.hpp"
 #include "common/link_schedule.hpp"
 #include "common/scenario.hpp"
@@ -80,6 +81,8 @@ class Relay {
   /// samples from sources no link carries, and sends with no known range, since start.
   [[nodiscard]] std::uint64_t out_of_order_inputs() const;
   [[nodiscard]] std::uint64_t unrouted_inputs() const;
+  /// Sequence numbers too far from their source's previous one (SequenceGuard::kJump).
+  [[nodiscard]] std::uint64_t seq_jumps() const;
   [[nodiscard]] std::uint64_t unknown_range_sends() const;
 
   [[nodiscard]] const std::vector<DirectedLink>& links() const { return links_; }
@@ -98,7 +101,7 @@ class Relay {
     std::unordered_map<std::uint32_t, Scheduled> scheduled;
   };
   struct SourceState {
-    std::optional<std::uint32_t> last_seq;
+    SequenceGuard seq;
     std::vector<std::size_t> links;  // indices into state_ of the links from this source
   };
 
@@ -115,6 +118,7 @@ class Relay {
   std::vector<LinkEvent> events_;
   std::uint64_t out_of_order_ = 0;
   std::uint64_t unrouted_ = 0;
+  std::uint64_t seq_jumps_ = 0;
   std::uint64_t unknown_range_ = 0;
 };
 

@@ -1,6 +1,7 @@
 #include "tools/process_group.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <stdexcept>
 
 namespace auvsim::cli {
@@ -181,6 +183,69 @@ bool ProcessGroup::AnyRunning() const {
     if (c.running) return true;
   }
   return false;
+}
+
+namespace {
+
+constexpr char kShmDir[] = "/dev/shm/";
+
+/// True if a process holds the lock file (Fast DDS keeps an flock on a segment's or port's
+/// lock file while its owner lives); false if it is free or gone.
+bool LockHeld(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool held = flock(fd, LOCK_EX | LOCK_NB) != 0;
+  close(fd);  // releases the lock if we took it
+  return held;
+}
+
+std::size_t RemoveFiles(const std::vector<std::string>& paths) {
+  std::size_t n = 0;
+  for (const std::string& p : paths) {
+    if (unlink(p.c_str()) == 0) ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+void ProcessGroup::NoteShmSegments() {
+  for (const Child& c : children_) {
+    if (!c.running) continue;
+    std::error_code ec;
+    const std::string fd_dir = "/proc/" + std::to_string(c.pid) + "/fd";
+    for (const auto& fd : std::filesystem::directory_iterator(fd_dir, ec)) {
+      std::error_code ec2;
+      const std::string target = std::filesystem::read_symlink(fd.path(), ec2).string();
+      if (ec2 || target.rfind(std::string(kShmDir) + "fastrtps_", 0) != 0) continue;
+      if (target.find("fastrtps_port") != std::string::npos) continue;  // ports: by domain
+      if (target.size() > 3 && target.compare(target.size() - 3, 3, "_el") == 0) {
+        shm_segment_locks_.insert(target);
+      }
+    }
+  }
+}
+
+std::size_t ProcessGroup::CleanShm(int domain) {
+  std::size_t removed = 0;
+  for (const std::string& lock : shm_segment_locks_) {
+    if (LockHeld(lock)) continue;
+    removed += RemoveFiles({lock, lock.substr(0, lock.size() - 3)});
+  }
+  shm_segment_locks_.clear();
+  // The ports of domain d are 7400 + 250 d + [0, 250) (RTPS well-known ports), each a segment
+  // fastrtps_port<P>, its lock (_el or _sl) and its semaphore sem.fastrtps_port<P>_mutex.
+  const int first = 7400 + 250 * domain;
+  for (int port = first; port < first + 250; ++port) {
+    const std::string base = std::string(kShmDir) + "fastrtps_port" + std::to_string(port);
+    std::error_code ec;
+    if (!std::filesystem::exists(base, ec)) continue;
+    if (LockHeld(base + "_el") || LockHeld(base + "_sl")) continue;
+    removed +=
+        RemoveFiles({base, base + "_el", base + "_sl",
+                     std::string(kShmDir) + "sem.fastrtps_port" + std::to_string(port) + "_mutex"});
+  }
+  return removed;
 }
 
 }  // namespace auvsim::cli

@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -83,8 +84,17 @@ class ProcessGroup {
   [[nodiscard]] std::vector<Child>& children() { return children_; }
   [[nodiscard]] bool AnyRunning() const;
 
+  /// Notes the Fast DDS shared-memory segments every running child owns (call while they run:
+  /// a killed child's files can only be told apart by what it held open).
+  void NoteShmSegments();
+  /// Once no child runs: removes what killed children left in /dev/shm, i.e. the noted
+  /// segments and the ports of DDS domain `domain` whose owners' locks are free (the
+  /// `fastdds shm clean` rule, limited to this run's files). Returns the files removed.
+  std::size_t CleanShm(int domain);
+
  private:
   std::vector<Child> children_;
+  std::set<std::string> shm_segment_locks_;  // /dev/shm/fastrtps_<id>_el of the children
 };
 
 double MonotonicNow();

@@ -6,6 +6,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -56,20 +58,75 @@ bool WriteAtomically(const std::string& path, const std::string& text) {
   return std::rename(tmp.c_str(), path.c_str()) == 0;
 }
 
+/// The stats file a process wrote at exit (logs/...), or an empty object.
+nlohmann::json ReadStats(const std::string& dir, const Child& c) {
+  std::string file = c.spec.name + "_stats.json";
+  if (c.spec.name.rfind("auv_agent[", 0) == 0) {
+    file = "agent_" + c.spec.name.substr(10, c.spec.name.size() - 11) + "_stats.json";
+  }
+  std::ifstream f(dir + "/logs/" + file);
+  nlohmann::json j = nlohmann::json::object();
+  try {
+    if (f) f >> j;
+  } catch (const std::exception&) {
+    j = nlohmann::json::object();
+  }
+  return j.is_object() ? j : nlohmann::json::object();
+}
+
+/// What every process rejected from the wire (per process and in total, per reason), and a
+/// vehicle that stopped because it diverged: summary.json's `rejections`, `diverged`, `failure`.
+void AddRejections(const std::string& dir, const std::vector<Child>& children,
+                   nlohmann::json& summary) {
+  nlohmann::json per_process = nlohmann::json::object();
+  nlohmann::json total = nlohmann::json::object();
+  for (const Child& c : children) {
+    const nlohmann::json st = ReadStats(dir, c);
+    if (const auto it = st.find("rejected_by"); it != st.end() && it->is_object()) {
+      per_process[c.spec.name] = *it;
+      for (const auto& [kind, n] : it->items()) {
+        total[kind] = total.value(kind, std::uint64_t{0}) + n.get<std::uint64_t>();
+      }
+    }
+    if (const auto it = st.find("diverged_at"); it != st.end() && it->is_number()) {
+      summary["diverged"] = true;
+      if (summary.value("failure", nlohmann::json()).is_null()) {
+        summary["failure"] =
+            c.spec.name + " diverged at t = " + Fixed(it->get<double>(), 3) + " s and stopped";
+      }
+    }
+  }
+  summary["rejections"] = {{"total", total}, {"by_process", per_process}};
+}
+
+}  // namespace
+
+namespace {
+std::string DomainLockPath(int d) {
+  const char* tmp = std::getenv("TMPDIR");
+  const std::string dir = (tmp != nullptr && *tmp != '\0') ? tmp : "/tmp";
+  return dir + "/auvsim-domain-" + std::to_string(d) + ".lock";
+}
+std::map<int, int> g_lock_domains;  // lock fd -> the domain whose lock file it holds
 }  // namespace
 
 int AcquireDomain(int requested, int& lock_fd) {
-  const char* tmp = std::getenv("TMPDIR");
-  const std::string dir = (tmp != nullptr && *tmp != '\0') ? tmp : "/tmp";
   const auto try_lock = [&](int d) {
-    const std::string path = dir + "/auvsim-domain-" + std::to_string(d) + ".lock";
+    const std::string path = DomainLockPath(d);
     const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
     if (fd < 0) return false;
-    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    // The holder removes the file when it releases it: a lock on a file that is no longer
+    // the one at the path (removed between our open and flock) does not count.
+    struct stat at_path {
+    }, held{};
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0 || fstat(fd, &held) != 0 ||
+        stat(path.c_str(), &at_path) != 0 || held.st_ino != at_path.st_ino ||
+        held.st_dev != at_path.st_dev) {
       close(fd);
       return false;
     }
     lock_fd = fd;
+    g_lock_domains[fd] = d;
     return true;
   };
   if (requested >= 0) return try_lock(requested) ? requested : -1;
@@ -82,7 +139,12 @@ int AcquireDomain(int requested, int& lock_fd) {
 }
 
 void ReleaseDomain(int lock_fd) {
-  if (lock_fd >= 0) close(lock_fd);
+  if (lock_fd < 0) return;
+  if (const auto it = g_lock_domains.find(lock_fd); it != g_lock_domains.end()) {
+    unlink(DomainLockPath(it->second).c_str());  // while still locked: no one else holds it
+    g_lock_domains.erase(it);
+  }
+  close(lock_fd);
 }
 
 void AddRunCommand(CLI::App& app, RunOptions& o) {
@@ -198,15 +260,19 @@ int RunDistributed(const RunOptions& o) {
   std::vector<std::string> ready_names;
   try {
     ChildSpec emu{"link_emulator", common_args("link_emulator"), dir + "/logs/link_emulator.log"};
-    emu.argv.insert(emu.argv.end(), {"--ready-file", ready_dir + "/link_emulator"});
+    emu.argv.insert(emu.argv.end(),
+                    {"--ready-file", ready_dir + "/link_emulator", "--stats-out",
+                     fs::absolute(dir + "/logs/link_emulator_stats.json").string()});
     if (o.event_log) emu.argv.emplace_back("--event-log");
     group.Spawn(emu);
     ready_names.emplace_back("link_emulator");
     ChildSpec mon{"formation_monitor", common_args("formation_monitor"),
                   dir + "/logs/formation_monitor.log", !o.quiet};
-    mon.argv.insert(mon.argv.end(),
-                    {"--out", fs::absolute(dir).string(), "--duration", Fixed(duration, 3),
-                     "--ready-file", ready_dir + "/formation_monitor", "--linger", "20"});
+    mon.argv.insert(
+        mon.argv.end(),
+        {"--out", fs::absolute(dir).string(), "--duration", Fixed(duration, 3), "--ready-file",
+         ready_dir + "/formation_monitor", "--linger", "20", "--stats-out",
+         fs::absolute(dir + "/logs/formation_monitor_stats.json").string()});
     group.Spawn(mon);
     ready_names.emplace_back("formation_monitor");
     for (const VehicleSpec& v : sc.vehicles) {
@@ -262,6 +328,7 @@ int RunDistributed(const RunOptions& o) {
     }
   } else {
     // 3. The shared epoch, a little in the future so everyone starts stepping together.
+    group.NoteShmSegments();
     const double epoch = UnixNow() + 0.5;
     WriteAtomically(epoch_file, Fixed(epoch, 6) + "\n");
     std::printf("all %zu processes ready after %.2f s; t = 0 at epoch %.3f\n",
@@ -281,6 +348,7 @@ int RunDistributed(const RunOptions& o) {
       // Resource use of every process, every 2 s: memory growth and CPU per process.
       if (MonotonicNow() >= next_sample) {
         next_sample += 2.0;
+        group.NoteShmSegments();
         const double t_sim = (UnixNow() - epoch) * o.time_scale;
         for (Child& c : group.children()) {
           if (!c.running) continue;
@@ -342,6 +410,10 @@ int RunDistributed(const RunOptions& o) {
   for (const Child& c : group.children()) {
     if (c.Failed() && rc == kExitOk) rc = kExitRunFailed;
   }
+  // What killed children left in /dev/shm (a clean exit leaves nothing).
+  if (const std::size_t n = group.CleanShm(domain); n > 0) {
+    std::printf("removed %zu shared-memory file(s) left by killed processes\n", n);
+  }
   if (!reasons.empty() && rc == kExitOk) rc = kExitRunFailed;
 
   // 6. Record how every process ended, in summary.json (written by the monitor).
@@ -371,6 +443,7 @@ int RunDistributed(const RunOptions& o) {
                        {"growth_method", "least-squares slope over the second half of the run"}}}});
   }
   summary["processes"] = procs;
+  AddRejections(dir, group.children(), summary);
   summary["launcher"] = {{"domain", domain},
                          {"time_scale", o.time_scale},
                          {"startup_s", t_ready},

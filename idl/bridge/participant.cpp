@@ -161,6 +161,12 @@ fdds::Topic* Participant::GetTopic(TopicKind kind) {
   std::lock_guard lock(mutex_);
   if (auto it = topics_.find(kind); it != topics_.end()) return it->second;
   fdds::TypeSupport type = MakeType(kind);
+  // Keep the XTypes type information and type object out of discovery: other vendors (Cyclone
+  // DDS 0.10) cannot parse what Fast DDS 2.9.1 sends and then drop the whole endpoint
+  // announcement. Endpoints match on topic and type name, as DDS without XTypes does; the
+  // type objects stay registered locally (LoadProfilesOnce) for the content filter.
+  type->auto_fill_type_information(false);
+  type->auto_fill_type_object(false);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw MiddlewareError(std::string("cannot register the type of topic ") + TopicName(kind));
   }

@@ -19,6 +19,7 @@ struct ProcessCli {
   std::string participant_profile;    // a participant profile in FASTRTPS_DEFAULT_PROFILES_FILE
   std::string ready_file;
   std::string epoch_file;
+  std::string stats_out;  // write what was rejected from the wire here (JSON) at exit
 };
 
 inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
@@ -36,6 +37,8 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
   app.add_option("--ready-file", o.ready_file, "create this file once the DDS entities exist");
   app.add_option("--epoch-file", o.epoch_file,
                  "wait for this file and read the epoch from it (the launcher's handshake)");
+  app.add_option("--stats-out", o.stats_out,
+                 "write the samples and commands rejected from the wire (JSON) here at exit");
 }
 
 /// Parses the command line. Returns the status to exit with (0 after --help, `bad_input` for

@@ -42,7 +42,7 @@ endforeach()
 
 # `auvsim run` end to end: the launcher and every process it starts.
 foreach(t run_launcher_test run_soak_test run_agents_test run_event_log_test
-        run_agreement_test)
+        run_agreement_test run_cyclone_test run_hostile_test run_cleanup_test)
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE nlohmann_json::nlohmann_json)
     add_dependencies(${t} auvsim auv_agent link_emulator formation_monitor)
@@ -51,4 +51,31 @@ foreach(t run_launcher_test run_soak_test run_agents_test run_event_log_test
 endforeach()
 if(TARGET dds_link_command_test)
   add_dependencies(dds_link_command_test link_emulator)
+endif()
+
+# Another vendor on the wire: a Cyclone DDS subscriber whose types Cyclone's idlc generates from
+# the project's IDL (run_cyclone_test; it skips with a message where Cyclone is missing).
+find_package(CycloneDDS QUIET CONFIG)
+find_program(AUVSIM_IDLC idlc)
+if(TARGET run_cyclone_test AND CycloneDDS_FOUND AND AUVSIM_IDLC)
+  enable_language(C)
+  set(gen ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen)
+  add_custom_command(
+    OUTPUT ${gen}/auvsim_msgs.c ${gen}/auvsim_msgs.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}
+    COMMAND ${AUVSIM_IDLC} -x final -o ${gen} ${PROJECT_SOURCE_DIR}/idl/auvsim_msgs.idl
+    DEPENDS ${PROJECT_SOURCE_DIR}/idl/auvsim_msgs.idl
+    COMMENT "idlc auvsim_msgs.idl (Cyclone DDS)"
+    VERBATIM)
+  add_executable(cyclone_truth_reader cyclone/truth_reader.c ${gen}/auvsim_msgs.c)
+  target_include_directories(cyclone_truth_reader PRIVATE ${gen})
+  target_link_libraries(cyclone_truth_reader PRIVATE CycloneDDS::ddsc)
+  set_target_properties(cyclone_truth_reader PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_compile_definitions(run_cyclone_test PRIVATE
+    AUVSIM_CYCLONE_READER="${CMAKE_BINARY_DIR}/tests/cyclone_truth_reader")
+  add_dependencies(run_cyclone_test cyclone_truth_reader)
+elseif(TARGET run_cyclone_test)
+  message(STATUS "Cyclone DDS not found (cyclonedds-dev, cyclonedds-tools): run_cyclone_test "
+                 "will skip")
 endif()

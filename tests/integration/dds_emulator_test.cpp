@@ -68,7 +68,8 @@ TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
   std::vector<std::uint32_t> sent;
   for (std::uint32_t seq = 1; seq <= kLast; ++seq) {
     if (seq == kSkipped) continue;
-    PositionSample s{1, seq, clock.Now(), Vec3(seq, 0.5 * seq, 5.0)};
+    // 1 cm per sample from the leader's start (0, 0, 0): a plausible 2 m/s at 5 ms.
+    PositionSample s{1, seq, clock.Now(), Vec3(0.01 * seq, 0.005 * seq, 0.0)};
     msgs::PositionSample m = dds::ToMsg(s);
     ASSERT_TRUE(tx->write(&m));
     sent.push_back(seq);
@@ -92,7 +93,7 @@ TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
     EXPECT_EQ(got[i].dst, 2);
     EXPECT_EQ(got[i].sample.src, 1);
     EXPECT_EQ(got[i].sample.seq, sent[i]) << "every sample, in order";
-    EXPECT_EQ(got[i].sample.p_N.x(), static_cast<double>(sent[i]));
+    EXPECT_EQ(got[i].sample.p_N.x(), 0.01 * static_cast<double>(sent[i]));
     EXPECT_GE(got[i].t_rx, got[i].sample.t_tx) << "ideal channel: t_rx = arrival >= t_tx";
   }
 

@@ -73,7 +73,8 @@ class DdsLinkCommand : public ::testing::Test {
   void SendSamples(int n) {
     for (int k = 0; k < n; ++k) {
       for (int src : {1, 2}) {
-        PositionSample s{src, ++seq_[src], clock_->Now(), Vec3(k, src, 5.0)};
+        // near the vehicles' starts (0, 0, 0) and (0, 1, 0), 1 m/s
+        PositionSample s{src, ++seq_[src], clock_->Now(), Vec3(0.01 * k, src - 1, 0.0)};
         msgs::PositionSample m = dds::ToMsg(s);
         ASSERT_TRUE(tx_->write(&m));
       }

@@ -169,8 +169,11 @@ TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
     if (v.id == 2) last = &v;
   }
   ASSERT_NE(last, nullptr);
+  // NaN, Inf, unknown and non-leader sources are rejected; an old stamp or a replayed sequence
+  // number is stale, or rejected as unreachable when the leader is more than 10 m/s x the
+  // time difference away from the forged position by then.
   EXPECT_GE(last->rejected, 4u * 5u) << "NaN, Inf, unknown and non-leader sources";
-  EXPECT_GE(last->stale, 2u * 5u) << "old stamps and replayed sequence numbers";
+  EXPECT_GE(last->rejected + last->stale, 6u * 5u) << "and old stamps, replayed sequences";
   EXPECT_TRUE(std::isfinite(last->eta(0)));
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   const double rms2 = summary["vehicles"][1]["pair_error"]["rms_m"].get<double>();

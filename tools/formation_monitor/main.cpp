@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "common/config.hpp"
+#include "common/leader_input.hpp"
 #include "common/link_schedule.hpp"
 #include "common/run_output.hpp"
 #include "idl/bridge/participant.hpp"
@@ -313,7 +314,13 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
     options.name = "formation_monitor";
     options.transport = auvsim::dds::ParseTransport(o.cli.transport);
     options.profile = o.cli.participant_profile;
-    auvsim::MonitorNode node(options, log);
+    auvsim::MonitorChecks checks;  // what is accepted from the wire
+    for (const auto& v : scenario.vehicles) checks.ids.insert(v.id);
+    for (const auto& l : auvsim::ScenarioLinks(scenario)) checks.links.insert({l.src, l.dst});
+    checks.clock = &clock;
+    checks.max_future_s = auvsim::ClockToleranceS(scenario.step_s, o.cli.time_scale);
+    checks.truth_period_s = 1.0 / scenario.monitor_hz;
+    auvsim::MonitorNode node(options, log, checks);
     auvsim::TouchReadyFile(o.cli.ready_file);
     if (!o.cli.epoch_file.empty()) {
       if (!auvsim::WaitForEpochFile(o.cli.epoch_file, g_stop, 120.0, o.cli.epoch)) {
@@ -329,6 +336,7 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
               o.cli.domain, o.cli.epoch, o.cli.time_scale, rec.path());
     Session session(scenario, o.cli.scenario_path, rec, node, clock, log);
     end_reason = session.Run(o.duration, o.linger_s);
+    node.rejections().WriteJson(o.cli.stats_out);
   } catch (const auvsim::dds::MiddlewareError& e) {
     log->error("middleware: {}", e.what());
     rec.Event(clock.Now(), "monitor_error", e.what());

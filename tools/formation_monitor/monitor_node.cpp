@@ -1,9 +1,12 @@
 #include "tools/formation_monitor/monitor_node.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <utility>
 
 #include "auvsim_msgs.h"
+#include "idl/bridge/command_guard.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/qos.hpp"
 
@@ -17,22 +20,34 @@ class MonitorNode::Listener final : public fdds::DataReaderListener {
   void on_data_available(fdds::DataReader* reader) override {
     if (reader == node_.truth_reader_) {
       msgs::VehicleTruth m;
-      std::vector<VehicleTruth> got;
-      while (dds::TakeNext(reader, m)) got.push_back(dds::FromMsg(m));
       std::lock_guard lock(node_.mutex_);
-      node_.truth_.insert(node_.truth_.end(), got.begin(), got.end());
+      while (dds::TakeNext(reader, m)) {
+        const VehicleTruth v = dds::FromMsg(m);
+        if (node_.AcceptTruth(v) && node_.Room(node_.truth_.size(), "truth")) {
+          node_.truth_.push_back(v);
+        }
+      }
     } else if (reader == node_.stats_reader_) {
       msgs::LinkStats m;
-      std::vector<LinkStatsSample> got;
-      while (dds::TakeNext(reader, m)) got.push_back(dds::FromMsg(m));
       std::lock_guard lock(node_.mutex_);
-      node_.links_.insert(node_.links_.end(), got.begin(), got.end());
+      while (dds::TakeNext(reader, m)) {
+        LinkStatsSample l = dds::FromMsg(m);
+        if (node_.AcceptStats(l) && node_.Room(node_.links_.size(), "link_stats")) {
+          node_.links_.push_back(std::move(l));
+        }
+      }
     } else if (reader == node_.command_reader_) {
       msgs::LinkCommand m;
-      std::vector<LinkCommand> got;
-      while (dds::TakeNext(reader, m)) got.push_back(dds::FromMsg(m));
       std::lock_guard lock(node_.mutex_);
-      node_.commands_.insert(node_.commands_.end(), got.begin(), got.end());
+      while (dds::TakeNext(reader, m)) {
+        LinkCommand c = dds::FromMsg(m);
+        if (const auto problem = dds::CheckLinkCommand(c)) {
+          node_.rejections_.Count("link_command/" + problem->kind,
+                                  "#" + std::to_string(c.cmd_seq) + ": " + problem->message);
+        } else if (node_.Room(node_.commands_.size(), "link_command")) {
+          node_.commands_.push_back(std::move(c));
+        }
+      }
     } else if (reader == node_.events_reader_) {
       msgs::LinkEventBatch m;
       std::lock_guard lock(node_.mutex_);
@@ -41,6 +56,7 @@ class MonitorNode::Listener final : public fdds::DataReaderListener {
           node_.lost_batches_ += m.batch_seq() - node_.last_batch_ - 1;
         }
         node_.last_batch_ = std::max(node_.last_batch_, m.batch_seq());
+        if (!node_.Room(node_.events_.size(), "link_events")) continue;
         for (const auto& e : m.events()) node_.events_.push_back(dds::FromMsg(e));
       }
     } else if (reader == node_.control_reader_) {
@@ -59,8 +75,11 @@ class MonitorNode::Listener final : public fdds::DataReaderListener {
 };
 
 MonitorNode::MonitorNode(const dds::ParticipantOptions& options,
-                         std::shared_ptr<spdlog::logger> log)
-    : log_(std::move(log)), listener_(std::make_unique<Listener>(*this)) {
+                         std::shared_ptr<spdlog::logger> log, MonitorChecks checks)
+    : log_(std::move(log)),
+      checks_(std::move(checks)),
+      rejections_(log_),
+      listener_(std::make_unique<Listener>(*this)) {
   participant_ = std::make_unique<dds::Participant>(options);
   truth_reader_ = participant_->CreateReader(dds::TopicKind::kTruth, dds::TruthRecorderReaderQos(),
                                              listener_.get());
@@ -68,6 +87,63 @@ MonitorNode::MonitorNode(const dds::ParticipantOptions& options,
   control_reader_ = participant_->CreateReader(dds::TopicKind::kRunControl, listener_.get());
   command_reader_ = participant_->CreateReader(dds::TopicKind::kLinkCommand, listener_.get());
   events_reader_ = participant_->CreateReader(dds::TopicKind::kLinkEvents, listener_.get());
+}
+
+bool MonitorNode::AcceptTruth(const VehicleTruth& v) {
+  const auto reject = [&](const char* why) {
+    rejections_.Count(std::string("truth/") + why,
+                      "id " + std::to_string(v.id) + " t " + std::to_string(v.t));
+    return false;
+  };
+  if (checks_.ids.count(v.id) == 0) return reject("wrong_source");
+  const bool finite = std::isfinite(v.t) && v.eta.allFinite() && v.nu.allFinite() &&
+                      v.tau.allFinite() && v.p_desired.allFinite() &&
+                      std::isfinite(v.worst_tick_s) && std::isfinite(v.info_age_s);
+  if (!finite) return reject("non_finite");
+  if (v.t < -checks_.max_future_s) return reject("before_start");
+  if (checks_.clock != nullptr && v.t > checks_.clock->Now() + checks_.max_future_s) {
+    return reject("future");
+  }
+  // One vehicle's truth comes once per period: a sample less than half a period after the
+  // previous one is a replay or a flood (this bounds what is recorded per vehicle).
+  const auto last = last_truth_t_.find(v.id);
+  if (last != last_truth_t_.end() && v.t < last->second + 0.5 * checks_.truth_period_s) {
+    return reject("too_soon");
+  }
+  last_truth_t_[v.id] = v.t;
+  return true;
+}
+
+bool MonitorNode::AcceptStats(const LinkStatsSample& s) {
+  const auto reject = [&](const char* why) {
+    rejections_.Count(std::string("link_stats/") + why,
+                      std::to_string(s.src) + "-" + std::to_string(s.dst));
+    return false;
+  };
+  if (checks_.links.count({s.src, s.dst}) == 0) return reject("unknown_link");
+  if (!std::isfinite(s.t) || !std::isfinite(s.delay_mean) || !std::isfinite(s.delay_max)) {
+    return reject("non_finite");
+  }
+  if (checks_.clock != nullptr && s.t > checks_.clock->Now() + checks_.max_future_s) {
+    return reject("future");
+  }
+  if (s.profile.size() > 256) return reject("field_too_long");
+  if (!dds::IsText(s.profile)) return reject("not_text");
+  // The emulator reports every link once per second and at each profile change: a budget of
+  // four a second (plus 100) bounds what a flood can make the recording hold.
+  std::uint64_t& n = stats_per_link_[{s.src, s.dst}];
+  const double now = checks_.clock != nullptr ? std::max(0.0, checks_.clock->Now()) : 0.0;
+  if (checks_.clock != nullptr && static_cast<double>(n) >= 100.0 + 4.0 * now) {
+    return reject("over_budget");
+  }
+  ++n;
+  return true;
+}
+
+bool MonitorNode::Room(std::size_t buffered, const char* topic) {
+  if (buffered < checks_.max_buffered) return true;
+  rejections_.Count(std::string(topic) + "/overflow", "buffer full until the next drain");
+  return false;
 }
 
 void MonitorNode::DrainEvents(std::vector<LinkEvent>& events, std::uint64_t& lost_batches) {

@@ -6,18 +6,34 @@
 #include <spdlog/logger.h>
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <set>
+#include <utility>
 #include <vector>
 
 #include "idl/bridge/participant.hpp"
+#include "idl/bridge/rejections.hpp"
 #include "idl/bridge/samples.hpp"
+#include "idl/bridge/sim_clock.hpp"
 
 namespace auvsim {
 
+/// What the monitor accepts from the wire; everything else is rejected and counted.
+struct MonitorChecks {
+  std::set<int> ids;                    // the scenario's vehicles
+  std::set<std::pair<int, int>> links;  // the scenario's directed links
+  const SimClock* clock = nullptr;      // for "not in the future"; nullptr: no time check
+  double max_future_s = 0.1;            // clock tolerance (sim s)
+  double truth_period_s = 0.1;          // truth of one vehicle comes at most every half period
+  std::size_t max_buffered = 100000;    // per kind, between two drains
+};
+
 class MonitorNode {
  public:
-  MonitorNode(const dds::ParticipantOptions& options, std::shared_ptr<spdlog::logger> log);
+  MonitorNode(const dds::ParticipantOptions& options, std::shared_ptr<spdlog::logger> log,
+              MonitorChecks checks = {});
   ~MonitorNode();
   MonitorNode(const MonitorNode&) = delete;
   MonitorNode& operator=(const MonitorNode&) = delete;
@@ -32,12 +48,23 @@ class MonitorNode {
   void DrainEvents(std::vector<LinkEvent>& events, std::uint64_t& lost_batches);
   /// A run_control stop request arrived.
   [[nodiscard]] bool stop_requested() const { return stop_requested_.load(); }
+  /// What was turned away from the wire, per "topic/reason".
+  [[nodiscard]] const dds::Rejections& rejections() const { return rejections_; }
 
  private:
   class Listener;
+  /// Checks under mutex_; true if `v` may be recorded (else counted).
+  bool AcceptTruth(const VehicleTruth& v);
+  bool AcceptStats(const LinkStatsSample& s);
+  /// Room for one more of a kind buffered until the next drain (else counted as overflow).
+  bool Room(std::size_t buffered, const char* topic);
 
   std::shared_ptr<spdlog::logger> log_;
+  MonitorChecks checks_;
+  dds::Rejections rejections_;
   std::mutex mutex_;
+  std::map<int, double> last_truth_t_;  // per vehicle
+  std::map<std::pair<int, int>, std::uint64_t> stats_per_link_;
   std::vector<VehicleTruth> truth_;
   std::vector<LinkStatsSample> links_;
   std::vector<LinkCommand> commands_;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <utility>
 
@@ -368,9 +369,18 @@ RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double rec
   if (!rec.complete()) out.failure = "the recording was not closed (monitor killed?)";
 
   // Per vehicle, its samples in time order.
+  // Only samples within the run's duration (plus a second) size the table: one stray time
+  // stamp (a recording made before the monitor validated truth) must not make it unbounded.
+  double duration = scenario.duration_s;
+  if (const auto d = rec.meta.find("duration_s"); d != rec.meta.end()) {
+    const double v = std::strtod(d->second.c_str(), nullptr);
+    if (std::isfinite(v) && v > 0.0) duration = v;
+  }
+  const double t_cap = duration + 1.0;
   std::map<int, std::vector<const VehicleTruth*>> by_id;
   double t_end = 0.0;
   for (const auto& v : rec.truth) {
+    if (!(v.t >= 0.0 && v.t <= t_cap)) continue;
     by_id[v.id].push_back(&v);
     t_end = std::max(t_end, v.t);
   }
