@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -35,16 +36,27 @@ std::map<Key, std::vector<double>> ReadTrajectory(const std::string& path,
   std::map<Key, std::vector<double>> rows;
   std::ifstream f(path);
   std::string line;
-  std::getline(f, line);  // header
+  std::getline(f, line);  // header: each vehicle's 15 truth columns start at "<id>.x"
+  std::vector<std::string> header;
+  {
+    std::stringstream hs(line);
+    for (std::string name; std::getline(hs, name, ',');) header.push_back(name);
+  }
+  std::vector<long> first;
+  for (const int id : ids) {
+    const auto it = std::find(header.begin(), header.end(), std::to_string(id) + ".x");
+    first.push_back(it == header.end() ? -1 : static_cast<long>(it - header.begin()));
+  }
   while (std::getline(f, line)) {
     std::vector<double> v;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) {
       v.push_back(cell.empty() ? std::nan("") : std::stod(cell));  // empty: no sample
     }
-    for (std::size_t i = 0; i < ids.size() && v.size() >= 1 + 18 * (i + 1); ++i) {
-      rows[KeyOf(ids[i], v[0])] = std::vector<double>(v.begin() + 1 + 18 * static_cast<long>(i),
-                                                      v.begin() + 16 + 18 * static_cast<long>(i));
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if (first[i] < 0 || v.size() < static_cast<std::size_t>(first[i] + 15)) continue;
+      rows[KeyOf(ids[i], v[0])] =
+          std::vector<double>(v.begin() + first[i], v.begin() + first[i] + 15);
     }
   }
   return rows;
