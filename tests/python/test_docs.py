@@ -109,7 +109,7 @@ class DocsTest(unittest.TestCase):
         self.assertEqual(DESIGN_SECTION_RE.search('docs/design.md "No such"').group(1), "No such")
         self.assertEqual(PAPER_ITEM_RE.search("docs/paper.md item 99").group(1), "99")
         self.assertEqual(PAPER_ITEM_RE.search("(docs/paper.md 6)").group(1), "6")
-        self.assertEqual(DOC_RE.search("see paper/NOTES.md item 3").group(0), "paper/NOTES.md")
+        self.assertEqual(DOC_RE.search("see notes/missing_doc.md item 3").group(0), "notes/missing_doc.md")
         self.assertNotIn(99, paper_items())
         self.assertFalse(any("no such" in s for s in design_sections()))
 
