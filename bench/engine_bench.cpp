@@ -8,6 +8,8 @@
 #include "common/config.hpp"
 #include "common/engine.hpp"
 #include "common/fast_math.hpp"
+#include "common/scale_scenario.hpp"
+#include "tools/stage_pool.hpp"
 
 namespace {
 
@@ -72,6 +74,32 @@ void BM_PaperScenario(benchmark::State& state) {
       sc.duration_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PaperScenario)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// Scale: 1000 AUVs (auvsim scenario scale 1000 --duration 100: a tree on a grid, 100 Hz
+// sampled exchange over ideal links), 100 s at 10 ms, without recording; Arg = threads (1, 2).
+// Target (issue "Distributed runtime at scale"): real-time factor >= 10.
+void BM_Scale1000(benchmark::State& state) {
+  auvsim::ScaleSpec spec;
+  spec.vehicles = 1000;
+  spec.duration_s = 100.0;
+  const auvsim::Scenario sc = auvsim::MakeScaleScenario(
+      spec, auvsim::LoadVehicle(AUVSIM_SOURCE_DIR "/deploy/vehicles/remus100.yaml"));
+  auvsim::cli::StagePool pool;
+  auvsim::EngineOptions o;
+  o.record = false;
+  if (state.range(0) == 2) o.parallel_for = pool.AsParallelFor();
+  bool diverged = false;
+  for (auto _ : state) {
+    auvsim::Engine e(sc, o);
+    auvsim::RunRecord r = e.Run();
+    diverged = diverged || r.diverged;
+    benchmark::DoNotOptimize(r.t.data());
+  }
+  if (diverged) state.SkipWithError("the 1000-vehicle scenario diverged");
+  state.counters["real_time_factor"] = benchmark::Counter(
+      sc.duration_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Scale1000)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 // tanh: glibc's against the exp-based FastTanh the control laws use (common/fast_math.hpp).
 std::vector<double> TanhArguments() {

@@ -73,7 +73,7 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
   }
   x_.resize(n);
   for (std::size_t i = 0; i < n; ++i) x_[i] = agents_[i]->InitialState();
-  stage_ = k1_ = k2_ = k3_ = k4_ = x_;
+  stage_a_ = stage_b_ = k1_ = k2_ = k3_ = k4_ = x_;
 }
 
 Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
@@ -182,35 +182,52 @@ void Engine::ExchangeMedium(bool send) {
   }
 }
 
+void Engine::ForEachVehicle(const VehicleRange& body) {
+  const std::size_t n = agents_.size();
+  if (options_.parallel_for && n >= options_.parallel_min_vehicles) {
+    options_.parallel_for(n, body);
+  } else {
+    body(0, n);
+  }
+}
+
 void Engine::Step() {
   const double dt = scenario_.step_s;
   const std::size_t n = agents_.size();
   Exchange();
   const double t = t_;
+  const double t_half = t + 0.5 * dt;
   // Classical RK4 over all vehicles at once, the control law evaluated at every stage
   // (docs/paper.md item 7); in continuous mode the followers see their leaders' stage states.
-  for (std::size_t i = 0; i < n; ++i) {
-    k1_[i] = agents_[i]->Evaluate(t, x_[i], LeaderPositionAt(i, t, x_)).x_dot;
-  }
-  for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + 0.5 * dt * k1_[i];
-  for (std::size_t i = 0; i < n; ++i) {
-    k2_[i] = agents_[i]
-                 ->Evaluate(t + 0.5 * dt, stage_[i], LeaderPositionAt(i, t + 0.5 * dt, stage_))
-                 .x_dot;
-  }
-  for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + 0.5 * dt * k2_[i];
-  for (std::size_t i = 0; i < n; ++i) {
-    k3_[i] = agents_[i]
-                 ->Evaluate(t + 0.5 * dt, stage_[i], LeaderPositionAt(i, t + 0.5 * dt, stage_))
-                 .x_dot;
-  }
-  for (std::size_t i = 0; i < n; ++i) stage_[i] = x_[i] + dt * k3_[i];
-  for (std::size_t i = 0; i < n; ++i) {
-    k4_[i] = agents_[i]->Evaluate(t + dt, stage_[i], LeaderPositionAt(i, t + dt, stage_)).x_dot;
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    x_[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
-  }
+  // Each pass evaluates one stage for its vehicles and writes the next stage's state; a pass
+  // reads only the buffer the previous one wrote.
+  ForEachVehicle([&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      k1_[i] = agents_[i]->Evaluate(t, x_[i], LeaderPositionAt(i, t, x_)).x_dot;
+      stage_a_[i] = x_[i] + 0.5 * dt * k1_[i];
+    }
+  });
+  ForEachVehicle([&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      k2_[i] =
+          agents_[i]->Evaluate(t_half, stage_a_[i], LeaderPositionAt(i, t_half, stage_a_)).x_dot;
+      stage_b_[i] = x_[i] + 0.5 * dt * k2_[i];
+    }
+  });
+  ForEachVehicle([&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      k3_[i] =
+          agents_[i]->Evaluate(t_half, stage_b_[i], LeaderPositionAt(i, t_half, stage_b_)).x_dot;
+      stage_a_[i] = x_[i] + dt * k3_[i];
+    }
+  });
+  ForEachVehicle([&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      k4_[i] =
+          agents_[i]->Evaluate(t + dt, stage_a_[i], LeaderPositionAt(i, t + dt, stage_a_)).x_dot;
+      x_[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
+    }
+  });
   ++step_index_;
   t_ = static_cast<double>(step_index_) * dt;
   for (std::size_t i = 0; i < n; ++i) {

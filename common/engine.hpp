@@ -4,6 +4,10 @@
 // `continuous` communication mode each follower sees its leader's stage position (the paper's
 // continuous-time exchange); in `sampled` mode leaders send samples at the scenario's rate
 // through one Link per directed edge, and followers hold or predict them (leader_input.hpp).
+// The engine starts no thread itself: a caller may hand it a ParallelFor (tools/stage_pool.hpp
+// runs one on two threads) over which each RK4 stage is split by vehicle; the results are
+// bit-identical to the single-threaded run (every vehicle's arithmetic is the same, only its
+// thread differs).
 #pragma once
 
 #include <functional>
@@ -24,6 +28,11 @@ namespace auvsim {
 /// Makes the link that carries samples from src to dst (sampled mode).
 using LinkFactory = std::function<std::unique_ptr<Link>(int src, int dst)>;
 
+/// Calls body(begin, end) on parts of [0, n) that together cover it exactly once, possibly on
+/// several threads at once, and returns when every part is done.
+using VehicleRange = std::function<void(std::size_t begin, std::size_t end)>;
+using ParallelFor = std::function<void(std::size_t n, const VehicleRange& body)>;
+
 struct EngineOptions {
   LinkFactory make_link;  // empty: IdealLink
   // The channel to run instead of the scenario's link_profile (when make_link is empty); a
@@ -32,6 +41,10 @@ struct EngineOptions {
   bool record = true;                         // fill the RunRecord at scenario.record_hz
   std::function<void(double t)> on_progress;  // called about once per simulated second
   double max_speed_mps = 100.0;               // beyond this a vehicle counts as diverged
+  // Splits the RK4 stages by vehicle (empty: all on the calling thread), used only from
+  // parallel_min_vehicles vehicles on (below, the hand-over costs more than it saves).
+  ParallelFor parallel_for;
+  std::size_t parallel_min_vehicles = 64;
 };
 
 class Engine {
@@ -60,6 +73,7 @@ class Engine {
   [[nodiscard]] Vec3 LeaderPositionAt(std::size_t i, double t,
                                       const std::vector<AgentVector>& stage) const;
   void CheckFinite();
+  void ForEachVehicle(const VehicleRange& body);  // options_.parallel_for, or inline
 
   Scenario scenario_;
   EngineOptions options_;
@@ -76,7 +90,9 @@ class Engine {
   std::unique_ptr<LinkScheduler> schedule_;
   std::vector<std::size_t> schedule_vehicle_;  // schedule link index -> vehicle index
   std::vector<RunEvent> events_;
-  std::vector<AgentVector> x_, stage_, k1_, k2_, k3_, k4_;
+  // Two stage buffers: a stage reads one while it writes the next into the other, so the
+  // vehicles of one stage never wait for each other within it.
+  std::vector<AgentVector> x_, stage_a_, stage_b_, k1_, k2_, k3_, k4_;
   double t_ = 0.0;
   long step_index_ = 0;
   long next_send_step_ = 0;

@@ -13,8 +13,8 @@
 
 namespace auvsim {
 
-/// Largest vehicle id accepted (ids end up in DDS keys and domain-sized tables).
-inline constexpr int kMaxVehicleId = 250;
+/// Largest vehicle id accepted: ids are 16-bit in the messages (idl/, `unsigned short`).
+inline constexpr int kMaxVehicleId = 65535;
 
 /// Checks the formation: at least one vehicle, exactly one global leader (no `leader`), ids
 /// unique and in 1..kMaxVehicleId, every leader id known, no vehicle its own leader, no cycles.

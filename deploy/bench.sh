@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
 #   deploy/bench.sh [quick|full]
-# quick: the engine and shared-medium benchmarks and the relay latency/schedule benchmark (a minute);
+# quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
+#        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
 #        tick jitter, CPU and RSS per process, time to first tick) and the agent-count scaling
 #        (12, 24, 48 agents at 100 Hz, 60 s each).
@@ -53,17 +54,8 @@ summarise "$out/soak5min" | tee "$out/soak5min.txt"
 echo "== scaling: agents at 100 Hz, 60 s each"
 for n in 12 24 48; do
   scen="$out/scale_$n.yaml"
-  /usr/bin/python3 - "$n" > "$scen" <<'PY'
-import sys
-n = int(sys.argv[1])
-print("name: scale_%d\nduration_s: 60\nstep_ms: 10\nvehicle_file: %s/deploy/vehicles/remus100.yaml" % (n, __import__("os").getcwd()))
-print("leader_trajectory: {type: line, origin_m: [0, 0, 5], velocity_mps: [1, 0.5, 0]}")
-print("communication: {mode: sampled, rate_hz: 100, link_profile: ideal}\nmetrics: {transient_s: 30}")
-print("vehicles:\n  - id: 1")
-for i in range(2, n + 1):
-    k = i - 2
-    print("  - {id: %d, leader: 1, offset_m: [%d, %d, 0], initial: {position_m: [0, %d, 0]}}" % (i, -8 * (k // 6 + 1), 8 * (k % 6 - 3), k))
-PY
+  # A tree of followers on a grid, each starting at its place (valid in-process at any N).
+  "$bin/auvsim" scenario scale "$n" --exchange-hz 100 --duration 60 --out "$scen"
   "$bin/auvsim" run "$scen" --out "$out/scale_$n" -q --startup-timeout 120 || true
   echo "-- $n agents"; summarise "$out/scale_$n" | tail -1 | tee -a "$out/scaling.txt"
 done

@@ -8,6 +8,7 @@
 #endif
 #include "tools/report_command.hpp"
 #include "tools/run_command.hpp"
+#include "tools/scenario_command.hpp"
 #include "tools/sim_command.hpp"
 #include "tools/soak_command.hpp"
 #include "tools/sweep_command.hpp"
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
   AddSoakCommand(app, soak);
   ReportOptions report;
   AddReportCommand(app, report);
+  ScenarioOptions scenario;
+  AddScenarioCommand(app, scenario);
 #ifdef AUVSIM_HAVE_DDS
   LinkOptions link;
   AddLinkCommand(app, link);
@@ -43,6 +46,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("run")) return RunDistributed(run);
   if (app.got_subcommand("report")) return RunReport(report);
   if (app.got_subcommand("soak")) return RunSoak(soak);
+  if (app.got_subcommand("scenario")) return RunScenarioCommand(scenario);
 #ifdef AUVSIM_HAVE_DDS
   if (app.got_subcommand("link")) return RunLinkCommand(link);
 #endif

@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "common/config.hpp"
 #include "common/engine.hpp"
 #include "common/run_output.hpp"
 #include "tools/cli_common.hpp"
+#include "tools/stage_pool.hpp"
 
 namespace auvsim::cli {
 
@@ -23,6 +25,10 @@ void AddSimCommand(CLI::App& app, SimOptions& o) {
                 "Load and check the scenario, print nothing else, exit 0 or 2");
   sim->add_flag("--dump-scenario", o.dump, "Print the resolved scenario (YAML) and exit");
   sim->add_flag("-q,--quiet", o.quiet, "No progress line");
+  sim->add_option("--threads", o.threads,
+                  "2: split each RK4 stage over two threads from 64 vehicles on (bit-identical; "
+                  "only faster on otherwise idle cores)")
+      ->check(CLI::Range(1, 2));
 }
 
 int RunSim(const SimOptions& o) {
@@ -48,6 +54,12 @@ int RunSim(const SimOptions& o) {
         std::fprintf(stderr, "\rsim %s: t = %6.1f / %.1f s", sc.name.c_str(), t, sc.duration_s);
       }
     };
+  }
+  // Many vehicles: the RK4 stages on both cores (bit-identical to one thread).
+  std::optional<StagePool> pool;
+  if (o.threads == 2 && sc.vehicles.size() >= eo.parallel_min_vehicles) {
+    pool.emplace();
+    eo.parallel_for = pool->AsParallelFor();
   }
   RunRecord rec;
   const auto t0 = std::chrono::steady_clock::now();

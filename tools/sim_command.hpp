@@ -12,6 +12,7 @@ struct SimOptions {
   bool validate_only = false;
   bool dump = false;
   bool quiet = false;
+  int threads = 1;  // 2: split the RK4 stages over two threads (from 64 vehicles on)
 };
 
 void AddSimCommand(CLI::App& app, SimOptions& options);

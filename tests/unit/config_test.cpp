@@ -483,7 +483,7 @@ const BadCase kBadCases[] = {
     {"two_global_leaders.yaml", false, "vehicles[2]", 12, "more than one global leader"},
     {"duplicate_id.yaml", false, "vehicles[2].id", 12, "duplicate id 2"},
     {"self_leader.yaml", false, "vehicles[1].leader", 10, "cannot be its own leader"},
-    {"id_out_of_range.yaml", false, "vehicles[1].id", 9, "id must be in 1..250 (got 300)"},
+    {"id_out_of_range.yaml", false, "vehicles[1].id", 9, "id must be in 1..65535 (got 70000)"},
     {"bad_trajectory_type.yaml", false, "leader_trajectory.type", 6,
      "unknown trajectory type 'spiral'"},
     {"polyline_one_waypoint.yaml", false, "leader_trajectory.waypoints_m", 8,
