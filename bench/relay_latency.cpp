@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
     // serves (dst 99), publisher and subscriber in this process's participant... in a second
     // participant, so it crosses the transport like the relay does.
     auvsim::dds::Participant p2(po);
-    fdds::DataWriter* direct_tx = p2.CreateWriter(auvsim::dds::TopicKind::kPositionRx);
+    fdds::DataWriter* direct_tx = p2.CreatePositionRxWriter(99);
     fdds::DataReader* direct_rx = p.CreatePositionRxReader(99, &direct_listener);
     (void)rx;
     (void)direct_rx;

@@ -13,7 +13,8 @@ foreach(idl IN LISTS AUVSIM_IDL_FILES)
     ${AUVSIM_MSGS_GEN_DIR}/${stem}.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}.h
     ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.h
     ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.h)
-  # -typeobject: the SQL content filter needs the type objects. The output folder must exist.
+  # -typeobject: generated, not registered (no content filter uses them). The output folder
+  # must exist.
   add_custom_command(
     OUTPUT ${outputs}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVSIM_MSGS_GEN_DIR}

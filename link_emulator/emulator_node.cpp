@@ -63,7 +63,12 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
   scheduler->AddScenarioSchedule(scenario);
   relay_.SetScheduler(std::move(scheduler));
   participant_ = std::make_unique<dds::Participant>(options_.participant);
-  rx_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionRx);
+  // One position_rx writer per destination, each in that destination's partition: a
+  // delivery reaches only its follower's reader (no fan-out, no filter per sample).
+  for (const auto& l : relay_.links()) {
+    if (rx_writers_.count(l.dst) == 0)
+      rx_writers_.emplace(l.dst, participant_->CreatePositionRxWriter(l.dst));
+  }
   stats_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkStats);
   if (options_.event_log) {
     relay_.EnableEventLog();
@@ -71,7 +76,10 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
   }
   delivery_ = std::make_unique<DeliveryThread>(relay_, clock_, [this](const PositionDelivery& d) {
     msgs::PositionDelivery m = dds::ToMsg(d);
-    if (!rx_writer_->write(&m)) write_failures_.fetch_add(1, std::memory_order_relaxed);
+    const auto it = rx_writers_.find(d.dst);
+    if (it == rx_writers_.end() || !it->second->write(&m)) {
+      write_failures_.fetch_add(1, std::memory_order_relaxed);
+    }
   });
   delivery_->Start();
   // Readers last: their callbacks use the writers and the delivery thread.
@@ -90,7 +98,7 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
 }
 
 EmulatorNode::~EmulatorNode() {
-  // The delivery thread writes through rx_writer_: stop it before the entities go.
+  // The delivery thread writes through rx_writers_: stop it before the entities go.
   if (delivery_) delivery_->Stop();
   participant_.reset();
 }

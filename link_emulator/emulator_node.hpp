@@ -1,10 +1,11 @@
 // The link_emulator process's node: the only path between agents. Subscribes position_tx
 // (all sources) and truth (geometry: the true range drives propagation delay and range loss),
-// republishes position_rx per destination on time through the Relay and the DeliveryThread,
-// and publishes link_stats at 1 Hz sim (and at once when a link changes profile). The link
-// profiles follow the scenario's link_schedule and the link_command topic. Builds every DDS
-// entity in its constructor (or throws auvsim::dds::MiddlewareError) and tears them down in
-// one place: the Participant member, destroyed first (members go in reverse order).
+// republishes position_rx per destination (one writer in each destination's partition) on time
+// through the Relay and the DeliveryThread, and publishes link_stats at 1 Hz sim (and at once when
+// a link changes profile). The link profiles follow the scenario's link_schedule and the
+// link_command topic. Builds every DDS entity in its constructor (or throws
+// auvsim::dds::MiddlewareError) and tears them down in one place: the Participant member, destroyed
+// first (members go in reverse order).
 #pragma once
 
 #include <spdlog/logger.h>
@@ -92,7 +93,7 @@ class EmulatorNode {
   eprosima::fastdds::dds::DataReader* truth_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* command_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* control_reader_ = nullptr;
-  eprosima::fastdds::dds::DataWriter* rx_writer_ = nullptr;
+  std::map<int, eprosima::fastdds::dds::DataWriter*> rx_writers_;  // position_rx, per dst
   eprosima::fastdds::dds::DataWriter* stats_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* events_writer_ = nullptr;  // only with event_log
   std::uint64_t event_batches_ = 0;

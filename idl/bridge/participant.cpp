@@ -11,7 +11,6 @@
 #include <memory>
 
 #include "auvsim_msgsPubSubTypes.h"
-#include "auvsim_msgsTypeObject.h"
 
 namespace auvsim::dds {
 namespace {
@@ -80,6 +79,19 @@ void ApplyTransport(Transport transport, int domain, fdds::DomainParticipantQos&
   }
 }
 
+/// The entity of `cache` for `partition`, made by `make` on first use.
+template <class Entity, class Make>
+Entity* InPartition(std::map<std::string, Entity*>& cache, const std::string& partition,
+                    const char* what, Make make) {
+  if (auto it = cache.find(partition); it != cache.end()) return it->second;
+  Entity* e = make();
+  if (e == nullptr) {
+    throw MiddlewareError(std::string("cannot create a ") + what + " in partition " + partition);
+  }
+  cache.emplace(partition, e);
+  return e;
+}
+
 }  // namespace
 
 Transport ParseTransport(std::string_view text) {
@@ -108,8 +120,6 @@ const char* TransportName(Transport t) {
 void LoadProfilesOnce() {
   static std::once_flag once;
   std::call_once(once, [] {
-    // The type objects are needed by the SQL content filter (dst = %0).
-    registerauvsim_msgsTypes();
     // Reads FASTRTPS_DEFAULT_PROFILES_FILE (or ./DEFAULT_FASTRTPS_PROFILES.xml). A missing
     // file is not an error; a malformed one is reported by Fast DDS and then ignored.
     fdds::DomainParticipantFactory::get_instance()->load_profiles();
@@ -163,8 +173,7 @@ fdds::Topic* Participant::GetTopic(TopicKind kind) {
   fdds::TypeSupport type = MakeType(kind);
   // Keep the XTypes type information and type object out of discovery: other vendors (Cyclone
   // DDS 0.10) cannot parse what Fast DDS 2.9.1 sends and then drop the whole endpoint
-  // announcement. Endpoints match on topic and type name, as DDS without XTypes does; the
-  // type objects stay registered locally (LoadProfilesOnce) for the content filter.
+  // announcement. Endpoints match on topic and type name, as DDS without XTypes does.
   type->auto_fill_type_information(false);
   type->auto_fill_type_object(false);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
@@ -186,7 +195,8 @@ fdds::DataWriter* Participant::CreateWriter(TopicKind kind, fdds::DataWriterList
 fdds::DataWriter* Participant::CreateWriter(TopicKind kind, const fdds::DataWriterQos& qos,
                                             fdds::DataWriterListener* listener) {
   fdds::Topic* topic = GetTopic(kind);
-  fdds::DataWriter* writer = publisher_->create_datawriter(topic, qos, listener);
+  fdds::DataWriter* writer =
+      PublisherIn(DefaultPartition(kind))->create_datawriter(topic, qos, listener);
   if (writer == nullptr) {
     throw MiddlewareError(std::string("cannot create a writer of ") + TopicName(kind));
   }
@@ -200,7 +210,8 @@ fdds::DataReader* Participant::CreateReader(TopicKind kind, fdds::DataReaderList
 fdds::DataReader* Participant::CreateReader(TopicKind kind, const fdds::DataReaderQos& qos,
                                             fdds::DataReaderListener* listener) {
   fdds::Topic* topic = GetTopic(kind);
-  fdds::DataReader* reader = subscriber_->create_datareader(topic, qos, listener);
+  fdds::DataReader* reader =
+      SubscriberIn(DefaultPartition(kind))->create_datareader(topic, qos, listener);
   if (reader == nullptr) {
     throw MiddlewareError(std::string("cannot create a reader of ") + TopicName(kind));
   }
@@ -209,35 +220,59 @@ fdds::DataReader* Participant::CreateReader(TopicKind kind, const fdds::DataRead
 
 fdds::DataReader* Participant::CreatePositionRxReader(int dst, fdds::DataReaderListener* listener) {
   fdds::Topic* topic = GetTopic(TopicKind::kPositionRx);
-  fdds::ContentFilteredTopic* filtered = nullptr;
-  {
-    std::lock_guard lock(mutex_);
-    if (auto it = rx_filters_.find(dst); it != rx_filters_.end()) {
-      filtered = it->second;
-    } else {
-      filtered = participant_->create_contentfilteredtopic(
-          std::string(kTopicPositionRx) + "_dst_" + std::to_string(dst), topic, kPositionRxFilter,
-          {std::to_string(dst)});
-      if (filtered == nullptr) {
-        throw MiddlewareError("cannot create the content filter dst = " + std::to_string(dst));
-      }
-      rx_filters_.emplace(dst, filtered);
-    }
-  }
   fdds::DataReader* reader =
-      subscriber_->create_datareader(filtered, ReaderQos(TopicKind::kPositionRx), listener);
+      SubscriberIn(PositionRxPartition(dst))
+          ->create_datareader(topic, ReaderQos(TopicKind::kPositionRx), listener);
   if (reader == nullptr) {
-    throw MiddlewareError("cannot create a filtered reader of position_rx");
+    throw MiddlewareError("cannot create a reader of position_rx for " + std::to_string(dst));
   }
   return reader;
 }
 
+fdds::DataWriter* Participant::CreatePositionRxWriter(int dst) {
+  fdds::Topic* topic = GetTopic(TopicKind::kPositionRx);
+  fdds::DataWriter* writer = PublisherIn(PositionRxPartition(dst))
+                                 ->create_datawriter(topic, WriterQos(TopicKind::kPositionRx));
+  if (writer == nullptr) {
+    throw MiddlewareError("cannot create a writer of position_rx for " + std::to_string(dst));
+  }
+  return writer;
+}
+
+std::string Participant::DefaultPartition(TopicKind kind) {
+  return kind == TopicKind::kPositionRx ? kPositionRxAnyPartition : "";
+}
+
+fdds::Publisher* Participant::PublisherIn(const std::string& partition) {
+  if (partition.empty()) return publisher_;
+  std::lock_guard lock(mutex_);
+  return InPartition(partition_publishers_, partition, "publisher", [&] {
+    fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
+    qos.partition().push_back(partition.c_str());
+    return participant_->create_publisher(qos);
+  });
+}
+
+fdds::Subscriber* Participant::SubscriberIn(const std::string& partition) {
+  if (partition.empty()) return subscriber_;
+  std::lock_guard lock(mutex_);
+  return InPartition(partition_subscribers_, partition, "subscriber", [&] {
+    fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+    qos.partition().push_back(partition.c_str());
+    return participant_->create_subscriber(qos);
+  });
+}
+
 void Participant::Delete(fdds::DataWriter* writer) {
-  if (writer != nullptr) publisher_->delete_datawriter(writer);
+  if (writer != nullptr) {
+    const_cast<fdds::Publisher*>(writer->get_publisher())->delete_datawriter(writer);
+  }
 }
 
 void Participant::Delete(fdds::DataReader* reader) {
-  if (reader != nullptr) subscriber_->delete_datareader(reader);
+  if (reader != nullptr) {
+    const_cast<fdds::Subscriber*>(reader->get_subscriber())->delete_datareader(reader);
+  }
 }
 
 }  // namespace auvsim::dds

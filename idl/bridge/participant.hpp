@@ -9,7 +9,6 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <map>
 #include <mutex>
@@ -81,10 +80,12 @@ class Participant {
       TopicKind kind, const eprosima::fastdds::dds::DataReaderQos& qos,
       eprosima::fastdds::dds::DataReaderListener* listener = nullptr);
 
-  /// A position_rx reader that receives only deliveries to `dst` (ContentFilteredTopic
-  /// "dst = %0" with %0 = dst).
+  /// A position_rx reader that receives only deliveries to `dst`: its subscriber is in the
+  /// partition PositionRxPartition(dst) (topics.hpp), so nothing else reaches it.
   eprosima::fastdds::dds::DataReader* CreatePositionRxReader(
       int dst, eprosima::fastdds::dds::DataReaderListener* listener = nullptr);
+  /// A position_rx writer whose samples reach only the readers of `dst` (same partition).
+  eprosima::fastdds::dds::DataWriter* CreatePositionRxWriter(int dst);
 
   /// Deletes a writer or reader made here before the Participant goes (optional).
   void Delete(eprosima::fastdds::dds::DataWriter* writer);
@@ -96,8 +97,15 @@ class Participant {
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  /// The publisher / subscriber in `partition` ("" the default one), created on first use.
+  eprosima::fastdds::dds::Publisher* PublisherIn(const std::string& partition);
+  eprosima::fastdds::dds::Subscriber* SubscriberIn(const std::string& partition);
+  /// Where a writer / reader of `kind` made without a destination goes.
+  static std::string DefaultPartition(TopicKind kind);
+
   std::map<TopicKind, eprosima::fastdds::dds::Topic*> topics_;
-  std::map<int, eprosima::fastdds::dds::ContentFilteredTopic*> rx_filters_;
+  std::map<std::string, eprosima::fastdds::dds::Publisher*> partition_publishers_;
+  std::map<std::string, eprosima::fastdds::dds::Subscriber*> partition_subscribers_;
 };
 
 /// Takes the next valid sample of type Msg (the generated type). False if none is left.

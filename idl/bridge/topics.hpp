@@ -1,6 +1,8 @@
 // Topic names (docs/design.md "Topics"). Every process uses these constants, never literals.
 #pragma once
 
+#include <string>
+
 namespace auvsim::dds {
 
 enum class TopicKind {
@@ -21,8 +23,14 @@ inline constexpr char kTopicLinkStats[] = "link_stats";
 inline constexpr char kTopicRunControl[] = "run_control";
 inline constexpr char kTopicLinkEvents[] = "link_events";
 
-/// The expression of the ContentFilteredTopic a follower reads position_rx through.
-inline constexpr char kPositionRxFilter[] = "dst = %0";
+/// position_rx is routed by DDS partitions, one per destination: the emulator writes the
+/// deliveries to vehicle N through a publisher in partition "dst_N", and vehicle N reads
+/// position_rx through a subscriber in that partition only, so no process receives (or
+/// filters) deliveries addressed to another. Partition matching happens once, at discovery;
+/// nothing is evaluated per sample. A reader or writer of position_rx made without a
+/// destination is in kPositionRxAnyPartition (a wildcard): it matches every destination.
+inline constexpr char kPositionRxAnyPartition[] = "dst_*";
+inline std::string PositionRxPartition(int dst) { return "dst_" + std::to_string(dst); }
 
 constexpr const char* TopicName(TopicKind kind) {
   switch (kind) {

@@ -220,19 +220,27 @@ TEST_F(DdsBridge, LoopbackTransportDiscoversAndDelivers) {
   EXPECT_EQ(got.seq(), 1u);
 }
 
-TEST_F(DdsBridge, ContentFilterDeliversOnlyItsDestination) {
+TEST_F(DdsBridge, PartitionDeliversOnlyItsDestination) {
   dds::Participant pub(test::TestParticipant("bridge_test_pub"));
   dds::Participant sub(test::TestParticipant("bridge_test_sub"));
-  fdds::DataWriter* writer = pub.CreateWriter(dds::TopicKind::kPositionRx);
+  // One writer per destination, as the emulator has; the reader of 3 and a wildcard reader
+  // (a tool reading every delivery).
+  std::map<int, fdds::DataWriter*> writers;
+  for (int dst = 1; dst <= 5; ++dst) writers[dst] = pub.CreatePositionRxWriter(dst);
   fdds::DataReader* reader = sub.CreatePositionRxReader(3);
+  fdds::DataReader* all = sub.CreateReader(dds::TopicKind::kPositionRx);
   ASSERT_TRUE(test::WaitFor(
       [&] {
-        fdds::PublicationMatchedStatus st;
-        writer->get_publication_matched_status(st);
-        return st.current_count >= 1;
+        fdds::SubscriptionMatchedStatus st, st_all;
+        reader->get_subscription_matched_status(st);
+        all->get_subscription_matched_status(st_all);
+        return st.current_count >= 1 && st_all.current_count >= 5;
       },
       duration<double>(15.0)))
-      << "the writer never matched the filtered reader";
+      << "the readers never matched the partitioned writers";
+  fdds::SubscriptionMatchedStatus st;
+  reader->get_subscription_matched_status(st);
+  EXPECT_EQ(st.current_count, 1) << "the reader of 3 matched another destination's writer";
 
   constexpr int kPerDst = 10;
   for (std::uint32_t seq = 1; seq <= kPerDst; ++seq) {
@@ -240,7 +248,7 @@ TEST_F(DdsBridge, ContentFilterDeliversOnlyItsDestination) {
       PositionDelivery d{dst, PositionSample{dst == 1 ? 0 : dst - 1, seq, 0.1 * seq, Vec3(1, 2, 3)},
                          0.1 * seq + 0.01};
       msgs::PositionDelivery m = dds::ToMsg(d);
-      ASSERT_TRUE(writer->write(&m));
+      ASSERT_TRUE(writers[dst]->write(&m));
     }
   }
 
@@ -264,6 +272,16 @@ TEST_F(DdsBridge, ContentFilterDeliversOnlyItsDestination) {
     EXPECT_EQ(got[i].sample.src, 2);
     EXPECT_EQ(got[i].sample.seq, i + 1) << "in order";
   }
+  // The wildcard reader sees every destination's deliveries.
+  std::size_t seen = 0;
+  EXPECT_TRUE(test::WaitFor(
+      [&] {
+        msgs::PositionDelivery m;
+        while (dds::TakeNext(all, m)) ++seen;
+        return seen >= static_cast<std::size_t>(5 * kPerDst);
+      },
+      duration<double>(10.0)));
+  EXPECT_EQ(seen, static_cast<std::size_t>(5 * kPerDst));
 }
 
 TEST_F(DdsBridge, SimClockRunsAtItsScaleFromTheEpoch) {

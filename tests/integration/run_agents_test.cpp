@@ -38,10 +38,10 @@ struct DiscoveredReader {
   std::string participant;
   std::string topic;
   std::string filter;
-  std::vector<std::string> params;
+  std::vector<std::string> partitions;
 };
 
-// Records every participant's name and every reader's topic and content filter.
+// Records every participant's name and every reader's topic, content filter and partitions.
 class Discovery : public fdds::DomainParticipantListener {
  public:
   void on_participant_discovery(fdds::DomainParticipant* /*p*/,
@@ -61,9 +61,7 @@ class Discovery : public fdds::DomainParticipantListener {
     r.participant = key.str();
     r.topic = info.info.topicName().to_string();
     r.filter = info.info.content_filter().filter_expression;
-    for (const auto& p : info.info.content_filter().expression_parameters) {
-      r.params.push_back(p.to_string());
-    }
+    r.partitions = info.info.m_qos.m_partition.names();
     readers_.push_back(r);
   }
   std::map<std::string, std::vector<DiscoveredReader>> ReadersByName() {
@@ -110,14 +108,15 @@ TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
       static_cast<fdds::DomainId_t>(domain), qos, &discovery, fdds::StatusMask::none());
   ASSERT_NE(watcher, nullptr);
 
-  // A hostile publisher writing straight onto position_rx for follower 2 (its leader is 1).
+  // A hostile publisher writing straight onto position_rx for follower 2 (its leader is 1),
+  // in 2's partition (the hostile test writes through the wildcard one).
   auvsim::dds::ParticipantOptions po;
   po.domain = domain;
   po.name = "hostile";
   po.transport = auvsim::dds::Transport::kSharedMemory;
   {
     auvsim::dds::Participant hostile(po);
-    fdds::DataWriter* w = hostile.CreateWriter(auvsim::dds::TopicKind::kPositionRx);
+    fdds::DataWriter* w = hostile.CreatePositionRxWriter(2);  // into 2's partition
     std::this_thread::sleep_for(std::chrono::seconds(2));
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double inf = std::numeric_limits<double>::infinity();
@@ -144,8 +143,8 @@ TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
   factory->delete_participant(watcher);
   EXPECT_EQ(exit_code, 0) << Slurp(dir + ".out");
 
-  // Every agent's readers: a follower reads position_rx through the filter dst = its own id;
-  // the global leader reads nothing; no agent reads truth.
+  // Every agent's readers: a follower reads position_rx in its own partition only (no content
+  // filter); the global leader reads nothing; no agent reads truth.
   int agents = 0;
   for (const auto& [name, rs] : readers) {
     if (name.rfind("auv_agent[", 0) != 0) continue;
@@ -154,9 +153,9 @@ TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
     for (const DiscoveredReader& r : rs) {
       EXPECT_EQ(r.topic, "position_rx") << name << " reads " << r.topic;
       EXPECT_NE(r.topic, "truth") << name;
-      EXPECT_EQ(r.filter, "dst = %0") << name;
-      ASSERT_EQ(r.params.size(), 1u) << name;
-      EXPECT_EQ(r.params[0], id) << name;
+      EXPECT_EQ(r.filter, "") << name;
+      ASSERT_EQ(r.partitions.size(), 1u) << name;
+      EXPECT_EQ(r.partitions[0], "dst_" + id) << name;
     }
     EXPECT_EQ(rs.size(), id == "1" ? 0u : 1u) << name;
   }
