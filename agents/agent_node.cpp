@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -51,7 +52,10 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   po.name = "auv_agent[" + std::to_string(options.id) + "]";
   po.transport = options.transport;
   participant_ = std::make_unique<dds::Participant>(po);
-  position_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionTx);
+  // A vehicle that leads no one has no link out: it publishes no position at all.
+  const bool leads = std::any_of(scenario_.vehicles.begin(), scenario_.vehicles.end(),
+                                 [&](const VehicleSpec& v) { return v.leader == options.id; });
+  if (leads) position_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionTx);
   truth_writer_ = participant_->CreateWriter(dds::TopicKind::kTruth);
   if (spec_->leader) rx_reader_ = participant_->CreatePositionRxReader(options.id);
 }
@@ -60,9 +64,9 @@ bool AgentNode::WaitForPeers() {
   const double deadline = WallNow() + options_.discovery_timeout_s;
   while (!stop_.load()) {
     eprosima::fastdds::dds::PublicationMatchedStatus pos{}, truth{};
-    position_writer_->get_publication_matched_status(pos);
+    if (position_writer_ != nullptr) position_writer_->get_publication_matched_status(pos);
     truth_writer_->get_publication_matched_status(truth);
-    bool ok = pos.current_count >= 1 && truth.current_count >= 1;
+    bool ok = (position_writer_ == nullptr || pos.current_count >= 1) && truth.current_count >= 1;
     if (rx_reader_ != nullptr) {
       eprosima::fastdds::dds::SubscriptionMatchedStatus rx{};
       rx_reader_->get_subscription_matched_status(rx);
@@ -96,7 +100,8 @@ void AgentNode::DrainDeliveries(double t_now) {
   msgs::PositionDelivery msg;
   while (dds::TakeNext(rx_reader_, msg)) {
     const PositionDelivery d = dds::FromMsg(msg);
-    // A delivery addressed elsewhere would be a filter failure: count it as rejected.
+    // A delivery addressed elsewhere (only a foreign writer in this vehicle's partition can
+    // send one): count it as rejected.
     PositionSample s = d.sample;
     if (d.dst != options_.id) s.src = -1;
     input_.Offer(s, t_now);
@@ -164,7 +169,7 @@ int AgentNode::Run() {
     const double w0 = WallNow();
 
     DrainDeliveries(t);
-    if (t + 1e-9 >= next_position_t_) {
+    if (position_writer_ != nullptr && t + 1e-9 >= next_position_t_) {
       PublishPosition(t);
       next_position_t_ += position_period;
     }

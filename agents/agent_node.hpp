@@ -1,7 +1,8 @@
 // auv_agent: one AUV as one process. The pure VehicleAgent (plant + controller) stepped by a
 // fixed-rate loop against absolute deadlines on the shared sim clock; DDS only at the edges:
-// position_tx out at the communication rate, truth out at the monitor rate, position_rx in
-// (filtered to this vehicle's id) for a follower. Agents never read truth.
+// position_tx out at the communication rate (only a vehicle that leads another), truth out at
+// the monitor rate, position_rx in (this vehicle's partition only) for a follower; nothing
+// else goes over DDS per tick. Agents never read truth.
 #pragma once
 
 #include <atomic>
