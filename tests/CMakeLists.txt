@@ -14,6 +14,9 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   if(name MATCHES "^relay_")  # the link emulator's DDS-free core
     target_link_libraries(${name} PRIVATE link_emulator_core)
   endif()
+  if(name MATCHES "^formation_status_")  # the monitor's DDS-free tracker
+    target_link_libraries(${name} PRIVATE auvsim::recording)
+  endif()
   auvsim_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
 endforeach()

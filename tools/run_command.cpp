@@ -99,6 +99,62 @@ void AddRejections(const std::string& dir, const std::vector<Child>& children,
   summary["rejections"] = {{"total", total}, {"by_process", per_process}};
 }
 
+/// How many agents summary.json names as the slowest.
+constexpr std::size_t kSlowestShown = 5;
+
+/// Whether the machine kept up: the deadline-miss rate over all agents (missed / (on time +
+/// missed) ticks, from each agent's stats) and the slowest agents, as summary.json's
+/// `saturation`. Returns the overall miss rate (0 when no agent reported).
+double AddSaturation(const std::string& dir, const std::vector<Child>& children,
+                     double max_miss_rate, nlohmann::json& summary) {
+  struct Agent {
+    std::string name;
+    std::uint64_t ticks = 0, overruns = 0;
+    double rate = 0.0, tick_p99_s = 0.0, wake_late_p99_s = 0.0;
+  };
+  std::vector<Agent> agents;
+  std::uint64_t ticks = 0, overruns = 0;
+  for (const Child& c : children) {
+    if (c.spec.name.rfind("auv_agent[", 0) != 0) continue;
+    const nlohmann::json st = ReadStats(dir, c);
+    Agent a{c.spec.name, st.value("ticks", std::uint64_t{0}),
+            st.value("overruns", std::uint64_t{0})};
+    const std::uint64_t all = a.ticks + a.overruns;
+    a.rate = all == 0 ? 0.0 : static_cast<double>(a.overruns) / static_cast<double>(all);
+    a.tick_p99_s = st.value("tick_p99_s", 0.0);
+    a.wake_late_p99_s = st.value("wake_late_p99_s", 0.0);
+    ticks += a.ticks;
+    overruns += a.overruns;
+    agents.push_back(a);
+  }
+  std::sort(agents.begin(), agents.end(), [](const Agent& x, const Agent& y) {
+    return x.rate != y.rate ? x.rate > y.rate : x.name < y.name;
+  });
+  nlohmann::json slowest = nlohmann::json::array();
+  for (std::size_t i = 0; i < agents.size() && i < kSlowestShown; ++i) {
+    const Agent& a = agents[i];
+    if (a.overruns == 0) break;
+    slowest.push_back({{"name", a.name},
+                       {"miss_rate", a.rate},
+                       {"overruns", a.overruns},
+                       {"ticks", a.ticks},
+                       {"tick_p99_s", a.tick_p99_s},
+                       {"wake_late_p99_s", a.wake_late_p99_s}});
+  }
+  const double rate = ticks + overruns == 0
+                          ? 0.0
+                          : static_cast<double>(overruns) / static_cast<double>(ticks + overruns);
+  summary["saturation"] = {
+      {"miss_rate", rate},
+      {"overruns", overruns},
+      {"deadlines", ticks + overruns},
+      {"agents_reporting", agents.size()},
+      {"slowest", slowest},
+      {"max_miss_rate", max_miss_rate < 0.0 ? nlohmann::json() : nlohmann::json(max_miss_rate)},
+      {"exceeded", max_miss_rate >= 0.0 && rate > max_miss_rate}};
+  return rate;
+}
+
 }  // namespace
 
 namespace {
@@ -176,6 +232,10 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
                 "Record every sample's fate per link (sent at, fate, reason, delivered at) in "
                 "recording.sqlite, table link_events");
   run->add_flag("-q,--quiet", o.quiet, "No live status line");
+  run->add_option("--max-miss-rate", o.max_miss_rate,
+                  "Fail the run (exit 1) when the agents miss more than this fraction of their "
+                  "deadlines (0..1; summary.json 'saturation' has the rate and the slowest agents)")
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 int RunDistributed(const RunOptions& o) {
@@ -444,12 +504,18 @@ int RunDistributed(const RunOptions& o) {
   }
   summary["processes"] = procs;
   AddRejections(dir, group.children(), summary);
+  if (!reasons.empty()) summary["complete"] = false;  // a saturated run is complete, but failed
+  const double miss_rate = AddSaturation(dir, group.children(), o.max_miss_rate, summary);
+  if (o.max_miss_rate >= 0.0 && miss_rate > o.max_miss_rate) {
+    reasons.push_back("deadline-miss rate " + Fixed(miss_rate * 100.0, 3) + " % above the limit " +
+                      Fixed(o.max_miss_rate * 100.0, 3) + " % (--max-miss-rate)");
+    if (rc == kExitOk) rc = kExitRunFailed;
+  }
   summary["launcher"] = {{"domain", domain},
                          {"time_scale", o.time_scale},
                          {"startup_s", t_ready},
                          {"on_death", o.on_death},
                          {"problems", reasons}};
-  if (!reasons.empty()) summary["complete"] = false;
   WriteAtomically(summary_path, summary.dump(2) + "\n");
   fs::remove_all(ready_dir, ec);
   ReleaseDomain(lock_fd);
@@ -459,6 +525,7 @@ int RunDistributed(const RunOptions& o) {
   for (const Child& c : group.children()) {
     if (c.Failed()) std::printf("  %s: %s\n", c.spec.name.c_str(), c.Describe().c_str());
   }
+  std::printf("deadline misses: %.3f %% over all agents\n", miss_rate * 100.0);
   for (const std::string& r : reasons) std::printf("problem: %s\n", r.c_str());
   std::printf("%s\n", rc == kExitOk ? "run completed" : "run FAILED");
   return rc;

@@ -21,6 +21,8 @@ struct RunOptions {
   bool plot = false;
   bool event_log = false;  // the emulator's per-sample event log, recorded by the monitor
   bool quiet = false;
+  // Deadline-miss rate (0..1) over all agents beyond which the run fails (exit 1); < 0: none.
+  double max_miss_rate = -1.0;
   // Called about once a second while the run goes (sim time, planned duration).
   std::function<void(double t_sim, double duration)> on_progress;
   // If set, run this scenario instead of loading `scenario` (the soak adds its schedule).

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -208,6 +209,51 @@ TEST(RunLauncherTest, KilledFollowerIsReported) {
 }
 
 // A malformed scenario exits 2 before any process starts (no run directory is made).
+// A machine that cannot keep up says so: at time scale 1000 (a 10 us real-time tick) the agents
+// miss most deadlines; summary.json's saturation is the sum of the agents' own counts, names
+// the slowest first, and --max-miss-rate fails the run (exit 1) while it stays complete.
+// Truth gaps are summarised once per vehicle.
+TEST(RunLauncherTest, MissRateLimitFailsTheRunAndNamesTheSlowest) {
+  const std::string dir = TempDir("saturated");
+  const RunResult r =
+      RunCli({"run", AUVSIM_SOURCE_DIR "/tests/data/dds_pair.yaml", "--out", dir, "--time-scale",
+              "1000", "--duration", "30", "--max-miss-rate", "0.01", "-q"},
+             dir);
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  const nlohmann::json& sat = r.summary["saturation"];
+  std::uint64_t overruns = 0, deadlines = 0;
+  for (const auto& e : fs::directory_iterator(dir + "/logs")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("agent_", 0) != 0) continue;
+    std::ifstream f(e.path());
+    const nlohmann::json st = nlohmann::json::parse(f);
+    overruns += st["overruns"].get<std::uint64_t>();
+    deadlines += st["ticks"].get<std::uint64_t>() + st["overruns"].get<std::uint64_t>();
+  }
+  ASSERT_GT(deadlines, 0u);
+  EXPECT_EQ(sat["overruns"].get<std::uint64_t>(), overruns);
+  EXPECT_EQ(sat["deadlines"].get<std::uint64_t>(), deadlines);
+  const double rate = static_cast<double>(overruns) / static_cast<double>(deadlines);
+  EXPECT_DOUBLE_EQ(sat["miss_rate"].get<double>(), rate);
+  ASSERT_GT(rate, 0.01) << "a 10 us tick was kept: the test needs a saturated run";
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(sat["exceeded"].get<bool>());
+  EXPECT_TRUE(r.summary["complete"].get<bool>()) << "a saturated run is complete, but failed";
+  ASSERT_EQ(r.summary["launcher"]["problems"].size(), 1u) << r.summary["launcher"].dump();
+  EXPECT_NE(r.output.find("--max-miss-rate"), std::string::npos) << r.output;
+  const nlohmann::json& slowest = sat["slowest"];
+  ASSERT_FALSE(slowest.empty());
+  for (std::size_t i = 1; i < slowest.size(); ++i) {
+    EXPECT_GE(slowest[i - 1]["miss_rate"].get<double>(), slowest[i]["miss_rate"].get<double>());
+  }
+  std::map<std::string, int> gap_events;
+  for (const auto& e : r.summary["events"]) {
+    if (e["kind"] == "truth_gap") ++gap_events[e["text"].get<std::string>().substr(0, 10)];
+  }
+  for (const auto& [vehicle, n] : gap_events) EXPECT_EQ(n, 1) << vehicle;
+  fs::remove_all(dir);
+}
+
 TEST(RunLauncherTest, MalformedScenarioExitsTwoBeforeStarting) {
   const std::string dir = TempDir("bad");
   const RunResult r =

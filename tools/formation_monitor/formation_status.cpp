@@ -1,10 +1,16 @@
 #include "tools/formation_monitor/formation_status.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace auvsim {
 namespace {
 constexpr std::size_t kHistory = 256;  // samples per vehicle kept for matching
+}
+
+double MissRate(std::uint64_t ticks, std::uint64_t overruns) {
+  const std::uint64_t all = ticks + overruns;
+  return all == 0 ? 0.0 : static_cast<double>(overruns) / static_cast<double>(all);
 }
 
 FormationTracker::FormationTracker(const Scenario& scenario, double monitor_hz)
@@ -16,6 +22,13 @@ std::uint64_t FormationTracker::Add(const VehicleTruth& v) {
   if (tr.latest && v.t > tr.latest->t) {
     const double steps = std::round((v.t - tr.latest->t) / period_);
     if (steps > 1.0) missing = static_cast<std::uint64_t>(steps) - 1;
+    if (missing > 0) {
+      TruthGapSummary& g = gaps_[v.id];
+      if (g.gaps == 0) g.first_t = v.t;
+      ++g.gaps;
+      g.missing += missing;
+      g.longest_s = std::max(g.longest_s, v.t - tr.latest->t);
+    }
   }
   truth_gaps_ += missing;
   if (!tr.latest || v.t >= tr.latest->t) tr.latest = v;
@@ -48,6 +61,11 @@ FormationStatus FormationTracker::Status() const {
     const VehicleTruth& v = *tr.latest;
     st.t = std::max(st.t, v.t);
     st.overruns += v.overruns;
+    st.ticks += v.ticks;
+    if (const double r = MissRate(v.ticks, v.overruns); r > st.slowest_miss_rate) {
+      st.slowest_miss_rate = r;
+      st.slowest_id = id;
+    }
     const VehicleSpec* spec = scenario_.Find(id);
     if (spec == nullptr) continue;
     if (!spec->leader) {
@@ -62,6 +80,7 @@ FormationStatus FormationTracker::Status() const {
       st.worst_pair_id = id;
     }
   }
+  if (st.ticks + st.overruns > 0) st.miss_rate = MissRate(st.ticks, st.overruns);
   std::uint64_t sent = 0, delivered = 0;
   for (const auto& [key, l] : links_) {
     sent += l.sent;

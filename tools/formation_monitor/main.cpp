@@ -5,6 +5,7 @@
 // Writes DIR/recording.sqlite while running (WAL, committed at least every second), then the
 // run directory (trajectory.csv, summary.json, scenario.yaml) through WriteRunDirectory.
 // Prints once per second: t=…s leader_err=…m worst_pair=…m (id) delivery=…% overruns=…
+// misses=…% (slowest id: …%), the deadline-miss rate over all agents and the worst agent's.
 // Events recorded (common/run_record.hpp RunEvent): every link_command seen (kind
 // link_command: selector, profile, start, end, issuer; link_command_refused when it cannot
 // apply: bad selector or profile, the emulator refuses it too) and every change of a link's
@@ -76,6 +77,11 @@ void PrintStatus(const auvsim::FormationStatus& st, double t_now) {
   line += " (" + (st.worst_pair ? std::to_string(st.worst_pair_id) : std::string("-")) + ")";
   line += " delivery=" + (st.delivery ? Fixed(*st.delivery * 100.0, 1) : std::string("-")) + "%";
   line += " overruns=" + std::to_string(st.overruns);
+  if (st.miss_rate) line += " misses=" + Fixed(*st.miss_rate * 100.0, 2) + "%";
+  if (st.slowest_id != 0) {
+    line += " (slowest " + std::to_string(st.slowest_id) + ": " +
+            Fixed(st.slowest_miss_rate * 100.0, 2) + "%)";
+  }
   if (st.unintended_gaps > 0) line += " unintended_gaps=" + std::to_string(st.unintended_gaps);
   std::printf("%s\n", line.c_str());
   std::fflush(stdout);
@@ -195,6 +201,7 @@ class Session {
     PrintStatus(st, clock_.Now());
     rec_.Event(clock_.Now(), "monitor_stop", end_reason);
     rec_.SetMeta("truth_gaps", std::to_string(st.truth_gaps));
+    RecordTruthGaps();
     rec_.SetMeta("link_events", std::to_string(events_recorded_));
     rec_.SetMeta("link_event_batches_lost", std::to_string(lost_event_batches_));
     return end_reason;
@@ -209,13 +216,19 @@ class Session {
     for (const auto& c : commands_) RecordCommand(c);
     for (const auto& v : truth_) {
       rec_.Insert(v);
-      if (const auto missing = tracker_.Add(v); missing > 0) {
-        rec_.Event(v.t, "truth_gap",
-                   std::to_string(missing) + " truth sample(s) of vehicle " + std::to_string(v.id) +
-                       " missing");
-      }
+      tracker_.Add(v);
     }
     for (const auto& l : links_) RecordLinkStats(l);
+  }
+
+  /// One truth_gap event per vehicle whose recording misses samples, at its first gap.
+  void RecordTruthGaps() {
+    for (const auto& [id, g] : tracker_.truth_gaps()) {
+      rec_.Event(g.first_t, "truth_gap",
+                 "vehicle " + std::to_string(id) + ": " + std::to_string(g.missing) +
+                     " truth sample(s) missing in " + std::to_string(g.gaps) +
+                     " gap(s), the longest " + Fixed(g.longest_s, 3) + " s between samples");
+    }
   }
 
   void RecordEventLog() {
