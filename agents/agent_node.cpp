@@ -51,6 +51,7 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   po.domain = options.domain;
   po.name = "auv_agent[" + std::to_string(options.id) + "]";
   po.transport = options.transport;
+  po.discovery_server = options.discovery_server;
   participant_ = std::make_unique<dds::Participant>(po);
   // A vehicle that leads no one has no link out: it publishes no position at all.
   const bool leads = std::any_of(scenario_.vehicles.begin(), scenario_.vehicles.end(),

@@ -27,9 +27,10 @@ struct AgentOptions {
   double time_scale = 1.0;
   double duration_s = -1.0;  // < 0: the scenario's duration
   dds::Transport transport = dds::Transport::kSharedMemory;
-  std::string stats_out;   // write loop statistics (JSON) here at exit, if set
-  std::string ready_file;  // touch this file once every writer and reader has matched
-  std::string epoch_file;  // if set, wait for it and read the epoch from it (the launcher's)
+  std::string discovery_server;  // "IPv4:port" of the run's discovery server; empty: none
+  std::string stats_out;         // write loop statistics (JSON) here at exit, if set
+  std::string ready_file;        // touch this file once every writer and reader has matched
+  std::string epoch_file;        // if set, wait for it and read the epoch from it (the launcher's)
   double discovery_timeout_s = 30.0;
 };
 

@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
     options.participant.name = "link_emulator";
     options.participant.transport = auvsim::dds::ParseTransport(cli.transport);
     options.participant.profile = cli.participant_profile;
+    options.participant.discovery_server = cli.discovery_server;
     options.base_profile = base_profile;
     options.profile_dirs = auvsim::ProfileSearchDirs(cli.scenario_path);
     options.event_log = event_log;

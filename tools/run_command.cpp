@@ -155,6 +155,42 @@ double AddSaturation(const std::string& dir, const std::vector<Child>& children,
   return rate;
 }
 
+/// The executable `name` on $PATH, or empty.
+std::string FindOnPath(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path != nullptr ? path : "/usr/bin:/bin");
+  for (std::string d; std::getline(dirs, d, ':');) {
+    const std::string exe = (d.empty() ? "." : d) + "/" + name;
+    if (access(exe.c_str(), X_OK) == 0) return exe;
+  }
+  return {};
+}
+
+/// Starts the run's Fast DDS discovery server (fast-discovery-server, server id 0, on
+/// 127.0.0.1 and a port of the run's domain) when `discovery` asks for it; returns the
+/// address the processes are given ("127.0.0.1:port"), or empty for simple discovery.
+/// Throws std::runtime_error when a server was asked for and cannot be started.
+std::string StartDiscoveryServer(const RunOptions& o, const Scenario& sc, int domain,
+                                 const std::string& dir, ProcessGroup& group) {
+  const bool want = o.discovery == "server" ||
+                    (o.discovery == "auto" &&
+                     static_cast<int>(sc.vehicles.size()) >= kDiscoveryServerFromVehicles);
+  if (!want) return {};
+  const std::string exe = FindOnPath("fast-discovery-server");
+  if (exe.empty()) {
+    if (o.discovery == "server") {
+      throw std::runtime_error("fast-discovery-server is not on PATH (package fastdds-tools)");
+    }
+    std::printf("note: fast-discovery-server is not on PATH: simple discovery\n");
+    return {};
+  }
+  const std::string port = std::to_string(11811 + domain);
+  group.Spawn(ChildSpec{"discovery_server",
+                        {exe, "-i", "0", "-l", "127.0.0.1", "-p", port},
+                        dir + "/logs/discovery_server.log"});
+  return "127.0.0.1:" + port;
+}
+
 }  // namespace
 
 namespace {
@@ -236,6 +272,11 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
                   "Fail the run (exit 1) when the agents miss more than this fraction of their "
                   "deadlines (0..1; summary.json 'saturation' has the rate and the slowest agents)")
       ->check(CLI::Range(0.0, 1.0));
+  run->add_option("--discovery", o.discovery,
+                  "simple | server (a Fast DDS discovery server for the run, started by the "
+                  "launcher) | auto (server from " +
+                      std::to_string(kDiscoveryServerFromVehicles) + " vehicles on; default)")
+      ->check(CLI::IsMember({"auto", "simple", "server"}));
 }
 
 int RunDistributed(const RunOptions& o) {
@@ -310,15 +351,23 @@ int RunDistributed(const RunOptions& o) {
   fs::remove_all(ready_dir, ec);
   fs::create_directories(ready_dir, ec);
   const std::string ts = Fixed(o.time_scale);
+  std::vector<std::string> common_args_extra;  // the discovery server's address, if any
   const auto common_args = [&](const std::string& exe) {
-    return std::vector<std::string>{
+    std::vector<std::string> args{
         bin + "/" + exe, "--scenario", scenario_file,  "--domain", std::to_string(domain),
         "--epoch-file",  epoch_file,   "--time-scale", ts,         "--transport",
         o.transport};
+    args.insert(args.end(), common_args_extra.begin(), common_args_extra.end());
+    return args;
   };
   ProcessGroup group;
   std::vector<std::string> ready_names;
   try {
+    const std::string server = StartDiscoveryServer(o, sc, domain, dir, group);
+    if (!server.empty()) {
+      common_args_extra = {"--discovery-server", server};
+      std::printf("discovery server at %s\n", server.c_str());
+    }
     ChildSpec emu{"link_emulator", common_args("link_emulator"), dir + "/logs/link_emulator.log"};
     emu.argv.insert(emu.argv.end(),
                     {"--ready-file", ready_dir + "/link_emulator", "--stats-out",
@@ -462,6 +511,10 @@ int RunDistributed(const RunOptions& o) {
     group.SignalIf(SIGTERM, is_monitor);
     group.WaitFor(is_monitor, 15.0);
   }
+  // The discovery server last; SIGINT is its orderly stop (it removes its shared memory).
+  const auto is_server = [](const Child& c) { return c.spec.name == "discovery_server"; };
+  group.SignalIf(SIGINT, is_server);
+  group.WaitFor(is_server, 5.0);
   group.SignalIf(SIGTERM, [](const Child&) { return true; });
   if (!group.WaitFor([](const Child&) { return true; }, 10.0)) {
     group.SignalIf(SIGKILL, [](const Child&) { return true; });

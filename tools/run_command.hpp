@@ -23,11 +23,17 @@ struct RunOptions {
   bool quiet = false;
   // Deadline-miss rate (0..1) over all agents beyond which the run fails (exit 1); < 0: none.
   double max_miss_rate = -1.0;
+  // Discovery: "simple" (every participant announces itself to every other), "server" (the
+  // launcher starts fast-discovery-server for the run and every process is its client), or
+  // "auto" (server from kDiscoveryServerFromVehicles vehicles on).
+  std::string discovery = "auto";
   // Called about once a second while the run goes (sim time, planned duration).
   std::function<void(double t_sim, double duration)> on_progress;
   // If set, run this scenario instead of loading `scenario` (the soak adds its schedule).
   const Scenario* preloaded = nullptr;
 };
+
+inline constexpr int kDiscoveryServerFromVehicles = 16;
 
 void AddRunCommand(CLI::App& app, RunOptions& options);
 int RunDistributed(const RunOptions& options);

@@ -1,5 +1,6 @@
 #include "idl/bridge/participant.hpp"
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -92,7 +93,54 @@ Entity* InPartition(std::map<std::string, Entity*>& cache, const std::string& pa
   return e;
 }
 
+/// Discovery through a server: this participant becomes a client of server id 0 at `address`.
+/// The server speaks UDP, so a shared-memory-only participant also gets UDPv4 on 127.0.0.1
+/// (user data between processes of one host still goes over shared memory).
+void ApplyDiscoveryServer(const ParticipantOptions& options, fdds::DomainParticipantQos& qos) {
+  if (options.discovery_server.empty()) return;
+  const auto [address, port] = ParseDiscoveryServer(options.discovery_server);
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  if (options.transport == Transport::kSharedMemory) {
+    auto udp = std::make_shared<UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    qos.transport().user_transports.push_back(udp);
+  }
+  eprosima::fastdds::rtps::RemoteServerAttributes server;
+  eprosima::fastrtps::rtps::Locator_t loc;
+  loc.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, address);
+  loc.port = static_cast<std::uint32_t>(port);
+  server.metatrafficUnicastLocatorList.push_back(loc);
+  eprosima::fastdds::rtps::get_server_client_default_guidPrefix(0, server.guidPrefix);
+  auto& disc = qos.wire_protocol().builtin.discovery_config;
+  disc.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+  disc.m_DiscoveryServers.clear();
+  disc.m_DiscoveryServers.push_back(server);
+  qos.wire_protocol().builtin.initialPeersList.clear();
+}
+
 }  // namespace
+
+std::pair<std::string, int> ParseDiscoveryServer(std::string_view text) {
+  const std::string t(text);
+  const auto colon = t.rfind(':');
+  const auto bad = [&] {
+    return std::invalid_argument("discovery server '" + t + "': expected IPv4:port (1..65535)");
+  };
+  if (colon == std::string::npos || colon == 0) throw bad();
+  const std::string address = t.substr(0, colon);
+  if (!eprosima::fastrtps::rtps::IPLocator::isIPv4(address)) throw bad();
+  int port = 0;
+  try {
+    std::size_t used = 0;
+    port = std::stoi(t.substr(colon + 1), &used);
+    if (used != t.size() - colon - 1) throw bad();
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+  if (port < 1 || port > 65535) throw bad();
+  return {address, port};
+}
 
 Transport ParseTransport(std::string_view text) {
   if (text == "profile") return Transport::kProfile;
@@ -141,6 +189,11 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
   }
   qos.name(options.name);
   ApplyTransport(options.transport, options.domain, qos);
+  try {
+    ApplyDiscoveryServer(options, qos);
+  } catch (const std::invalid_argument& e) {
+    throw MiddlewareError(e.what());
+  }
   if (options.lease_s > 0.0) {
     auto& disc = qos.wire_protocol().builtin.discovery_config;
     disc.leaseDuration = Duration_t(options.lease_s);

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "idl/bridge/qos.hpp"
 #include "idl/bridge/topics.hpp"
@@ -46,7 +47,14 @@ struct ParticipantOptions {
   std::string profile;   // XML participant profile name; empty: the default one
   double lease_s = 3.0;  // liveliness lease (announce every lease/3); <= 0: keep
                          // the profile's (Fast DDS: 20 s)
+  // "IPv4:port" of a Fast DDS discovery server (server id 0, the fast-discovery-server tool):
+  // the participant discovers through it as a client instead of announcing itself to every
+  // participant (simple discovery). Empty: simple discovery.
+  std::string discovery_server;
 };
+
+/// "IPv4:port" -> (address, port); throws std::invalid_argument naming the text.
+std::pair<std::string, int> ParseDiscoveryServer(std::string_view text);
 
 /// Loads the XML profiles (once per process; FASTRTPS_DEFAULT_PROFILES_FILE or
 /// ./DEFAULT_FASTRTPS_PROFILES.xml). Called by the Participant constructor.

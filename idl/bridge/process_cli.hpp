@@ -17,6 +17,7 @@ struct ProcessCli {
   std::string scenario_path;
   std::string transport = "profile";  // profile | shm | loopback | udp
   std::string participant_profile;    // a participant profile in FASTRTPS_DEFAULT_PROFILES_FILE
+  std::string discovery_server;       // "IPv4:port" of the run's discovery server; empty: none
   std::string ready_file;
   std::string epoch_file;
   std::string stats_out;  // write what was rejected from the wire here (JSON) at exit
@@ -34,6 +35,9 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
       ->check(CLI::IsMember({"profile", "shm", "loopback", "udp"}));
   app.add_option("--participant-profile", o.participant_profile,
                  "participant profile name in FASTRTPS_DEFAULT_PROFILES_FILE");
+  app.add_option("--discovery-server", o.discovery_server,
+                 "discover through the Fast DDS discovery server at IPv4:port (default: simple "
+                 "discovery)");
   app.add_option("--ready-file", o.ready_file, "create this file once the DDS entities exist");
   app.add_option("--epoch-file", o.epoch_file,
                  "wait for this file and read the epoch from it (the launcher's handshake)");

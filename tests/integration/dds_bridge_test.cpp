@@ -284,6 +284,18 @@ TEST_F(DdsBridge, PartitionDeliversOnlyItsDestination) {
   EXPECT_EQ(seen, static_cast<std::size_t>(5 * kPerDst));
 }
 
+TEST_F(DdsBridge, DiscoveryServerAddressIsCheckedWhereItIsParsed) {
+  EXPECT_EQ(dds::ParseDiscoveryServer("127.0.0.1:11811"),
+            std::make_pair(std::string("127.0.0.1"), 11811));
+  for (const char* bad : {"", "127.0.0.1", ":11811", "127.0.0.1:", "127.0.0.1:0", "127.0.0.1:70000",
+                          "127.0.0.1:80x", "localhost:11811"}) {
+    EXPECT_THROW(dds::ParseDiscoveryServer(bad), std::invalid_argument) << bad;
+  }
+  dds::ParticipantOptions o = test::TestParticipant("bridge_test_bad_server");
+  o.discovery_server = "127.0.0.1:port";
+  EXPECT_THROW(dds::Participant p(o), dds::MiddlewareError);
+}
+
 TEST_F(DdsBridge, SimClockRunsAtItsScaleFromTheEpoch) {
   const double unix_now = SimClock(0.0, 1.0).Now();
   const SimClock clock(unix_now - 10.0, 4.0);  // 10 real s ago at 4x: t ~ 40 s

@@ -23,26 +23,6 @@ using auvsim::test::Slurp;
 
 namespace {
 
-/// The pids whose parent is `parent` (from /proc/<pid>/stat).
-std::vector<pid_t> ChildrenOf(pid_t parent) {
-  std::vector<pid_t> out;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/proc", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream f(e.path() / "stat");
-    std::string stat((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
-    std::istringstream rest(stat.substr(close + 2));
-    char state = 0;
-    pid_t ppid = 0;
-    rest >> state >> ppid;
-    if (ppid == parent) out.push_back(static_cast<pid_t>(std::stol(name)));
-  }
-  return out;
-}
-
 std::set<std::string> PortFilesOf(int domain) {
   std::set<std::string> files;
   const int first = 7400 + 250 * domain;
@@ -75,7 +55,7 @@ TEST(RunCleanupTest, KilledProcessesLeaveNothingInShmOrTmp) {
   std::this_thread::sleep_for(std::chrono::seconds(3));  // past a resource sample (2 s)
 
   // Every shared-memory file the children have open, then SIGKILL for all of them.
-  const std::vector<pid_t> children = ChildrenOf(run);
+  const std::vector<pid_t> children = auvsim::test::ChildrenOf(run);
   ASSERT_EQ(children.size(), 8u) << "6 agents, the emulator, the monitor";
   std::set<std::string> segments;
   for (const pid_t c : children) {

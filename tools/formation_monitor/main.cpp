@@ -327,6 +327,7 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
     options.name = "formation_monitor";
     options.transport = auvsim::dds::ParseTransport(o.cli.transport);
     options.profile = o.cli.participant_profile;
+    options.discovery_server = o.cli.discovery_server;
     auvsim::MonitorChecks checks;  // what is accepted from the wire
     for (const auto& v : scenario.vehicles) checks.ids.insert(v.id);
     for (const auto& l : auvsim::ScenarioLinks(scenario)) checks.links.insert({l.src, l.dst});
