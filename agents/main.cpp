@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "stop at this sim time (default: the scenario's)");
   app.add_option("--transport", transport, "profile | shm | loopback | udp");
   app.add_option("--stats-out", o.stats_out, "write loop statistics (JSON) here at exit");
+  app.add_option("--discovery-timeout", o.discovery_timeout_s,
+                 "seconds to wait for the peers to match (default 30)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--discovery-server", o.discovery_server,
                  "discover through the Fast DDS discovery server at IPv4:port");
   app.add_option("--ready-file", o.ready_file, "create this file once DDS peers have matched");

@@ -390,7 +390,8 @@ int RunDistributed(const RunOptions& o) {
                   dir + "/logs/auv_agent_" + std::to_string(v.id) + ".log"};
       a.argv.insert(
           a.argv.end(),
-          {"--id", std::to_string(v.id), "--duration", Fixed(duration, 3), "--ready-file",
+          {"--id", std::to_string(v.id), "--duration", Fixed(duration, 3), "--discovery-timeout",
+           Fixed(o.startup_timeout_s, 3), "--ready-file",
            ready_dir + "/agent_" + std::to_string(v.id), "--stats-out",
            fs::absolute(dir + "/logs/agent_" + std::to_string(v.id) + "_stats.json").string()});
       group.Spawn(a);
