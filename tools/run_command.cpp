@@ -155,6 +155,21 @@ double AddSaturation(const std::string& dir, const std::vector<Child>& children,
   return rate;
 }
 
+/// The processes of `names` without a ready file in `ready_dir`: the first few by name and
+/// how many in all ("agent_7, agent_9 (2 of 63)").
+std::string NotReady(const std::string& ready_dir, const std::vector<std::string>& names) {
+  constexpr std::size_t kNamed = 8;
+  std::string out;
+  std::size_t missing = 0;
+  std::error_code ec;
+  for (const std::string& n : names) {
+    if (fs::exists(ready_dir + "/" + n, ec)) continue;
+    if (++missing <= kNamed) out += (out.empty() ? "" : ", ") + n;
+  }
+  if (missing > kNamed) out += ", ...";
+  return out + " (" + std::to_string(missing) + " of " + std::to_string(names.size()) + ")";
+}
+
 /// The executable `name` on $PATH, or empty.
 std::string FindOnPath(const std::string& name) {
   const char* path = std::getenv("PATH");
@@ -429,7 +444,7 @@ int RunDistributed(const RunOptions& o) {
     }
     if (reasons.empty() && g_signal.load() == 0) {
       reasons.push_back("discovery did not complete within " + Fixed(o.startup_timeout_s, 0) +
-                        " s");
+                        " s; not ready: " + NotReady(ready_dir, ready_names));
     }
     if (g_signal.load() != 0) reasons.push_back("interrupted during start-up");
     rc = kExitMiddleware;
