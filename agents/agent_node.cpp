@@ -131,6 +131,8 @@ void AgentNode::PublishTruth(double t) {
   v.nu = p.nu;
   v.tau = e.control.u;
   v.p_desired = e.desired.p;
+  v.p_estimate = agent_->PositionEstimate(x_);
+  v.tau_delivered = ControlAxes(e.tau_delivered);
   v.ticks = counters_.ticks;
   v.overruns = counters_.overruns;
   v.worst_tick_s = counters_.worst_tick_s;

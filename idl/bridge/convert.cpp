@@ -74,6 +74,8 @@ msgs::VehicleTruth ToMsg(const VehicleTruth& v) {
   m.nu(ToArray<6>(v.nu));
   m.tau(ToArray<3>(v.tau));
   m.p_desired(ToArray<3>(v.p_desired));
+  m.p_estimate(ToArray<3>(v.p_estimate));
+  m.tau_delivered(ToArray<3>(v.tau_delivered));
   m.ticks(v.ticks);
   m.overruns(v.overruns);
   m.worst_tick_s(v.worst_tick_s);
@@ -93,6 +95,8 @@ VehicleTruth FromMsg(const msgs::VehicleTruth& m) {
   v.nu = FromArray<Vec6>(m.nu());
   v.tau = FromArray<Vec3>(m.tau());
   v.p_desired = FromArray<Vec3>(m.p_desired());
+  v.p_estimate = FromArray<Vec3>(m.p_estimate());
+  v.tau_delivered = FromArray<Vec3>(m.tau_delivered());
   v.ticks = m.ticks();
   v.overruns = m.overruns();
   v.worst_tick_s = m.worst_tick_s();

@@ -22,11 +22,13 @@ struct PositionDelivery {
 /// The true state of one vehicle and its loop counters (topic `truth`).
 struct VehicleTruth {
   int id = 0;
-  double t = 0.0;                 // sim time of the state (s)
-  Vec6 eta = Vec6::Zero();        // x y z (NED, m), phi theta psi (rad)
-  Vec6 nu = Vec6::Zero();         // u v w (m/s), p q r (rad/s), body frame
-  Vec3 tau = Vec3::Zero();        // tauX (N), tauM (N m), tauN (N m)
-  Vec3 p_desired = Vec3::Zero();  // the vehicle's own desired position, NED (m)
+  double t = 0.0;                     // sim time of the state (s)
+  Vec6 eta = Vec6::Zero();            // x y z (NED, m), phi theta psi (rad)
+  Vec6 nu = Vec6::Zero();             // u v w (m/s), p q r (rad/s), body frame
+  Vec3 tau = Vec3::Zero();            // tauX (N), tauM (N m), tauN (N m)
+  Vec3 p_desired = Vec3::Zero();      // the vehicle's own desired position, NED (m)
+  Vec3 p_estimate = Vec3::Zero();     // its own position estimate, NED (m): what it sends
+  Vec3 tau_delivered = Vec3::Zero();  // what the actuators delivered: X (N), M, N (N m)
   std::uint64_t ticks = 0;
   std::uint64_t overruns = 0;
   double worst_tick_s = 0.0;

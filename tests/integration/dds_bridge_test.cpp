@@ -53,6 +53,8 @@ TEST_F(DdsBridge, VehicleTruthRoundTrips) {
   v.nu << 4, 5, 6, 0.4, 0.5, 0.6;
   v.tau << 7, 8, 9;
   v.p_desired << 10, 11, 12;
+  v.p_estimate << 10.5, 11.5, 12.5;
+  v.tau_delivered << 6.5, 7.5, 8.5;
   v.ticks = 1000;
   v.overruns = 2;
   v.worst_tick_s = 0.004;
@@ -68,6 +70,8 @@ TEST_F(DdsBridge, VehicleTruthRoundTrips) {
   EXPECT_EQ(r.nu, v.nu);
   EXPECT_EQ(r.tau, v.tau);
   EXPECT_EQ(r.p_desired, v.p_desired);
+  EXPECT_EQ(r.p_estimate, v.p_estimate);
+  EXPECT_EQ(r.tau_delivered, v.tau_delivered);
   EXPECT_EQ(r.ticks, 1000u);
   EXPECT_EQ(r.overruns, 2u);
   EXPECT_EQ(r.worst_tick_s, 0.004);

@@ -405,6 +405,76 @@ class EventLogTest(ReportedRun, unittest.TestCase):
             self.assertNotIn("Per-sample event log", text_of(read(os.path.join(d, "report.html"))))
 
 
+def add_estimate_and_delivered(directory, drift_mps=0.01, limited_until_s=30.0):
+    """Adds the columns a run with navigation error and real actuators writes: AUV 2's
+    estimate drifts north at drift_mps, the others know their truth; AUV 3's propeller gives
+    half the asked tauX (0.5 of 1.0 N) until limited_until_s, everything else is delivered."""
+    path = os.path.join(directory, "trajectory.csv")
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().split()
+    header = lines[0].split(",")
+    out = [",".join(header + [f"{v['id']}.{c}" for v in VEHICLES
+                              for c in ("xe", "ye", "ze", "tauX_dlv", "tauM_dlv", "tauN_dlv")])]
+    for line in lines[1:]:
+        cells = line.split(",")
+        t = float(cells[0])
+        row = dict(zip(header, cells))
+        for v in VEHICLES:
+            vid = v["id"]
+            est = [float(row[f"{vid}.{c}"]) for c in "xyz"]
+            if vid == 2:
+                est[0] += drift_mps * t
+            tau = [float(row[f"{vid}.{c}"]) for c in ("tauX", "tauM", "tauN")]
+            if vid == 3 and t < limited_until_s:
+                tau[0] *= 0.5
+            cells += [f"{x:.10g}" for x in est + tau]
+        out.append(",".join(cells))
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(out) + "\n")
+
+
+class EstimateAndActuatorsTest(ReportedRun, unittest.TestCase):
+    @staticmethod
+    def make(directory):
+        make_in_process_run(directory)
+        add_estimate_and_delivered(directory)
+
+    def test_navigation_error_drawn_and_measured(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        text = text_of(self.page)
+        self.assertIn("Navigation: estimate against truth", text)
+        # 0.01 m/s over 60 s: 0.6 m at the end, the others exact
+        self.assertIn("the largest navigation error is 0.6 m (AUV 2)", text)
+        self.assertIn("off by 0 to 0.6 m", text)
+
+    def test_actuator_shortfall_drawn_and_measured(self):
+        text = text_of(self.page)
+        self.assertIn("Actuators: control asked and delivered", text)
+        self.assertIn("fell short by up to 0.5, 0, 0 (X N, M N m, N N m)", text)
+        # samples 0..29.9 s of 0..60 s at 10 Hz are limited: 300 of 601
+        self.assertIn(f"AUV 3 got less than asked (by more than 1 %) in {100 * 300 / 601:.0f} %",
+                      text)
+
+    def test_plain_run_says_what_it_lacks(self):
+        with tempfile.TemporaryDirectory() as d:
+            make_in_process_run(d, duration=3.0)
+            r = run_report(d)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = text_of(read(os.path.join(d, "report.html")))
+            self.assertIn("has no position estimates (xe ye ze)", text)
+            self.assertIn("has no delivered control", text)
+
+    def test_ideal_run_says_estimate_is_truth(self):
+        with tempfile.TemporaryDirectory() as d:
+            make_in_process_run(d, duration=3.0)
+            add_estimate_and_delivered(d, drift_mps=0.0, limited_until_s=-1.0)
+            r = run_report(d)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = text_of(read(os.path.join(d, "report.html")))
+            self.assertIn("equals its true position", text)
+            self.assertIn("delivered exactly the control asked", text)
+
+
 class KilledRunTest(ReportedRun, unittest.TestCase):
     make = staticmethod(make_killed_recording)
     report = staticmethod(run_auvsim_report)

@@ -475,3 +475,71 @@ def fig_info_age(run):
     if run.traj.t_end > 0 and worst[1] > 0.25 * run.traj.t_end:
         text += " — the followers are steering on very old leader positions"
     return png(fig), text + "."
+
+
+def fig_navigation(run):
+    """|estimate - truth| of every vehicle over time: (png, sentence), png None when the run
+    has no estimate or the estimate is the truth."""
+    tr = run.traj
+    err = {v.id: np.linalg.norm(tr.estimate[v.id] - tr.pos[v.id], axis=1)
+           for v in tr.vehicles if v.id in tr.estimate}
+    err = {vid: e for vid, e in err.items() if np.any(np.isfinite(e))}
+    if not err:
+        return None, ("trajectory.csv has no position estimates (xe ye ze): the navigation "
+                      "error is not known for this run.")
+    worst = max(err, key=lambda vid: float(np.nanmax(err[vid])))
+    if float(np.nanmax(err[worst])) < 1e-9:
+        return None, ("every vehicle's position estimate equals its true position (no "
+                      "navigation error in this scenario).")
+    fig, ax = plt.subplots(figsize=(10, 4.2))
+    for vid, c in zip(err, colors(len(err))):
+        ax.plot(tr.t, err[vid], "-", color=c, lw=1.1, label=f"AUV {vid}")
+    shade(ax, run)
+    finish(fig, ax, run, "|estimate − truth| (m)",
+           "navigation error: each vehicle's own position estimate against its truth", ncol=6)
+    last = {vid: float(e[np.flatnonzero(np.isfinite(e))[-1]]) for vid, e in err.items()}
+    text = (f"the largest navigation error is {float(np.nanmax(err[worst])):.3g} m (AUV "
+            f"{worst}); at the end the estimates are off by {min(last.values()):.3g} to "
+            f"{max(last.values()):.3g} m. Leaders send their estimate; the metrics above are "
+            f"on the truth")
+    return png(fig), text + "."
+
+
+def fig_actuators(run):
+    """Asked against delivered control of the vehicle whose actuators fell shortest:
+    (png, sentence), png None when nothing was limited or the run does not report it."""
+    tr = run.traj
+    have = [v for v in tr.vehicles if v.id in tr.tau and v.id in tr.tau_delivered and
+            np.any(np.isfinite(tr.tau_delivered[v.id]))]
+    if not have:
+        return None, ("trajectory.csv has no delivered control (tauX_dlv tauM_dlv tauN_dlv): "
+                      "what the actuators gave is not known for this run.")
+    short = {v.id: np.abs(tr.tau[v.id] - tr.tau_delivered[v.id]) for v in have}
+    worst = max(short, key=lambda vid: float(np.nanmax(short[vid])))
+    if float(np.nanmax(short[worst])) < 1e-9:
+        return None, ("every vehicle's actuators delivered exactly the control asked (ideal "
+                      "actuators in this scenario).")
+    fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
+    for j, (ax, name) in enumerate(zip(axes, ("tauX (N)", "tauM (N m)", "tauN (N m)"))):
+        ax.plot(tr.t, tr.tau[worst][:, j], "--", color="0.5", lw=1.0, label="asked")
+        ax.plot(tr.t, tr.tau_delivered[worst][:, j], "-", color="C3", lw=1.2, label="delivered")
+        shade(ax, run, label=False)
+        ax.set_ylabel(name)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize="x-small", loc="upper right")
+    axes[0].set_title(title(run, f"AUV {worst}: control asked by the controller and delivered "
+                                 "by the actuators"))
+    axes[-1].set_xlabel("t (s)")
+    fig.tight_layout()
+    parts = []
+    for v in have:
+        asked, got = tr.tau[v.id], tr.tau_delivered[v.id]
+        ok = np.all(np.isfinite(asked) & np.isfinite(got), axis=1)
+        limited = np.any(np.abs(asked[ok] - got[ok]) > 0.01 * np.abs(asked[ok]) + 1e-9, axis=1)
+        parts.append((float(np.mean(limited)) if limited.size else 0.0, v.id))
+    frac, vid = max(parts)
+    text = (f"AUV {worst}'s actuators fell short by up to "
+            f"{', '.join(f'{float(np.nanmax(short[worst][:, j])):.3g}' for j in range(3))} "
+            f"(X N, M N m, N N m); AUV {vid} got less than asked (by more than 1 %) in "
+            f"{100 * frac:.0f} % of the samples")
+    return png(fig), text + "."

@@ -168,6 +168,10 @@ def sections(run, warn):
     sentence = F.trajectory_sentence(run)
     for what, png, where in trajectory_figures(run, warn):
         out.append((what, png, f"{sentence} ({where})", False))
+    for heading, (png, text) in (("Navigation: estimate against truth", F.fig_navigation(run)),
+                                 ("Actuators: control asked and delivered",
+                                  F.fig_actuators(run))):
+        out.append((heading, png, text, png is None))
     series = run.recording.link_series() if run.recording is not None else {}
     if series:
         png, text = F.fig_links(run, series)

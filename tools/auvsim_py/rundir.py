@@ -195,6 +195,9 @@ class Trajectory:
         self.leader = next(v for v in vehicles if v.leader is None)
         self.followers = [v for v in vehicles if v.leader is not None]
         self.pos, self.desired, self.u = {}, {}, {}
+        # The vehicle's own position estimate and the asked / delivered control, where the
+        # run reports them (older runs and foreign files may lack the columns).
+        self.estimate, self.tau, self.tau_delivered = {}, {}, {}
         for v in vehicles:
             names = [f"{v.id}.{c}" for c in "xyz"]
             missing = [n for n in names if n not in cols]
@@ -207,6 +210,12 @@ class Trajectory:
                 self.desired[v.id] = np.column_stack([cols[n] for n in dn])
             if f"{v.id}.u" in cols:
                 self.u[v.id] = cols[f"{v.id}.u"]
+            for store, names in ((self.estimate, ("xe", "ye", "ze")),
+                                 (self.tau, ("tauX", "tauM", "tauN")),
+                                 (self.tau_delivered, ("tauX_dlv", "tauM_dlv", "tauN_dlv"))):
+                full = [f"{v.id}.{c}" for c in names]
+                if all(n in cols for n in full):
+                    store[v.id] = np.column_stack([cols[n] for n in full])
         self.t_end = float(np.nanmax(self.t)) if self.t.size else 0.0
 
     def root_and_offset(self, v):

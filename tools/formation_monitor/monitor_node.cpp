@@ -97,8 +97,9 @@ bool MonitorNode::AcceptTruth(const VehicleTruth& v) {
   };
   if (checks_.ids.count(v.id) == 0) return reject("wrong_source");
   const bool finite = std::isfinite(v.t) && v.eta.allFinite() && v.nu.allFinite() &&
-                      v.tau.allFinite() && v.p_desired.allFinite() &&
-                      std::isfinite(v.worst_tick_s) && std::isfinite(v.info_age_s);
+                      v.tau.allFinite() && v.p_desired.allFinite() && v.p_estimate.allFinite() &&
+                      v.tau_delivered.allFinite() && std::isfinite(v.worst_tick_s) &&
+                      std::isfinite(v.info_age_s);
   if (!finite) return reject("non_finite");
   if (v.t < -checks_.max_future_s) return reject("before_start");
   if (checks_.clock != nullptr && v.t > checks_.clock->Now() + checks_.max_future_s) {

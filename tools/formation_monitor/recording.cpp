@@ -18,6 +18,7 @@ CREATE TABLE truth(
   u REAL, v REAL, w REAL, p REAL, q REAL, r REAL,
   tauX REAL, tauM REAL, tauN REAL,
   xd REAL, yd REAL, zd REAL,
+  xe REAL, ye REAL, ze REAL, tauX_dlv REAL, tauM_dlv REAL, tauN_dlv REAL,
   ticks INTEGER, overruns INTEGER, worst_tick REAL,
   accepted INTEGER, stale INTEGER, rejected INTEGER, info_age REAL, leader_id INTEGER);
 CREATE INDEX truth_by_id_t ON truth(id, t);
@@ -80,7 +81,7 @@ RecordingWriter::RecordingWriter(const std::string& path) : path_(path) {
     Exec(kSchema);
     truth_ = Prepare(db_,
                      "INSERT INTO truth VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,"
-                     "?,?,?)");
+                     "?,?,?,?,?,?,?,?,?)");
     link_ = Prepare(db_, "INSERT INTO link_stats VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     event_ = Prepare(db_, "INSERT INTO events VALUES(?,?,?,?,?,?,?,?)");
     link_event_ = Prepare(db_, "INSERT INTO link_events VALUES(?,?,?,?,?,?,?,?,?)");
@@ -131,6 +132,8 @@ void RecordingWriter::Insert(const VehicleTruth& v) {
   for (int i = 0; i < 6; ++i) sqlite3_bind_double(truth_, c++, v.nu(i));
   for (int i = 0; i < 3; ++i) sqlite3_bind_double(truth_, c++, v.tau(i));
   for (int i = 0; i < 3; ++i) sqlite3_bind_double(truth_, c++, v.p_desired(i));
+  for (int i = 0; i < 3; ++i) sqlite3_bind_double(truth_, c++, v.p_estimate(i));
+  for (int i = 0; i < 3; ++i) sqlite3_bind_double(truth_, c++, v.tau_delivered(i));
   sqlite3_bind_int64(truth_, c++, I64(v.ticks));
   sqlite3_bind_int64(truth_, c++, I64(v.overruns));
   sqlite3_bind_double(truth_, c++, v.worst_tick_s);
@@ -310,6 +313,8 @@ Recording ReadRecording(const std::string& path) {
     for (int i = 0; i < 6; ++i) v.nu(i) = sqlite3_column_double(s, c++);
     for (int i = 0; i < 3; ++i) v.tau(i) = sqlite3_column_double(s, c++);
     for (int i = 0; i < 3; ++i) v.p_desired(i) = sqlite3_column_double(s, c++);
+    for (int i = 0; i < 3; ++i) v.p_estimate(i) = sqlite3_column_double(s, c++);
+    for (int i = 0; i < 3; ++i) v.tau_delivered(i) = sqlite3_column_double(s, c++);
     v.ticks = U64(s, c++);
     v.overruns = U64(s, c++);
     v.worst_tick_s = sqlite3_column_double(s, c++);
@@ -411,6 +416,8 @@ RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double rec
       r.nu = best->nu;
       r.u = best->tau;
       r.p_desired = best->p_desired;
+      r.p_estimate = best->p_estimate;
+      r.u_delivered = best->tau_delivered;
       r.info_age_s = std::max(0.0, best->info_age_s);
       r.valid = true;
     }
