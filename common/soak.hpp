@@ -53,6 +53,14 @@ struct PhaseResult {
   bool recovered = true;
 };
 
+/// Loads a soak schedule file (deploy/schedules/*.yaml): `start_s` (>= 0, default 60) and
+/// `cycle`, a non-empty list of {profile, duration_s > 0}. Loads a thresholds file
+/// (deploy/thresholds/*.yaml): the keys of SoakThresholds, `phase_rms_m` / `phase_max_m` as
+/// {default: m, <profile>: m}. Both read with the strict reader (common/yaml_reader.hpp) and
+/// throw ConfigError holding every problem, each with file, line and key path.
+SoakSchedule LoadSoakSchedule(const std::string& path);
+SoakThresholds LoadSoakThresholds(const std::string& path);
+
 /// Expands a cycle schedule into phases covering [0, duration): a baseline phase first, then
 /// the cycle repeated (steps whose profile is "baseline" or the scenario's own are baseline).
 std::vector<SoakPhase> ExpandSchedule(const SoakSchedule& s, double duration_s,

@@ -1,7 +1,6 @@
 #include "tools/soak_command.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -53,113 +52,6 @@ double ParseDuration(const std::string& text) {
 
 namespace {
 
-struct FileError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-std::string Where(const std::string& file, const YAML::Node& n, const std::string& key) {
-  return file + ":" + std::to_string(n.Mark().line + 1) + ": " + key + ": ";
-}
-
-double Number(const std::string& file, const YAML::Node& n, const std::string& key, double lo) {
-  double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw FileError(Where(file, n, key) + "expected a number");
-  }
-  if (!std::isfinite(v) || v < lo) {
-    throw FileError(Where(file, n, key) + "must be a finite number >= " + std::to_string(lo));
-  }
-  return v;
-}
-
-YAML::Node LoadYaml(const std::string& file) {
-  try {
-    return YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw FileError(file + ": cannot read the file");
-  } catch (const YAML::ParserException& e) {
-    throw FileError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
-  }
-}
-
-SoakSchedule LoadSchedule(const std::string& file) {
-  const YAML::Node root = LoadYaml(file);
-  if (!root.IsMap()) throw FileError(file + ": expected a mapping with start_s and cycle");
-  SoakSchedule s;
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    if (key == "start_s") {
-      s.start_s = Number(file, kv.second, key, 0.0);
-    } else if (key == "cycle") {
-      if (!kv.second.IsSequence() || kv.second.size() == 0) {
-        throw FileError(Where(file, kv.second, key) + "expected a non-empty list of steps");
-      }
-      for (std::size_t i = 0; i < kv.second.size(); ++i) {
-        const YAML::Node st = kv.second[i];
-        const std::string path = "cycle[" + std::to_string(i) + "]";
-        if (!st.IsMap()) throw FileError(Where(file, st, path) + "expected {profile, duration_s}");
-        SoakSchedule::Step step;
-        for (const auto& f : st) {
-          const std::string k = f.first.as<std::string>();
-          if (k == "profile") {
-            step.profile = f.second.as<std::string>();
-          } else if (k == "duration_s") {
-            step.duration_s = Number(file, f.second, path + ".duration_s", 1e-3);
-          } else {
-            throw FileError(Where(file, f.first, path + "." + k) +
-                            "unknown key (allowed: profile, duration_s)");
-          }
-        }
-        if (step.profile.empty() || step.duration_s <= 0.0) {
-          throw FileError(Where(file, st, path) + "needs both profile and duration_s");
-        }
-        s.cycle.push_back(step);
-      }
-    } else {
-      throw FileError(Where(file, kv.first, key) + "unknown key (allowed: start_s, cycle)");
-    }
-  }
-  return s;
-}
-
-SoakThresholds LoadThresholds(const std::string& file) {
-  const YAML::Node root = LoadYaml(file);
-  if (!root.IsMap()) throw FileError(file + ": expected a mapping of thresholds");
-  SoakThresholds t;
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    if (key == "phase_rms_m" || key == "phase_max_m") {
-      if (!v.IsMap()) throw FileError(Where(file, v, key) + "expected {default: m, <profile>: m}");
-      auto& m = key == "phase_rms_m" ? t.phase_rms_m : t.phase_max_m;
-      for (const auto& p : v) {
-        m[p.first.as<std::string>()] =
-            Number(file, p.second, key + "." + p.first.as<std::string>(), 0.0);
-      }
-      if (m.count("default") == 0) throw FileError(Where(file, v, key) + "needs a 'default'");
-    } else if (key == "recovery_time_s") {
-      t.recovery_time_s = Number(file, v, key, 0.0);
-    } else if (key == "unintended_losses") {
-      t.unintended_losses = static_cast<std::uint64_t>(Number(file, v, key, 0.0));
-    } else if (key == "deadline_miss_rate") {
-      t.deadline_miss_rate = Number(file, v, key, 0.0);
-      if (t.deadline_miss_rate > 1.0) throw FileError(Where(file, v, key) + "must be <= 1");
-    } else if (key == "processes_died") {
-      t.processes_died = static_cast<int>(Number(file, v, key, 0.0));
-    } else if (key == "memory_growth_kb_per_hour") {
-      t.memory_growth_kb_per_hour = Number(file, v, key, 0.0);
-    } else {
-      throw FileError(Where(file, kv.first, key) +
-                      "unknown key (allowed: phase_rms_m, phase_max_m, recovery_time_s, "
-                      "unintended_losses, deadline_miss_rate, processes_died, "
-                      "memory_growth_kb_per_hour)");
-    }
-  }
-  return t;
-}
-
 std::string ShippedOr(const std::string& given, const std::string& rel) {
   if (!given.empty()) return given;
   const std::string shipped = FindShared(rel);
@@ -174,13 +66,13 @@ struct SoakPlan {
   std::string dir;
 };
 
-/// Loads and checks everything; throws ConfigError, FileError or std::invalid_argument.
+/// Loads and checks everything; throws ConfigError, channel::ProfileError or std::invalid_argument.
 SoakPlan MakePlan(const SoakOptions& o) {
   SoakPlan p;
   const double duration = ParseDuration(o.duration);
   p.sc = LoadScenario(o.scenario);
-  const SoakSchedule schedule = LoadSchedule(ShippedOr(o.schedule, "schedules/mixed.yaml"));
-  p.thresholds = LoadThresholds(ShippedOr(o.thresholds, "thresholds/default.yaml"));
+  const SoakSchedule schedule = LoadSoakSchedule(ShippedOr(o.schedule, "schedules/mixed.yaml"));
+  p.thresholds = LoadSoakThresholds(ShippedOr(o.thresholds, "thresholds/default.yaml"));
   p.sc.duration_s = duration;
   p.sc.communication.mode = CommunicationSpec::Mode::kSampled;
   p.phases = ExpandSchedule(schedule, duration, p.sc.communication.link_profile);

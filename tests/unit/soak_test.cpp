@@ -1,6 +1,12 @@
 #include "common/soak.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
 
 #include "common/channel_link.hpp"
 #include "common/config.hpp"
@@ -183,6 +189,94 @@ TEST(SoakTest, PhasesFromOverlappingAndOpenSwitches) {
   EXPECT_TRUE(ph[3].degraded);
   EXPECT_TRUE(PhasesFromEvents({note}, 10).size() == 1 &&
               !PhasesFromEvents({note}, 10)[0].degraded);
+}
+
+std::string WriteSoakFile(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("auvsim_soak_test_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string ErrorOf(const std::function<void()>& load) {
+  try {
+    load();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SoakFilesTest, ShippedScheduleAndThresholdsLoad) {
+  const SoakSchedule s = LoadSoakSchedule(AUVSIM_SOURCE_DIR "/deploy/schedules/mixed.yaml");
+  EXPECT_EQ(s.start_s, 60.0);
+  ASSERT_EQ(s.cycle.size(), 8u);
+  EXPECT_EQ(s.cycle[2].profile, "harsh");
+  EXPECT_EQ(s.cycle[6].duration_s, 30.0);
+  const SoakThresholds t = LoadSoakThresholds(AUVSIM_SOURCE_DIR "/deploy/thresholds/default.yaml");
+  EXPECT_EQ(t.Rms("harsh"), 55.0);
+  EXPECT_EQ(t.Max("unknown_profile"), 1.5);
+  EXPECT_EQ(t.deadline_miss_rate, 0.001);
+  EXPECT_EQ(t.processes_died, 0);
+}
+
+TEST(SoakFilesTest, EveryScheduleProblemAtOnceWithLineAndKey) {
+  const std::string f = WriteSoakFile("schedule.yaml",
+                                      "start_s: -1\n"
+                                      "cycle:\n"
+                                      "  - {profile: harsh, duration_s: 0}\n"
+                                      "  - {profile: ideal, duration: 10}\n"
+                                      "start_s: 5\n"
+                                      "extra: 1\n");
+  const std::string e = ErrorOf([&] { LoadSoakSchedule(f); });
+  EXPECT_NE(e.find(f + ":1:10: start_s: must be >= 0"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ":3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("cycle[0].duration_s: must be > 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("cycle[1].duration: unknown key 'duration' (did you mean 'duration_s'?)"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("cycle[1].duration_s: missing required key"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ":5:1: start_s: duplicate key (first given on line 1)"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find(f + ":6:1: extra: unknown key 'extra'"), std::string::npos) << e;
+  std::filesystem::remove(f);
+}
+
+TEST(SoakFilesTest, EveryThresholdProblemAtOnce) {
+  const std::string f = WriteSoakFile("thresholds.yaml",
+                                      "phase_rms_m: {harsh: 5, harsh: 6}\n"
+                                      "phase_max_m: 3\n"
+                                      "deadline_miss_rate: 1.5\n"
+                                      "processes_died: two\n"
+                                      "unintended_losses: -1\n"
+                                      "recovery_time: 60\n");
+  const std::string e = ErrorOf([&] { LoadSoakThresholds(f); });
+  EXPECT_NE(e.find("phase_rms_m.harsh: duplicate key"), std::string::npos) << e;
+  EXPECT_NE(e.find("phase_rms_m: needs a 'default'"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ":2:14: phase_max_m: expected {default: m, <profile>: m}"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("deadline_miss_rate: must be in [0, 1]"), std::string::npos) << e;
+  EXPECT_NE(e.find("processes_died: expected an integer, got 'two'"), std::string::npos) << e;
+  EXPECT_NE(e.find("unintended_losses: expected a non-negative integer"), std::string::npos) << e;
+  EXPECT_NE(e.find("recovery_time: unknown key 'recovery_time' (did you mean "
+                   "'recovery_time_s'?)"),
+            std::string::npos)
+      << e;
+  std::filesystem::remove(f);
+}
+
+TEST(SoakFilesTest, UnreadableAndEmptyFiles) {
+  EXPECT_NE(ErrorOf([] {
+              LoadSoakSchedule("/nonexistent/schedule.yaml");
+            }).find("/nonexistent/schedule.yaml: cannot read the file"),
+            std::string::npos);
+  const std::string f = WriteSoakFile("empty.yaml", "# nothing\n");
+  EXPECT_NE(ErrorOf([&] { LoadSoakThresholds(f); }).find("the file is empty"), std::string::npos);
+  const std::string g = WriteSoakFile("syntax.yaml", "cycle: [\n");
+  EXPECT_NE(ErrorOf([&] { LoadSoakSchedule(g); }).find("YAML syntax error"), std::string::npos);
+  std::filesystem::remove(f);
+  std::filesystem::remove(g);
 }
 
 }  // namespace
