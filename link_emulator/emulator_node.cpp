@@ -62,6 +62,14 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
   auto scheduler = std::make_unique<LinkScheduler>(relay_.links(), options_.base_profile);
   scheduler->AddScenarioSchedule(scenario);
   relay_.SetScheduler(std::move(scheduler));
+  if (options_.base_profile.medium.present) {
+    // One shared medium; it waits at most 0.2 s (wall) for a quiet agent's sample.
+    relay_.UseMedium(
+        std::make_unique<MediumRelay>(options_.base_profile, scenario, 0.2 * clock_.time_scale()));
+    log_->info("shared medium '{}': {} nodes, MAC {}, airtime {:.3f} s", options_.base_profile.name,
+               scenario.vehicles.size(), channel::MacTypeName(options_.base_profile.mac.type),
+               MediumAirtimeS(options_.base_profile));
+  }
   participant_ = std::make_unique<dds::Participant>(options_.participant);
   // One position_rx writer per destination, each in that destination's partition: a
   // delivery reaches only its follower's reader (no fan-out, no filter per sample).
@@ -202,6 +210,10 @@ std::string EmulatorNode::ApplyCommand(const LinkCommand& c) {
   } catch (const channel::ProfileError& e) {
     return "bad profile: " + OneLine(e.what());
   }
+  std::string unfit;
+  relay_.WithMedium([&](const MediumRelay& m) { unfit = m.Check(profile); });
+  if (!unfit.empty())
+    return "profile '" + profile.name + "' cannot run on the medium: " + OneLine(unfit);
   std::optional<double> duration;
   if (c.duration_s > 0.0) duration = c.duration_s;
   if (duration && c.start_t >= 0.0 && c.start_t + *duration <= now) {
@@ -222,6 +234,9 @@ bool EmulatorNode::ApplySchedule(double t) {
   for (const LinkProfileChange& c : changes) {
     log_->info("t={:.3f} s: link {}: profile '{}' -> '{}' ({})", c.t, LinkName(c.key), c.from, c.to,
                c.origin);
+  }
+  for (const std::string& r : relay_.TakeRefusals()) {
+    log_->warn("profile change REFUSED, the medium keeps its profile: {}", OneLine(r));
   }
   return !changes.empty();
 }

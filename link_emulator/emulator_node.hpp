@@ -3,7 +3,8 @@
 // republishes position_rx per destination (one writer in each destination's partition) on time
 // through the Relay and the DeliveryThread, and publishes link_stats at 1 Hz sim (and at once when
 // a link changes profile). The link profiles follow the scenario's link_schedule and the
-// link_command topic. Builds every DDS entity in its constructor (or throws
+// link_command topic. On a profile with a `medium:` block every vehicle's samples go through one
+// shared medium (MediumRelay). Builds every DDS entity in its constructor (or throws
 // auvsim::dds::MiddlewareError) and tears them down in one place: the Participant member, destroyed
 // first (members go in reverse order).
 #pragma once

@@ -5,7 +5,8 @@
 // Every directed link runs the scenario's link profile (communication.link_profile: a name in
 // $AUVSIM_PROFILES_DIR, deploy/profiles or the build's share/auvsim/profiles, or a path) in a
 // ChannelLink seeded like the in-process engine's, switched by the scenario's link_schedule
-// and by link_command.
+// and by link_command. A profile with a `medium:` block runs one shared acoustic medium for
+// every vehicle instead (link_emulator/medium_relay.hpp).
 // Exit status: 0 ok, 2 configuration error, 3 middleware error.
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -91,10 +92,15 @@ int main(int argc, char** argv) {
     return kExitConfig;
   }
   const std::uint64_t seed = scenario.seed;
-  const auvsim::LinkFactory make_link = [base_profile, seed](int src, int dst) {
-    return std::unique_ptr<auvsim::Link>(
-        std::make_unique<auvsim::ChannelLink>(base_profile, seed, src, dst));
-  };
+  // A profile with a medium block runs one shared medium instead (EmulatorNode); the links
+  // are then unused.
+  const auvsim::LinkFactory make_link =
+      base_profile.medium.present
+          ? auvsim::IdealLinkFactory()
+          : auvsim::LinkFactory([base_profile, seed](int src, int dst) {
+              return std::unique_ptr<auvsim::Link>(
+                  std::make_unique<auvsim::ChannelLink>(base_profile, seed, src, dst));
+            });
   if (cli.epoch < 0.0) cli.epoch = UnixNow();
   auvsim::SimClock clock(cli.epoch, cli.time_scale);  // re-epoched below under the launcher
 

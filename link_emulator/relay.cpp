@@ -31,6 +31,11 @@ Relay::Relay(std::vector<DirectedLink> links, const LinkFactory& make_link)
 
 bool Relay::Ingest(const PositionSample& s, double t_now) {
   std::lock_guard lock(mutex_);
+  if (medium_) {
+    AdvanceLocked(t_now);
+    if (!medium_->Ingest(s)) ++unrouted_;
+    return true;
+  }
   const auto it = sources_.find(s.src);
   if (it == sources_.end()) {
     ++unrouted_;
@@ -81,6 +86,27 @@ bool Relay::Ingest(const PositionSample& s, double t_now) {
 void Relay::EnableEventLog() {
   std::lock_guard lock(mutex_);
   event_log_ = true;
+  if (medium_) medium_->EnableEventLog();
+}
+
+void Relay::UseMedium(std::unique_ptr<MediumRelay> medium) {
+  std::lock_guard lock(mutex_);
+  medium_ = std::move(medium);
+  if (event_log_) medium_->EnableEventLog();
+}
+
+bool Relay::WithMedium(const std::function<void(const MediumRelay&)>& fn) const {
+  std::lock_guard lock(mutex_);
+  if (!medium_) return false;
+  fn(*medium_);
+  return true;
+}
+
+std::vector<std::string> Relay::TakeRefusals() {
+  std::lock_guard lock(mutex_);
+  std::vector<std::string> out;
+  out.swap(refusals_);
+  return out;
 }
 
 std::vector<LinkEvent> Relay::TakeEvents() {
@@ -105,7 +131,13 @@ bool Relay::WithScheduler(const std::function<void(LinkScheduler&)>& fn) {
 void Relay::AdvanceLocked(double t_now) {
   if (!scheduler_) return;
   for (LinkProfileChange& c : scheduler_->Advance(t_now)) {
-    if (auto* link = dynamic_cast<ChannelLink*>(state_[c.link].link.get())) {
+    if (medium_) {
+      const std::string why = medium_->Apply(c);
+      if (!why.empty()) {
+        refusals_.push_back(c.Describe() + ": " + why);
+        continue;  // the medium stays as it was
+      }
+    } else if (auto* link = dynamic_cast<ChannelLink*>(state_[c.link].link.get())) {
       link->SetProfile(*c.profile);
     }
     changes_.push_back(std::move(c));
@@ -128,10 +160,12 @@ double Relay::NextScheduleChange() const {
 void Relay::UpdatePosition(int id, const Vec3& p_N) {
   std::lock_guard lock(mutex_);
   positions_[id] = p_N;
+  if (medium_) medium_->UpdatePosition(id, p_N);
 }
 
 double Relay::NextDeliveryTime() const {
   std::lock_guard lock(mutex_);
+  if (medium_) return medium_->NextDueTime();
   double t = std::numeric_limits<double>::infinity();
   for (const auto& st : state_) t = std::min(t, st.link->NextDeliveryTime());
   return t;
@@ -140,6 +174,10 @@ double Relay::NextDeliveryTime() const {
 std::vector<PositionDelivery> Relay::TakeDue(double t_now) {
   std::vector<PositionDelivery> due;
   std::lock_guard lock(mutex_);
+  if (medium_) {
+    AdvanceLocked(t_now);
+    return medium_->TakeDue(t_now, event_log_ ? &events_ : nullptr);
+  }
   for (std::size_t i = 0; i < state_.size(); ++i) {
     LinkState& st = state_[i];
     const int dst = links_[i].dst;
@@ -171,6 +209,7 @@ std::vector<PositionDelivery> Relay::TakeDue(double t_now) {
 
 std::vector<LinkStatsSample> Relay::Stats(double t_now) const {
   std::lock_guard lock(mutex_);
+  if (medium_) return medium_->Stats(links_, t_now);
   std::vector<LinkStatsSample> out;
   out.reserve(state_.size());
   for (std::size_t i = 0; i < state_.size(); ++i) {

@@ -23,6 +23,7 @@
 #include "common/types.hpp"
 #include "idl/bridge/samples.hpp"
 #include "link_emulator/delay_stats.hpp"
+#include "link_emulator/medium_relay.hpp"
 
 namespace auvsim {
 
@@ -71,6 +72,15 @@ class Relay {
   /// Sim time of the next scheduled profile change, +inf if none.
   [[nodiscard]] double NextScheduleChange() const;
 
+  /// Runs the shared medium instead of the links (a profile with a medium block): from then
+  /// on samples, deliveries, stats and profile changes go through it; the links stay unused.
+  void UseMedium(std::unique_ptr<MediumRelay> medium);
+  [[nodiscard]] bool medium() const { return medium_ != nullptr; }
+  /// Runs `fn` on the medium under the relay's lock; false without one.
+  bool WithMedium(const std::function<void(const MediumRelay&)>& fn) const;
+  /// Profile changes the medium refused since the previous call ("1-2 -> p: why").
+  std::vector<std::string> TakeRefusals();
+
   /// Turns the per-sample event log on (off by default, and then free): every drop is logged
   /// when the channel decides it, every delivery when TakeDue releases it.
   void EnableEventLog();
@@ -109,6 +119,8 @@ class Relay {
 
   mutable std::mutex mutex_;
   std::unique_ptr<LinkScheduler> scheduler_;
+  std::unique_ptr<MediumRelay> medium_;
+  std::vector<std::string> refusals_;
   std::vector<LinkProfileChange> changes_;  // applied, not yet returned by AdvanceSchedule
   std::vector<DirectedLink> links_;
   std::vector<LinkState> state_;

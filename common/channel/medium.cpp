@@ -203,6 +203,8 @@ std::vector<MediumDelivery> Medium::Advance(double t, const std::vector<Vec3>& p
   return out;
 }
 
+double Medium::SettledBefore(double t_stamp) { return std::nextafter(t_stamp - kEps, -kInf); }
+
 double Medium::NextEventTime() const {
   const double e = events_.empty() ? kInf : events_.top().t;
   return std::min(e, deliveries_.NextTime().value_or(kInf));

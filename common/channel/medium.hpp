@@ -134,6 +134,12 @@ class Medium {
   /// at or before t on the listened pairs, in delivery-time order.
   std::vector<MediumDelivery> Advance(double t, const std::vector<Vec3>& positions);
 
+  /// Where to Advance to before offering samples stamped t_stamp: every event before
+  /// t_stamp - 1e-9 is processed first, so a MAC event at T takes the newest sample with
+  /// t_tx <= T + 1e-9 in any engine (a slot boundary and a sample stamp that should coincide
+  /// but are computed in different ways meet within rounding).
+  [[nodiscard]] static double SettledBefore(double t_stamp);
+
   /// Earliest time at which Advance has something to do (an event or a due delivery); +inf if
   /// nothing is pending.
   [[nodiscard]] double NextEventTime() const;

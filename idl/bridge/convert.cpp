@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <string_view>
 
 #include "common/channel/link_model.hpp"
+#include "common/channel/medium.hpp"
 
 namespace auvsim::dds {
 namespace {
@@ -177,6 +179,41 @@ LinkStatsSample FromMsg(const msgs::LinkStats& m) {
   return s;
 }
 
+namespace {
+
+/// Event-log reason codes: 1 + a DropReason's index (the pipe), then the shared medium's
+/// reasons (channel::Outcome names but "delivered", and "overheard") in this order.
+constexpr std::array<std::string_view, 7> kMediumReasons = {
+    "noise", "collision", "half_duplex", "out_of_range", "not_detected", "link_loss", "overheard"};
+
+std::uint8_t ReasonCode(const std::string& reason) {
+  if (reason.empty()) return 0;
+  for (std::size_t i = 0; i < channel::kAllDropReasons.size(); ++i) {
+    if (channel::DropReasonName(channel::kAllDropReasons[i]) == reason) {
+      return static_cast<std::uint8_t>(i + 1);
+    }
+  }
+  for (std::size_t i = 0; i < kMediumReasons.size(); ++i) {
+    if (kMediumReasons[i] == reason) {
+      return static_cast<std::uint8_t>(channel::kAllDropReasons.size() + i + 1);
+    }
+  }
+  return 255;
+}
+
+std::string ReasonName(std::size_t code) {
+  const std::size_t pipe = channel::kAllDropReasons.size();
+  if (code >= 1 && code <= pipe) {
+    return std::string(channel::DropReasonName(channel::kAllDropReasons[code - 1]));
+  }
+  if (code > pipe && code <= pipe + kMediumReasons.size()) {
+    return std::string(kMediumReasons[code - pipe - 1]);
+  }
+  return {};
+}
+
+}  // namespace
+
 msgs::LinkEvent ToMsg(const LinkEvent& e) {
   msgs::LinkEvent m;
   m.src(WireId(e.src));
@@ -185,16 +222,7 @@ msgs::LinkEvent ToMsg(const LinkEvent& e) {
   m.t_tx(e.t_tx);
   m.t_in(e.t_in);
   m.fate(static_cast<std::uint8_t>(e.fate));
-  std::uint8_t code = 0;
-  if (!e.reason.empty()) {
-    code = 255;
-    for (std::size_t i = 0; i < channel::kAllDropReasons.size(); ++i) {
-      if (channel::DropReasonName(channel::kAllDropReasons[i]) == e.reason) {
-        code = static_cast<std::uint8_t>(i + 1);
-      }
-    }
-  }
-  m.reason(code);
+  m.reason(ReasonCode(e.reason));
   m.t_rx(e.t_rx);
   m.t_out(e.t_out);
   return m;
@@ -209,11 +237,8 @@ LinkEvent FromMsg(const msgs::LinkEvent& m) {
   e.t_in = m.t_in();
   e.fate = m.fate() <= 2 ? static_cast<LinkEvent::Fate>(m.fate()) : LinkEvent::Fate::kDropped;
   const std::size_t code = m.reason();
-  if (code >= 1 && code <= channel::kAllDropReasons.size()) {
-    e.reason = std::string(channel::DropReasonName(channel::kAllDropReasons[code - 1]));
-  } else if (code != 0 || e.fate == LinkEvent::Fate::kDropped) {
-    e.reason = "other";
-  }
+  e.reason = ReasonName(code);
+  if (e.reason.empty() && (code != 0 || e.fate == LinkEvent::Fate::kDropped)) e.reason = "other";
   e.t_rx = m.t_rx();
   e.t_out = m.t_out();
   return e;

@@ -1,0 +1,216 @@
+#include "link_emulator/medium_relay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "common/channel/mac.hpp"
+
+namespace auvsim {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<int> VehicleIds(const Scenario& sc) {
+  std::vector<int> ids;
+  ids.reserve(sc.vehicles.size());
+  for (const VehicleSpec& v : sc.vehicles) ids.push_back(v.id);
+  return ids;
+}
+
+std::vector<std::pair<int, int>> Listens(const Scenario& sc) {
+  std::vector<std::pair<int, int>> out;
+  for (const LinkKey& k : ScenarioLinks(sc)) out.emplace_back(k.src, k.dst);
+  return out;
+}
+
+}  // namespace
+
+MediumRelay::MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario,
+                         double max_hold_s)
+    : medium_(profile, VehicleIds(scenario), Listens(scenario), scenario.seed),
+      period_(1.0 / scenario.communication.rate_hz),
+      max_hold_(max_hold_s),
+      nodes_(scenario.vehicles.size()),
+      positions_(scenario.vehicles.size(), Vec3::Zero()) {
+  for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
+    positions_[i] = scenario.vehicles[i].initial.position_m;
+  }
+}
+
+std::size_t MediumRelay::IndexOf(int id) const {
+  const std::vector<int>& ids = medium_.node_ids();
+  return static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
+}
+
+bool MediumRelay::Ingest(const PositionSample& s) {
+  const std::size_t i = IndexOf(s.src);
+  if (i >= nodes_.size() || !std::isfinite(s.t_tx)) return false;
+  Node& n = nodes_[i];
+  started_ = true;
+  // Sequence numbers start at 1: a gap is a sample lost before the emulator (local loss).
+  if (s.seq > n.last_seq + 1) n.gaps += s.seq - n.last_seq - 1;
+  n.last_seq = std::max(n.last_seq, s.seq);
+  n.stamp = std::max(n.stamp, s.t_tx);
+  const auto at = std::upper_bound(n.queue.begin(), n.queue.end(), s.t_tx,
+                                   [](double t, const PositionSample& q) { return t < q.t_tx; });
+  n.queue.insert(at, s);
+  return true;
+}
+
+void MediumRelay::UpdatePosition(int id, const Vec3& p_N) {
+  const std::size_t i = IndexOf(id);
+  if (i >= nodes_.size()) return;
+  if (!nodes_[i].has_position) positions_[i] = p_N;  // no sample yet
+}
+
+double MediumRelay::Horizon() const {
+  double h = kInf;
+  for (const Node& n : nodes_) h = std::min(h, n.stamp + period_);
+  return h;
+}
+
+double MediumRelay::EarliestQueued() const {
+  double t = kInf;
+  for (const Node& n : nodes_) {
+    if (!n.queue.empty()) t = std::min(t, n.queue.front().t_tx);
+  }
+  return t;
+}
+
+void MediumRelay::Advance(double t, std::vector<PositionDelivery>& out) {
+  if (t <= t_medium_) return;
+  t_medium_ = t;
+  for (const channel::MediumDelivery& d : medium_.Advance(t, positions_)) {
+    out.push_back(PositionDelivery{d.dst, d.sample, d.t_rx});
+  }
+}
+
+std::vector<PositionDelivery> MediumRelay::TakeDue(double t_now, std::vector<LinkEvent>* events) {
+  if (!started_) return {};  // before the first sample (the epoch): the medium waits at 0
+  const double settled = channel::Medium::SettledBefore(Horizon());
+  double limit = std::min(t_now, settled);
+  if (t_now - max_hold_ > limit) {  // a node is quiet: go on without it
+    limit = t_now - max_hold_;
+    ++totals_.held_releases;
+  }
+  std::vector<PositionDelivery> out;
+  // Each queued sample is offered at its own stamp, after every event before it.
+  for (double t_in = EarliestQueued(); t_in <= limit; t_in = EarliestQueued()) {
+    Advance(channel::Medium::SettledBefore(t_in), out);
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      Node& n = nodes_[i];
+      while (!n.queue.empty() && n.queue.front().t_tx <= t_in) {
+        if (n.queue.front().t_tx < t_medium_) ++totals_.late_inputs;
+        // The sender's true position at its measurement time: the range of its next frames.
+        positions_[i] = n.queue.front().p_N;
+        n.has_position = true;
+        medium_.Offer(medium_.node_ids()[i], n.queue.front(), t_in);
+        n.queue.pop_front();
+      }
+    }
+  }
+  Advance(limit, out);
+  if (events != nullptr) Log(t_now, out, *events);
+  return out;
+}
+
+void MediumRelay::Log(double t_now, const std::vector<PositionDelivery>& due,
+                      std::vector<LinkEvent>& events) {
+  // A fate is logged when the medium decides it, a delivered frame when it is handed over.
+  for (const channel::ArrivalRecord& r : medium_.TakeRecords()) {
+    LinkEvent e;
+    e.src = r.src;
+    e.dst = r.dst;
+    e.seq = r.sample.seq;
+    e.t_tx = r.sample.t_tx;
+    e.t_in = r.t_emit;  // on the air from then
+    if (r.outcome == channel::Outcome::kDelivered && r.wanted) {
+      e.t_rx = r.t_end + medium_.profile().latency_s;
+      awaiting_[{r.src, r.dst, r.sample.seq}] = std::move(e);
+      continue;
+    }
+    e.fate = LinkEvent::Fate::kDropped;
+    e.reason = r.outcome == channel::Outcome::kDelivered
+                   ? std::string("overheard")
+                   : std::string(channel::OutcomeName(r.outcome));
+    events.push_back(std::move(e));
+  }
+  for (const PositionDelivery& d : due) {
+    const auto it = awaiting_.find({d.sample.src, d.dst, d.sample.seq});
+    if (it == awaiting_.end()) continue;
+    LinkEvent e = std::move(it->second);
+    awaiting_.erase(it);
+    e.t_rx = d.t_rx;
+    e.t_out = t_now;
+    events.push_back(std::move(e));
+  }
+}
+
+double MediumRelay::NextDueTime() const {
+  const double next = std::min(medium_.NextEventTime(), EarliestQueued());
+  if (!started_ || !std::isfinite(next)) return kInf;
+  // Settled: due at its time; otherwise it waits for the missing sample (a Notify), or for
+  // the hold to run out.
+  return next <= channel::Medium::SettledBefore(Horizon()) ? next : next + max_hold_;
+}
+
+std::string MediumRelay::Check(const channel::LinkProfile& profile) const {
+  if (!profile.medium.present) return {};
+  std::vector<channel::ProfileIssue> issues =
+      channel::CheckMediumVehicles(profile, medium_.node_ids());
+  if (issues.empty()) {
+    try {
+      channel::MacSchedule probe(profile, medium_.node_ids(), 0);
+    } catch (const channel::ProfileError& e) {
+      issues = e.issues();
+    }
+  }
+  if (issues.empty()) return {};
+  return channel::ProfileError(issues).what();
+}
+
+std::string MediumRelay::Apply(const LinkProfileChange& change) {
+  const channel::LinkProfile& p = *change.profile;
+  if (p.medium.present && !(p == medium_.profile())) {
+    const std::vector<channel::ProfileIssue> issues = medium_.SetProfile(p);
+    if (!issues.empty()) return channel::ProfileError(issues).what();
+  }
+  medium_.SetLinkOverlay(change.key.src, change.key.dst, p);
+  names_[{change.key.src, change.key.dst}] = p.name;
+  return {};
+}
+
+std::vector<LinkStatsSample> MediumRelay::Stats(const std::vector<LinkKey>& links, double t) const {
+  std::vector<LinkStatsSample> out;
+  for (const LinkKey& k : links) {
+    const channel::PairCounters& pc = medium_.pair(k.src, k.dst);
+    LinkStatsSample s;
+    s.src = k.src;
+    s.dst = k.dst;
+    s.t = t;
+    const auto name = names_.find({k.src, k.dst});
+    s.profile = name != names_.end() ? name->second : medium_.profile().name;
+    s.sent = medium_.node(k.src).emissions;
+    s.delivered = pc.due;
+    for (std::size_t i = 0; i < channel::kOutcomeCount; ++i) {
+      const auto o = static_cast<channel::Outcome>(i);
+      if (o == channel::Outcome::kDelivered || pc.outcomes[i] == 0) continue;
+      s.dropped_by_reason[std::string(channel::OutcomeName(o))] = pc.outcomes[i];
+      s.dropped += pc.outcomes[i];
+    }
+    // Decided but not yet handed over (latency), or still on the air.
+    s.in_flight = s.sent - std::min(s.sent, s.delivered + s.dropped);
+    s.unintended_gaps = nodes_[IndexOf(k.src)].gaps;
+    const channel::DelayHistogram& d = medium_.delay(k.src, k.dst);
+    s.delay_mean = d.mean();
+    s.delay_p50 = d.Quantile(0.5);
+    s.delay_p99 = d.Quantile(0.99);
+    s.delay_max = d.max();
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace auvsim
