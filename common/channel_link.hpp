@@ -59,6 +59,9 @@ class MediumChannel {
   /// Every counter of the medium, for summary.json.
   [[nodiscard]] MediumRecord Record() const;
   [[nodiscard]] const channel::Medium& medium() const { return medium_; }
+  /// The per-(emission, receiver) fates (channel::Medium::EnableRecords), for event logs.
+  void EnableRecords() { medium_.EnableRecords(); }
+  std::vector<channel::ArrivalRecord> TakeRecords() { return medium_.TakeRecords(); }
 
  private:
   channel::Medium medium_;

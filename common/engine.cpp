@@ -163,23 +163,34 @@ void Engine::Exchange() {
 
 void Engine::ExchangeMedium(bool send) {
   const std::size_t n = agents_.size();
-  positions_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    positions_[i] = x_[i].segment<3>(0);
-    if (!send) continue;
-    // Every vehicle broadcasts its position (its followers listen, the others overhear).
-    PositionSample s;
-    s.src = agents_[i]->id();
-    s.seq = ++seq_[i];
-    s.t_tx = t_;
-    s.p_N = agents_[i]->PositionEstimate(x_[i]);  // what it believes; the medium uses the truth
-    medium_->Offer(s, t_);
+  const auto hand_over = [&](const std::vector<channel::MediumDelivery>& due) {
+    for (const channel::MediumDelivery& d : due) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (agents_[i]->id() == d.dst) inputs_[i].Offer(d.sample, t_);
+      }
+    }
+  };
+  if (positions_.size() != n) {
+    positions_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) positions_[i] = x_[i].segment<3>(0);
   }
-  for (const channel::MediumDelivery& d : medium_->Advance(t_, positions_)) {
+  if (send) {
+    // As the link emulator does: every event before the stamp first (a MAC event at T takes
+    // the newest sample stamped at or before T), with the positions of the previous reports.
+    hand_over(medium_->Advance(channel::Medium::SettledBefore(t_), positions_));
     for (std::size_t i = 0; i < n; ++i) {
-      if (agents_[i]->id() == d.dst) inputs_[i].Offer(d.sample, t_);
+      // Every vehicle broadcasts its position (its followers listen, the others overhear);
+      // the medium ranges each vehicle at its true position at its latest report.
+      positions_[i] = x_[i].segment<3>(0);
+      PositionSample s;
+      s.src = agents_[i]->id();
+      s.seq = ++seq_[i];
+      s.t_tx = t_;
+      s.p_N = agents_[i]->PositionEstimate(x_[i]);  // what it believes; the medium uses the truth
+      medium_->Offer(s, t_);
     }
   }
+  hand_over(medium_->Advance(t_, positions_));
 }
 
 void Engine::ForEachVehicle(const VehicleRange& body) {

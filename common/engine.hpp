@@ -64,6 +64,9 @@ class Engine {
   [[nodiscard]] const std::string& failure() const { return failure_; }
   /// Profile changes applied so far (scenario link_schedule), as recorded in RunRecord.events.
   [[nodiscard]] const std::vector<RunEvent>& events() const { return events_; }
+  /// The shared medium, when the profile has a medium block (else null): its counters, and
+  /// its per-(emission, receiver) fates once EnableRecords was called on it.
+  [[nodiscard]] MediumChannel* medium() { return medium_.get(); }
 
  private:
   void Exchange();                 // sampled mode: send due samples, deliver due ones
@@ -84,7 +87,7 @@ class Engine {
   std::vector<std::unique_ptr<Link>> links_;  // links_[i]: leader(i) -> i, null for the leader
   // The shared medium (a profile with a `medium:` block): then links_ are all null.
   std::unique_ptr<MediumChannel> medium_;
-  std::vector<Vec3> positions_;  // medium: true positions, vehicle order
+  std::vector<Vec3> positions_;  // medium: positions of the latest reports, vehicle order
   std::vector<std::uint32_t> seq_;
   // The scenario's link_schedule over the ChannelLinks (empty when there is none).
   std::unique_ptr<LinkScheduler> schedule_;

@@ -4,7 +4,8 @@
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
-#        tick jitter, CPU and RSS per process, time to first tick) and the agent-count scaling
+#        tick jitter, CPU and RSS per process, time to first tick), the link emulator's CPU on
+#        the pipe model against the shared medium (60 s each) and the agent-count scaling
 #        (12, 24, 48 agents at 100 Hz, 60 s each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -50,6 +51,19 @@ PY
 echo "== 5 minutes, real time, 6 agents + emulator + monitor at 100 Hz"
 "$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 300 --out "$out/soak5min" -q
 summarise "$out/soak5min" | tee "$out/soak5min.txt"
+
+echo "== link emulator CPU at 6 vehicles: pipe model against the shared medium (TDMA), 60 s real time each"
+for profile in nominal medium_tdma_evologics medium_tdma_fsk80; do
+  "$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 60 --profile "$profile" \
+    --out "$out/emulator_$profile" -q
+  /usr/bin/python3 - "$out/emulator_$profile" "$profile" <<'PY' | tee -a "$out/emulator_cpu.txt"
+import json, sys, os
+s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+p = {q["name"]: q for q in s["processes"]}["link_emulator"]
+print("%-24s link_emulator cpu %5.2f s over 60 s (%.2f %% of a core), rss %.1f MB" % (
+    sys.argv[2], p["cpu_s"], 100.0 * p["cpu_s"] / 60.0, p["rss_kb"]["max"] / 1024))
+PY
+done
 
 echo "== scaling: agents at 100 Hz, 60 s each"
 for n in 12 24 48; do

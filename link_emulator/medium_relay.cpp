@@ -12,24 +12,11 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::vector<int> VehicleIds(const Scenario& sc) {
-  std::vector<int> ids;
-  ids.reserve(sc.vehicles.size());
-  for (const VehicleSpec& v : sc.vehicles) ids.push_back(v.id);
-  return ids;
-}
-
-std::vector<std::pair<int, int>> Listens(const Scenario& sc) {
-  std::vector<std::pair<int, int>> out;
-  for (const LinkKey& k : ScenarioLinks(sc)) out.emplace_back(k.src, k.dst);
-  return out;
-}
-
 }  // namespace
 
 MediumRelay::MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario,
                          double max_hold_s)
-    : medium_(profile, VehicleIds(scenario), Listens(scenario), scenario.seed),
+    : channel_(profile, scenario),
       period_(1.0 / scenario.communication.rate_hz),
       max_hold_(max_hold_s),
       nodes_(scenario.vehicles.size()),
@@ -40,7 +27,7 @@ MediumRelay::MediumRelay(const channel::LinkProfile& profile, const Scenario& sc
 }
 
 std::size_t MediumRelay::IndexOf(int id) const {
-  const std::vector<int>& ids = medium_.node_ids();
+  const std::vector<int>& ids = medium().node_ids();
   return static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
 }
 
@@ -82,7 +69,7 @@ double MediumRelay::EarliestQueued() const {
 void MediumRelay::Advance(double t, std::vector<PositionDelivery>& out) {
   if (t <= t_medium_) return;
   t_medium_ = t;
-  for (const channel::MediumDelivery& d : medium_.Advance(t, positions_)) {
+  for (const channel::MediumDelivery& d : channel_.Advance(t, positions_)) {
     out.push_back(PositionDelivery{d.dst, d.sample, d.t_rx});
   }
 }
@@ -106,7 +93,7 @@ std::vector<PositionDelivery> MediumRelay::TakeDue(double t_now, std::vector<Lin
         // The sender's true position at its measurement time: the range of its next frames.
         positions_[i] = n.queue.front().p_N;
         n.has_position = true;
-        medium_.Offer(medium_.node_ids()[i], n.queue.front(), t_in);
+        channel_.Offer(n.queue.front(), t_in);
         n.queue.pop_front();
       }
     }
@@ -119,7 +106,7 @@ std::vector<PositionDelivery> MediumRelay::TakeDue(double t_now, std::vector<Lin
 void MediumRelay::Log(double t_now, const std::vector<PositionDelivery>& due,
                       std::vector<LinkEvent>& events) {
   // A fate is logged when the medium decides it, a delivered frame when it is handed over.
-  for (const channel::ArrivalRecord& r : medium_.TakeRecords()) {
+  for (const channel::ArrivalRecord& r : channel_.TakeRecords()) {
     LinkEvent e;
     e.src = r.src;
     e.dst = r.dst;
@@ -127,7 +114,7 @@ void MediumRelay::Log(double t_now, const std::vector<PositionDelivery>& due,
     e.t_tx = r.sample.t_tx;
     e.t_in = r.t_emit;  // on the air from then
     if (r.outcome == channel::Outcome::kDelivered && r.wanted) {
-      e.t_rx = r.t_end + medium_.profile().latency_s;
+      e.t_rx = r.t_end + medium().profile().latency_s;
       awaiting_[{r.src, r.dst, r.sample.seq}] = std::move(e);
       continue;
     }
@@ -149,7 +136,7 @@ void MediumRelay::Log(double t_now, const std::vector<PositionDelivery>& due,
 }
 
 double MediumRelay::NextDueTime() const {
-  const double next = std::min(medium_.NextEventTime(), EarliestQueued());
+  const double next = std::min(medium().NextEventTime(), EarliestQueued());
   if (!started_ || !std::isfinite(next)) return kInf;
   // Settled: due at its time; otherwise it waits for the missing sample (a Notify), or for
   // the hold to run out.
@@ -159,10 +146,10 @@ double MediumRelay::NextDueTime() const {
 std::string MediumRelay::Check(const channel::LinkProfile& profile) const {
   if (!profile.medium.present) return {};
   std::vector<channel::ProfileIssue> issues =
-      channel::CheckMediumVehicles(profile, medium_.node_ids());
+      channel::CheckMediumVehicles(profile, medium().node_ids());
   if (issues.empty()) {
     try {
-      channel::MacSchedule probe(profile, medium_.node_ids(), 0);
+      channel::MacSchedule probe(profile, medium().node_ids(), 0);
     } catch (const channel::ProfileError& e) {
       issues = e.issues();
     }
@@ -172,42 +159,33 @@ std::string MediumRelay::Check(const channel::LinkProfile& profile) const {
 }
 
 std::string MediumRelay::Apply(const LinkProfileChange& change) {
-  const channel::LinkProfile& p = *change.profile;
-  if (p.medium.present && !(p == medium_.profile())) {
-    const std::vector<channel::ProfileIssue> issues = medium_.SetProfile(p);
-    if (!issues.empty()) return channel::ProfileError(issues).what();
-  }
-  medium_.SetLinkOverlay(change.key.src, change.key.dst, p);
-  names_[{change.key.src, change.key.dst}] = p.name;
-  return {};
+  std::string why = channel_.Apply(change);
+  if (why.empty()) names_[{change.key.src, change.key.dst}] = change.profile->name;
+  return why;
 }
 
 std::vector<LinkStatsSample> MediumRelay::Stats(const std::vector<LinkKey>& links, double t) const {
   std::vector<LinkStatsSample> out;
   for (const LinkKey& k : links) {
-    const channel::PairCounters& pc = medium_.pair(k.src, k.dst);
+    const LinkCounters c = channel_.Counters(k.src, k.dst);
     LinkStatsSample s;
     s.src = k.src;
     s.dst = k.dst;
     s.t = t;
     const auto name = names_.find({k.src, k.dst});
-    s.profile = name != names_.end() ? name->second : medium_.profile().name;
-    s.sent = medium_.node(k.src).emissions;
-    s.delivered = pc.due;
-    for (std::size_t i = 0; i < channel::kOutcomeCount; ++i) {
-      const auto o = static_cast<channel::Outcome>(i);
-      if (o == channel::Outcome::kDelivered || pc.outcomes[i] == 0) continue;
-      s.dropped_by_reason[std::string(channel::OutcomeName(o))] = pc.outcomes[i];
-      s.dropped += pc.outcomes[i];
+    s.profile = name != names_.end() ? name->second : medium().profile().name;
+    s.sent = c.sent;
+    s.delivered = c.delivered;
+    s.dropped = c.dropped;
+    s.in_flight = c.in_flight;  // decided but not yet handed over, or still on the air
+    for (const auto& [reason, n] : c.dropped_by_reason) {
+      if (n > 0) s.dropped_by_reason[reason] = n;
     }
-    // Decided but not yet handed over (latency), or still on the air.
-    s.in_flight = s.sent - std::min(s.sent, s.delivered + s.dropped);
     s.unintended_gaps = nodes_[IndexOf(k.src)].gaps;
-    const channel::DelayHistogram& d = medium_.delay(k.src, k.dst);
-    s.delay_mean = d.mean();
-    s.delay_p50 = d.Quantile(0.5);
-    s.delay_p99 = d.Quantile(0.99);
-    s.delay_max = d.max();
+    s.delay_mean = c.delay_mean_s;
+    s.delay_p50 = c.delay_p50_s;
+    s.delay_p99 = c.delay_p99_s;
+    s.delay_max = c.delay_max_s;
     out.push_back(std::move(s));
   }
   return out;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "common/channel/medium.hpp"
+#include "common/channel_link.hpp"
 #include "common/link_schedule.hpp"
 #include "common/scenario.hpp"
 #include "common/types.hpp"
@@ -63,8 +64,8 @@ class MediumRelay {
   [[nodiscard]] std::vector<LinkStatsSample> Stats(const std::vector<LinkKey>& links,
                                                    double t) const;
 
-  void EnableEventLog() { medium_.EnableRecords(); }
-  [[nodiscard]] const channel::Medium& medium() const { return medium_; }
+  void EnableEventLog() { channel_.EnableRecords(); }
+  [[nodiscard]] const channel::Medium& medium() const { return channel_.medium(); }
   [[nodiscard]] const MediumTotals& totals() const { return totals_; }
 
  private:
@@ -82,7 +83,7 @@ class MediumRelay {
   void Advance(double t, std::vector<PositionDelivery>& out);
   void Log(double t_now, const std::vector<PositionDelivery>& due, std::vector<LinkEvent>& events);
 
-  channel::Medium medium_;
+  MediumChannel channel_;
   double period_;
   double max_hold_;
   std::vector<Node> nodes_;
