@@ -1,0 +1,114 @@
+// The shared medium, distributed against in-process: same scenario, same TDMA profile, same
+// seed, and every emission gets the same fate at every receiver, carrying the same sample.
+// Real processes over shared-memory DDS on a private domain (`auvsim run --event-log`); the
+// in-process side is auvsim::Engine with the medium's records on.
+//
+// Why exact. Under TDMA a node transmits at its slot starts (the schedule locked to the run's
+// epoch) the newest sample stamped at or before the slot start; the fate at each receiver
+// follows from the geometry (ranges of a few metres here: no collision, no range loss) and a
+// keyed draw per (pair, emission) for the 30 % loss on top. Arrival times of samples at the
+// emulator do not enter: the emulator offers each sample at its own stamp and advances the
+// medium only as far as every node's newest sample is known (link_emulator/medium_relay.hpp),
+// and the engine offers at the same stamps in the same order (Medium::SettledBefore). Slot
+// starts that fall on a sample stamp (every 2.5 s here) are where an engine that offered a
+// sample before the events just ahead of it would carry a different sample.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <tuple>
+
+#include "common/channel/medium.hpp"
+#include "common/config.hpp"
+#include "common/engine.hpp"
+#include "tests/integration/run_test_support.hpp"
+#include "tools/formation_monitor/recording.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kScenario[] = AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml";
+constexpr char kProfile[] = AUVSIM_SOURCE_DIR "/tests/data/profiles/medium_tdma_loss30.yaml";
+constexpr double kDuration = 100.0;
+// Emissions after this are left out: the distributed run may stop before their fates.
+constexpr double kCompareUntil = kDuration - 3.0;
+
+struct Fate {
+  std::string reason;  // "" delivered to a listener, else the outcome or "overheard"
+  double t_tx = 0.0;   // the sample carried
+  double t_emit = 0.0;
+};
+using Key = std::tuple<int, int, std::uint32_t>;  // src, dst, seq carried
+
+TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
+  const fs::path dir = auvsim::test::FreshRunDir("medium_agreement_test");
+  const std::string out = dir.string() + ".out";
+  const pid_t pid = auvsim::test::StartAuvsim(
+      {"run", kScenario, "--profile", kProfile, "--time-scale", "5", "--duration",
+       std::to_string(kDuration), "--event-log", "-q", "--out", dir.string()},
+      out);
+  const int rc = auvsim::test::WaitExit(pid);
+  ASSERT_EQ(rc, 0) << auvsim::test::Slurp(out);
+
+  // In-process, same scenario, profile and seed.
+  auvsim::Scenario sc = auvsim::LoadScenario(kScenario);
+  sc.duration_s = kDuration;
+  sc.communication.link_profile = kProfile;
+  auvsim::Engine engine(sc);
+  ASSERT_NE(engine.medium(), nullptr);
+  engine.medium()->EnableRecords();
+  engine.Run();
+  std::map<Key, Fate> want;
+  for (const auvsim::channel::ArrivalRecord& r : engine.medium()->TakeRecords()) {
+    if (r.t_emit >= kCompareUntil) continue;
+    std::string reason;
+    if (r.outcome != auvsim::channel::Outcome::kDelivered) {
+      reason = std::string(auvsim::channel::OutcomeName(r.outcome));
+    } else if (!r.wanted) {
+      reason = "overheard";
+    }
+    ASSERT_TRUE(want.emplace(Key{r.src, r.dst, r.sample.seq}, Fate{reason, r.sample.t_tx, r.t_emit})
+                    .second);
+  }
+
+  std::map<Key, Fate> got;
+  for (const auvsim::LinkEvent& e : auvsim::ReadLinkEvents((dir / "recording.sqlite").string())) {
+    if (e.t_in >= kCompareUntil) continue;
+    ASSERT_NE(e.fate, auvsim::LinkEvent::Fate::kDuplicate);
+    ASSERT_TRUE(got.emplace(Key{e.src, e.dst, e.seq}, Fate{e.reason, e.t_tx, e.t_in}).second)
+        << e.src << "->" << e.dst << " seq " << e.seq << " logged twice";
+  }
+
+  // 6 vehicles x one 0.83 s slot each per 5 s cycle, 5 receivers per emission.
+  const std::size_t emissions = 6 * static_cast<std::size_t>(std::ceil(kCompareUntil / 5.0));
+  EXPECT_NEAR(static_cast<double>(want.size()), 5.0 * emissions, 30.0);
+  ASSERT_EQ(got.size(), want.size());
+  std::map<std::string, int> by_reason;
+  for (const auto& [key, w] : want) {
+    const auto [src, dst, seq] = key;
+    SCOPED_TRACE(std::to_string(src) + "->" + std::to_string(dst) + " seq " + std::to_string(seq));
+    const auto it = got.find(key);
+    ASSERT_NE(it, got.end()) << "emitted at " << w.t_emit << " in-process, not in the event log";
+    EXPECT_EQ(it->second.reason, w.reason);
+    EXPECT_EQ(it->second.t_tx, w.t_tx);
+    EXPECT_NEAR(it->second.t_emit, w.t_emit, 1e-9) << "the same slot";
+    ++by_reason[w.reason];
+  }
+  for (const auto& [reason, n] : by_reason) {
+    std::printf("fate %-10s %d\n", reason.empty() ? "delivered" : reason.c_str(), n);
+  }
+  // Every kind of fate this profile gives happened: deliveries, losses on top, overhearing.
+  EXPECT_GT(by_reason[""], 40);
+  EXPECT_GT(by_reason["link_loss"], 40);
+  EXPECT_GT(by_reason["overheard"], 150);
+
+  fs::remove_all(dir);
+  fs::remove(out);
+}
+
+}  // namespace
