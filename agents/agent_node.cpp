@@ -194,18 +194,26 @@ int AgentNode::Run() {
       status = 1;
       break;
     }
-    // An overrun: the next deadline has already passed. Re-phase instead of bursting: the
-    // plant integrates the missed interval now (physics stays continuous in sim time), the
-    // missed publications are skipped, and each missed deadline is counted.
+    // An overrun: the next deadline has already passed. Re-phase instead of waiting: the
+    // plant integrates the missed interval now (physics stays continuous in sim time), and
+    // each missed deadline is counted. The position samples due in it are still sent, late
+    // but stamped with their own measurement times, so every sample of the exchange exists
+    // however loaded the machine is (the shared medium takes, at each MAC event, the newest
+    // sample stamped before it: link_emulator/medium_relay.hpp); missed truth reports are
+    // skipped.
     const double now = clock_.Now();
     if (now > static_cast<double>(k) * dt + dt) {
       const long target = std::min(steps, static_cast<long>(std::floor(now / dt)));
       while (k < target) {
-        Rk4Step(*agent_, static_cast<double>(k) * dt, dt, x_, leader_at);
+        const double t_k = static_cast<double>(k) * dt;
+        if (t_k + 1e-9 >= next_position_t_) {
+          PublishPosition(t_k);
+          next_position_t_ += position_period;
+        }
+        Rk4Step(*agent_, t_k, dt, x_, leader_at);
         ++k;
         ++counters_.overruns;
       }
-      while (next_position_t_ <= static_cast<double>(k) * dt) next_position_t_ += position_period;
       while (next_truth_t_ <= static_cast<double>(k) * dt) next_truth_t_ += truth_period;
     }
     const double busy = WallNow() - w0;

@@ -37,6 +37,11 @@ class EmulatorNode::Listener final : public fdds::DataReaderListener {
                                const fdds::SubscriptionMatchedStatus& status) override {
     node_.log_->debug("{}: {} writer(s) matched", reader->get_topicdescription()->get_name(),
                       status.current_count);
+    // By topic, not by node_.tx_reader_: writers already discovered match while the reader
+    // is being created, before that pointer is set, and every match must be seen.
+    if (reader->get_topicdescription()->get_name() == dds::TopicName(dds::TopicKind::kPositionTx)) {
+      node_.OnPositionWriter(status.last_publication_handle, status.current_count_change > 0);
+    }
   }
 
  private:
@@ -63,9 +68,8 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
   scheduler->AddScenarioSchedule(scenario);
   relay_.SetScheduler(std::move(scheduler));
   if (options_.base_profile.medium.present) {
-    // One shared medium; it waits at most 0.2 s (wall) for a quiet agent's sample.
-    relay_.UseMedium(
-        std::make_unique<MediumRelay>(options_.base_profile, scenario, 0.2 * clock_.time_scale()));
+    // One shared medium; it waits for every vehicle's sample while its writer is alive.
+    relay_.UseMedium(std::make_unique<MediumRelay>(options_.base_profile, scenario));
     log_->info("shared medium '{}': {} nodes, MAC {}, airtime {:.3f} s", options_.base_profile.name,
                scenario.vehicles.size(), channel::MacTypeName(options_.base_profile.mac.type),
                MediumAirtimeS(options_.base_profile));
@@ -124,15 +128,38 @@ bool EmulatorNode::ValidatePosition(const PositionSample& s, double t_now) {
   return false;
 }
 
+namespace {
+WriterId WriterOf(const eprosima::fastdds::dds::InstanceHandle_t& handle) {
+  WriterId id{};
+  const eprosima::fastrtps::rtps::octet* v = handle.value;
+  std::copy(v, v + id.size(), id.begin());
+  return id;
+}
+}  // namespace
+
 void EmulatorNode::OnPositionTx() {
   msgs::PositionSample m;
+  fdds::SampleInfo info;
   bool any = false;
-  while (dds::TakeNext(tx_reader_, m)) {
+  while (dds::TakeNext(tx_reader_, m, &info)) {
     const PositionSample s = dds::FromMsg(m);
     const double now = clock_.Now();
-    if (ValidatePosition(s, now)) any = relay_.Ingest(s, now) || any;
+    if (ValidatePosition(s, now)) {
+      any = relay_.Ingest(s, now, WriterOf(info.publication_handle)) || any;
+    }
   }
   if (any) delivery_->Notify();
+}
+
+void EmulatorNode::OnPositionWriter(const eprosima::fastdds::dds::InstanceHandle_t& writer,
+                                    bool matched) {
+  if (matched) {
+    relay_.WriterMatched(WriterOf(writer));
+    return;
+  }
+  // The shared medium stops waiting for that writer's vehicle: wake the delivery side.
+  relay_.WriterLost(WriterOf(writer));
+  if (delivery_) delivery_->Notify();
 }
 
 void EmulatorNode::OnTruth() {

@@ -71,6 +71,8 @@ class EmulatorNode {
   /// (counted) when it is invalid. Stale samples are relayed (the relay counts them).
   bool ValidatePosition(const PositionSample& s, double t_now);
   void OnPositionTx();
+  /// A position_tx writer matched (true) or was lost (false).
+  void OnPositionWriter(const eprosima::fastdds::dds::InstanceHandle_t& writer, bool matched);
   void OnTruth();
   void OnLinkCommand();
   void OnRunControl();

@@ -14,11 +14,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 }  // namespace
 
-MediumRelay::MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario,
-                         double max_hold_s)
+MediumRelay::MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario)
     : channel_(profile, scenario),
       period_(1.0 / scenario.communication.rate_hz),
-      max_hold_(max_hold_s),
       nodes_(scenario.vehicles.size()),
       positions_(scenario.vehicles.size(), Vec3::Zero()) {
   for (std::size_t i = 0; i < scenario.vehicles.size(); ++i) {
@@ -31,11 +29,14 @@ std::size_t MediumRelay::IndexOf(int id) const {
   return static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
 }
 
-bool MediumRelay::Ingest(const PositionSample& s) {
+bool MediumRelay::Ingest(const PositionSample& s, const WriterId& writer) {
   const std::size_t i = IndexOf(s.src);
   if (i >= nodes_.size() || !std::isfinite(s.t_tx)) return false;
   Node& n = nodes_[i];
   started_ = true;
+  n.writers.insert(writer);
+  // A writer whose match was not seen (its data came first) is live until it is lost.
+  if (writer != WriterId{} && lost_writers_.count(writer) == 0) live_writers_[writer] = true;
   // Sequence numbers start at 1: a gap is a sample lost before the emulator (local loss).
   if (s.seq > n.last_seq + 1) n.gaps += s.seq - n.last_seq - 1;
   n.last_seq = std::max(n.last_seq, s.seq);
@@ -52,9 +53,41 @@ void MediumRelay::UpdatePosition(int id, const Vec3& p_N) {
   if (!nodes_[i].has_position) positions_[i] = p_N;  // no sample yet
 }
 
+void MediumRelay::WriterMatched(const WriterId& writer) {
+  tracking_writers_ = true;
+  bool carried = false;  // its data may have come first
+  for (const Node& n : nodes_) carried = carried || n.writers.count(writer) > 0;
+  live_writers_.emplace(writer, carried);
+  lost_writers_.erase(writer);  // rediscovered
+}
+
+void MediumRelay::WriterLost(const WriterId& writer) {
+  std::vector<bool> before;
+  for (const Node& n : nodes_) before.push_back(Awaited(n));
+  live_writers_.erase(writer);
+  lost_writers_.insert(writer);
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    if (before[i] && !Awaited(nodes_[i])) ++totals_.nodes_let_go;
+  }
+}
+
+bool MediumRelay::Awaited(const Node& n) const {
+  if (!n.writers.empty()) {
+    return std::any_of(n.writers.begin(), n.writers.end(), [&](const WriterId& w) {
+      return w == WriterId{} || live_writers_.count(w) > 0;
+    });
+  }
+  // Not heard from yet: it may own a live writer that has carried nothing yet.
+  if (!tracking_writers_) return true;
+  return std::any_of(live_writers_.begin(), live_writers_.end(),
+                     [](const auto& w) { return !w.second; });
+}
+
 double MediumRelay::Horizon() const {
   double h = kInf;
-  for (const Node& n : nodes_) h = std::min(h, n.stamp + period_);
+  for (const Node& n : nodes_) {
+    if (Awaited(n)) h = std::min(h, n.stamp + period_);
+  }
   return h;
 }
 
@@ -76,12 +109,7 @@ void MediumRelay::Advance(double t, std::vector<PositionDelivery>& out) {
 
 std::vector<PositionDelivery> MediumRelay::TakeDue(double t_now, std::vector<LinkEvent>* events) {
   if (!started_) return {};  // before the first sample (the epoch): the medium waits at 0
-  const double settled = channel::Medium::SettledBefore(Horizon());
-  double limit = std::min(t_now, settled);
-  if (t_now - max_hold_ > limit) {  // a node is quiet: go on without it
-    limit = t_now - max_hold_;
-    ++totals_.held_releases;
-  }
+  const double limit = std::min(t_now, channel::Medium::SettledBefore(Horizon()));
   std::vector<PositionDelivery> out;
   // Each queued sample is offered at its own stamp, after every event before it.
   for (double t_in = EarliestQueued(); t_in <= limit; t_in = EarliestQueued()) {
@@ -138,9 +166,9 @@ void MediumRelay::Log(double t_now, const std::vector<PositionDelivery>& due,
 double MediumRelay::NextDueTime() const {
   const double next = std::min(medium().NextEventTime(), EarliestQueued());
   if (!started_ || !std::isfinite(next)) return kInf;
-  // Settled: due at its time; otherwise it waits for the missing sample (a Notify), or for
-  // the hold to run out.
-  return next <= channel::Medium::SettledBefore(Horizon()) ? next : next + max_hold_;
+  // Settled: due at its time; otherwise it waits for the missing sample or the loss of its
+  // writer (both wake the delivery thread).
+  return next <= channel::Medium::SettledBefore(Horizon()) ? next : kInf;
 }
 
 std::string MediumRelay::Check(const channel::LinkProfile& profile) const {

@@ -4,18 +4,26 @@
 //
 // Same inputs, same fates as the in-process engine. The medium's MAC takes, at each of its
 // events (a TDMA slot start, an ALOHA attempt), the newest sample whose time stamp t_tx (the
-// agent's measurement time) is at or before the event. Samples reach the emulator a little
-// after t_tx, so the medium runs behind the clock by that latency: it is advanced only up to
-// the horizon before which every node's newest sample is known. Agents send every
-// `sample_period_s` on the shared clock, so after node i's sample stamped w_i its next one is
-// stamped w_i + period and everything before min_i (w_i + period) is settled. A node that goes
-// quiet (a dead agent) holds the medium back at most `max_hold_s` behind the clock; a sample
-// that arrives after the medium went past its stamp is offered late (counted).
+// agent's measurement time) is at or before the event. Samples reach the emulator some time
+// after t_tx (a wall-clock latency that grows without bound under machine load), so the
+// medium runs behind the clock: it is advanced only up to the horizon before which every
+// awaited node's newest sample is known. Agents send every `sample_period_s` on the shared
+// clock, so after node i's sample stamped w_i its next one is stamped w_i + period at the
+// earliest and everything before min_i (w_i + period) is settled. There is no timeout: a node
+// is awaited for as long as the DDS writer that carried its samples is alive. Only the loss
+// of that writer (the agent exited: at once; it crashed: after its participant's lease) lets
+// the medium go on without it (WriterLost). A node not heard from yet is awaited while some
+// live writer has carried nothing yet (it may be that node's); without writer tracking (no
+// WriterMatched call) every node is awaited until heard. A sample that arrives after the
+// medium went past its stamp (from a node let go, or a writer that was never announced) is
+// offered late, and counted.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <set>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -29,26 +37,36 @@
 
 namespace auvsim {
 
-/// Every outcome and node counter of the medium, for link_stats and logs.
+/// The relay's own counters, for logs.
 struct MediumTotals {
-  std::uint64_t late_inputs = 0;    // samples offered after the medium passed their stamp
-  std::uint64_t held_releases = 0;  // times the medium went on without a node's sample
+  std::uint64_t late_inputs = 0;   // samples offered after the medium passed their stamp
+  std::uint64_t nodes_let_go = 0;  // nodes no longer awaited: every writer of theirs was lost
 };
+
+/// A DDS writer of position samples, by its publication handle (GUID). The all-zero id is a
+/// source that never goes away (tests without DDS).
+using WriterId = std::array<std::uint8_t, 16>;
 
 class MediumRelay {
  public:
   /// Throws channel::ProfileError if the profile does not fit the scenario's vehicles.
-  MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario, double max_hold_s);
+  MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario);
 
-  /// A sample from its source (a vehicle of the scenario with a finite stamp; false otherwise).
-  bool Ingest(const PositionSample& s);
+  /// A sample from its source (a vehicle of the scenario with a finite stamp; false otherwise),
+  /// carried by `writer`.
+  bool Ingest(const PositionSample& s, const WriterId& writer = WriterId{});
+  /// A position_tx writer matched (its samples may follow) or was lost (unmatched, or its
+  /// liveliness lost): a node all of whose writers are lost is no longer awaited.
+  void WriterMatched(const WriterId& writer);
+  void WriterLost(const WriterId& writer);
   /// The true position of a vehicle (truth), used until its samples carry one.
   void UpdatePosition(int id, const Vec3& p_N);
 
   /// Runs the medium as far as it is settled (never beyond t_now) and returns the deliveries
   /// due by then, in delivery-time order. With the event log on, fates go to `events`.
   std::vector<PositionDelivery> TakeDue(double t_now, std::vector<LinkEvent>* events);
-  /// When TakeDue next has something to do (+inf: only a new sample can change that).
+  /// When TakeDue next has something to do (+inf: only a new sample or a lost writer can
+  /// change that).
   [[nodiscard]] double NextDueTime() const;
 
   /// A live profile change on one directed link: a profile with a medium block switches the
@@ -74,10 +92,13 @@ class MediumRelay {
     double stamp = -1e300;             // t_tx of the newest sample received
     bool has_position = false;         // positions_ holds one of its samples' (not truth)
     std::uint32_t last_seq = 0;
-    std::uint64_t gaps = 0;  // samples missing in the input sequence
+    std::uint64_t gaps = 0;      // samples missing in the input sequence
+    std::set<WriterId> writers;  // every writer that carried one of its samples
   };
   [[nodiscard]] std::size_t IndexOf(int id) const;
-  /// Exclusive: the medium may run up to (not including) this time.
+  /// Whether the medium waits for node n's next sample.
+  [[nodiscard]] bool Awaited(const Node& n) const;
+  /// Exclusive: the medium may run up to (not including) this time (+inf: nobody awaited).
   [[nodiscard]] double Horizon() const;
   [[nodiscard]] double EarliestQueued() const;
   void Advance(double t, std::vector<PositionDelivery>& out);
@@ -85,8 +106,11 @@ class MediumRelay {
 
   MediumChannel channel_;
   double period_;
-  double max_hold_;
   std::vector<Node> nodes_;
+  // Matched writers, and whether each has carried a sample yet.
+  std::map<WriterId, bool> live_writers_;
+  std::set<WriterId> lost_writers_;  // a late sample of theirs does not bring them back
+  bool tracking_writers_ = false;    // WriterMatched was called
   std::vector<Vec3> positions_;
   double t_medium_ = -1e300;  // last Advance
   bool started_ = false;      // a sample arrived (agents send from the epoch on)

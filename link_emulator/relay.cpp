@@ -29,11 +29,11 @@ Relay::Relay(std::vector<DirectedLink> links, const LinkFactory& make_link)
   }
 }
 
-bool Relay::Ingest(const PositionSample& s, double t_now) {
+bool Relay::Ingest(const PositionSample& s, double t_now, const WriterId& writer) {
   std::lock_guard lock(mutex_);
   if (medium_) {
     AdvanceLocked(t_now);
-    if (!medium_->Ingest(s)) ++unrouted_;
+    if (!medium_->Ingest(s, writer)) ++unrouted_;
     return true;
   }
   const auto it = sources_.find(s.src);
@@ -81,6 +81,16 @@ bool Relay::Ingest(const PositionSample& s, double t_now) {
     }
   }
   return true;
+}
+
+void Relay::WriterMatched(const WriterId& writer) {
+  std::lock_guard lock(mutex_);
+  if (medium_) medium_->WriterMatched(writer);
+}
+
+void Relay::WriterLost(const WriterId& writer) {
+  std::lock_guard lock(mutex_);
+  if (medium_) medium_->WriterLost(writer);
 }
 
 void Relay::EnableEventLog() {

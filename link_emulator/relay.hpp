@@ -45,7 +45,12 @@ class Relay {
 
   /// A sample arrived from src at sim time t_now: counts input gaps by sequence number and
   /// sends it on every link from src. Returns false if no link carries src's samples.
-  bool Ingest(const PositionSample& s, double t_now);
+  /// `writer`: the DDS writer that carried it (the shared medium waits for its sources).
+  bool Ingest(const PositionSample& s, double t_now, const WriterId& writer = WriterId{});
+  /// A position_tx writer matched or was lost (MediumRelay::WriterMatched / WriterLost; the
+  /// links do not need them).
+  void WriterMatched(const WriterId& writer);
+  void WriterLost(const WriterId& writer);
 
   /// The true position of a vehicle (from `truth`), for the range of its links.
   void UpdatePosition(int id, const Vec3& p_N);

@@ -117,11 +117,14 @@ class Participant {
 };
 
 /// Takes the next valid sample of type Msg (the generated type). False if none is left.
+/// `info`, if given, receives the sample's SampleInfo (its writer: publication_handle).
 template <class Msg>
-bool TakeNext(eprosima::fastdds::dds::DataReader* reader, Msg& msg) {
-  eprosima::fastdds::dds::SampleInfo info;
-  while (reader->take_next_sample(&msg, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) return true;
+bool TakeNext(eprosima::fastdds::dds::DataReader* reader, Msg& msg,
+              eprosima::fastdds::dds::SampleInfo* info = nullptr) {
+  eprosima::fastdds::dds::SampleInfo local;
+  eprosima::fastdds::dds::SampleInfo& i = info != nullptr ? *info : local;
+  while (reader->take_next_sample(&msg, &i) == ReturnCode_t::RETCODE_OK) {
+    if (i.valid_data) return true;
   }
   return false;
 }

@@ -9,9 +9,11 @@
 // keyed draw per (pair, emission) for the 30 % loss on top. Arrival times of samples at the
 // emulator do not enter: the emulator offers each sample at its own stamp and advances the
 // medium only as far as every node's newest sample is known (link_emulator/medium_relay.hpp),
-// and the engine offers at the same stamps in the same order (Medium::SettledBefore). Slot
-// starts that fall on a sample stamp (every 2.5 s here) are where an engine that offered a
-// sample before the events just ahead of it would carry a different sample.
+// and the engine offers at the same stamps in the same order (Medium::SettledBefore); an agent
+// that misses deadlines on a loaded machine still sends every sample, late, with its own stamp
+// (agents/agent_node.cpp), and the emulator waits for it as long as that agent's writer is
+// alive. Slot starts that fall on a sample stamp (every 2.5 s here) are where an engine that
+// offered a sample before the events just ahead of it would carry a different sample.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -19,6 +21,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <tuple>
 
@@ -102,6 +105,14 @@ TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   for (const auto& [reason, n] : by_reason) {
     std::printf("fate %-10s %d\n", reason.empty() ? "delivered" : reason.c_str(), n);
   }
+  // How loaded the machine was: agents' missed deadlines (their samples then go out late,
+  // stamped with their own times, and the emulator waits for them).
+  long overruns = 0;
+  for (const auto& v : sc.vehicles) {
+    const fs::path stats = dir / "logs" / ("agent_" + std::to_string(v.id) + "_stats.json");
+    overruns += nlohmann::json::parse(auvsim::test::Slurp(stats.string())).value("overruns", 0L);
+  }
+  std::printf("agents' overruns (missed 10 ms wall deadlines): %ld\n", overruns);
   // Every kind of fate this profile gives happened: deliveries, losses on top, overhearing.
   EXPECT_GT(by_reason[""], 40);
   EXPECT_GT(by_reason["link_loss"], 40);

@@ -78,46 +78,72 @@ std::vector<Key> Reference(const channel::LinkProfile& p, const Scenario& sc, lo
   return got;
 }
 
-/// The emulator: each sample reaches the relay 0.1-4 ms after its stamp, senders interleaved
-/// at random, and the delivery side picks up at random moments.
-std::vector<Key> Emulated(Relay& relay, const Scenario& sc, long ticks, unsigned seed,
-                          int quiet_node = -1) {
-  std::mt19937 rng(seed);
+/// How samples reach the emulator.
+struct Feed {
+  unsigned seed = 11;
+  int quiet_node = -1;        // this node's samples stop half-way
+  double stall_s = 0.0;       // > 0: now and then a node's samples arrive up to this late
+  bool with_writers = false;  // one DDS writer per node (WriterId = node index + 1), matched
+};
+
+WriterId WriterOfNode(std::size_t i) {
+  WriterId w{};
+  w[0] = static_cast<std::uint8_t>(i + 1);
+  return w;
+}
+
+/// The emulator: each sample reaches the relay 0.1-4 ms after its stamp (or, with stalls, up
+/// to `stall_s` late, as an agent or the emulator descheduled on a loaded machine), senders
+/// interleaved at random, and the delivery side picks up at random moments.
+std::vector<Key> Emulated(Relay& relay, const Scenario& sc, long ticks, const Feed& feed) {
+  std::mt19937 rng(feed.seed);
   std::uniform_real_distribution<double> latency(1e-4, 4e-3);
+  std::uniform_real_distribution<double> stall(0.0, feed.stall_s);
+  std::bernoulli_distribution stalls(feed.stall_s > 0.0 ? 0.02 : 0.0);
   struct Arrival {
     double t;
     PositionSample s;
+    std::size_t node;
   };
   std::vector<Arrival> arrivals;
-  for (long k = 0; k < ticks; ++k) {
-    for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
-      if (static_cast<int>(i) == quiet_node && k > ticks / 2) continue;
+  for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
+    double stalled_until = -1.0;  // a stalled sender's samples all come out after this time
+    double last = -1.0;           // one writer's samples arrive in order
+    for (long k = 0; k < ticks; ++k) {
+      if (static_cast<int>(i) == feed.quiet_node && k > ticks / 2) continue;
       const PositionSample s = SampleOf(sc.vehicles[i].id, i, k);
-      arrivals.push_back({s.t_tx + latency(rng), s});
+      if (stalled_until < s.t_tx && stalls(rng)) stalled_until = s.t_tx + stall(rng);
+      last = std::max(last, std::max(stalled_until, s.t_tx) + latency(rng));
+      arrivals.push_back({last, s, i});
     }
   }
-  std::sort(arrivals.begin(), arrivals.end(),
-            [](const Arrival& a, const Arrival& b) { return a.t < b.t; });
+  std::stable_sort(arrivals.begin(), arrivals.end(),
+                   [](const Arrival& a, const Arrival& b) { return a.t < b.t; });
+  if (feed.with_writers) {
+    for (std::size_t i = 0; i < sc.vehicles.size(); ++i) relay.WriterMatched(WriterOfNode(i));
+  }
   std::vector<Key> got;
   std::uniform_real_distribution<double> pick(0.0, 1.0);
+  const auto take = [&](double t) {
+    for (const auto& d : relay.TakeDue(t)) got.push_back(KeyOf(d.dst, d.sample, d.t_rx));
+  };
   for (const Arrival& a : arrivals) {
-    relay.Ingest(a.s, a.t);
-    if (pick(rng) < 0.3) {
-      for (const auto& d : relay.TakeDue(a.t)) got.push_back(KeyOf(d.dst, d.sample, d.t_rx));
-    }
+    relay.Ingest(a.s, a.t, feed.with_writers ? WriterOfNode(a.node) : WriterId{});
+    if (pick(rng) < 0.3) take(a.t);
   }
+  take(arrivals.back().t);
   return got;
 }
 
-void ExpectSameAsReference(const std::string& preset, long ticks) {
+void ExpectSameAsReference(const std::string& preset, long ticks, const Feed& feed = Feed{}) {
   SCOPED_TRACE(preset);
   const Scenario sc = TestScenario();
   const channel::LinkProfile p = Preset(preset);
   std::unique_ptr<channel::Medium> ref_medium;
   std::vector<Key> want = Reference(p, sc, ticks, ref_medium);
   Relay relay(ScenarioLinks(sc), IdealLinkFactory());
-  relay.UseMedium(std::make_unique<MediumRelay>(p, sc, 1.0));
-  std::vector<Key> got = Emulated(relay, sc, ticks, 11);
+  relay.UseMedium(std::make_unique<MediumRelay>(p, sc));
+  std::vector<Key> got = Emulated(relay, sc, ticks, feed);
   // The reference delivered up to the last stamp; the emulator settles up to there too.
   const double t_last = static_cast<double>(ticks - 1) * kPeriod;
   want.erase(std::remove_if(want.begin(), want.end(),
@@ -152,11 +178,24 @@ TEST(RelayMedium, AlohaTimingDependentFatesStillTheSame) {
   ExpectSameAsReference("medium_aloha_evologics", 2400);
 }
 
+// A loaded machine: now and then a sender's samples reach the emulator up to 3 s (60 sample
+// periods) late, in a burst. The medium waits for them, however long: still the same fates.
+TEST(RelayMedium, SamplesSecondsLateUnderLoadStillTheSameFates) {
+  Feed feed;
+  feed.stall_s = 3.0;
+  feed.with_writers = true;
+  ExpectSameAsReference("medium_tdma_evologics", 2400, feed);
+  feed.seed = 12;
+  ExpectSameAsReference("medium_aloha_evologics", 2400, feed);
+}
+
 TEST(RelayMedium, StatsCountOutcomesPerListenedPair) {
   const Scenario sc = TestScenario();
   Relay relay(ScenarioLinks(sc), IdealLinkFactory());
-  relay.UseMedium(std::make_unique<MediumRelay>(Preset("medium_aloha_evologics"), sc, 1.0));
-  Emulated(relay, sc, 2400, 5);
+  relay.UseMedium(std::make_unique<MediumRelay>(Preset("medium_aloha_evologics"), sc));
+  Feed feed;
+  feed.seed = 5;
+  Emulated(relay, sc, 2400, feed);
   const std::vector<LinkStatsSample> stats = relay.Stats(120.0);
   ASSERT_EQ(stats.size(), ScenarioLinks(sc).size());
   std::uint64_t collisions = 0;
@@ -173,23 +212,63 @@ TEST(RelayMedium, StatsCountOutcomesPerListenedPair) {
   EXPECT_GT(collisions, 0U) << "ALOHA among 6 nodes collides";
 }
 
-TEST(RelayMedium, AQuietNodeHoldsTheMediumOnlyForTheHold) {
-  const Scenario sc = TestScenario();
-  Relay relay(ScenarioLinks(sc), IdealLinkFactory());
-  relay.UseMedium(std::make_unique<MediumRelay>(Preset("medium_tdma_evologics"), sc, 0.5));
-  // Vehicle 1 (the global leader) stops after 60 s: the others' frames keep being delivered.
-  const std::vector<Key> got = Emulated(relay, sc, 2400, 3, 0);
+/// The latest t_rx of the frames of senders other than node `quiet` of the scenario.
+double LastOthersDelivery(const Scenario& sc, const std::vector<Key>& got, std::size_t quiet) {
   double last_t_rx = 0.0;
   for (const Key& k : got) {
-    if (std::get<0>(k) != sc.vehicles[0].id) last_t_rx = std::max(last_t_rx, std::get<3>(k));
+    if (std::get<0>(k) != sc.vehicles[quiet].id) last_t_rx = std::max(last_t_rx, std::get<3>(k));
   }
-  EXPECT_GT(last_t_rx, 110.0);
-  EXPECT_LE(relay.NextDeliveryTime(), kInf);
+  return last_t_rx;
+}
+
+TEST(RelayMedium, AQuietNodeWithALiveWriterHoldsTheMedium) {
+  const Scenario sc = TestScenario();
+  Relay relay(ScenarioLinks(sc), IdealLinkFactory());
+  relay.UseMedium(std::make_unique<MediumRelay>(Preset("medium_tdma_evologics"), sc));
+  // Vehicle 1 (the global leader) stops sending after 60 s, its writer still alive: nothing
+  // after that is settled, so nothing after it is delivered, however late the clock.
+  Feed feed;
+  feed.seed = 3;
+  feed.quiet_node = 0;
+  feed.with_writers = true;
+  std::vector<Key> got = Emulated(relay, sc, 2400, feed);
+  EXPECT_LT(LastOthersDelivery(sc, got, 0), 61.0);
+  EXPECT_GT(LastOthersDelivery(sc, got, 0), 55.0);
+  EXPECT_EQ(relay.NextDeliveryTime(), kInf) << "only a sample or a lost writer wakes it";
+  for (const auto& d : relay.TakeDue(1e6)) got.push_back(KeyOf(d.dst, d.sample, d.t_rx));
+  EXPECT_LT(LastOthersDelivery(sc, got, 0), 61.0);
+  // Its writer is lost (the agent exited or its lease ran out): the medium goes on without it.
+  relay.WriterLost(WriterOfNode(0));
+  EXPECT_LT(relay.NextDeliveryTime(), 61.0);
+  for (const auto& d : relay.TakeDue(120.0)) got.push_back(KeyOf(d.dst, d.sample, d.t_rx));
+  EXPECT_GT(LastOthersDelivery(sc, got, 0), 115.0);
+  relay.WithMedium([](const MediumRelay& m) {
+    EXPECT_EQ(m.totals().nodes_let_go, 1U);
+    EXPECT_EQ(m.totals().late_inputs, 0U);
+  });
+}
+
+TEST(RelayMedium, ANodeNotHeardFromIsAwaitedWhileAWriterHasCarriedNothing) {
+  const Scenario sc = TestScenario();
+  MediumRelay m(Preset("medium_tdma_evologics"), sc);
+  const std::size_t n = sc.vehicles.size();
+  for (std::size_t i = 0; i < n; ++i) m.WriterMatched(WriterOfNode(i));
+  // Every node but the last sends for 20 s: the last one's writer has carried nothing yet.
+  for (long k = 0; k < 400; ++k) {
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      m.Ingest(SampleOf(sc.vehicles[i].id, i, k), WriterOfNode(i));
+    }
+  }
+  EXPECT_TRUE(m.TakeDue(30.0, nullptr).empty()) << "held before its first sample";
+  // That writer goes away without a sample: the others' 20 s are settled.
+  m.WriterLost(WriterOfNode(n - 1));
+  EXPECT_FALSE(m.TakeDue(30.0, nullptr).empty());
+  EXPECT_EQ(m.totals().nodes_let_go, 1U);
 }
 
 TEST(RelayMedium, RefusesAProfileThatDoesNotFit) {
   const Scenario sc = TestScenario();
-  MediumRelay m(Preset("medium_tdma_evologics"), sc, 1.0);
+  MediumRelay m(Preset("medium_tdma_evologics"), sc);
   EXPECT_TRUE(m.Check(Preset("nominal")).empty()) << "a pipe profile only adds loss on top";
   EXPECT_TRUE(m.Check(Preset("medium_aloha_evologics")).empty());
   channel::LinkProfile bad = Preset("medium_tdma_fsk80");
