@@ -10,8 +10,10 @@
 #include <thread>
 
 #include "auvsim_msgs.h"
+#include "common/channel_link.hpp"
 #include "common/config.hpp"
 #include "idl/bridge/convert.hpp"
+#include "idl/bridge/process_cli.hpp"
 #include "idl/bridge/samples.hpp"
 #include "idl/bridge/startup.hpp"
 
@@ -21,6 +23,17 @@ namespace {
 double WallNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+
+/// Whether the scenario's link profile is a shared medium (a profile that does not load counts
+/// as not: the link emulator reports it and the run stops).
+bool OnSharedMedium(const Scenario& sc) {
+  try {
+    return LoadScenarioProfile(sc, SharedProfilesDir()).medium.present;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 }  // namespace
 
 AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
@@ -53,10 +66,14 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   po.transport = options.transport;
   po.discovery_server = options.discovery_server;
   participant_ = std::make_unique<dds::Participant>(po);
-  // A vehicle that leads no one has no link out: it publishes no position at all.
+  // A vehicle that leads no one has no link out: it publishes no position at all, except on a
+  // shared medium, where every vehicle's modem transmits as in-process (its frames take their
+  // TDMA slot, collide, and are overheard).
   const bool leads = std::any_of(scenario_.vehicles.begin(), scenario_.vehicles.end(),
                                  [&](const VehicleSpec& v) { return v.leader == options.id; });
-  if (leads) position_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionTx);
+  if (leads || OnSharedMedium(scenario_)) {
+    position_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionTx);
+  }
   truth_writer_ = participant_->CreateWriter(dds::TopicKind::kTruth);
   if (spec_->leader) rx_reader_ = participant_->CreatePositionRxReader(options.id);
 }
@@ -206,7 +223,7 @@ int AgentNode::Run() {
       const long target = std::min(steps, static_cast<long>(std::floor(now / dt)));
       while (k < target) {
         const double t_k = static_cast<double>(k) * dt;
-        if (t_k + 1e-9 >= next_position_t_) {
+        if (position_writer_ != nullptr && t_k + 1e-9 >= next_position_t_) {
           PublishPosition(t_k);
           next_position_t_ += position_period;
         }

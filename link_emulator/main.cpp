@@ -50,16 +50,6 @@ void InstallSignalHandlers() {
 
 double UnixNow() { return auvsim::SimClock(0.0, 1.0).Now(); }
 
-/// The build's shared profiles (build/share/auvsim/profiles, next to build/bin), or empty.
-std::string SharedProfilesDir() {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return {};
-  const fs::path dir = exe.parent_path() / ".." / "share" / "auvsim" / "profiles";
-  return fs::is_directory(dir, ec) ? fs::weakly_canonical(dir, ec).string() : std::string();
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -86,7 +76,7 @@ int main(int argc, char** argv) {
   // (LinkSeed(seed, src, dst)), so the same inputs give the same fates.
   auvsim::channel::LinkProfile base_profile;
   try {
-    base_profile = auvsim::LoadScenarioProfile(scenario, SharedProfilesDir());
+    base_profile = auvsim::LoadScenarioProfile(scenario, auvsim::SharedProfilesDir());
   } catch (const std::exception& e) {
     log->error("link profile: {}", e.what());
     return kExitConfig;

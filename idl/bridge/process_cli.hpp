@@ -1,12 +1,14 @@
 // The command line the launcher gives every run process that is not an agent (link_emulator,
 // formation_monitor): DDS domain and transport, scenario, the sim clock, and the ready /
 // epoch handshake files of idl/bridge/startup.hpp. Each process adds its own options next to
-// these.
+// these. Also where every run process (agents too) finds the build's shared link profiles.
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <system_error>
 
 namespace auvsim {
 
@@ -57,6 +59,16 @@ inline std::optional<int> ParseProcessArgs(CLI::App& app, int argc, char** argv,
     return bad_input;
   }
   return std::nullopt;
+}
+
+/// The build's shared profiles (build/share/auvsim/profiles, next to build/bin), or empty.
+inline std::string SharedProfilesDir() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  const fs::path dir = exe.parent_path() / ".." / "share" / "auvsim" / "profiles";
+  return fs::is_directory(dir, ec) ? fs::weakly_canonical(dir, ec).string() : std::string();
 }
 
 }  // namespace auvsim
