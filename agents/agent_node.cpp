@@ -15,6 +15,7 @@
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/process_cli.hpp"
 #include "idl/bridge/samples.hpp"
+#include "idl/bridge/security.hpp"
 #include "idl/bridge/startup.hpp"
 
 namespace auvsim {
@@ -65,6 +66,8 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   po.name = "auv_agent[" + std::to_string(options.id) + "]";
   po.transport = options.transport;
   po.discovery_server = options.discovery_server;
+  po.security_dir = options.security_dir;
+  po.security_identity = dds::AgentIdentity(options.id);
   participant_ = std::make_unique<dds::Participant>(po);
   // A vehicle that leads no one has no link out: it publishes no position at all, except on a
   // shared medium, where every vehicle's modem transmits as in-process (its frames take their
@@ -84,7 +87,10 @@ bool AgentNode::WaitForPeers() {
     eprosima::fastdds::dds::PublicationMatchedStatus pos{}, truth{};
     if (position_writer_ != nullptr) position_writer_->get_publication_matched_status(pos);
     truth_writer_->get_publication_matched_status(truth);
-    bool ok = (position_writer_ == nullptr || pos.current_count >= 1) && truth.current_count >= 1;
+    // truth is read by the link emulator and the monitor: wait for both (with DDS-Security each
+    // pair of participants authenticates on its own, and a loaded machine can delay one pair
+    // by seconds, so one match does not imply the other).
+    bool ok = (position_writer_ == nullptr || pos.current_count >= 1) && truth.current_count >= 2;
     if (rx_reader_ != nullptr) {
       eprosima::fastdds::dds::SubscriptionMatchedStatus rx{};
       rx_reader_->get_subscription_matched_status(rx);

@@ -32,6 +32,7 @@ struct AgentOptions {
   std::string ready_file;        // touch this file once every writer and reader has matched
   std::string epoch_file;        // if set, wait for it and read the epoch from it (the launcher's)
   double discovery_timeout_s = 30.0;
+  std::string security_dir;  // the run's DDS-Security files (identity agent_<id>); empty: none
 };
 
 /// Loop and link counters, published with truth and logged at 1 Hz.

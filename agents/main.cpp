@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
   app.add_option("--ready-file", o.ready_file, "create this file once DDS peers have matched");
   app.add_option("--epoch-file", o.epoch_file,
                  "wait for this file and read the epoch from it (instead of --epoch)");
+  app.add_option("--security", o.security_dir,
+                 "the run's DDS-Security directory (certificates, governance, permissions)");
   try {
     app.parse(argc, argv);
     o.transport = auvsim::dds::ParseTransport(transport);

@@ -3,8 +3,15 @@
 //   * the latency of a direct DDS publish -> subscribe of the same message type, and
 //   * how exactly the emulator keeps its schedule: |actual receipt - scheduled t_rx|,
 // at a given sample rate. It starts a real link_emulator process on a private domain.
-//   relay_latency [--rate HZ] [--seconds S] [--delay-ms D] [--bin DIR]
+// With --security DIR (made by `auvsim security init --dir DIR --domain N --vehicles 2`) and
+// --domain N every participant runs DDS-Security as in a secure run: the sender and receiver
+// as agent_2, the direct publisher and the emulator as link_emulator, the direct receiver as
+// observer. It also reports the CPU time of this process (its three participants) and of the
+// emulator.
+//   relay_latency [--rate HZ] [--seconds S] [--delay-ms D] [--bin DIR] [--security DIR
+//                 --domain N]
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,6 +29,7 @@
 #include "auvsim_msgs.h"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
+#include "idl/bridge/security.hpp"
 #include "idl/bridge/sim_clock.hpp"
 
 namespace fs = std::filesystem;
@@ -76,6 +84,11 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "measurement time")->check(CLI::PositiveNumber);
   app.add_option("--delay-ms", delay_ms, "fixed channel latency (0: the ideal profile)");
   app.add_option("--bin", bin, "directory of link_emulator");
+  std::string security;
+  int domain = 200 + static_cast<int>(getpid() % 30);
+  app.add_option("--security", security, "DDS-Security directory (auvsim security init)");
+  app.add_option("--domain", domain, "DDS domain (default: from the pid)")
+      ->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
 
   const fs::path tmp =
@@ -95,7 +108,6 @@ int main(int argc, char** argv) {
       << profile
       << "}\nmetrics: {transient_s: 1}\nvehicles:\n  - id: 1\n  - id: 2\n    leader: 1\n"
          "    offset_m: [0, 0, 0]\n";
-  const int domain = 200 + static_cast<int>(getpid() % 30);
   const double epoch = auvsim::SimClock(0.0, 1.0).Now();
   const auvsim::SimClock clock(epoch, 1.0);
   char epoch_text[64];
@@ -106,8 +118,14 @@ int main(int argc, char** argv) {
     const std::string exe = bin + "/link_emulator", scen = (tmp / "scenario.yaml").string(),
                       dom = std::to_string(domain), log = (tmp / "emulator.log").string();
     std::freopen(log.c_str(), "w", stderr);
-    execl(exe.c_str(), exe.c_str(), "--domain", dom.c_str(), "--scenario", scen.c_str(), "--epoch",
-          epoch_text, "--transport", "shm", static_cast<char*>(nullptr));
+    if (security.empty()) {
+      execl(exe.c_str(), exe.c_str(), "--domain", dom.c_str(), "--scenario", scen.c_str(),
+            "--epoch", epoch_text, "--transport", "shm", static_cast<char*>(nullptr));
+    } else {
+      execl(exe.c_str(), exe.c_str(), "--domain", dom.c_str(), "--scenario", scen.c_str(),
+            "--epoch", epoch_text, "--transport", "shm", "--security", security.c_str(),
+            static_cast<char*>(nullptr));
+    }
     _exit(127);
   }
   int rc = 0;
@@ -116,6 +134,8 @@ int main(int argc, char** argv) {
     po.domain = domain;
     po.name = "relay_latency";
     po.transport = auvsim::dds::Transport::kSharedMemory;
+    po.security_dir = security;
+    po.security_identity = auvsim::dds::AgentIdentity(2);
     auvsim::dds::Participant p(po);
     Samples relay, direct;
     RxListener relay_listener(clock, relay), direct_listener(clock, direct);
@@ -124,9 +144,13 @@ int main(int argc, char** argv) {
     // Direct: the same message type and QoS on position_rx to a destination no emulator
     // serves (dst 99), publisher and subscriber in this process's participant... in a second
     // participant, so it crosses the transport like the relay does.
+    po.security_identity = "link_emulator";
     auvsim::dds::Participant p2(po);
     fdds::DataWriter* direct_tx = p2.CreatePositionRxWriter(99);
-    fdds::DataReader* direct_rx = p.CreatePositionRxReader(99, &direct_listener);
+    // (with security, in a third participant: agent 2 may read only its own deliveries)
+    po.security_identity = "observer";
+    auvsim::dds::Participant p3(po);
+    fdds::DataReader* direct_rx = p3.CreatePositionRxReader(99, &direct_listener);
     (void)rx;
     (void)direct_rx;
     // Wait for discovery (the emulator's reader and writer).
@@ -151,8 +175,8 @@ int main(int argc, char** argv) {
       direct_tx->write(&dm);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500 + static_cast<int>(delay_ms)));
-    std::printf("rate %.0f samples/s for %.0f s, channel delay %.0f ms (shared memory)\n", rate,
-                seconds, delay_ms);
+    std::printf("rate %.0f samples/s for %.0f s, channel delay %.0f ms (shared memory%s)\n", rate,
+                seconds, delay_ms, security.empty() ? "" : ", DDS-Security");
     std::lock_guard<std::mutex> l1(relay.m), l2(direct.m);
     Report("agent -> emulator -> agent", relay.latency);
     Report("direct publish -> subscribe", direct.latency);
@@ -164,7 +188,17 @@ int main(int argc, char** argv) {
     }
   }
   kill(emu, SIGTERM);
-  waitpid(emu, nullptr, 0);
+  int status = 0;
+  struct rusage emu_usage {};
+  wait4(emu, &status, 0, &emu_usage);
+  struct rusage self {};
+  getrusage(RUSAGE_SELF, &self);
+  const auto cpu = [](const struct rusage& u) {
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  };
+  std::printf("cpu: this process (2 participants) %.2f s, link_emulator %.2f s\n", cpu(self),
+              cpu(emu_usage));
   fs::remove_all(tmp);
   return rc;
 }

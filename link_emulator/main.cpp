@@ -97,11 +97,7 @@ int main(int argc, char** argv) {
   InstallSignalHandlers();
   try {
     auvsim::EmulatorOptions options;
-    options.participant.domain = cli.domain;
-    options.participant.name = "link_emulator";
-    options.participant.transport = auvsim::dds::ParseTransport(cli.transport);
-    options.participant.profile = cli.participant_profile;
-    options.participant.discovery_server = cli.discovery_server;
+    options.participant = auvsim::ParticipantFromCli(cli, "link_emulator", "link_emulator");
     options.base_profile = base_profile;
     options.profile_dirs = auvsim::ProfileSearchDirs(cli.scenario_path);
     options.event_log = event_log;

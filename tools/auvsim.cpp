@@ -9,6 +9,7 @@
 #include "tools/report_command.hpp"
 #include "tools/run_command.hpp"
 #include "tools/scenario_command.hpp"
+#include "tools/security_command.hpp"
 #include "tools/sim_command.hpp"
 #include "tools/soak_command.hpp"
 #include "tools/sweep_command.hpp"
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
   AddReportCommand(app, report);
   ScenarioOptions scenario;
   AddScenarioCommand(app, scenario);
+  SecurityOptions security;
+  AddSecurityCommand(app, security);
 #ifdef AUVSIM_HAVE_DDS
   LinkOptions link;
   AddLinkCommand(app, link);
@@ -47,6 +50,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("report")) return RunReport(report);
   if (app.got_subcommand("soak")) return RunSoak(soak);
   if (app.got_subcommand("scenario")) return RunScenarioCommand(scenario);
+  if (app.got_subcommand("security")) return RunSecurityCommand(security);
 #ifdef AUVSIM_HAVE_DDS
   if (app.got_subcommand("link")) return RunLinkCommand(link);
 #endif

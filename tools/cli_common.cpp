@@ -29,15 +29,8 @@ std::string FindShared(const std::string& relative) {
   return {};
 }
 
-int RunPythonTool(const std::string& script, const std::vector<std::string>& args, bool quiet) {
-  const std::string path = FindShared(script);
-  if (path.empty()) {
-    std::cerr << "auvsim: " << script << " not found next to the executable (share/auvsim/)\n";
-    return -1;
-  }
-  const bool debian = access("/usr/bin/python3", X_OK) == 0;
-  std::vector<std::string> argv_s = {debian ? "/usr/bin/python3" : "python3", path};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
+int RunProgram(const std::vector<std::string>& args, const std::string& output, bool quiet) {
+  std::vector<std::string> argv_s = args;
   std::vector<char*> argv;
   for (std::string& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -48,17 +41,25 @@ int RunPythonTool(const std::string& script, const std::vector<std::string>& arg
     return -1;
   }
   if (pid == 0) {
-    if (quiet) {
+    if (!output.empty()) {
+      const int fd = open(output.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0600);
+      if (fd >= 0) {
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+      }
+    } else if (quiet) {
       const int null_fd = open("/dev/null", O_WRONLY);
       if (null_fd >= 0) dup2(null_fd, STDOUT_FILENO);
     }
-    if (debian) {
+    const int null_in = open("/dev/null", O_RDONLY);
+    if (null_in >= 0) dup2(null_in, STDIN_FILENO);
+    if (argv_s[0].find('/') != std::string::npos) {
       execv(argv[0], argv.data());
     } else {
       execvp(argv[0], argv.data());
     }
-    const char msg[] = "auvsim: cannot run python3\n";
-    (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
+    const std::string msg = "auvsim: cannot run " + argv_s[0] + "\n";
+    (void)!write(STDERR_FILENO, msg.data(), msg.size());
     _exit(127);
   }
   int status = 0;
@@ -69,9 +70,21 @@ int RunPythonTool(const std::string& script, const std::vector<std::string>& arg
     }
   }
   if (WIFEXITED(status)) return WEXITSTATUS(status);
-  std::cerr << "auvsim: " << script << " was killed by signal "
+  std::cerr << "auvsim: " << argv_s[0] << " was killed by signal "
             << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << '\n';
   return -1;
+}
+
+int RunPythonTool(const std::string& script, const std::vector<std::string>& args, bool quiet) {
+  const std::string path = FindShared(script);
+  if (path.empty()) {
+    std::cerr << "auvsim: " << script << " not found next to the executable (share/auvsim/)\n";
+    return -1;
+  }
+  const bool debian = access("/usr/bin/python3", X_OK) == 0;
+  std::vector<std::string> argv = {debian ? "/usr/bin/python3" : "python3", path};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return RunProgram(argv, {}, quiet);
 }
 
 bool MakePlots(const std::string& run_dir, bool quiet) {

@@ -22,6 +22,13 @@ std::string ExecutableDir();
 /// share/auvsim/), or empty if not found.
 std::string FindShared(const std::string& relative);
 
+/// Runs `args` (args[0] a path, or a name looked up on the PATH) with stdin from /dev/null and
+/// waits for it. stdout and stderr are appended to `output` (created 0600) unless it is empty;
+/// otherwise stdout goes to /dev/null when `quiet`. Returns the exit status, or -1 (with a
+/// message) if it could not be started or was killed.
+int RunProgram(const std::vector<std::string>& args, const std::string& output = {},
+               bool quiet = false);
+
 /// Runs a Python tool shipped in share/auvsim/ (`script`, e.g. "report.py") with `args`, by
 /// Debian's /usr/bin/python3 (which carries numpy, matplotlib, yaml and jinja2) or else the
 /// first python3 on the PATH; its stdout goes to /dev/null when `quiet`. Returns the tool's

@@ -64,6 +64,7 @@ struct Target {
   std::vector<LinkKey> links;
   std::string base_profile;  // the name of the scenario's profile (what `clear` returns to)
   std::string not_running;   // why the run is known to be over (its launcher is gone)
+  std::string security_dir;  // the run's DDS-Security files (identity "operator"); empty: none
 };
 
 void Fail(const std::string& msg) { std::cerr << "auvsim link: " << msg << '\n'; }
@@ -83,6 +84,9 @@ int FindTarget(const LinkOptions& o, Target& t) {
       t.domain = j.at("domain").get<int>();
       t.transport = j.value("transport", std::string("shm"));
       t.time_scale = j.value("time_scale", 1.0);
+      if (j.contains("security") && j.at("security").is_string()) {
+        t.security_dir = j.at("security").get<std::string>();
+      }
       if (j.contains("pid")) {
         const auto pid = static_cast<pid_t>(j.at("pid").get<long>());
         if (kill(pid, 0) != 0 && errno == ESRCH) {
@@ -105,6 +109,7 @@ int FindTarget(const LinkOptions& o, Target& t) {
     t.domain = o.domain;
     t.transport = o.transport;
     t.scenario_file = o.scenario;
+    t.security_dir = o.security_dir;
   }
   try {
     t.scenario = LoadScenario(t.scenario_file);
@@ -194,6 +199,8 @@ dds::ParticipantOptions ParticipantFor(const Target& t, const std::string& what)
   p.domain = t.domain;
   p.name = "auvsim_link_" + what;
   p.transport = dds::ParseTransport(t.transport);
+  p.security_dir = t.security_dir;
+  p.security_identity = "operator";
   return p;
 }
 
@@ -333,7 +340,9 @@ void AddTargetOptions(CLI::App* cmd, LinkOptions& o) {
   cmd->add_option("--scenario", o.scenario, "The run's scenario (with --domain)");
   cmd->add_option("--transport", o.transport, "With --domain: shm (default) | loopback | udp")
       ->check(CLI::IsMember({"shm", "loopback", "udp", "profile"}));
-  cmd->add_option("--timeout", o.timeout_s, "Seconds to wait for the link emulator (default 5)")
+  cmd->add_option("--security", o.security_dir,
+                  "With --domain: the run's DDS-Security directory (uses its operator identity)");
+  cmd->add_option("--timeout", o.timeout_s, "Seconds to wait for the link emulator (default 10)")
       ->check(CLI::PositiveNumber);
 }
 

@@ -17,13 +17,14 @@ struct LinkOptions {
   std::string scenario;
   std::string transport = "shm";
   std::string links = "all";
-  std::string profile;     // a name, a file or inline YAML
-  double loss = -1.0;      // < 0: not given
-  double delay_ms = -1.0;  // < 0: not given
-  double jitter_ms = 0.0;  // uniform [0, J)
-  double at = -1.0;        // sim s; < 0: now
-  double duration = 0.0;   // sim s; 0: until cleared
-  double timeout_s = 5.0;  // real s to wait for the emulator's reader
+  std::string profile;       // a name, a file or inline YAML
+  double loss = -1.0;        // < 0: not given
+  double delay_ms = -1.0;    // < 0: not given
+  double jitter_ms = 0.0;    // uniform [0, J)
+  double at = -1.0;          // sim s; < 0: now
+  double duration = 0.0;     // sim s; 0: until cleared
+  std::string security_dir;  // with --domain: the run's DDS-Security files
+  double timeout_s = 10.0;   // real s to wait for the emulator's reader (secure: authentication)
 };
 
 void AddLinkCommand(CLI::App& app, LinkOptions& options);

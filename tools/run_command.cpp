@@ -26,6 +26,7 @@
 #include "common/run_output.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/process_group.hpp"
+#include "tools/run_security.hpp"
 
 namespace auvsim::cli {
 
@@ -191,6 +192,14 @@ std::string StartDiscoveryServer(const RunOptions& o, const Scenario& sc, int do
                     (o.discovery == "auto" &&
                      static_cast<int>(sc.vehicles.size()) >= kDiscoveryServerFromVehicles);
   if (!want) return {};
+  if (!o.insecure) {  // the server would need the run's identity and permissions of its own
+    if (o.discovery == "server") {
+      throw std::runtime_error(
+          "--discovery server does not run with DDS-Security yet: add --insecure");
+    }
+    std::printf("note: DDS-Security on: simple discovery (no discovery server)\n");
+    return {};
+  }
   const std::string exe = FindOnPath("fast-discovery-server");
   if (exe.empty()) {
     if (o.discovery == "server") {
@@ -292,6 +301,10 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
                   "launcher) | auto (server from " +
                       std::to_string(kDiscoveryServerFromVehicles) + " vehicles on; default)")
       ->check(CLI::IsMember({"auto", "simple", "server"}));
+  run->add_flag("--insecure", o.insecure,
+                "No DDS-Security: every participant on the domain may read and write every "
+                "topic (for a foreign DDS tool; default: a run CA, certificates and "
+                "permissions per role in RUN_DIR/security)");
 }
 
 int RunDistributed(const RunOptions& o) {
@@ -349,12 +362,26 @@ int RunDistributed(const RunOptions& o) {
               << '\n';
     return kExitBadInput;
   }
+  // The run's certificates and permissions, made before anything starts.
+  std::string security_dir;
+  if (!o.insecure) {
+    security_dir = fs::absolute(dir + "/security").string();
+    std::vector<int> ids;
+    for (const VehicleSpec& v : sc.vehicles) ids.push_back(v.id);
+    if (const std::string err = CreateRunSecurity(security_dir, domain, ids); !err.empty()) {
+      std::cerr << "auvsim run: " << err << '\n';
+      ReleaseDomain(lock_fd);
+      return kExitMiddleware;
+    }
+  }
   // What makes a live run findable (`auvsim link set --run DIR`): kept after the run.
-  const nlohmann::json run_info = {{"domain", domain},
-                                   {"pid", static_cast<long>(getpid())},
-                                   {"transport", o.transport},
-                                   {"time_scale", o.time_scale},
-                                   {"scenario", scenario_file}};
+  const nlohmann::json run_info = {
+      {"domain", domain},
+      {"pid", static_cast<long>(getpid())},
+      {"transport", o.transport},
+      {"time_scale", o.time_scale},
+      {"scenario", scenario_file},
+      {"security", security_dir.empty() ? nlohmann::json() : nlohmann::json(security_dir)}};
   WriteAtomically(dir + "/run.json", run_info.dump(2) + "\n");
 
   const double t_launch = MonotonicNow();
@@ -373,6 +400,7 @@ int RunDistributed(const RunOptions& o) {
         "--epoch-file",  epoch_file,   "--time-scale", ts,         "--transport",
         o.transport};
     args.insert(args.end(), common_args_extra.begin(), common_args_extra.end());
+    if (!security_dir.empty()) args.insert(args.end(), {"--security", security_dir});
     return args;
   };
   ProcessGroup group;
@@ -417,8 +445,9 @@ int RunDistributed(const RunOptions& o) {
     ReleaseDomain(lock_fd);
     return kExitMiddleware;
   }
-  std::printf("run %s: domain %d, %zu processes, time scale %g, logs in %s/logs\n", sc.name.c_str(),
-              domain, group.children().size(), o.time_scale, dir.c_str());
+  std::printf("run %s: domain %d%s, %zu processes, time scale %g, logs in %s/logs\n",
+              sc.name.c_str(), domain, security_dir.empty() ? " (INSECURE)" : ", DDS-Security on",
+              group.children().size(), o.time_scale, dir.c_str());
   std::fflush(stdout);
 
   // 2. Wait for discovery: every process reports ready once its DDS entities exist and (agents)
@@ -580,11 +609,9 @@ int RunDistributed(const RunOptions& o) {
                       Fixed(o.max_miss_rate * 100.0, 3) + " % (--max-miss-rate)");
     if (rc == kExitOk) rc = kExitRunFailed;
   }
-  summary["launcher"] = {{"domain", domain},
-                         {"time_scale", o.time_scale},
-                         {"startup_s", t_ready},
-                         {"on_death", o.on_death},
-                         {"problems", reasons}};
+  summary["launcher"] = {
+      {"domain", domain},       {"time_scale", o.time_scale},      {"startup_s", t_ready},
+      {"on_death", o.on_death}, {"secure", !security_dir.empty()}, {"problems", reasons}};
   WriteAtomically(summary_path, summary.dump(2) + "\n");
   fs::remove_all(ready_dir, ec);
   ReleaseDomain(lock_fd);

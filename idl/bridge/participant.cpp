@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "auvsim_msgsPubSubTypes.h"
+#include "idl/bridge/security.hpp"
 
 namespace auvsim::dds {
 namespace {
@@ -119,6 +120,18 @@ void ApplyDiscoveryServer(const ParticipantOptions& options, fdds::DomainPartici
   qos.wire_protocol().builtin.initialPeersList.clear();
 }
 
+/// Turns DDS-Security on with `identity`'s files in `dir` (idl/bridge/security.hpp).
+void ApplySecurity(const std::string& dir, const std::string& identity,
+                   fdds::DomainParticipantQos& qos) {
+  try {
+    for (const auto& [key, value] : SecurityProperties(dir, identity)) {
+      qos.properties().properties().emplace_back(key, value);
+    }
+  } catch (const std::runtime_error& e) {
+    throw MiddlewareError(e.what());
+  }
+}
+
 }  // namespace
 
 std::pair<std::string, int> ParseDiscoveryServer(std::string_view text) {
@@ -174,7 +187,9 @@ void LoadProfilesOnce() {
   });
 }
 
-Participant::Participant(const ParticipantOptions& options) : domain_(options.domain) {
+Participant::Participant(const ParticipantOptions& options)
+    : domain_(options.domain),
+      identity_(options.security_dir.empty() ? std::string() : options.security_identity) {
   if (options.domain < 0 || options.domain > 232) {
     throw MiddlewareError("DDS domain id " + std::to_string(options.domain) +
                           " out of range 0..232");
@@ -199,11 +214,17 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
     disc.leaseDuration = Duration_t(options.lease_s);
     disc.leaseDuration_announcementperiod = Duration_t(options.lease_s / 3.0);
   }
+  if (!options.security_dir.empty()) {
+    ApplySecurity(options.security_dir, options.security_identity, qos);
+  }
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
   if (participant_ == nullptr) {
-    throw MiddlewareError("cannot create a DDS participant on domain " +
-                          std::to_string(options.domain) + " (transport " +
-                          TransportName(options.transport) + ")");
+    throw MiddlewareError(
+        "cannot create a DDS participant on domain " + std::to_string(options.domain) +
+        " (transport " + TransportName(options.transport) +
+        (options.security_dir.empty() ? std::string(")")
+                                      : ", security identity '" + options.security_identity +
+                                            "' in " + options.security_dir + ")"));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -251,7 +272,8 @@ fdds::DataWriter* Participant::CreateWriter(TopicKind kind, const fdds::DataWrit
   fdds::DataWriter* writer =
       PublisherIn(DefaultPartition(kind))->create_datawriter(topic, qos, listener);
   if (writer == nullptr) {
-    throw MiddlewareError(std::string("cannot create a writer of ") + TopicName(kind));
+    throw MiddlewareError(std::string("cannot create a writer of ") + TopicName(kind) +
+                          RefusedBy());
   }
   return writer;
 }
@@ -266,7 +288,8 @@ fdds::DataReader* Participant::CreateReader(TopicKind kind, const fdds::DataRead
   fdds::DataReader* reader =
       SubscriberIn(DefaultPartition(kind))->create_datareader(topic, qos, listener);
   if (reader == nullptr) {
-    throw MiddlewareError(std::string("cannot create a reader of ") + TopicName(kind));
+    throw MiddlewareError(std::string("cannot create a reader of ") + TopicName(kind) +
+                          RefusedBy());
   }
   return reader;
 }
@@ -277,7 +300,8 @@ fdds::DataReader* Participant::CreatePositionRxReader(int dst, fdds::DataReaderL
       SubscriberIn(PositionRxPartition(dst))
           ->create_datareader(topic, ReaderQos(TopicKind::kPositionRx), listener);
   if (reader == nullptr) {
-    throw MiddlewareError("cannot create a reader of position_rx for " + std::to_string(dst));
+    throw MiddlewareError("cannot create a reader of position_rx for " + std::to_string(dst) +
+                          RefusedBy());
   }
   return reader;
 }
@@ -287,7 +311,8 @@ fdds::DataWriter* Participant::CreatePositionRxWriter(int dst) {
   fdds::DataWriter* writer = PublisherIn(PositionRxPartition(dst))
                                  ->create_datawriter(topic, WriterQos(TopicKind::kPositionRx));
   if (writer == nullptr) {
-    throw MiddlewareError("cannot create a writer of position_rx for " + std::to_string(dst));
+    throw MiddlewareError("cannot create a writer of position_rx for " + std::to_string(dst) +
+                          RefusedBy());
   }
   return writer;
 }
@@ -314,6 +339,11 @@ fdds::Subscriber* Participant::SubscriberIn(const std::string& partition) {
     qos.partition().push_back(partition.c_str());
     return participant_->create_subscriber(qos);
   });
+}
+
+std::string Participant::RefusedBy() const {
+  return identity_.empty() ? std::string()
+                           : " (DDS-Security: not in the permissions of '" + identity_ + "'?)";
 }
 
 void Participant::Delete(fdds::DataWriter* writer) {

@@ -51,6 +51,10 @@ struct ParticipantOptions {
   // the participant discovers through it as a client instead of announcing itself to every
   // participant (simple discovery). Empty: simple discovery.
   std::string discovery_server;
+  // DDS-Security (idl/bridge/security.hpp): the run's security directory and the identity
+  // whose certificate and permissions this participant uses; empty dir: no security.
+  std::string security_dir;
+  std::string security_identity;
 };
 
 /// "IPv4:port" -> (address, port); throws std::invalid_argument naming the text.
@@ -100,8 +104,12 @@ class Participant {
   void Delete(eprosima::fastdds::dds::DataReader* reader);
 
  private:
+  /// " (...)" after a writer or reader that could not be made: what may have refused it.
+  [[nodiscard]] std::string RefusedBy() const;
+
   std::mutex mutex_;
   int domain_ = 0;
+  std::string identity_;  // the security identity; empty: no security
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -10,6 +10,8 @@
 #include <string>
 #include <system_error>
 
+#include "idl/bridge/participant.hpp"
+
 namespace auvsim {
 
 struct ProcessCli {
@@ -22,7 +24,8 @@ struct ProcessCli {
   std::string discovery_server;       // "IPv4:port" of the run's discovery server; empty: none
   std::string ready_file;
   std::string epoch_file;
-  std::string stats_out;  // write what was rejected from the wire here (JSON) at exit
+  std::string stats_out;     // write what was rejected from the wire here (JSON) at exit
+  std::string security_dir;  // DDS-Security files of the run (idl/bridge/security.hpp)
 };
 
 inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
@@ -45,6 +48,23 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
                  "wait for this file and read the epoch from it (the launcher's handshake)");
   app.add_option("--stats-out", o.stats_out,
                  "write the samples and commands rejected from the wire (JSON) here at exit");
+  app.add_option("--security", o.security_dir,
+                 "the run's DDS-Security directory (certificates, governance, permissions); "
+                 "none: no security");
+}
+
+/// The participant of a process called `name` whose security identity is `identity`.
+inline dds::ParticipantOptions ParticipantFromCli(const ProcessCli& o, const std::string& name,
+                                                  const std::string& identity) {
+  dds::ParticipantOptions p;
+  p.domain = o.domain;
+  p.name = name;
+  p.transport = dds::ParseTransport(o.transport);
+  p.profile = o.participant_profile;
+  p.discovery_server = o.discovery_server;
+  p.security_dir = o.security_dir;
+  p.security_identity = identity;
+  return p;
 }
 
 /// Parses the command line. Returns the status to exit with (0 after --help, `bad_input` for

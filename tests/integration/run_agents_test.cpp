@@ -1,6 +1,7 @@
 // What crosses between agents in a live distributed run: the DDS readers every agent has
 // (discovered from outside, as any participant on the domain sees them), and what an agent
-// does with hostile position samples injected straight onto position_rx.
+// does with hostile position samples injected straight onto position_rx. The run is --insecure
+// so that a participant without the run's certificates can watch and inject.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -87,7 +88,7 @@ TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
   fs::remove_all(dir);
   const pid_t run =
       auvsim::test::StartAuvsim({"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
-                                 "--duration", "45", "--out", dir, "-q"},
+                                 "--duration", "45", "--out", dir, "-q", "--insecure"},
                                 dir + ".out");
   for (int i = 0; i < 600 && !fs::exists(dir + "/epoch"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

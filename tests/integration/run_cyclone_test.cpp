@@ -99,10 +99,11 @@ TEST(RunCycloneTest, CycloneSubscriberReadsTruthEqualToTrajectory) {
 #else
   const fs::path dir = auvsim::test::FreshRunDir("cyclone");
   constexpr double kDuration = 12.0;
-  const pid_t run = auvsim::test::StartAuvsim(
-      {"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", "--duration",
-       std::to_string(kDuration), "--transport", "loopback", "--out", dir.string(), "-q"},
-      dir.string() + ".out");
+  const pid_t run =
+      auvsim::test::StartAuvsim({"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
+                                 "--duration", std::to_string(kDuration), "--transport", "loopback",
+                                 "--out", dir.string(), "-q", "--insecure"},
+                                dir.string() + ".out");
   for (int i = 0; i < 600 && !fs::exists(dir / "run.json"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }

@@ -1,7 +1,9 @@
 // Hostile samples and commands sent into a live distributed run by a participant the project
 // did not write (real processes, real DDS, a private domain): each is rejected where it enters,
 // counted by reason in summary.json, and the run flies on with bounded memory. One run, then
-// one test per hostile input, plus fuzzed samples of every topic.
+// one test per hostile input, plus fuzzed samples of every topic. The run is --insecure: this
+// is the second line of defence, against a participant that got in (a run with DDS-Security
+// keeps such a participant out altogether: run_security_test).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -275,7 +277,7 @@ void RunHostileTest::SetUpTestSuite() {
   dir_ = auvsim::test::FreshRunDir("hostile");
   const pid_t run =
       auvsim::test::StartAuvsim({"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
-                                 "--duration", "45", "--out", dir_.string(), "-q"},
+                                 "--duration", "45", "--out", dir_.string(), "-q", "--insecure"},
                                 dir_.string() + ".out");
   for (int i = 0; i < 600 && !fs::exists(dir_ / "epoch"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -36,9 +36,11 @@ TEST(RunScaleTest, SixtyAgentsStartFlyAndStopCleanly) {
                 dir.string() + ".gen")),
             0)
       << Slurp(dir.string() + ".gen");
-  const pid_t run = auvsim::test::StartAuvsim({"run", scenario, "--out", dir.string(), "-q",
-                                               "--discovery", "server", "--startup-timeout", "120"},
-                                              dir.string() + ".out");
+  // --insecure: the discovery server does not take the run's DDS-Security yet.
+  const pid_t run =
+      auvsim::test::StartAuvsim({"run", scenario, "--out", dir.string(), "-q", "--discovery",
+                                 "server", "--startup-timeout", "120", "--insecure"},
+                                dir.string() + ".out");
   for (int i = 0; i < 2400 && !fs::exists(dir / "epoch"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }

@@ -322,12 +322,8 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
            const std::shared_ptr<spdlog::logger>& log, std::string& end_reason) {
   auvsim::SimClock clock(o.cli.epoch, o.cli.time_scale);  // re-epoched under the launcher
   try {
-    auvsim::dds::ParticipantOptions options;
-    options.domain = o.cli.domain;
-    options.name = "formation_monitor";
-    options.transport = auvsim::dds::ParseTransport(o.cli.transport);
-    options.profile = o.cli.participant_profile;
-    options.discovery_server = o.cli.discovery_server;
+    const auvsim::dds::ParticipantOptions options =
+        auvsim::ParticipantFromCli(o.cli, "formation_monitor", "formation_monitor");
     auvsim::MonitorChecks checks;  // what is accepted from the wire
     for (const auto& v : scenario.vehicles) checks.ids.insert(v.id);
     for (const auto& l : auvsim::ScenarioLinks(scenario)) checks.links.insert({l.src, l.dst});
