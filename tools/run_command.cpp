@@ -194,8 +194,7 @@ std::string StartDiscoveryServer(const RunOptions& o, const Scenario& sc, int do
   if (!want) return {};
   if (!o.insecure) {  // the server would need the run's identity and permissions of its own
     if (o.discovery == "server") {
-      throw std::runtime_error(
-          "--discovery server does not run with DDS-Security yet: add --insecure");
+      throw std::runtime_error("--discovery server does not run with DDS-Security yet (--secure)");
     }
     std::printf("note: DDS-Security on: simple discovery (no discovery server)\n");
     return {};
@@ -301,10 +300,10 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
                   "launcher) | auto (server from " +
                       std::to_string(kDiscoveryServerFromVehicles) + " vehicles on; default)")
       ->check(CLI::IsMember({"auto", "simple", "server"}));
-  run->add_flag("--insecure", o.insecure,
-                "No DDS-Security: every participant on the domain may read and write every "
-                "topic (for a foreign DDS tool; default: a run CA, certificates and "
-                "permissions per role in RUN_DIR/security)");
+  run->add_flag("--insecure,!--secure", o.insecure,
+                "DDS-Security: a run CA, certificates and permissions per role in "
+                "RUN_DIR/security (default: --insecure, every participant on the domain may "
+                "read and write every topic)");
 }
 
 int RunDistributed(const RunOptions& o) {

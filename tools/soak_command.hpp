@@ -16,7 +16,7 @@ struct SoakOptions {
   std::string out;
   std::string transport = "shm";
   bool in_process = false;
-  bool insecure = false;   // no DDS-Security (auvsim run --insecure)
+  bool insecure = true;    // no DDS-Security unless --secure (as auvsim run)
   bool event_log = false;  // record every sample's fate (recording.sqlite, link_events)  // the
                            // in-process engine instead of processes (the reference)
 };

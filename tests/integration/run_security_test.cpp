@@ -76,7 +76,7 @@ void RunSecurityTest::SetUpTestSuite() {
   dir_ = auvsim::test::FreshRunDir("security");
   security_ = dir_ / "security";
   run_ = auvsim::test::StartAuvsim({"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
-                                    "--duration", "25", "--out", dir_.string(), "-q"},
+                                    "--duration", "25", "--out", dir_.string(), "-q", "--secure"},
                                    dir_.string() + ".out");
   for (int i = 0; i < 600 && !fs::exists(dir_ / "epoch"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -262,7 +262,7 @@ std::vector<double> PaperPairRms(const std::string& name, bool secure) {
       "--duration", "20",
       "--out",      dir.string(),
       "-q"};
-  if (!secure) args.emplace_back("--insecure");
+  args.emplace_back(secure ? "--secure" : "--insecure");
   const int rc = auvsim::test::WaitExit(auvsim::test::StartAuvsim(args, dir.string() + ".out"));
   EXPECT_EQ(rc, 0) << Slurp(dir.string() + ".out");
   const json summary = json::parse(Slurp((dir / "summary.json").string()), nullptr, false);
