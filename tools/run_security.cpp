@@ -139,8 +139,9 @@ std::string IssueIdentity(const std::string& dir, const std::string& name, const
   const std::string base = dir + "/" + name;
   std::vector<std::string> req = {"req", "-new", "-sha256"};
   req.insert(req.end(), kNewEcKey.begin(), kNewEcKey.end());
-  req.insert(req.end(), {"-keyout", base + ".key", "-subj", "/" + dds::SecuritySubject(name),
-                         "-out", base + ".csr"});
+  std::string subject = "/";  // not "/" + ...: GCC 12 warns falsely (-Wrestrict) on that
+  subject += dds::SecuritySubject(name);
+  req.insert(req.end(), {"-keyout", base + ".key", "-subj", subject, "-out", base + ".csr"});
   if (!Openssl(dir, req) ||
       !Openssl(dir, {"x509", "-req", "-in", base + ".csr", "-CA", dir + "/ca.pem", "-CAkey",
                      dir + "/ca.key", "-CAcreateserial", "-days", kDays, "-sha256", "-out",
