@@ -128,6 +128,69 @@ MediumRecord MediumChannel::Record() const {
   return r;
 }
 
+namespace {
+
+std::uint64_t CountOf(const std::map<std::string, std::uint64_t>& m, const std::string& key) {
+  const auto it = m.find(key);
+  return it == m.end() ? 0 : it->second;
+}
+
+std::uint64_t TotalOf(const std::map<std::string, std::uint64_t>& m) {
+  std::uint64_t n = 0;
+  for (const auto& [k, v] : m) n += v;
+  return n;
+}
+
+}  // namespace
+
+std::vector<std::string> MediumCountProblems(const MediumRecord& record, std::uint64_t undecided) {
+  std::vector<std::string> out;
+  const auto others =
+      static_cast<std::uint64_t>(record.nodes.empty() ? 0 : record.nodes.size() - 1);
+  std::map<int, std::uint64_t> fated_from;                   // sender -> fates
+  std::map<int, std::map<std::string, std::uint64_t>> into;  // receiver -> outcome -> n
+  std::map<int, std::uint64_t> overheard, from_leader;       // receiver -> n
+  for (const MediumPairRecord& p : record.pairs) {
+    fated_from[p.src] += TotalOf(p.outcomes);
+    for (const auto& [o, n] : p.outcomes) into[p.dst][o] += n;
+    (p.listened ? from_leader : overheard)[p.dst] += CountOf(p.outcomes, "delivered");
+  }
+  const auto name = [](int id) { return "vehicle " + std::to_string(id); };
+  for (const MediumNodeRecord& n : record.nodes) {
+    const std::uint64_t emissions = CountOf(n.sender, "emissions");
+    const std::uint64_t fated = fated_from[n.id];
+    const std::uint64_t most = others * emissions;
+    const std::uint64_t least = others * (emissions - std::min(emissions, undecided));
+    if (fated > most || fated < least) {
+      out.push_back(name(n.id) + ": " + std::to_string(emissions) + " emissions x " +
+                    std::to_string(others) + " receivers, but " + std::to_string(fated) +
+                    " fates at the receivers (allowed " + std::to_string(least) + ".." +
+                    std::to_string(most) + ")");
+    }
+    std::map<std::string, std::uint64_t> names = n.received;
+    for (const auto& [o, c] : into[n.id]) names.emplace(o, 0);
+    for (const auto& [o, c] : names) {
+      const std::uint64_t by_pairs = CountOf(into[n.id], o);
+      if (CountOf(n.received, o) != by_pairs) {
+        out.push_back(name(n.id) + ": received " + o + " " +
+                      std::to_string(CountOf(n.received, o)) + ", but the pairs into it sum to " +
+                      std::to_string(by_pairs));
+      }
+    }
+    if (n.overheard != overheard[n.id]) {
+      out.push_back(name(n.id) + ": overheard " + std::to_string(n.overheard) +
+                    ", but the pairs it does not listen to delivered " +
+                    std::to_string(overheard[n.id]));
+    }
+    if (CountOf(n.received, "delivered") != from_leader[n.id] + n.overheard) {
+      out.push_back(name(n.id) + ": delivered " + std::to_string(CountOf(n.received, "delivered")) +
+                    " != from its leader " + std::to_string(from_leader[n.id]) + " + overheard " +
+                    std::to_string(n.overheard));
+    }
+  }
+  return out;
+}
+
 LinkCounters ToLinkCounters(const channel::LinkCounters& c) {
   LinkCounters out;
   out.sent = c.sent;

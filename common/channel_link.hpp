@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/channel/delivery_scheduler.hpp"
 #include "common/channel/link_model.hpp"
@@ -66,6 +67,16 @@ class MediumChannel {
  private:
   channel::Medium medium_;
 };
+
+/// What does not add up in a medium record (empty: everything does), with `undecided` the
+/// emissions per sender whose fates may still be open (0 once the medium has run past every
+/// frame; a snapshot of a running medium: its sender's frames still on the air or arriving):
+///  * per sender i: sum over receivers of the pairs' outcomes <= (N - 1) x emissions, and
+///    >= (N - 1) x (emissions - undecided): every emission gets one fate at each other node;
+///  * per receiver j and outcome: node j's count = sum over the pairs into j;
+///  * per receiver j: overheard = the frames decoded on pairs it does not listen to, and
+///    delivered = from-leader deliveries + overheard.
+std::vector<std::string> MediumCountProblems(const MediumRecord& record, std::uint64_t undecided);
 
 /// Converts the channel model's counters to the run record's (reason names as strings).
 LinkCounters ToLinkCounters(const channel::LinkCounters& c);

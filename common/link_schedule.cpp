@@ -1,10 +1,14 @@
 #include "common/link_schedule.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 #include <system_error>
+
+#include "common/channel/profile_reader.hpp"
 
 namespace auvsim {
 
@@ -141,6 +145,37 @@ channel::LinkProfile ParseProfileArgument(const std::string& text,
   if (p.name == fs::path(display_name).stem().string() && text.find("name:") == std::string::npos) {
     p.name = default_name;
   }
+  return p;
+}
+
+channel::LinkProfile WithNoiseOffset(const channel::LinkProfile& base,
+                                     const std::string& offset_db_text, const std::string& option) {
+  const auto fail = [&](const std::string& why) {
+    throw channel::ProfileError({channel::ProfileIssue{"", option, 0, why}});
+  };
+  const char* begin = offset_db_text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(begin, &end);
+  const bool parsed = end != begin && *end == '\0' && errno == 0;
+  const double most = channel::kMaxNoiseOffsetDb;
+  if (!parsed || !std::isfinite(x) || std::abs(x) > most) {
+    fail("'" + offset_db_text + "': expected a number of dB within [-" +
+         channel::detail::FormatDouble(most) + ", " + channel::detail::FormatDouble(most) + "]");
+  }
+  if (!base.medium.present || base.medium.mode != channel::MediumMode::kPhysics) {
+    fail("profile '" + base.name + "' has no shared medium in physics mode (" +
+         (base.medium.present ? "protocol mode has no noise" : "no medium block") +
+         "): give a medium profile with --profile");
+  }
+  channel::LinkProfile p = base;
+  p.medium.noise_offset_db = x;
+  // A profile this made before is renamed, not suffixed twice.
+  const std::size_t at = base.name.rfind("_noise");
+  const bool made_here = at != std::string::npos && base.name.size() >= 2 &&
+                         base.name.compare(base.name.size() - 2, 2, "dB") == 0;
+  p.name = (made_here ? base.name.substr(0, at) : base.name) + "_noise" +
+           channel::detail::FormatDouble(x) + "dB";
   return p;
 }
 

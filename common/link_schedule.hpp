@@ -61,6 +61,13 @@ channel::LinkProfile LoadProfileRef(const std::string& ref,
 /// text has a ':' or a newline) or a reference (LoadProfileRef). `display_name` names inline
 /// text in messages; an inline profile without `name:` is called `default_name`.
 /// Throws channel::ProfileError.
+/// `base` with its shared medium's noise offset set to `offset_db_text` dB (`auvsim link set
+/// --noise-offset-db`), named "<base>_noise<X>dB". Throws channel::ProfileError, naming
+/// `option`, if the text is not a finite number within +-channel::kMaxNoiseOffsetDb, or if
+/// `base` has no shared medium in physics mode (protocol mode has no noise).
+channel::LinkProfile WithNoiseOffset(const channel::LinkProfile& base,
+                                     const std::string& offset_db_text, const std::string& option);
+
 channel::LinkProfile ParseProfileArgument(const std::string& text,
                                           const std::vector<std::filesystem::path>& dirs,
                                           const std::string& display_name,

@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
-#   deploy/bench.sh [quick|full]
+#   deploy/bench.sh [quick|full|medium]
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
 #        tick jitter, CPU and RSS per process, time to first tick), the link emulator's CPU on
 #        the pipe model against the shared medium (60 s each) and the agent-count scaling
-#        (12, 24, 48 agents at 100 Hz, 60 s each).
+#        (12, 24, 48 agents at 100 Hz, 60 s each);
+# medium: the shared-medium benchmarks and the link emulator's CPU (pipe against medium) only
+#        (about 4 minutes). CPU time is measured (getrusage of each process), not wall time, so
+#        the numbers hold on a machine busy with other work; the load average is printed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/setup.sh >/dev/null
@@ -15,11 +18,44 @@ bin=build/bin
 out="runs/bench-$(date -u +%Y%m%dT%H%M%SZ)"
 mkdir -p "$out"
 
+medium_bench() {
+  echo "== shared acoustic medium (Google Benchmark): cost per emission at 6, 50, 250 nodes"
+  "$bin/medium_bench" --benchmark_min_time=0.5 | tee "$out/medium_bench.txt"
+}
+
+emulator_cpu() {
+  echo "== link emulator CPU at 6 vehicles: pipe model against the shared medium (TDMA), 60 s real time each"
+  for profile in nominal medium_tdma_evologics medium_tdma_fsk80; do
+    echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)" | tee -a "$out/emulator_cpu.txt"
+    "$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 60 --profile "$profile" \
+      --out "$out/emulator_$profile" -q
+    /usr/bin/python3 - "$out/emulator_$profile" "$profile" <<'PY' | tee -a "$out/emulator_cpu.txt"
+import json, sys, os
+s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+procs = {q["name"]: q for q in s["processes"]}
+p = procs["link_emulator"]
+agents = sum(q["cpu_s"] for n, q in procs.items() if n.startswith("auv_agent"))
+sent = sum(l["sent"] for l in s["links"])
+m = s.get("medium") or {}
+emissions = sum(n["sender"]["emissions"] for n in m.get("nodes", []))
+print("%-24s link_emulator cpu %5.2f s over 60 s (%.2f %% of a core), rss %.1f MB; "
+      "agents %.1f s; %d samples sent on the links%s" % (
+    sys.argv[2], p["cpu_s"], 100.0 * p["cpu_s"] / 60.0, p["rss_kb"]["max"] / 1024, agents, sent,
+    ", %d emissions on the medium" % emissions if m else ""))
+PY
+  done
+}
+
+if [[ "$mode" == "medium" ]]; then
+  medium_bench
+  emulator_cpu
+  exit 0
+fi
+
 echo "== engine (Google Benchmark)"
 "$bin/engine_bench" --benchmark_min_time=1 | tee "$out/engine_bench.txt"
 
-echo "== shared acoustic medium (Google Benchmark): cost per emission at 6, 50, 250 nodes"
-"$bin/medium_bench" --benchmark_min_time=0.5 | tee "$out/medium_bench.txt"
+medium_bench
 
 echo "== relay latency and schedule accuracy (shared memory, ideal and 500 ms channels)"
 for rate in 10 100 1000; do
@@ -52,18 +88,7 @@ echo "== 5 minutes, real time, 6 agents + emulator + monitor at 100 Hz"
 "$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 300 --out "$out/soak5min" -q
 summarise "$out/soak5min" | tee "$out/soak5min.txt"
 
-echo "== link emulator CPU at 6 vehicles: pipe model against the shared medium (TDMA), 60 s real time each"
-for profile in nominal medium_tdma_evologics medium_tdma_fsk80; do
-  "$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 60 --profile "$profile" \
-    --out "$out/emulator_$profile" -q
-  /usr/bin/python3 - "$out/emulator_$profile" "$profile" <<'PY' | tee -a "$out/emulator_cpu.txt"
-import json, sys, os
-s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
-p = {q["name"]: q for q in s["processes"]}["link_emulator"]
-print("%-24s link_emulator cpu %5.2f s over 60 s (%.2f %% of a core), rss %.1f MB" % (
-    sys.argv[2], p["cpu_s"], 100.0 * p["cpu_s"] / 60.0, p["rss_kb"]["max"] / 1024))
-PY
-done
+emulator_cpu
 
 echo "== scaling: agents at 100 Hz, 60 s each"
 for n in 12 24 48; do

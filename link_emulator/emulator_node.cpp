@@ -82,6 +82,7 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
       rx_writers_.emplace(l.dst, participant_->CreatePositionRxWriter(l.dst));
   }
   stats_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkStats);
+  if (relay_.medium()) medium_writer_ = participant_->CreateWriter(dds::TopicKind::kMediumStats);
   if (options_.event_log) {
     relay_.EnableEventLog();
     events_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkEvents);
@@ -293,6 +294,13 @@ void EmulatorNode::PublishStats(double t) {
     delivered += s.delivered;
     dropped += s.dropped;
   }
+  if (medium_writer_ != nullptr) {
+    MediumStatsSample ms;
+    ms.t = t;
+    relay_.WithMedium([&](const MediumRelay& m) { ms.medium = m.Record(); });
+    msgs::MediumStats m = dds::ToMsg(ms);
+    if (!medium_writer_->write(&m)) write_failures_.fetch_add(1, std::memory_order_relaxed);
+  }
   log_->debug(
       "t={:.1f} total sent {} delivered {} dropped {} unintended gaps {} out-of-order {} "
       "unrouted {} write failures {} worst lateness {:.6f} s",
@@ -366,6 +374,9 @@ void EmulatorNode::Run(const std::atomic<bool>& stop) {
     events_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0));
   }
   stats_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0.5));
+  if (medium_writer_ != nullptr) {
+    medium_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0.5));
+  }
 }
 
 }  // namespace auvsim

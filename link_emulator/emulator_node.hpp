@@ -2,11 +2,12 @@
 // (all sources) and truth (geometry: the true range drives propagation delay and range loss),
 // republishes position_rx per destination (one writer in each destination's partition) on time
 // through the Relay and the DeliveryThread, and publishes link_stats at 1 Hz sim (and at once when
-// a link changes profile). The link profiles follow the scenario's link_schedule and the
-// link_command topic. On a profile with a `medium:` block every vehicle's samples go through one
-// shared medium (MediumRelay). Builds every DDS entity in its constructor (or throws
-// auvsim::dds::MiddlewareError) and tears them down in one place: the Participant member, destroyed
-// first (members go in reverse order).
+// a link changes profile), and on a shared medium its per-node and per-pair counters
+// (medium_stats) with every link_stats report. The link profiles follow the scenario's
+// link_schedule and the link_command topic. On a profile with a `medium:` block every vehicle's
+// samples go through one shared medium (MediumRelay). Builds every DDS entity in its constructor
+// (or throws auvsim::dds::MiddlewareError) and tears them down in one place: the Participant
+// member, destroyed first (members go in reverse order).
 #pragma once
 
 #include <spdlog/logger.h>
@@ -99,6 +100,7 @@ class EmulatorNode {
   std::map<int, eprosima::fastdds::dds::DataWriter*> rx_writers_;  // position_rx, per dst
   eprosima::fastdds::dds::DataWriter* stats_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* events_writer_ = nullptr;  // only with event_log
+  eprosima::fastdds::dds::DataWriter* medium_writer_ = nullptr;  // only on a shared medium
   std::uint64_t event_batches_ = 0;
   std::uint64_t events_published_ = 0;
 };

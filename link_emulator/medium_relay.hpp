@@ -82,6 +82,9 @@ class MediumRelay {
   [[nodiscard]] std::vector<LinkStatsSample> Stats(const std::vector<LinkKey>& links,
                                                    double t) const;
 
+  /// Every counter of the medium (per node, per directed pair), for medium_stats.
+  [[nodiscard]] MediumRecord Record() const { return channel_.Record(); }
+
   void EnableEventLog() { channel_.EnableRecords(); }
   [[nodiscard]] const channel::Medium& medium() const { return channel_.medium(); }
   [[nodiscard]] const MediumTotals& totals() const { return totals_; }

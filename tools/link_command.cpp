@@ -130,6 +130,30 @@ int FindTarget(const LinkOptions& o, Target& t) {
 /// The profile `set` sends, as validated YAML text; nullopt (after a message) on bad input.
 std::optional<channel::LinkProfile> BuildProfile(const LinkOptions& o, const Target& t) {
   const bool by_numbers = o.loss >= 0.0 || o.delay_ms >= 0.0;
+  if (!o.noise_offset_db.empty()) {
+    if (by_numbers) {
+      Fail(
+          "link set: --noise-offset-db changes a shared medium; it does not go with "
+          "--loss/--delay-ms");
+      return std::nullopt;
+    }
+    try {
+      LinkOptions with_profile = o;
+      with_profile.noise_offset_db.clear();
+      channel::LinkProfile base;
+      if (o.profile.empty()) {
+        base = LoadScenarioProfile(t.scenario, FindShared("profiles"));
+      } else if (auto p = BuildProfile(with_profile, t)) {
+        base = *p;
+      } else {
+        return std::nullopt;
+      }
+      return WithNoiseOffset(base, o.noise_offset_db, "--noise-offset-db");
+    } catch (const std::exception& e) {
+      Fail("link set: " + std::string(e.what()));
+      return std::nullopt;
+    }
+  }
   if (by_numbers == !o.profile.empty()) {
     Fail("link set: give either --profile NAME_OR_FILE or --loss P --delay-ms D [--jitter-ms J]");
     return std::nullopt;
@@ -192,6 +216,25 @@ class StatsWatcher {
  private:
   fdds::DataReader* reader_;
   std::map<std::pair<int, int>, LinkStatsSample> latest_;
+};
+
+/// The newest medium_stats (shared medium only).
+class MediumWatcher {
+ public:
+  explicit MediumWatcher(dds::Participant& p)
+      : reader_(p.CreateReader(dds::TopicKind::kMediumStats)) {}
+  void Poll() {
+    msgs::MediumStats m;
+    while (dds::TakeNext(reader_, m)) {
+      MediumStatsSample s = dds::FromMsg(m);
+      if (!latest_ || s.t >= latest_->t) latest_ = std::move(s);
+    }
+  }
+  [[nodiscard]] const std::optional<MediumStatsSample>& latest() const { return latest_; }
+
+ private:
+  fdds::DataReader* reader_;
+  std::optional<MediumStatsSample> latest_;
 };
 
 dds::ParticipantOptions ParticipantFor(const Target& t, const std::string& what) {
@@ -298,12 +341,48 @@ std::string Reasons(const LinkStatsSample& s) {
   return r.empty() ? "-" : r;
 }
 
+std::uint64_t CountOf(const std::map<std::string, std::uint64_t>& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? 0 : it->second;
+}
+
+/// The shared medium's counters per vehicle: as sender, and its arrivals by outcome.
+void ShowMedium(const MediumStatsSample& s) {
+  const MediumRecord& r = s.medium;
+  std::printf("\nshared medium '%s' (%s, %s): airtime %.3f s, cycle %.3f s (t=%.1f s)\n",
+              r.profile.c_str(), r.mac.c_str(), r.mode.c_str(), r.airtime_s, r.cycle_s, s.t);
+  static const char* kOutcomes[] = {"delivered",    "noise",        "collision", "half_duplex",
+                                    "out_of_range", "not_detected", "link_loss"};
+  std::printf("%-7s %9s %9s %6s |", "vehicle", "emissions", "airtime_s", "no_fit");
+  for (const char* o : kOutcomes) std::printf(" %12s", o);
+  std::printf(" | %9s %11s\n", "overheard", "from_leader");
+  for (const MediumNodeRecord& n : r.nodes) {
+    std::uint64_t from_leader = 0;
+    for (const MediumPairRecord& p : r.pairs) {
+      if (p.dst == n.id && p.listened) from_leader += CountOf(p.outcomes, "delivered");
+    }
+    std::printf("%-7d %9llu %9.1f %6llu |", n.id,
+                static_cast<unsigned long long>(CountOf(n.sender, "emissions")), n.airtime_s,
+                static_cast<unsigned long long>(CountOf(n.sender, "no_fit")));
+    for (const char* o : kOutcomes) {
+      std::printf(" %12llu", static_cast<unsigned long long>(CountOf(n.received, o)));
+    }
+    std::printf(" | %9llu %11llu\n", static_cast<unsigned long long>(n.overheard),
+                static_cast<unsigned long long>(from_leader));
+  }
+  std::printf(
+      "(outcomes of the arrivals at each vehicle; overheard: decoded from a vehicle "
+      "it does not follow, discarded)\n");
+}
+
 int Show(const LinkOptions& o, const Target& t) {
   dds::Participant p(ParticipantFor(t, "show"));
   StatsWatcher stats(p);
+  MediumWatcher medium(p);
   const auto deadline = Clock::now() + std::chrono::duration<double>(o.timeout_s);
   std::optional<Clock::time_point> first;
   while (Clock::now() < deadline) {
+    medium.Poll();
     if (stats.Poll() > 0 && !first) first = Clock::now();
     if (first && Clock::now() - *first > std::chrono::milliseconds(1500)) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -330,6 +409,8 @@ int Show(const LinkOptions& o, const Target& t) {
                 s->delay_p99 * 1000.0, Reasons(*s).c_str());
   }
   std::printf("(t=%.1f s)\n", stats.LatestT());
+  medium.Poll();
+  if (medium.latest()) ShowMedium(*medium.latest());
   return kExitOk;
 }
 
@@ -359,6 +440,9 @@ void AddLinkCommand(CLI::App& app, LinkOptions& o) {
   set->add_option("--loss", o.loss, "Bernoulli loss probability (instead of --profile)");
   set->add_option("--delay-ms", o.delay_ms, "Fixed latency, ms (with --loss)");
   set->add_option("--jitter-ms", o.jitter_ms, "Uniform jitter [0, J) ms (with --loss)");
+  set->add_option("--noise-offset-db", o.noise_offset_db,
+                  "Shared medium: noise offset in dB, -100..100 (applied to the scenario's medium "
+                  "profile, or to --profile's)");
   set->add_option("--at", o.at, "Sim time to take effect (default now)");
   set->add_option("--duration", o.duration, "Sim seconds it lasts (default: until cleared)");
   set->callback([&o] { o.action = "set"; });

@@ -120,6 +120,13 @@ std::vector<ProfileIssue> Medium::SetProfile(const LinkProfile& profile) {
                              "' has no medium block: the shared medium keeps '" + profile_.name +
                              "'"}};
   }
+  LinkProfile noise_only = profile;  // only the noise level changes: the MAC carries on
+  noise_only.name = profile_.name;
+  noise_only.medium.noise_offset_db = profile_.medium.noise_offset_db;
+  if (noise_only == profile_) {
+    Apply(profile);
+    return {};
+  }
   std::unique_ptr<MacSchedule> mac;
   try {
     mac = std::make_unique<MacSchedule>(profile, ids_, seed_);

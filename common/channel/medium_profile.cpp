@@ -49,7 +49,12 @@ void ParseMedium(Reader& r, const YAML::Node& node, const std::string& path, Med
     r.NotApplicable(*m, path, {"communication_range_m", "interference_range_m"}, protocol_only);
     r.Number(*m, "detection_threshold_db", path, md.detection_threshold_db, Bound::kNonNegative);
     r.Number(*m, "sinr_threshold_db", path, md.sinr_threshold_db, Bound::kNonNegative);
-    r.Number(*m, "noise_offset_db", path, md.noise_offset_db);
+    if (r.Number(*m, "noise_offset_db", path, md.noise_offset_db) &&
+        std::abs(md.noise_offset_db) > kMaxNoiseOffsetDb) {
+      r.Add(m->Find("noise_offset_db")->value, Join(path, "noise_offset_db"),
+            "must be within [-" + FormatDouble(kMaxNoiseOffsetDb) + ", " +
+                FormatDouble(kMaxNoiseOffsetDb) + "] dB");
+    }
     return;
   }
   r.NotApplicable(*m, path, {"detection_threshold_db", "sinr_threshold_db", "noise_offset_db"},

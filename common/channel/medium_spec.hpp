@@ -63,6 +63,10 @@ struct MacSpec {
   }
 };
 
+/// The largest noise offset a profile may give (dB, either way): 100 dB takes a frame at the
+/// source level of every modem preset below the noise at a metre, so more means nothing.
+inline constexpr double kMaxNoiseOffsetDb = 100.0;
+
 struct MediumSpec {
   bool present = false;  // the profile has a `medium:` block: the shared medium runs
   MediumMode mode = MediumMode::kPhysics;
@@ -75,7 +79,8 @@ struct MediumSpec {
   // Physics mode (the profile's physics block gives SL, f, B, noise and modulation).
   double detection_threshold_db = 10.0;  // a receiver locks on an arrival with SINR >= this
   double sinr_threshold_db = 10.0;       // a locked frame is lost if its SINR falls below this
-  double noise_offset_db = 0.0;          // added to the ambient noise level (live injection)
+  double noise_offset_db = 0.0;          // added to the ambient noise level (live injection),
+                                         // within +-kMaxNoiseOffsetDb
   // Protocol mode.
   double communication_range_m = 0.0;  // frames decode within this range
   double interference_range_m = 0.0;   // and interfere within this one (>= communication)

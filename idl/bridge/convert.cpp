@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
+#include <map>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/channel/link_model.hpp"
 #include "common/channel/medium.hpp"
@@ -250,6 +254,112 @@ msgs::RunControl ToMsg(const RunControl& r) {
   m.stop(r.stop);
   m.reason(r.reason);
   return m;
+}
+
+namespace {
+
+/// The sender counters of a medium node, in the IDL's order.
+constexpr std::array<const char*, 8> kSenderNames = {"offered",   "replaced",          "mac_busy",
+                                                     "no_fit",    "deferred",          "waited",
+                                                     "emissions", "aborted_receptions"};
+
+std::vector<std::uint64_t> ByOutcome(const std::map<std::string, std::uint64_t>& counts) {
+  std::vector<std::uint64_t> out(channel::kOutcomeCount, 0);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const auto it =
+        counts.find(std::string(channel::OutcomeName(static_cast<channel::Outcome>(k))));
+    if (it != counts.end()) out[k] = it->second;
+  }
+  return out;
+}
+
+std::map<std::string, std::uint64_t> Named(const std::vector<std::string>& names,
+                                           const std::vector<std::uint64_t>& counts) {
+  std::map<std::string, std::uint64_t> out;
+  for (std::size_t k = 0; k < names.size() && k < counts.size(); ++k) out[names[k]] += counts[k];
+  return out;
+}
+
+std::uint64_t Get(const std::map<std::string, std::uint64_t>& m, const char* key) {
+  const auto it = m.find(key);
+  return it == m.end() ? 0 : it->second;
+}
+
+}  // namespace
+
+msgs::MediumStats ToMsg(const MediumStatsSample& s) {
+  const MediumRecord& r = s.medium;
+  msgs::MediumStats m;
+  m.profile(r.profile);
+  m.mac(r.mac);
+  m.mode(r.mode);
+  m.airtime_s(r.airtime_s);
+  m.cycle_s(r.cycle_s);
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < channel::kOutcomeCount; ++k) {
+    names.emplace_back(channel::OutcomeName(static_cast<channel::Outcome>(k)));
+  }
+  m.outcome_names(names);
+  std::vector<msgs::MediumNodeCounts> nodes;
+  for (const MediumNodeRecord& n : r.nodes) {
+    msgs::MediumNodeCounts c;
+    c.id(WireId(n.id));
+    c.offered(Get(n.sender, "offered"));
+    c.replaced(Get(n.sender, "replaced"));
+    c.mac_busy(Get(n.sender, "mac_busy"));
+    c.no_fit(Get(n.sender, "no_fit"));
+    c.deferred(Get(n.sender, "deferred"));
+    c.waited(Get(n.sender, "waited"));
+    c.emissions(Get(n.sender, "emissions"));
+    c.aborted_receptions(Get(n.sender, "aborted_receptions"));
+    c.airtime_s(n.airtime_s);
+    c.received(ByOutcome(n.received));
+    c.overheard(n.overheard);
+    nodes.push_back(std::move(c));
+  }
+  m.nodes(std::move(nodes));
+  std::vector<msgs::MediumPairCounts> pairs;
+  pairs.reserve(r.pairs.size());
+  for (const MediumPairRecord& p : r.pairs) {
+    msgs::MediumPairCounts c;
+    c.src(WireId(p.src));
+    c.dst(WireId(p.dst));
+    c.listened(p.listened);
+    c.outcomes(ByOutcome(p.outcomes));
+    pairs.push_back(std::move(c));
+  }
+  m.pairs(std::move(pairs));
+  m.t(s.t);
+  return m;
+}
+
+MediumStatsSample FromMsg(const msgs::MediumStats& m) {
+  MediumStatsSample s;
+  MediumRecord& r = s.medium;
+  r.present = true;
+  r.profile = m.profile();
+  r.mac = m.mac();
+  r.mode = m.mode();
+  r.airtime_s = m.airtime_s();
+  r.cycle_s = m.cycle_s();
+  for (const msgs::MediumNodeCounts& c : m.nodes()) {
+    MediumNodeRecord n;
+    n.id = c.id();
+    const std::array<std::uint64_t, kSenderNames.size()> sender = {
+        c.offered(),  c.replaced(), c.mac_busy(),  c.no_fit(),
+        c.deferred(), c.waited(),   c.emissions(), c.aborted_receptions()};
+    for (std::size_t k = 0; k < sender.size(); ++k) n.sender[kSenderNames[k]] = sender[k];
+    n.airtime_s = c.airtime_s();
+    n.received = Named(m.outcome_names(), c.received());
+    n.overheard = c.overheard();
+    r.nodes.push_back(std::move(n));
+  }
+  for (const msgs::MediumPairCounts& c : m.pairs()) {
+    r.pairs.push_back(
+        MediumPairRecord{c.src(), c.dst(), c.listened(), Named(m.outcome_names(), c.outcomes())});
+  }
+  s.t = m.t();
+  return s;
 }
 
 RunControl FromMsg(const msgs::RunControl& m) {

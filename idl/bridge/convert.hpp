@@ -29,6 +29,11 @@ LinkStatsSample FromMsg(const msgs::LinkStats& m);
 msgs::LinkEvent ToMsg(const LinkEvent& e);
 LinkEvent FromMsg(const msgs::LinkEvent& m);
 
+/// The shared medium's counters (medium_stats); outcomes travel as arrays in the order of
+/// outcome_names, and are read back by name.
+msgs::MediumStats ToMsg(const MediumStatsSample& s);
+MediumStatsSample FromMsg(const msgs::MediumStats& m);
+
 msgs::RunControl ToMsg(const RunControl& r);
 RunControl FromMsg(const msgs::RunControl& m);
 

@@ -39,6 +39,8 @@ fdds::TypeSupport MakeType(TopicKind kind) {
       return fdds::TypeSupport(new msgs::RunControlPubSubType());
     case TopicKind::kLinkEvents:
       return fdds::TypeSupport(new msgs::LinkEventBatchPubSubType());
+    case TopicKind::kMediumStats:
+      return fdds::TypeSupport(new msgs::MediumStatsPubSubType());
   }
   throw MiddlewareError("unknown topic kind");
 }

@@ -25,6 +25,8 @@ Spec SpecOf(TopicKind kind) {
               kLinkCommandDepth, 1};
     case TopicKind::kLinkStats:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, kMaxLinkInstances};
+    case TopicKind::kMediumStats:
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, 1};
     case TopicKind::kRunControl:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, 1};
     case TopicKind::kLinkEvents:
@@ -72,7 +74,9 @@ fdds::DataReaderQos ReaderQos(TopicKind kind) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   const Spec s = SpecOf(kind);
   // Readers of the keep-last-1 topics keep a few more, so a burst between two takes is kept.
-  const int depth = s.depth == 1 && kind == TopicKind::kLinkStats ? 8 : s.depth;
+  const int depth =
+      s.depth == 1 && (kind == TopicKind::kLinkStats || kind == TopicKind::kMediumStats) ? 8
+                                                                                         : s.depth;
   Apply(s, depth, q);
   return q;
 }

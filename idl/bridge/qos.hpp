@@ -31,7 +31,8 @@ inline constexpr int kLinkEventsDepth = 256;
 ///  link_command: reliable, transient local, keep-last kLinkCommandDepth;
 ///  link_stats:   reliable, volatile, keep-last 1 per key (a report supersedes the previous);
 ///  run_control:  reliable, transient local, keep-last 1;
-///  link_events:  reliable, volatile, keep-last kLinkEventsDepth batches.
+///  link_events:  reliable, volatile, keep-last kLinkEventsDepth batches;
+///  medium_stats: reliable, volatile, keep-last 1 (one instance; a report supersedes the last).
 /// Data sharing is off everywhere: transport (shared memory or UDP) only, so that the
 /// history semantics above are the only ones in play and nothing else is left in /dev/shm.
 eprosima::fastdds::dds::DataWriterQos WriterQos(TopicKind kind);

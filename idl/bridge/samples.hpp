@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "common/run_record.hpp"
 #include "common/types.hpp"
 
 namespace auvsim {
@@ -66,6 +67,12 @@ struct LinkStatsSample {
   double delay_max = 0.0;
   std::string profile;  // name of the link profile active on the link
   double t = 0.0;       // sim time of this report (s)
+};
+
+/// The shared medium's counters at sim time t (topic `medium_stats`, only on a medium).
+struct MediumStatsSample {
+  MediumRecord medium;
+  double t = 0.0;
 };
 
 /// The fate of one sample on one directed link: the per-sample event log (topic

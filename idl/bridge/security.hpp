@@ -38,16 +38,20 @@ inline const std::vector<SecurityRole>& SecurityRoles() {
   static const std::vector<SecurityRole> roles = {
       {"agent", {"position_tx", "truth"}, {}, nullptr, kOwnPartition},
       {"link_emulator",
-       {"link_stats", "link_events"},
+       {"link_stats", "link_events", "medium_stats"},
        {"position_tx", "truth", "link_command", "run_control"},
        "dst_*",
        nullptr},
       {"formation_monitor",
        {},
-       {"truth", "link_stats", "link_command", "link_events", "run_control"},
+       {"truth", "link_stats", "link_command", "link_events", "run_control", "medium_stats"},
        nullptr,
        nullptr},
-      {"operator", {"link_command", "run_control"}, {"link_stats"}, nullptr, nullptr},
+      {"operator",
+       {"link_command", "run_control"},
+       {"link_stats", "medium_stats"},
+       nullptr,
+       nullptr},
       {"observer", {}, {"*"}, nullptr, "dst_*"},
   };
   return roles;

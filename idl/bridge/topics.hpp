@@ -12,7 +12,8 @@ enum class TopicKind {
   kLinkCommand,
   kLinkStats,
   kRunControl,
-  kLinkEvents
+  kLinkEvents,
+  kMediumStats
 };
 
 inline constexpr char kTopicPositionTx[] = "position_tx";
@@ -22,6 +23,7 @@ inline constexpr char kTopicLinkCommand[] = "link_command";
 inline constexpr char kTopicLinkStats[] = "link_stats";
 inline constexpr char kTopicRunControl[] = "run_control";
 inline constexpr char kTopicLinkEvents[] = "link_events";
+inline constexpr char kTopicMediumStats[] = "medium_stats";
 
 /// position_rx is routed by DDS partitions, one per destination: the emulator writes the
 /// deliveries to vehicle N through a publisher in partition "dst_N", and vehicle N reads
@@ -48,6 +50,8 @@ constexpr const char* TopicName(TopicKind kind) {
       return kTopicRunControl;
     case TopicKind::kLinkEvents:
       return kTopicLinkEvents;
+    case TopicKind::kMediumStats:
+      return kTopicMediumStats;
   }
   return "";
 }

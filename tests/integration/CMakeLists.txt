@@ -58,7 +58,7 @@ foreach(t run_launcher_test run_soak_test run_agents_test run_event_log_test
   endif()
 endforeach()
 if(TARGET dds_link_command_test)
-  add_dependencies(dds_link_command_test link_emulator)
+  add_dependencies(dds_link_command_test link_emulator auvsim)  # auvsim link set
 endif()
 
 # Another vendor on the wire: a Cyclone DDS subscriber whose types Cyclone's idlc generates from

@@ -4,6 +4,7 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "auvsim_msgs.h"
@@ -128,6 +129,66 @@ TEST_F(DdsBridge, LinkStatsCommandAndControlRoundTrip) {
   EXPECT_EQ(rk.reason, "done");
 }
 
+// medium_stats: the outcomes travel as arrays in the order of outcome_names and come back by
+// name; a name this build does not know is kept, not dropped.
+TEST_F(DdsBridge, MediumStatsRoundTrip) {
+  MediumStatsSample s;
+  s.t = 42.5;
+  MediumRecord& m = s.medium;
+  m.present = true;
+  m.profile = "medium_tdma_psk";
+  m.mac = "tdma";
+  m.mode = "physics";
+  m.airtime_s = 0.35;
+  m.cycle_s = 4.08;
+  m.nodes.push_back(MediumNodeRecord{2,
+                                     {{"offered", 9},
+                                      {"replaced", 8},
+                                      {"mac_busy", 7},
+                                      {"no_fit", 6},
+                                      {"deferred", 5},
+                                      {"waited", 4},
+                                      {"emissions", 3},
+                                      {"aborted_receptions", 2}},
+                                     1.05,
+                                     {{"delivered", 11},
+                                      {"noise", 1},
+                                      {"collision", 2},
+                                      {"half_duplex", 3},
+                                      {"out_of_range", 4},
+                                      {"not_detected", 5},
+                                      {"link_loss", 6}},
+                                     7});
+  m.pairs.push_back(MediumPairRecord{1, 2, true, {{"delivered", 4}, {"collision", 1}}});
+  m.pairs.push_back(MediumPairRecord{3, 2, false, {{"delivered", 7}}});
+  const MediumStatsSample r = dds::FromMsg(dds::ToMsg(s));
+  EXPECT_EQ(r.t, 42.5);
+  EXPECT_TRUE(r.medium.present);
+  EXPECT_EQ(r.medium.profile, m.profile);
+  EXPECT_EQ(r.medium.mac, m.mac);
+  EXPECT_EQ(r.medium.mode, m.mode);
+  EXPECT_EQ(r.medium.airtime_s, m.airtime_s);
+  EXPECT_EQ(r.medium.cycle_s, m.cycle_s);
+  ASSERT_EQ(r.medium.nodes.size(), 1U);
+  EXPECT_EQ(r.medium.nodes[0].id, 2);
+  EXPECT_EQ(r.medium.nodes[0].sender, m.nodes[0].sender);
+  EXPECT_EQ(r.medium.nodes[0].airtime_s, 1.05);
+  EXPECT_EQ(r.medium.nodes[0].received, m.nodes[0].received);
+  EXPECT_EQ(r.medium.nodes[0].overheard, 7U);
+  ASSERT_EQ(r.medium.pairs.size(), 2U);
+  EXPECT_EQ(r.medium.pairs[0].outcomes.at("delivered"), 4U);
+  EXPECT_EQ(r.medium.pairs[0].outcomes.at("collision"), 1U);
+  EXPECT_EQ(r.medium.pairs[0].outcomes.at("noise"), 0U);  // every outcome travels
+  EXPECT_TRUE(r.medium.pairs[0].listened);
+  EXPECT_FALSE(r.medium.pairs[1].listened);
+  EXPECT_EQ(r.medium.pairs[1].src, 3);
+  msgs::MediumStats future = dds::ToMsg(s);
+  std::vector<std::string> names = future.outcome_names();
+  names[1] = "jammed";  // a newer emulator's outcome
+  future.outcome_names(names);
+  EXPECT_EQ(dds::FromMsg(future).medium.pairs[0].outcomes.count("jammed"), 1U);
+}
+
 TEST_F(DdsBridge, QosOfEveryTopicIsAsSpecified) {
   using dds::TopicKind;
   // Position topics: reliable, keep-last >= 16, volatile.
@@ -163,6 +224,11 @@ TEST_F(DdsBridge, QosOfEveryTopicIsAsSpecified) {
   EXPECT_EQ(dds::WriterQos(TopicKind::kLinkStats).history().kind, fdds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(dds::ReaderQos(TopicKind::kLinkStats).reliability().kind,
             fdds::RELIABLE_RELIABILITY_QOS);
+  // medium_stats: reliable, one instance, keep-last (a report supersedes the previous).
+  EXPECT_EQ(dds::WriterQos(TopicKind::kMediumStats).reliability().kind,
+            fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(dds::WriterQos(TopicKind::kMediumStats).history().depth, 1);
+  EXPECT_EQ(dds::WriterQos(TopicKind::kMediumStats).resource_limits().max_instances, 1);
   // run_control: reliable, transient local.
   EXPECT_EQ(dds::WriterQos(TopicKind::kRunControl).durability().kind,
             fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
@@ -175,6 +241,7 @@ TEST_F(DdsBridge, TopicNamesAreTheDesignOnes) {
   EXPECT_STREQ(dds::TopicName(dds::TopicKind::kLinkCommand), "link_command");
   EXPECT_STREQ(dds::TopicName(dds::TopicKind::kLinkStats), "link_stats");
   EXPECT_STREQ(dds::TopicName(dds::TopicKind::kRunControl), "run_control");
+  EXPECT_STREQ(dds::TopicName(dds::TopicKind::kMediumStats), "medium_stats");
 }
 
 TEST_F(DdsBridge, ShmOnlyProfileHasShortLeaseAndNoBuiltinTransports) {

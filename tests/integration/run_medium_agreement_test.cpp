@@ -14,6 +14,10 @@
 // (agents/agent_node.cpp), and the emulator waits for it as long as that agent's writer is
 // alive. Slot starts that fall on a sample stamp (every 2.5 s here) are where an engine that
 // offered a sample before the events just ahead of it would carry a different sample.
+//
+// The counts (medium_stats -> recording -> summary.json "medium") add up on the distributed
+// run: per emission one fate at each of the 5 others, per vehicle the sums over the pairs into
+// it, deliveries = from the leader + overheard; and they are the event log's, fate by fate.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -24,8 +28,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "common/channel/medium.hpp"
+#include "common/channel_link.hpp"
 #include "common/config.hpp"
 #include "common/engine.hpp"
 #include "tests/integration/run_test_support.hpp"
@@ -47,6 +54,70 @@ struct Fate {
   double t_emit = 0.0;
 };
 using Key = std::tuple<int, int, std::uint32_t>;  // src, dst, seq carried
+
+std::vector<auvsim::LinkEvent> ReadLinkEventsAll(const fs::path& dir) {
+  return auvsim::ReadLinkEvents((dir / "recording.sqlite").string());
+}
+
+std::uint64_t CountOf(const std::map<std::string, std::uint64_t>& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? 0 : it->second;
+}
+
+/// The distributed run's medium counts: in summary.json as in the recording, adding up, and
+/// equal to the event log's fates (a delivered frame is logged once handed over: at most one
+/// per pair may be decided but not handed over when the emulator stops).
+void CheckCounts(const fs::path& dir, const std::vector<auvsim::LinkEvent>& log) {
+  const auvsim::MediumRecord rec =
+      auvsim::ReadRecording((dir / "recording.sqlite").string()).medium.medium;
+  ASSERT_TRUE(rec.present) << "no medium_stats recorded";
+  ASSERT_EQ(rec.nodes.size(), 6U);
+  const std::vector<std::string> problems = auvsim::MediumCountProblems(rec, 2);
+  for (const std::string& p : problems) ADD_FAILURE() << p;
+  const nlohmann::json summary =
+      nlohmann::json::parse(auvsim::test::Slurp((dir / "summary.json").string()));
+  const nlohmann::json& m = summary.at("medium");
+  ASSERT_EQ(m.at("nodes").size(), rec.nodes.size());
+  ASSERT_EQ(m.at("pairs").size(), rec.pairs.size());
+  std::map<std::pair<int, int>, std::map<std::string, std::uint64_t>> logged;
+  for (const auvsim::LinkEvent& e : log) {
+    ++logged[{e.src, e.dst}][e.reason.empty() ? "delivered" : e.reason];
+  }
+  std::map<std::string, std::uint64_t> total;
+  for (std::size_t i = 0; i < rec.pairs.size(); ++i) {
+    const auvsim::MediumPairRecord& p = rec.pairs[i];
+    SCOPED_TRACE(std::to_string(p.src) + "->" + std::to_string(p.dst));
+    EXPECT_EQ(m.at("pairs")[i].at("outcomes").get<decltype(p.outcomes)>(), p.outcomes);
+    std::map<std::string, std::uint64_t>& l = logged[{p.src, p.dst}];
+    for (const auto& [o, n] : p.outcomes) {
+      total[o] += n;
+      if (o == "delivered" && p.listened) {
+        EXPECT_LE(CountOf(l, "delivered"), n);
+        EXPECT_LE(n, CountOf(l, "delivered") + 1);
+      } else {
+        EXPECT_EQ(CountOf(l, o == "delivered" ? "overheard" : o), n) << o;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < rec.nodes.size(); ++i) {
+    const auvsim::MediumNodeRecord& n = rec.nodes[i];
+    EXPECT_EQ(m.at("nodes")[i].at("overheard").get<std::uint64_t>(), n.overheard);
+    std::printf(
+        "vehicle %d: emissions %llu, no_fit %llu, delivered %llu (overheard %llu), "
+        "link_loss %llu, collision %llu, half_duplex %llu\n",
+        n.id, static_cast<unsigned long long>(CountOf(n.sender, "emissions")),
+        static_cast<unsigned long long>(CountOf(n.sender, "no_fit")),
+        static_cast<unsigned long long>(CountOf(n.received, "delivered")),
+        static_cast<unsigned long long>(n.overheard),
+        static_cast<unsigned long long>(CountOf(n.received, "link_loss")),
+        static_cast<unsigned long long>(CountOf(n.received, "collision")),
+        static_cast<unsigned long long>(CountOf(n.received, "half_duplex")));
+  }
+  for (const auto& [o, n] : total) {
+    std::printf("summary.json medium, all pairs: %-12s %llu\n", o.c_str(),
+                static_cast<unsigned long long>(n));
+  }
+}
 
 TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   const fs::path dir = auvsim::test::FreshRunDir("medium_agreement_test");
@@ -117,6 +188,8 @@ TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   EXPECT_GT(by_reason[""], 40);
   EXPECT_GT(by_reason["link_loss"], 40);
   EXPECT_GT(by_reason["overheard"], 150);
+
+  CheckCounts(dir, ReadLinkEventsAll(dir));
 
   fs::remove_all(dir);
   fs::remove(out);

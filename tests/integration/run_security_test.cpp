@@ -32,7 +32,7 @@ using json = nlohmann::json;
 constexpr bridge::TopicKind kAllTopics[] = {
     bridge::TopicKind::kPositionTx,  bridge::TopicKind::kPositionRx, bridge::TopicKind::kTruth,
     bridge::TopicKind::kLinkCommand, bridge::TopicKind::kLinkStats,  bridge::TopicKind::kRunControl,
-    bridge::TopicKind::kLinkEvents};
+    bridge::TopicKind::kLinkEvents,  bridge::TopicKind::kMediumStats};
 
 /// Samples of every kind that arrived at `readers` (any type: counted through SampleInfo).
 long CountSamples(const std::vector<fdds::DataReader*>& readers) {

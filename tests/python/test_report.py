@@ -163,6 +163,27 @@ def make_in_process_run(directory, duration=60.0, rate=10.0):
         json.dump(summary, f, indent=2)
 
 
+def make_medium_run(directory):
+    """The in-process run on a shared medium: summary.json carries "medium" (nodes, pairs)."""
+    make_in_process_run(directory)
+    path = os.path.join(directory, "summary.json")
+    with open(path, encoding="utf-8") as f:
+        summary = json.load(f)
+    def node(vid, emissions, received, overheard):
+        return {"id": vid, "sender": {"emissions": emissions, "no_fit": 0, "airtime_s": 12.5},
+                "received": received, "overheard": overheard}
+    summary["medium"] = {
+        "profile": "medium_tdma_synth", "mac": "tdma", "mode": "physics", "airtime_s": 0.5,
+        "cycle_s": 2.5,
+        "nodes": [node(1, 25, {"delivered": 31, "collision": 19}, 31),
+                  node(2, 25, {"delivered": 44, "noise": 6}, 23),
+                  node(3, 25, {"delivered": 38, "half_duplex": 12}, 17)],
+        "pairs": [{"src": 1, "dst": 2, "listened": True, "outcomes": {"delivered": 21}},
+                  {"src": 2, "dst": 3, "listened": True, "outcomes": {"delivered": 21}}]}
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(summary, f, indent=2)
+
+
 def make_killed_recording(directory, t_killed=45.0, hz=10.0):
     """A recording as the formation monitor leaves it when SIGKILLed at t_killed: truth and
     link_stats up to then, meta complete = 0, no end_reason; plus scenario.yaml."""
@@ -320,6 +341,9 @@ class InProcessRunTest(ReportedRun, unittest.TestCase):
         self.assertIn("never", text)        # vehicle 3 never settles
         self.assertIn("AUV 2", text)        # worst pair
 
+    def test_no_medium_section(self):
+        self.assertNotIn("Shared medium", text_of(self.page))
+
     def test_link_table(self):
         text = text_of(self.page)
         self.assertIn("1→2", text)
@@ -374,6 +398,23 @@ def add_event_log(directory, t_end=45.0, rate=2.0):
     db.commit()
     db.close()
 
+
+
+class MediumRunTest(ReportedRun, unittest.TestCase):
+    make = staticmethod(make_medium_run)
+
+    def test_medium_table(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        text = text_of(self.page)
+        self.assertIn("Shared medium", text)
+        self.assertIn("medium_tdma_synth", text)
+        self.assertIn("MAC tdma", text)
+        self.assertIn("delivered noise collision half duplex out of range not detected link "
+                      "loss from leader overheard", text)
+        # vehicle, emissions, airtime, no fit, the 7 outcomes, from leader, overheard
+        self.assertIn("1 25 12.5 s 0 31 0 19 0 0 0 0 0 31 ", text)
+        self.assertIn("2 25 12.5 s 0 44 6 0 0 0 0 0 21 23 ", text)
+        self.assertIn("3 25 12.5 s 0 38 0 0 12 0 0 0 21 17 ", text)
 
 class EventLogTest(ReportedRun, unittest.TestCase):
     report = staticmethod(run_auvsim_report)

@@ -118,6 +118,23 @@ TEST(MediumProfileErrors, NegativeThreshold) {
   EXPECT_EQ(c.key_path, "mac.sense_threshold_db");
 }
 
+TEST(MediumProfileErrors, NoiseOffsetBeyondAHundredDb) {
+  const std::string head =
+      "name: t\nmodem:\n  bit_rate_bps: 80\n  packet_bytes: 32\nphysics:\n"
+      "  source_level_db: 185\n  frequency_khz: 25\n  bandwidth_khz: 4\n  modulation: bfsk\n"
+      "medium:\n  mode: physics\n  noise_offset_db: ";
+  for (const char* bad : {"100.5", "-1e3", ".nan", ".inf"}) {
+    const ProfileIssue i = OnlyIssue(head + bad + "\nmac:\n  type: aloha\n");
+    EXPECT_EQ(i.line, 12) << bad;
+    EXPECT_EQ(i.key_path, "medium.noise_offset_db") << bad;
+  }
+  EXPECT_NE(OnlyIssue(head + "101\nmac:\n  type: aloha\n").message.find("within [-100, 100] dB"),
+            std::string::npos);
+  EXPECT_EQ(
+      ParseLinkProfile(head + "-100\nmac:\n  type: aloha\n", "ok.yaml").medium.noise_offset_db,
+      -100.0);
+}
+
 TEST(MediumProfileErrors, SlotOwnerThatIsNoVehicle) {
   const LinkProfile p =
       ParseLinkProfile(kHead + "mac:\n  type: tdma\n  slots:\n" +

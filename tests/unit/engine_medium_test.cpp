@@ -5,12 +5,18 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/channel/link_profile.hpp"
+#include "common/channel_link.hpp"
 #include "common/config.hpp"
 #include "common/engine.hpp"
+#include "common/link_schedule.hpp"
 #include "common/metrics.hpp"
 #include "common/run_output.hpp"
 
@@ -153,6 +159,115 @@ TEST(EngineMedium, LiveBlackoutOnOneLinkMacSwitchAndRefusedChange) {
   EXPECT_EQ(rec.medium.mac, "csma");  // the later switch went through
   // After the refusal (35-40 s) TDMA kept running: every vehicle still sent once per cycle.
   for (const MediumNodeRecord& n : rec.medium.nodes) EXPECT_GE(n.sender.at("emissions"), 8U);
+}
+
+std::string Lines(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += x + "\n";
+  return s;
+}
+
+// The counts add up, on MACs that collide (ALOHA), back off (CSMA) and take turns (TDMA):
+// every emission gets one fate at each of the N - 1 other vehicles (all but a sender's last
+// frames, which may still be arriving when the run ends), a vehicle's arrivals by outcome are
+// the sums over the pairs into it, and its decoded frames are those from its leader plus the
+// overheard ones.
+TEST(EngineMedium, CountsAddUpPerEmissionPerNodeAndPair) {
+  for (const char* preset :
+       {"medium_aloha_evologics", "medium_csma_evologics", "medium_tdma_evologics"}) {
+    SCOPED_TRACE(preset);
+    EngineOptions eo;
+    eo.profile = Preset(preset);
+    Engine engine(Paper(60.0), eo);
+    ASSERT_NE(engine.medium(), nullptr);
+    engine.medium()->EnableRecords();
+    engine.Run();
+    const MediumRecord rec = engine.medium()->Record();
+    const std::size_t n = rec.nodes.size();
+    ASSERT_EQ(n, 6U);
+    EXPECT_EQ(MediumCountProblems(rec, 2), std::vector<std::string>{})
+        << Lines(MediumCountProblems(rec, 2));
+    std::map<std::pair<int, std::uint64_t>, std::set<int>> receivers;  // (src, emission)
+    std::map<std::string, std::uint64_t> by_outcome;
+    for (const channel::ArrivalRecord& r : engine.medium()->TakeRecords()) {
+      const std::pair<int, std::uint64_t> key(r.src, r.emission);
+      EXPECT_TRUE(receivers[key].insert(r.dst).second) << "fated twice";
+      EXPECT_NE(r.src, r.dst);
+      ++by_outcome[std::string(channel::OutcomeName(r.outcome))];
+    }
+    for (const MediumNodeRecord& node : rec.nodes) {
+      const std::uint64_t emissions = node.sender.at("emissions");
+      ASSERT_GT(emissions, 5U);
+      for (std::uint64_t e = 1; e + 2 <= emissions; ++e) {
+        const std::pair<int, std::uint64_t> key(node.id, e);
+        EXPECT_EQ(receivers[key].size(), n - 1) << "vehicle " << node.id << " #" << e;
+      }
+      for (const auto& [o, count] : node.received) by_outcome[o + " (nodes)"] += count;
+    }
+    // The records, the pairs and the nodes count the same fates.
+    for (const auto& [o, count] : by_outcome) {
+      if (o.find(" (nodes)") != std::string::npos) continue;
+      EXPECT_EQ(by_outcome[o + " (nodes)"], count) << o;
+    }
+    if (std::string(preset) == "medium_aloha_evologics") {
+      EXPECT_GT(by_outcome["collision"], 0U);
+    }
+  }
+}
+
+TEST(EngineMedium, CountProblemsNameWhatDoesNotAddUp) {
+  EngineOptions eo;
+  eo.profile = Preset("medium_tdma_evologics");
+  Engine engine(Paper(30.0), eo);
+  engine.Run();
+  const MediumRecord good = engine.medium()->Record();
+  ASSERT_TRUE(MediumCountProblems(good, 2).empty()) << Lines(MediumCountProblems(good, 2));
+  const auto only = [](const MediumRecord& r) {
+    const std::vector<std::string> p = MediumCountProblems(r, 2);
+    if (p.size() == 1) return p[0];
+    std::string all = std::to_string(p.size());
+    all += " problems: ";
+    all += Lines(p);
+    return all;
+  };
+  MediumRecord r = good;
+  ++r.nodes[2].overheard;  // vehicle 3
+  EXPECT_NE(only(r).find("vehicle 3: overheard"), std::string::npos) << only(r);
+  r = good;
+  r.nodes[1].received["noise"] += 1;  // vehicle 2
+  EXPECT_NE(only(r).find("vehicle 2: received noise 1, but the pairs into it sum to 0"),
+            std::string::npos)
+      << only(r);
+  r = good;
+  r.nodes[0].sender["emissions"] += 3;  // 3 frames no receiver heard
+  EXPECT_NE(only(r).find("vehicle 1: "), std::string::npos) << only(r);
+  EXPECT_NE(only(r).find("fates at the receivers"), std::string::npos) << only(r);
+}
+
+// A live noise change (`auvsim link set --noise-offset-db`) changes the noise, not the MAC:
+// TDMA goes on sending every cycle; 100 dB more noise loses every frame as out of range.
+TEST(EngineMedium, LiveNoiseOffsetChangesOnlyTheNoise) {
+  Scenario sc = Paper(60.0);
+  const channel::LinkProfile tdma = Preset("medium_tdma_evologics");
+  const channel::LinkProfile noisy = WithNoiseOffset(tdma, "100", "--noise-offset-db");
+  EXPECT_EQ(noisy.name, "medium_tdma_evologics_noise100dB");
+  // At 32.3 s: vehicle k's slot starts at 5 m + (k - 1) x 0.833 s, its 0.5 s frame heard
+  // over metres; vehicles 1-3 have sent 7 frames by then, the others 6 (39 of 72 frames).
+  sc.link_schedule.push_back(Entry(32.3, std::nullopt, "all", noisy));
+  const RunRecord rec = RunWith(sc, tdma);
+  EXPECT_EQ(rec.medium.profile, "medium_tdma_evologics_noise100dB");
+  std::uint64_t delivered = 0, out_of_range = 0, others = 0;
+  for (const MediumNodeRecord& n : rec.medium.nodes) {
+    EXPECT_EQ(n.sender.at("emissions"), 12U) << n.id;  // 60 s / 5 s cycle, unbroken
+    delivered += n.received.at("delivered");
+    out_of_range += n.received.at("out_of_range");
+    for (const auto& [o, count] : n.received) {
+      if (o != "delivered" && o != "out_of_range") others += count;
+    }
+  }
+  EXPECT_EQ(delivered, 5U * 39U);  // each frame before, at the 5 others
+  EXPECT_EQ(out_of_range, 5U * (72U - 39U));
+  EXPECT_EQ(others, 0U);
 }
 
 TEST(EngineMedium, SlotOwnerThatIsNoVehicleIsRefusedBeforeTheRun) {

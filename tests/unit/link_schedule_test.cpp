@@ -164,6 +164,53 @@ TEST(LinkProfileArgument, InlineNameAndErrors) {
   EXPECT_THROW(ParseProfileArgument("latency_ms: -3", dirs, "arg"), channel::ProfileError);
 }
 
+// `auvsim link set --noise-offset-db X`: the medium profile with medium.noise_offset_db = X;
+// anything but a finite number of dB within +-100, or a profile without a physics medium, is
+// refused with the option's name (and nothing is sent).
+TEST(LinkNoiseOffset, SetsTheOffsetOrRefuses) {
+  const channel::LinkProfile tdma =
+      channel::LoadLinkProfile(Src("deploy/profiles/medium_tdma_psk.yaml"));
+  const channel::LinkProfile p = WithNoiseOffset(tdma, "12.5", "--noise-offset-db");
+  EXPECT_EQ(p.medium.noise_offset_db, 12.5);
+  EXPECT_EQ(p.name, "medium_tdma_psk_noise12.5dB");
+  channel::LinkProfile same = p;  // nothing else changed
+  same.name = tdma.name;
+  same.medium.noise_offset_db = tdma.medium.noise_offset_db;
+  EXPECT_EQ(same, tdma);
+  // Applied again to its own result: renamed, not suffixed twice; it reads back as sent.
+  const channel::LinkProfile q = WithNoiseOffset(p, "-3", "--noise-offset-db");
+  EXPECT_EQ(q.name, "medium_tdma_psk_noise-3dB");
+  EXPECT_EQ(channel::ParseLinkProfile(channel::LinkProfileToYaml(q), "sent"), q);
+  EXPECT_EQ(WithNoiseOffset(tdma, "100", "o").medium.noise_offset_db, 100.0);
+  EXPECT_EQ(WithNoiseOffset(tdma, "-100", "o").medium.noise_offset_db, -100.0);
+  for (const char* bad :
+       {"nan", "NaN", "inf", "-inf", "100.01", "-250", "1e400", "", "abc", "12dB", "3 ", "0x"}) {
+    try {
+      WithNoiseOffset(tdma, bad, "--noise-offset-db");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const channel::ProfileError& e) {
+      ASSERT_EQ(e.issues().size(), 1U);
+      EXPECT_EQ(e.issues()[0].key_path, "--noise-offset-db") << bad;
+      EXPECT_NE(e.issues()[0].message.find("within [-100, 100]"), std::string::npos)
+          << e.issues()[0].message;
+    }
+  }
+  const auto refused = [](const channel::LinkProfile& base) {
+    try {
+      WithNoiseOffset(base, "10", "--noise-offset-db");
+    } catch (const channel::ProfileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refused(channel::LoadLinkProfile(Src("deploy/profiles/nominal.yaml")))
+                .find("no shared medium in physics mode (no medium block)"),
+            std::string::npos);
+  channel::LinkProfile protocol = tdma;
+  protocol.medium.mode = channel::MediumMode::kProtocol;
+  EXPECT_NE(refused(protocol).find("protocol mode has no noise"), std::string::npos);
+}
+
 // The engine runs a scenario's link_schedule: samples on the blacked-out link are dropped only
 // during the window, the change and the revert are recorded as events.
 TEST(EngineLinkSchedule, BlackoutWindowDropsAndRecordsEvents) {

@@ -100,6 +100,39 @@ def link_rows(run):
     return rows
 
 
+MEDIUM_OUTCOMES = ("delivered", "noise", "collision", "half_duplex", "out_of_range",
+                   "not_detected", "link_loss")
+
+
+def medium_section(run):
+    """The shared medium's counters per vehicle (summary.json "medium"), or None: as sender
+    (emissions, airtime, frames that did not fit their slot) and at each receiver, every
+    arrival by outcome, the deliveries from its leader and the frames it overheard (decoded from
+    a vehicle it does not follow, discarded)."""
+    m = run.summary.get("medium")
+    if not isinstance(m, dict):
+        return None
+    from_leader = {}
+    for p in _list(m.get("pairs")):
+        if isinstance(p, dict) and p.get("listened"):
+            n = number(_dict(p.get("outcomes")).get("delivered"), 0.0)
+            from_leader[p.get("dst")] = from_leader.get(p.get("dst"), 0.0) + n
+    rows = []
+    for n in _list(m.get("nodes")):
+        if not isinstance(n, dict):
+            continue
+        sender, received = _dict(n.get("sender")), _dict(n.get("received"))
+        rows.append({"id": n.get("id"), "emissions": number(sender.get("emissions")),
+                     "airtime": number(sender.get("airtime_s")),
+                     "no_fit": number(sender.get("no_fit"), 0.0),
+                     "outcomes": [number(received.get(o), 0.0) for o in MEDIUM_OUTCOMES],
+                     "from_leader": from_leader.get(n.get("id"), 0.0),
+                     "overheard": number(n.get("overheard"), 0.0)})
+    return {"profile": m.get("profile", "—"), "mac": m.get("mac", "—"),
+            "mode": m.get("mode", "—"), "airtime": number(m.get("airtime_s")),
+            "cycle": number(m.get("cycle_s")), "outcomes": MEDIUM_OUTCOMES, "rows": rows}
+
+
 def event_rows(run):
     """One row per event kind: count, first and last time, the first one's description."""
     kinds = {}
@@ -221,6 +254,7 @@ def render(run, warn):
         "numbers": sorted(_dict(s.get("numbers")).items()),
         "vehicles": vehicle_rows(run), "formation": _dict(s.get("formation")),
         "computed": bool(s.get("rebuilt_from")), "links": link_rows(run),
+        "medium": medium_section(run),
         "processes": [p for p in _list(s.get("processes")) if isinstance(p, dict)],
         "show_processes": bool(s.get("processes")) or s.get("mode") == "distributed",
         "phases": run.phases(), "events": event_rows(run),

@@ -219,6 +219,7 @@ class Session {
       tracker_.Add(v);
     }
     for (const auto& l : links_) RecordLinkStats(l);
+    if (const auto medium = node_.TakeMedium()) rec_.SetMedium(*medium);
   }
 
   /// One truth_gap event per vehicle whose recording misses samples, at its first gap.

@@ -42,8 +42,10 @@ class MonitorNode::Listener final : public fdds::DataReaderListener {
       while (dds::TakeNext(reader, m)) {
         LinkCommand c = dds::FromMsg(m);
         if (const auto problem = dds::CheckLinkCommand(c)) {
-          node_.rejections_.Count("link_command/" + problem->kind,
-                                  "#" + std::to_string(c.cmd_seq) + ": " + problem->message);
+          std::string what = std::to_string(c.cmd_seq);  // GCC 12: no "#" + string (-Wrestrict)
+          what.insert(0, 1, '#');
+          what += ": " + problem->message;
+          node_.rejections_.Count("link_command/" + problem->kind, what);
         } else if (node_.Room(node_.commands_.size(), "link_command")) {
           node_.commands_.push_back(std::move(c));
         }
@@ -58,6 +60,14 @@ class MonitorNode::Listener final : public fdds::DataReaderListener {
         node_.last_batch_ = std::max(node_.last_batch_, m.batch_seq());
         if (!node_.Room(node_.events_.size(), "link_events")) continue;
         for (const auto& e : m.events()) node_.events_.push_back(dds::FromMsg(e));
+      }
+    } else if (reader == node_.medium_reader_) {
+      msgs::MediumStats m;
+      std::lock_guard lock(node_.mutex_);
+      while (dds::TakeNext(reader, m)) {
+        MediumStatsSample s = dds::FromMsg(m);
+        if (!node_.AcceptMedium(s)) continue;
+        if (!node_.medium_ || s.t >= node_.medium_->t) node_.medium_ = std::move(s);
       }
     } else if (reader == node_.control_reader_) {
       msgs::RunControl m;
@@ -87,6 +97,7 @@ MonitorNode::MonitorNode(const dds::ParticipantOptions& options,
   control_reader_ = participant_->CreateReader(dds::TopicKind::kRunControl, listener_.get());
   command_reader_ = participant_->CreateReader(dds::TopicKind::kLinkCommand, listener_.get());
   events_reader_ = participant_->CreateReader(dds::TopicKind::kLinkEvents, listener_.get());
+  medium_reader_ = participant_->CreateReader(dds::TopicKind::kMediumStats, listener_.get());
 }
 
 bool MonitorNode::AcceptTruth(const VehicleTruth& v) {
@@ -139,6 +150,40 @@ bool MonitorNode::AcceptStats(const LinkStatsSample& s) {
   }
   ++n;
   return true;
+}
+
+bool MonitorNode::AcceptMedium(const MediumStatsSample& s) {
+  const auto reject = [&](const char* why) {
+    rejections_.Count(std::string("medium_stats/") + why, "t " + std::to_string(s.t));
+    return false;
+  };
+  const MediumRecord& r = s.medium;
+  if (!std::isfinite(s.t) || !std::isfinite(r.airtime_s) || !std::isfinite(r.cycle_s)) {
+    return reject("non_finite");
+  }
+  if (checks_.clock != nullptr && s.t > checks_.clock->Now() + checks_.max_future_s) {
+    return reject("future");
+  }
+  for (const std::string* text : {&r.profile, &r.mac, &r.mode}) {
+    if (text->size() > 256) return reject("field_too_long");
+    if (!dds::IsText(*text)) return reject("not_text");
+  }
+  const auto known = [&](int id) { return checks_.ids.empty() || checks_.ids.count(id) > 0; };
+  for (const MediumNodeRecord& n : r.nodes) {
+    if (!known(n.id)) return reject("wrong_source");
+    if (!std::isfinite(n.airtime_s)) return reject("non_finite");
+  }
+  for (const MediumPairRecord& p : r.pairs) {
+    if (!known(p.src) || !known(p.dst) || p.src == p.dst) return reject("unknown_link");
+  }
+  return true;
+}
+
+std::optional<MediumStatsSample> MonitorNode::TakeMedium() {
+  std::lock_guard lock(mutex_);
+  std::optional<MediumStatsSample> out = std::move(medium_);
+  medium_.reset();
+  return out;
 }
 
 bool MonitorNode::Room(std::size_t buffered, const char* topic) {

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -46,6 +47,8 @@ class MonitorNode {
   /// The per-sample link events received since the previous call (the emulator's
   /// --event-log), and how many batches of them were lost on the way (gaps in batch_seq).
   void DrainEvents(std::vector<LinkEvent>& events, std::uint64_t& lost_batches);
+  /// The newest medium_stats received since the previous call (shared medium only), if any.
+  std::optional<MediumStatsSample> TakeMedium();
   /// A run_control stop request arrived.
   [[nodiscard]] bool stop_requested() const { return stop_requested_.load(); }
   /// What was turned away from the wire, per "topic/reason".
@@ -56,6 +59,7 @@ class MonitorNode {
   /// Checks under mutex_; true if `v` may be recorded (else counted).
   bool AcceptTruth(const VehicleTruth& v);
   bool AcceptStats(const LinkStatsSample& s);
+  bool AcceptMedium(const MediumStatsSample& s);
   /// Room for one more of a kind buffered until the next drain (else counted as overflow).
   bool Room(std::size_t buffered, const char* topic);
 
@@ -69,6 +73,7 @@ class MonitorNode {
   std::vector<LinkStatsSample> links_;
   std::vector<LinkCommand> commands_;
   std::vector<LinkEvent> events_;
+  std::optional<MediumStatsSample> medium_;
   std::uint64_t last_batch_ = 0;
   std::uint64_t lost_batches_ = 0;
   std::atomic<bool> stop_requested_{false};
@@ -79,6 +84,7 @@ class MonitorNode {
   eprosima::fastdds::dds::DataReader* control_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* command_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* events_reader_ = nullptr;
+  eprosima::fastdds::dds::DataReader* medium_reader_ = nullptr;
 };
 
 }  // namespace auvsim

@@ -32,6 +32,7 @@ CREATE TABLE link_events(
   fate TEXT NOT NULL, reason TEXT, t_rx REAL, t_out REAL);
 CREATE TABLE events(t REAL, kind TEXT NOT NULL, text TEXT, link TEXT, from_profile TEXT,
   to_profile TEXT, t_end REAL, issuer TEXT);
+CREATE TABLE medium(id INTEGER PRIMARY KEY, t REAL, record TEXT);
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
 )sql";
 
@@ -54,6 +55,46 @@ std::uint64_t U64(sqlite3_stmt* s, int col) {
 std::string Text(sqlite3_stmt* s, int col) {
   const unsigned char* p = sqlite3_column_text(s, col);
   return p != nullptr ? std::string(reinterpret_cast<const char*>(p)) : std::string();
+}
+
+nlohmann::json MediumJson(const MediumRecord& r) {
+  nlohmann::json nodes = nlohmann::json::array(), pairs = nlohmann::json::array();
+  for (const MediumNodeRecord& n : r.nodes) {
+    nodes.push_back({{"id", n.id},
+                     {"sender", n.sender},
+                     {"airtime_s", n.airtime_s},
+                     {"received", n.received},
+                     {"overheard", n.overheard}});
+  }
+  for (const MediumPairRecord& p : r.pairs) {
+    pairs.push_back(
+        {{"src", p.src}, {"dst", p.dst}, {"listened", p.listened}, {"outcomes", p.outcomes}});
+  }
+  return {{"profile", r.profile}, {"mac", r.mac},   {"mode", r.mode}, {"airtime_s", r.airtime_s},
+          {"cycle_s", r.cycle_s}, {"nodes", nodes}, {"pairs", pairs}};
+}
+
+/// The record written by MediumJson; throws nlohmann::json::exception if it is not one.
+MediumRecord MediumFromJson(const nlohmann::json& j) {
+  MediumRecord r;
+  r.present = true;
+  r.profile = j.at("profile").get<std::string>();
+  r.mac = j.at("mac").get<std::string>();
+  r.mode = j.at("mode").get<std::string>();
+  r.airtime_s = j.at("airtime_s").get<double>();
+  r.cycle_s = j.at("cycle_s").get<double>();
+  using Counts = std::map<std::string, std::uint64_t>;
+  for (const auto& n : j.at("nodes")) {
+    r.nodes.push_back(MediumNodeRecord{
+        n.at("id").get<int>(), n.at("sender").get<Counts>(), n.at("airtime_s").get<double>(),
+        n.at("received").get<Counts>(), n.at("overheard").get<std::uint64_t>()});
+  }
+  for (const auto& p : j.at("pairs")) {
+    r.pairs.push_back(MediumPairRecord{p.at("src").get<int>(), p.at("dst").get<int>(),
+                                       p.at("listened").get<bool>(),
+                                       p.at("outcomes").get<Counts>()});
+  }
+  return r;
 }
 
 }  // namespace
@@ -86,6 +127,7 @@ RecordingWriter::RecordingWriter(const std::string& path) : path_(path) {
     event_ = Prepare(db_, "INSERT INTO events VALUES(?,?,?,?,?,?,?,?)");
     link_event_ = Prepare(db_, "INSERT INTO link_events VALUES(?,?,?,?,?,?,?,?,?)");
     meta_ = Prepare(db_, "INSERT OR REPLACE INTO meta VALUES(?,?)");
+    medium_ = Prepare(db_, "INSERT OR REPLACE INTO medium VALUES(1,?,?)");
     Exec("BEGIN");
   } catch (...) {
     Close();
@@ -191,6 +233,14 @@ void RecordingWriter::Insert(const LinkEvent& e) {
   Step(link_event_);
 }
 
+void RecordingWriter::SetMedium(const MediumStatsSample& s) {
+  if (db_ == nullptr) return;
+  const std::string text = MediumJson(s.medium).dump();
+  sqlite3_bind_double(medium_, 1, s.t);
+  sqlite3_bind_text(medium_, 2, text.c_str(), -1, SQLITE_TRANSIENT);
+  Step(medium_);
+}
+
 void RecordingWriter::Event(double t, const std::string& kind, const std::string& text) {
   Event(RunEvent(t, kind, text));
 }
@@ -230,8 +280,8 @@ void RecordingWriter::Commit() {
 void RecordingWriter::Close() {
   if (db_ == nullptr) return;
   if (sqlite3_get_autocommit(db_) == 0) sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
-  for (sqlite3_stmt* s : {truth_, link_, event_, link_event_, meta_}) sqlite3_finalize(s);
-  truth_ = link_ = event_ = link_event_ = meta_ = nullptr;
+  for (sqlite3_stmt* s : {truth_, link_, event_, link_event_, meta_, medium_}) sqlite3_finalize(s);
+  truth_ = link_ = event_ = link_event_ = meta_ = medium_ = nullptr;
   sqlite3_close(db_);
   db_ = nullptr;
 }
@@ -347,6 +397,19 @@ Recording ReadRecording(const std::string& path) {
     l.profile = Text(s, c++);
     rec.link_stats.push_back(std::move(l));
   });
+  bool has_medium = false;  // recordings made before medium_stats have no such table
+  each("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'medium'",
+       [&](sqlite3_stmt* /*row*/) { has_medium = true; });
+  if (has_medium) {
+    each("SELECT t, record FROM medium", [&](sqlite3_stmt* s) {
+      try {
+        rec.medium.medium = MediumFromJson(nlohmann::json::parse(Text(s, 1)));
+        rec.medium.t = sqlite3_column_double(s, 0);
+      } catch (const nlohmann::json::exception& e) {
+        throw RecordingError(path + ": table medium: " + e.what());
+      }
+    });
+  }
   each(
       "SELECT t, kind, text, link, from_profile, to_profile, t_end, issuer FROM events "
       "ORDER BY t",
@@ -443,6 +506,7 @@ RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double rec
     lr.delay_max_s = l->delay_max;
     out.links.push_back(std::move(lr));
   }
+  out.medium = rec.medium.medium;
   out.events = rec.events;
   std::uint64_t overruns = 0;
   for (const auto& [id, samples] : by_id) overruns += samples.back()->overruns;

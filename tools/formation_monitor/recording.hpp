@@ -15,6 +15,8 @@
 //                          -- RunEvent (common/run_record.hpp): link_profile (a link's
 //                          -- reported profile changed, at the report that first shows it),
 //                          -- link_command (each seen), and kinds described by text alone
+//   medium(id PRIMARY KEY, t, record)  -- a shared medium's counters (medium_stats): one row,
+//                          -- the newest; record = JSON of MediumRecord (nodes, pairs)
 //   meta(key PRIMARY KEY, value)  -- scenario, epoch, time_scale, domain, started_unix,
 //                                 -- complete (0/1: closed cleanly), end_reason, t_end, ...
 // Durability: WAL journal, synchronous=NORMAL, one transaction committed at least every
@@ -47,6 +49,7 @@ struct Recording {
   std::vector<VehicleTruth> truth;          // ordered by (t, id)
   std::vector<LinkStatsSample> link_stats;  // ordered by (t, src, dst)
   std::vector<RunEvent> events;             // ordered by t
+  MediumStatsSample medium;                 // present: the run had a shared medium
   [[nodiscard]] bool complete() const;      // meta complete == "1"
 };
 
@@ -64,6 +67,8 @@ class RecordingWriter {
   void Insert(const VehicleTruth& v);
   void Insert(const LinkStatsSample& s);
   void Insert(const LinkEvent& e);
+  /// Replaces the medium's counters with these (the newest report).
+  void SetMedium(const MediumStatsSample& s);
   void Event(const RunEvent& e);
   /// An event described by its text alone (monitor_start, truth_gap, ...).
   void Event(double t, const std::string& kind, const std::string& text);
@@ -86,6 +91,7 @@ class RecordingWriter {
   sqlite3_stmt* event_ = nullptr;
   sqlite3_stmt* link_event_ = nullptr;
   sqlite3_stmt* meta_ = nullptr;
+  sqlite3_stmt* medium_ = nullptr;
   std::uint64_t failures_ = 0;
   std::uint64_t rows_ = 0;
 };
