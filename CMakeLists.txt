@@ -26,14 +26,22 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
 
+# The layers, each a folder and a target (tests/unit/architecture_test.cpp checks who may
+# include whom): common (the pure core) <- runtime (DDS-free process glue) and recording <-
+# idl (messages and the DDS bridge) <- the run processes agents, link_emulator, monitor; the
+# command line (tools) on top.
 add_subdirectory(common)
+add_subdirectory(runtime)
+add_subdirectory(recording)
 if(AUVSIM_BUILD_DDS)
   find_package(fastcdr REQUIRED)
   find_package(fastrtps REQUIRED)
   add_subdirectory(idl)
   add_subdirectory(agents)
   add_subdirectory(link_emulator)
+  add_subdirectory(monitor)
 endif()
 add_subdirectory(tools)
 

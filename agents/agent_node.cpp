@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
 
@@ -13,10 +14,9 @@
 #include "common/channel_link.hpp"
 #include "common/config.hpp"
 #include "idl/bridge/convert.hpp"
-#include "idl/bridge/process_cli.hpp"
-#include "idl/bridge/samples.hpp"
-#include "idl/bridge/security.hpp"
-#include "idl/bridge/startup.hpp"
+#include "runtime/samples.hpp"
+#include "runtime/security.hpp"
+#include "runtime/startup.hpp"
 
 namespace auvsim {
 
@@ -29,7 +29,7 @@ double WallNow() {
 /// as not: the link emulator reports it and the run stops).
 bool OnSharedMedium(const Scenario& sc) {
   try {
-    return LoadScenarioProfile(sc, SharedProfilesDir()).medium.present;
+    return LoadScenarioProfile(sc).medium.present;
   } catch (const std::exception&) {
     return false;
   }
@@ -65,6 +65,7 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   po.domain = options.domain;
   po.name = "auv_agent[" + std::to_string(options.id) + "]";
   po.transport = options.transport;
+  po.profile = options.participant_profile;
   po.discovery_server = options.discovery_server;
   po.security_dir = options.security_dir;
   po.security_identity = dds::AgentIdentity(options.id);
@@ -255,27 +256,28 @@ int AgentNode::Run() {
 
 void AgentNode::WriteStats() const {
   if (options_.stats_out.empty()) return;
-  std::ofstream f(options_.stats_out);
-  f << "{\"id\": " << options_.id << ", \"ticks\": " << counters_.ticks
-    << ", \"overruns\": " << counters_.overruns << ", \"worst_tick_s\": " << counters_.worst_tick_s
-    << ", \"wake_late_p50_s\": " << wake_late_.Quantile(0.5)
-    << ", \"wake_late_p99_s\": " << wake_late_.Quantile(0.99)
-    << ", \"wake_late_max_s\": " << wake_late_.max()
-    << ", \"tick_p50_s\": " << tick_duration_.Quantile(0.5)
-    << ", \"tick_p99_s\": " << tick_duration_.Quantile(0.99)
-    << ", \"accepted\": " << input_.counters().accepted
-    << ", \"stale\": " << input_.counters().stale
-    << ", \"rejected\": " << input_.counters().rejected << ", \"rejected_by\": {";
-  const char* sep = "";
+  const LeaderInputCounters& c = input_.counters();
+  nlohmann::json j = {{"id", options_.id},
+                      {"ticks", counters_.ticks},
+                      {"overruns", counters_.overruns},
+                      {"worst_tick_s", counters_.worst_tick_s},
+                      {"wake_late_p50_s", wake_late_.Quantile(0.5)},
+                      {"wake_late_p99_s", wake_late_.Quantile(0.99)},
+                      {"wake_late_max_s", wake_late_.max()},
+                      {"tick_p50_s", tick_duration_.Quantile(0.5)},
+                      {"tick_p99_s", tick_duration_.Quantile(0.99)},
+                      {"accepted", c.accepted},
+                      {"stale", c.stale},
+                      {"rejected", c.rejected},
+                      {"rejected_by", nlohmann::json::object()}};
   for (int r = 0; r < kRejectReasons; ++r) {
-    const std::uint64_t n = input_.counters().rejected_by[static_cast<std::size_t>(r)];
-    if (n == 0) continue;
-    f << sep << "\"position_rx/" << RejectReasonName(static_cast<RejectReason>(r)) << "\": " << n;
-    sep = ", ";
+    const std::uint64_t n = c.rejected_by[static_cast<std::size_t>(r)];
+    if (n > 0)
+      j["rejected_by"]
+       [std::string("position_rx/") + RejectReasonName(static_cast<RejectReason>(r))] = n;
   }
-  f << "}";
-  if (diverged_at_) f << ", \"diverged_at\": " << *diverged_at_;
-  f << "}\n";
+  if (diverged_at_) j["diverged_at"] = *diverged_at_;
+  std::ofstream(options_.stats_out) << j.dump() << '\n';
 }
 
 }  // namespace auvsim

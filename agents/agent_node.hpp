@@ -10,12 +10,12 @@
 #include <optional>
 #include <string>
 
-#include "agents/tick_stats.hpp"
 #include "common/agent.hpp"
+#include "common/histogram.hpp"
 #include "common/leader_input.hpp"
 #include "common/scenario.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/sim_clock.hpp"
+#include "runtime/sim_clock.hpp"
 
 namespace auvsim {
 
@@ -27,10 +27,11 @@ struct AgentOptions {
   double time_scale = 1.0;
   double duration_s = -1.0;  // < 0: the scenario's duration
   dds::Transport transport = dds::Transport::kSharedMemory;
-  std::string discovery_server;  // "IPv4:port" of the run's discovery server; empty: none
-  std::string stats_out;         // write loop statistics (JSON) here at exit, if set
-  std::string ready_file;        // touch this file once every writer and reader has matched
-  std::string epoch_file;        // if set, wait for it and read the epoch from it (the launcher's)
+  std::string participant_profile;  // a participant profile in FASTRTPS_DEFAULT_PROFILES_FILE
+  std::string discovery_server;     // "IPv4:port" of the run's discovery server; empty: none
+  std::string stats_out;            // write loop statistics (JSON) here at exit, if set
+  std::string ready_file;           // touch this file once every writer and reader has matched
+  std::string epoch_file;  // if set, wait for it and read the epoch from it (the launcher's)
   double discovery_timeout_s = 30.0;
   std::string security_dir;  // the run's DDS-Security files (identity agent_<id>); empty: none
 };
@@ -75,8 +76,8 @@ class AgentNode {
   SimClock clock_;
   std::atomic<bool>& stop_;
   AgentCounters counters_;
-  LatencyHistogram wake_late_;      // wake-up lateness after each deadline (s, wall)
-  LatencyHistogram tick_duration_;  // compute time of each tick (s, wall)
+  TickHistogram wake_late_;      // wake-up lateness after each deadline (s, wall)
+  TickHistogram tick_duration_;  // compute time of each tick (s, wall)
   std::uint32_t seq_ = 0;
   double next_position_t_ = 0.0;
   double next_truth_t_ = 0.0;

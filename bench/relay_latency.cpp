@@ -29,8 +29,8 @@
 #include "auvsim_msgs.h"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/security.hpp"
-#include "idl/bridge/sim_clock.hpp"
+#include "runtime/security.hpp"
+#include "runtime/sim_clock.hpp"
 
 namespace fs = std::filesystem;
 namespace fdds = eprosima::fastdds::dds;

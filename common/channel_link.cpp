@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/channel/rng.hpp"
+#include "common/link_schedule.hpp"
 
 namespace auvsim {
 
@@ -214,30 +215,12 @@ LinkCounters ChannelLink::counters() const {
   return c;
 }
 
-channel::LinkProfile LoadScenarioProfile(const Scenario& sc, const std::string& extra_dir) {
+channel::LinkProfile LoadScenarioProfile(const Scenario& sc) {
   namespace fs = std::filesystem;
-  const std::string& name = sc.communication.link_profile;
-  if (name == "ideal") return channel::IdealProfile();
-  std::vector<fs::path> dirs;
-  if (const char* env = std::getenv("AUVSIM_PROFILES_DIR")) dirs.emplace_back(env);
-  if (!sc.source_file.empty())
-    dirs.push_back(fs::path(sc.source_file).parent_path() / ".." / "profiles");
-  if (!extra_dir.empty()) dirs.emplace_back(extra_dir);
-  const fs::path as_path(name);
-  std::error_code ec;
-  if (as_path.has_extension() || as_path.has_parent_path()) {
-    fs::path p = as_path;
-    if (p.is_relative() && !fs::exists(p, ec) && !sc.source_file.empty()) {
-      p = fs::path(sc.source_file).parent_path() / as_path;
-    }
-    return channel::LoadLinkProfile(p);
-  }
-  for (const fs::path& d : dirs) {
-    const fs::path p = channel::ResolveProfile(name, d);
-    if (fs::exists(p, ec)) return channel::LoadLinkProfile(p);
-  }
-  throw std::runtime_error(sc.source_file + ": communication.link_profile: no profile named '" +
-                           name + "' (looked in $AUVSIM_PROFILES_DIR and deploy/profiles/)");
+  const fs::path base_dir =
+      sc.source_file.empty() ? fs::path() : fs::path(sc.source_file).parent_path();
+  return LoadProfileRef(sc.communication.link_profile, ProfileSearchDirs(sc.source_file),
+                        base_dir);
 }
 
 }  // namespace auvsim

@@ -81,9 +81,9 @@ std::vector<std::string> MediumCountProblems(const MediumRecord& record, std::ui
 /// Converts the channel model's counters to the run record's (reason names as strings).
 LinkCounters ToLinkCounters(const channel::LinkCounters& c);
 
-/// Resolves a scenario's link_profile (a bare name such as "harsh", or a path) and loads it.
-/// Bare names are looked up in $AUVSIM_PROFILES_DIR, then <scenario dir>/../profiles, then
-/// `extra_dir`. Throws channel::ProfileError (bad file) or std::runtime_error (not found).
-channel::LinkProfile LoadScenarioProfile(const Scenario& sc, const std::string& extra_dir = "");
+/// Resolves a scenario's link_profile (a bare name such as "harsh", or a path) and loads it, by
+/// the one lookup rule of every profile reference (LoadProfileRef over ProfileSearchDirs,
+/// common/link_schedule.hpp). Throws channel::ProfileError (a bad file, or none found).
+channel::LinkProfile LoadScenarioProfile(const Scenario& sc);
 
 }  // namespace auvsim

@@ -53,6 +53,7 @@
 #include <utility>
 
 #include "common/channel/link_profile.hpp"
+#include "common/config_detail.hpp"
 #include "common/formation.hpp"
 #include "common/link_schedule.hpp"
 #include "common/yaml_reader.hpp"
@@ -60,214 +61,9 @@
 namespace auvsim {
 namespace {
 
+using namespace config_detail;  // NOLINT(google-build-using-namespace): internal names
+
 constexpr double kMaxStepMs = 15.0;  // RK4 with the Section IV gains diverges at 20 ms
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-
-using yaml::Check;
-using yaml::ColumnOf;
-using yaml::Ctx;
-using yaml::EditDistance;
-using yaml::EmitKeyList;
-using yaml::EmitKeyNum;
-using yaml::EmitList;
-using yaml::EmitNum;
-using yaml::EnumField;
-using yaml::Field;
-using yaml::Index;
-using yaml::Join;
-using yaml::kAllPositive;
-using yaml::KindOf;
-using yaml::kNonNegative;
-using yaml::kPositive;
-using yaml::LineOf;
-using yaml::LoadDocument;
-using yaml::MapView;
-using yaml::Num;
-using yaml::NumList;
-using yaml::ReadDouble;
-using yaml::ReadFile;
-using yaml::ReadInt;
-using yaml::ReadInteger;
-using yaml::ReadString;
-using yaml::ReadUint64;
-using yaml::ReadValue;
-using yaml::ReadVector;
-
-const Check<double> kNonPositive = [](const double& v) -> std::optional<std::string> {
-  if (v <= 0.0) return std::nullopt;
-  return "must be <= 0 in Prestero's sign convention (got " + Num(v) + ")";
-};
-
-// ---------------------------------------------------------------------------------------------
-// Formatting helpers.
-
-std::string Stem(const std::string& path) {
-  const std::string stem = std::filesystem::path(path).stem().string();
-  return stem.empty() ? path : stem;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Enum tables (shared by the reader and the dump).
-
-const std::vector<std::pair<std::string, NuDotDMode>> kNuDotDNames = {
-    {"exact", NuDotDMode::kExact},
-    {"backward_difference", NuDotDMode::kBackwardDifference},
-    {"zero", NuDotDMode::kZero}};
-const std::vector<std::pair<std::string, LeaderInputPolicy>> kLeaderInputNames = {
-    {"hold", LeaderInputPolicy::kHold}, {"predict", LeaderInputPolicy::kPredict}};
-const std::vector<std::pair<std::string, VirtualInit>> kVirtualInitNames = {
-    {"follower_position", VirtualInit::kFollowerPosition}, {"zero", VirtualInit::kZero}};
-const std::vector<std::pair<std::string, CommunicationSpec::Mode>> kModeNames = {
-    {"continuous", CommunicationSpec::Mode::kContinuous},
-    {"sampled", CommunicationSpec::Mode::kSampled}};
-
-template <class E>
-std::string NameOf(const std::vector<std::pair<std::string, E>>& table, E value) {
-  for (const auto& [name, v] : table) {
-    if (v == value) return name;
-  }
-  return "?";
-}
-
-// ---------------------------------------------------------------------------------------------
-// Vehicle.
-
-struct Coefficient {
-  const char* key;
-  double VehicleParams::*member;
-  bool diagonal;  // must be <= 0 (a positive M_A diagonal / dissipative drag)
-};
-
-const std::vector<Coefficient> kAddedMass = {
-    {"Xudot", &VehicleParams::Xudot, true},  {"Yvdot", &VehicleParams::Yvdot, true},
-    {"Yrdot", &VehicleParams::Yrdot, false}, {"Zwdot", &VehicleParams::Zwdot, true},
-    {"Zqdot", &VehicleParams::Zqdot, false}, {"Kpdot", &VehicleParams::Kpdot, true},
-    {"Mwdot", &VehicleParams::Mwdot, false}, {"Mqdot", &VehicleParams::Mqdot, true},
-    {"Nvdot", &VehicleParams::Nvdot, false}, {"Nrdot", &VehicleParams::Nrdot, true}};
-const std::vector<Coefficient> kDrag = {
-    {"Xuu", &VehicleParams::Xuu, true},  {"Yvv", &VehicleParams::Yvv, true},
-    {"Yrr", &VehicleParams::Yrr, false}, {"Zww", &VehicleParams::Zww, true},
-    {"Zqq", &VehicleParams::Zqq, false}, {"Kpp", &VehicleParams::Kpp, true},
-    {"Mww", &VehicleParams::Mww, false}, {"Mqq", &VehicleParams::Mqq, true},
-    {"Nvv", &VehicleParams::Nvv, false}, {"Nrr", &VehicleParams::Nrr, true}};
-const std::vector<Coefficient> kLift = {
-    {"Yuv", &VehicleParams::Yuv, false}, {"Yur", &VehicleParams::Yur, false},
-    {"Zuw", &VehicleParams::Zuw, false}, {"Zuq", &VehicleParams::Zuq, false},
-    {"Muw", &VehicleParams::Muw, false}, {"Muq", &VehicleParams::Muq, false},
-    {"Nuv", &VehicleParams::Nuv, false}, {"Nur", &VehicleParams::Nur, false}};
-
-std::vector<std::string> KeysOf(const std::vector<Coefficient>& table) {
-  std::vector<std::string> keys;
-  for (const auto& c : table) keys.emplace_back(c.key);
-  return keys;
-}
-
-void ReadCoefficients(MapView& parent, const char* group, const std::vector<Coefficient>& table,
-                      VehicleParams* p) {
-  const auto node = parent.Require(group);
-  if (!node) return;
-  MapView m(parent.ctx(), *node, parent.Path(group), KeysOf(table));
-  if (!m.valid()) return;
-  for (const auto& c : table) {
-    Field<double>(m, c.key, &(p->*c.member), true, c.diagonal ? kNonPositive : Check<double>{});
-  }
-  m.Finish();
-}
-
-// The vehicle file's optional `actuators:` block (actuators.hpp).
-const Check<double> kNonZero = [](const double& v) -> std::optional<std::string> {
-  if (v != 0.0) return std::nullopt;
-  return "must not be 0 (the fin would have no authority)";
-};
-
-void ReadPropeller(MapView& parent, PropellerParams* p) {
-  const auto node = parent.Require("propeller");
-  if (!node) return;
-  MapView m(parent.ctx(), *node, parent.Path("propeller"),
-            {"max_thrust_n", "min_thrust_n", "time_constant_s", "roll_torque_per_thrust_m",
-             "max_torque_nm"});
-  if (!m.valid()) return;
-  Field<double>(m, "max_thrust_n", &p->max_thrust_n, true, kPositive);
-  Field<double>(m, "min_thrust_n", &p->min_thrust_n, true,
-                [](const double& v) -> std::optional<std::string> {
-                  if (v <= 0.0) return std::nullopt;
-                  return "must be <= 0 (the reverse-thrust limit; 0: no reverse), got " + Num(v);
-                });
-  Field<double>(m, "time_constant_s", &p->time_constant_s, true, kNonNegative);
-  Field<double>(m, "roll_torque_per_thrust_m", &p->roll_torque_per_thrust_m, true);
-  Field<double>(m, "max_torque_nm", &p->max_torque_nm, true, kPositive);
-  m.Finish();
-}
-
-void ReadFins(MapView& parent, FinParams* f) {
-  const auto node = parent.Require("fins");
-  if (!node) return;
-  MapView m(parent.ctx(), *node, parent.Path("fins"),
-            {"deflection_limit_deg", "rate_limit_dps", "Yuudr", "Zuuds", "Muuds", "Nuudr"});
-  if (!m.valid()) return;
-  double limit_deg = 0.0;
-  if (Field<double>(m, "deflection_limit_deg", &limit_deg, true,
-                    [](const double& v) -> std::optional<std::string> {
-                      if (v > 0.0 && v < 90.0) return std::nullopt;
-                      return "must be > 0 and < 90 deg, got " + Num(v);
-                    })) {
-    f->deflection_limit = limit_deg * kDegToRad;
-  }
-  double rate_dps = 0.0;
-  if (Field<double>(m, "rate_limit_dps", &rate_dps, true, kPositive)) {
-    f->rate_limit = rate_dps * kDegToRad;
-  }
-  Field<double>(m, "Yuudr", &f->Yuudr, true);
-  Field<double>(m, "Zuuds", &f->Zuuds, true);
-  Field<double>(m, "Muuds", &f->Muuds, true, kNonZero);
-  Field<double>(m, "Nuudr", &f->Nuudr, true, kNonZero);
-  m.Finish();
-}
-
-void ReadActuatorParams(MapView& parent, ActuatorParams* a) {
-  const auto node = parent.Get("actuators");
-  if (!node) return;
-  MapView m(parent.ctx(), *node, parent.Path("actuators"), {"propeller", "fins", "axis_limits"});
-  if (!m.valid()) return;
-  a->present = true;
-  ReadPropeller(m, &a->propeller);
-  ReadFins(m, &a->fins);
-  if (const auto lim = m.Require("axis_limits")) {
-    MapView l(m.ctx(), *lim, m.Path("axis_limits"), {"tauX_n", "tauM_nm", "tauN_nm"});
-    if (l.valid()) {
-      Field<double>(l, "tauX_n", &a->axis_limits(0), true, kPositive);
-      Field<double>(l, "tauM_nm", &a->axis_limits(1), true, kPositive);
-      Field<double>(l, "tauN_nm", &a->axis_limits(2), true, kPositive);
-      l.Finish();
-    }
-  }
-  m.Finish();
-}
-
-void ReadVehicle(Ctx& ctx, const YAML::Node& node, const std::string& path,
-                 const std::string& default_name, VehicleParams* p) {
-  MapView m(ctx, node, path,
-            {"name", "weight_n", "buoyancy_n", "gravity_mps2", "r_g_m", "r_b_m", "inertia_kgm2",
-             "added_mass", "drag", "lift", "actuators"});
-  if (!m.valid()) return;
-  p->name = default_name;
-  Field<std::string>(m, "name", &p->name, false,
-                     [](const std::string& s) -> std::optional<std::string> {
-                       if (!s.empty()) return std::nullopt;
-                       return "must not be empty";
-                     });
-  Field<double>(m, "weight_n", &p->weight_n, true, kPositive);
-  Field<double>(m, "buoyancy_n", &p->buoyancy_n, true, kPositive);
-  Field<double>(m, "gravity_mps2", &p->gravity_mps2, false, kPositive);
-  Field<Vec3>(m, "r_g_m", &p->r_g_m, true);
-  Field<Vec3>(m, "r_b_m", &p->r_b_m, false);
-  Field<Vec3>(m, "inertia_kgm2", &p->inertia_kgm2, true, kAllPositive);
-  ReadCoefficients(m, "added_mass", kAddedMass, p);
-  ReadCoefficients(m, "drag", kDrag, p);
-  ReadCoefficients(m, "lift", kLift, p);
-  ReadActuatorParams(m, &p->actuators);
-  m.Finish();
-}
 
 // ---------------------------------------------------------------------------------------------
 // Scenario parts.
@@ -421,15 +217,6 @@ void ReadMetrics(MapView& parent, MetricsSpec* s) {
 // ---------------------------------------------------------------------------------------------
 // Beyond the paper: actuators, current, navigation (actuators.hpp, ocean_current.hpp,
 // navigation.hpp). All optional; absent = the paper's idealisation.
-
-const std::vector<std::pair<std::string, ActuatorSpec::Model>> kActuatorModelNames = {
-    {"ideal", ActuatorSpec::Model::kIdeal},
-    {"saturation", ActuatorSpec::Model::kSaturation},
-    {"propeller_fins", ActuatorSpec::Model::kPropellerFins},
-    {"off", ActuatorSpec::Model::kOff}};
-const std::vector<std::pair<std::string, NavigationSpec::Model>> kNavigationModelNames = {
-    {"truth", NavigationSpec::Model::kTruth},
-    {"dead_reckoning", NavigationSpec::Model::kDeadReckoning}};
 
 void ReadActuatorSpec(MapView& parent, const VehicleParams& vehicle, ActuatorSpec* a) {
   const auto node = parent.Get("actuators");
@@ -606,6 +393,113 @@ void CheckRate(const Ctx& ctx, const std::string& path, double rate_hz, double s
   }
 }
 
+/// The vehicle: a file (relative to the scenario) or an inline mapping, exactly one.
+void ReadVehicleSource(MapView& m, const std::string& base_dir, Scenario* s) {
+  Ctx& ctx = m.ctx();
+  const bool has_file = m.Has("vehicle_file");
+  const bool has_inline = m.Has("vehicle");
+  if (has_file && has_inline) {
+    m.Get("vehicle");
+    m.Get("vehicle_file");
+    ctx.AddAt("vehicle_file", "give either vehicle_file or an inline vehicle mapping, not both");
+    return;
+  }
+  if (!has_file && !has_inline) {
+    ctx.Add(m.mark(), "vehicle_file",
+            "missing required key 'vehicle_file' (or an inline 'vehicle' mapping)");
+    return;
+  }
+  if (has_inline) {
+    if (const auto node = m.Get("vehicle"))
+      ReadVehicle(ctx, *node, "vehicle", "inline", &s->vehicle);
+    return;
+  }
+  const auto node = m.Get("vehicle_file");
+  if (!node || !ReadString(ctx, *node, "vehicle_file", &s->vehicle_file)) return;
+  const std::filesystem::path resolved =
+      (std::filesystem::path(base_dir) / s->vehicle_file).lexically_normal();
+  const auto text = ReadFile(resolved.string());
+  if (s->vehicle_file.empty()) {
+    ctx.Add(node->Mark(), "vehicle_file", "must not be empty");
+  } else if (!text) {
+    ctx.Add(node->Mark(), "vehicle_file",
+            "cannot read vehicle file '" + s->vehicle_file + "' (looked for '" + resolved.string() +
+                "')");
+  } else {
+    Ctx vctx{resolved.string(), ctx.issues, {}};
+    if (const auto vroot = LoadDocument(vctx, *text)) {
+      ReadVehicle(vctx, *vroot, "", Stem(s->vehicle_file), &s->vehicle);
+    }
+  }
+}
+
+/// The `vehicles:` list. Returns whether it was a list and whether every vehicle's id and
+/// leader could be read (`checkable`: those vehicles, `checkable_index`: their places).
+struct VehicleList {
+  bool is_list = false;
+  std::vector<VehicleSpec> checkable;
+  std::vector<std::size_t> checkable_index;
+};
+
+VehicleList ReadVehicleList(MapView& m, const ControllerGains& defaults, Scenario* s) {
+  VehicleList out;
+  const auto list = m.Require("vehicles");
+  if (!list) return out;
+  const YAML::Node& list_node = *list;
+  if (!list_node.IsSequence()) {
+    m.ctx().Add(list_node.Mark(), "vehicles",
+                "expected a list of vehicles, got " + KindOf(list_node));
+    return out;
+  }
+  out.is_list = true;
+  for (std::size_t i = 0; i < list_node.size(); ++i) {
+    VehicleSpec v;
+    v.tracking = defaults.tracking;
+    v.virtual_gains = defaults.virtual_gains;
+    bool refs_ok = false;
+    ReadVehicleSpec(m.ctx(), list_node[i], Index("vehicles", i), defaults, &v, &refs_ok);
+    if (refs_ok) {
+      out.checkable.push_back(v);
+      out.checkable_index.push_back(i);
+    }
+    s->vehicles.push_back(std::move(v));
+  }
+  return out;
+}
+
+/// Which top-level values were read correctly (cross-key checks use only those).
+struct ReadOk {
+  bool duration = false;
+  bool step = false;
+  bool record = false;
+  bool monitor = false;
+};
+
+/// Cross-key consistency: rates against the step, duration against the step and the transient.
+void CheckCrossKeys(const Ctx& ctx, const MapView& m, const ReadOk& ok, const Scenario& s) {
+  if (ok.step) {
+    if (ok.record || !m.Has("record_hz"))
+      CheckRate(ctx, "record_hz", s.record_hz, s.step_s, ok.record);
+    if (ok.monitor || !m.Has("monitor_hz")) {
+      CheckRate(ctx, "monitor_hz", s.monitor_hz, s.step_s, ok.monitor);
+    }
+    CheckRate(ctx, "communication.rate_hz", s.communication.rate_hz, s.step_s,
+              ctx.marks.count("communication.rate_hz") != 0);
+    if (ok.duration && s.duration_s < s.step_s) {
+      ctx.AddAt("duration_s",
+                "must be at least one step (" + Num(s.step_s) + " s), got " + Num(s.duration_s));
+    }
+  }
+  if (ok.duration && s.metrics.transient_s >= s.duration_s) {
+    ctx.AddAt("metrics.transient_s", "must be shorter than duration_s (" + Num(s.duration_s) +
+                                         " s), got " + Num(s.metrics.transient_s) +
+                                         ": no time would be left to measure" +
+                                         (ctx.marks.count("metrics.transient_s") != 0
+                                              ? ""
+                                              : " (this is the default; set it explicitly)"));
+  }
+}
+
 void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir, Scenario* s) {
   MapView m(ctx, root, "",
             {"name", "seed", "duration_s", "step_ms", "record_hz", "monitor_hz", "vehicle_file",
@@ -619,50 +513,19 @@ void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir,
                        return "must not be empty";
                      });
   Field<std::uint64_t>(m, "seed", &s->seed, false);
-  const bool duration_ok = Field<double>(m, "duration_s", &s->duration_s, true, kPositive);
+  ReadOk ok;
+  ok.duration = Field<double>(m, "duration_s", &s->duration_s, true, kPositive);
   double step_ms = 0.0;
-  const bool step_ok = Field<double>(
-      m, "step_ms", &step_ms, true, [](const double& v) -> std::optional<std::string> {
-        if (v > 0.0 && v <= kMaxStepMs) return std::nullopt;
-        return "must be > 0 and <= " + Num(kMaxStepMs) + " ms (got " + Num(v) +
-               "; RK4 with the Section IV gains diverges at 20 ms)";
-      });
-  if (step_ok) s->step_s = step_ms / 1000.0;
-  const bool record_ok = Field<double>(m, "record_hz", &s->record_hz, false, kPositive);
-  const bool monitor_ok = Field<double>(m, "monitor_hz", &s->monitor_hz, false, kPositive);
-
-  // The vehicle: a file or an inline mapping, exactly one.
-  const bool has_file = m.Has("vehicle_file");
-  const bool has_inline = m.Has("vehicle");
-  if (has_file && has_inline) {
-    m.Get("vehicle");
-    m.Get("vehicle_file");
-    ctx.AddAt("vehicle_file", "give either vehicle_file or an inline vehicle mapping, not both");
-  } else if (!has_file && !has_inline) {
-    ctx.Add(m.mark(), "vehicle_file",
-            "missing required key 'vehicle_file' (or an inline 'vehicle' mapping)");
-  } else if (has_inline) {
-    if (const auto node = m.Get("vehicle")) {
-      ReadVehicle(ctx, *node, "vehicle", "inline", &s->vehicle);
-    }
-  } else if (const auto node = m.Get("vehicle_file");
-             node && ReadString(ctx, *node, "vehicle_file", &s->vehicle_file)) {
-    const std::filesystem::path resolved =
-        (std::filesystem::path(base_dir) / s->vehicle_file).lexically_normal();
-    const auto text = ReadFile(resolved.string());
-    if (s->vehicle_file.empty()) {
-      ctx.Add(node->Mark(), "vehicle_file", "must not be empty");
-    } else if (!text) {
-      ctx.Add(node->Mark(), "vehicle_file",
-              "cannot read vehicle file '" + s->vehicle_file + "' (looked for '" +
-                  resolved.string() + "')");
-    } else {
-      Ctx vctx{resolved.string(), ctx.issues, {}};
-      if (const auto vroot = LoadDocument(vctx, *text)) {
-        ReadVehicle(vctx, *vroot, "", Stem(s->vehicle_file), &s->vehicle);
-      }
-    }
-  }
+  ok.step = Field<double>(m, "step_ms", &step_ms, true,
+                          [](const double& v) -> std::optional<std::string> {
+                            if (v > 0.0 && v <= kMaxStepMs) return std::nullopt;
+                            return "must be > 0 and <= " + Num(kMaxStepMs) + " ms (got " + Num(v) +
+                                   "; RK4 with the Section IV gains diverges at 20 ms)";
+                          });
+  if (ok.step) s->step_s = step_ms / 1000.0;
+  ok.record = Field<double>(m, "record_hz", &s->record_hz, false, kPositive);
+  ok.monitor = Field<double>(m, "monitor_hz", &s->monitor_hz, false, kPositive);
+  ReadVehicleSource(m, base_dir, s);
 
   ControllerGains defaults;
   ReadController(m, &defaults);
@@ -673,65 +536,19 @@ void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir,
   ReadCurrent(m, &s->current);
   ReadNavigation(m, &s->navigation);
 
-  // Vehicles, then the formation they describe.
-  std::vector<VehicleSpec> checkable;
-  std::vector<std::size_t> checkable_index;
-  bool vehicles_ok = false;
-  if (const auto list = m.Require("vehicles")) {
-    const YAML::Node& list_node = *list;
-    if (!list_node.IsSequence()) {
-      ctx.Add(list_node.Mark(), "vehicles",
-              "expected a list of vehicles, got " + KindOf(list_node));
-    } else {
-      vehicles_ok = true;
-      for (std::size_t i = 0; i < list_node.size(); ++i) {
-        const std::string path = Index("vehicles", i);
-        VehicleSpec v;
-        v.tracking = defaults.tracking;
-        v.virtual_gains = defaults.virtual_gains;
-        bool refs_ok = false;
-        ReadVehicleSpec(ctx, list_node[i], path, defaults, &v, &refs_ok);
-        if (refs_ok) {
-          checkable.push_back(v);
-          checkable_index.push_back(i);
-        }
-        s->vehicles.push_back(std::move(v));
-      }
-    }
-  }
-  // Selectors name links of the formation: checkable once every vehicle's references are.
-  ReadLinkSchedule(m, base_dir, vehicles_ok && checkable.size() == s->vehicles.size(), s);
+  // Vehicles, then the formation they describe. Selectors of the link schedule name links of
+  // the formation: checkable once every vehicle's references are.
+  const VehicleList vehicles = ReadVehicleList(m, defaults, s);
+  const bool all_checkable = vehicles.is_list && vehicles.checkable.size() == s->vehicles.size();
+  ReadLinkSchedule(m, base_dir, all_checkable, s);
   m.Finish();
-
-  // Cross-key consistency (only between values that were read correctly).
-  if (step_ok) {
-    if (record_ok || !m.Has("record_hz")) {
-      CheckRate(ctx, "record_hz", s->record_hz, s->step_s, record_ok);
-    }
-    if (monitor_ok || !m.Has("monitor_hz")) {
-      CheckRate(ctx, "monitor_hz", s->monitor_hz, s->step_s, monitor_ok);
-    }
-    CheckRate(ctx, "communication.rate_hz", s->communication.rate_hz, s->step_s,
-              ctx.marks.count("communication.rate_hz") != 0);
-    if (duration_ok && s->duration_s < s->step_s) {
-      ctx.AddAt("duration_s",
-                "must be at least one step (" + Num(s->step_s) + " s), got " + Num(s->duration_s));
-    }
-  }
-  if (duration_ok && s->metrics.transient_s >= s->duration_s) {
-    ctx.AddAt("metrics.transient_s", "must be shorter than duration_s (" + Num(s->duration_s) +
-                                         " s), got " + Num(s->metrics.transient_s) +
-                                         ": no time would be left to measure" +
-                                         (ctx.marks.count("metrics.transient_s") != 0
-                                              ? ""
-                                              : " (this is the default; set it explicitly)"));
-  }
+  CheckCrossKeys(ctx, m, ok, *s);
 
   // The formation, when every vehicle's id and leader could be read (otherwise a vehicle with
   // an unreadable id would show up as spurious "unknown leader" errors in its followers). The
   // issues get the lines of the keys they name.
-  if (vehicles_ok && checkable.size() == s->vehicles.size()) {
-    for (auto& issue : ValidateFormation(checkable, checkable_index, ctx.file)) {
+  if (all_checkable) {
+    for (auto& issue : ValidateFormation(vehicles.checkable, vehicles.checkable_index, ctx.file)) {
       ctx.AddAt(issue.key_path, issue.message);
     }
   }
@@ -810,284 +627,6 @@ Scenario LoadScenario(const std::string& path) {
   if (!text) ThrowIfAny({ConfigIssue{path, "", 0, 0, "cannot read the file"}});
   const std::string base_dir = std::filesystem::path(path).parent_path().string();
   return ParseScenario(*text, path, base_dir);
-}
-
-// -------------------------------------------------------------------------------------------------
-// Dump.
-
-namespace {
-
-/// The value to write for `si` in a file unit (si = file * factor) that reads back exactly.
-double ToFileUnit(double si, double factor) {
-  double file = si / factor;
-  if (!std::isfinite(file)) return file;
-  // The division may land a few ulps away from a value that multiplies back to `si`.
-  double up = file;
-  double down = file;
-  for (int i = 0; i < 64; ++i) {
-    if (up * factor == si) return up;
-    if (down * factor == si) return down;
-    up = std::nextafter(up, HUGE_VAL);
-    down = std::nextafter(down, -HUGE_VAL);
-  }
-  return file;
-}
-
-/// step_ms is divided (ms / 1000) when read, not multiplied.
-double StepToMs(double step_s) {
-  double ms = step_s * 1000.0;
-  double up = ms;
-  double down = ms;
-  for (int i = 0; i < 64; ++i) {
-    if (up / 1000.0 == step_s) return up;
-    if (down / 1000.0 == step_s) return down;
-    up = std::nextafter(up, HUGE_VAL);
-    down = std::nextafter(down, -HUGE_VAL);
-  }
-  return ms;
-}
-
-void EmitActuatorParams(YAML::Emitter& out, const ActuatorParams& a) {
-  out << YAML::Key << "actuators" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "propeller" << YAML::Value << YAML::BeginMap;
-  EmitKeyNum(out, "max_thrust_n", a.propeller.max_thrust_n);
-  EmitKeyNum(out, "min_thrust_n", a.propeller.min_thrust_n);
-  EmitKeyNum(out, "time_constant_s", a.propeller.time_constant_s);
-  EmitKeyNum(out, "roll_torque_per_thrust_m", a.propeller.roll_torque_per_thrust_m);
-  EmitKeyNum(out, "max_torque_nm", a.propeller.max_torque_nm);
-  out << YAML::EndMap;
-  out << YAML::Key << "fins" << YAML::Value << YAML::BeginMap;
-  EmitKeyNum(out, "deflection_limit_deg", ToFileUnit(a.fins.deflection_limit, kDegToRad));
-  EmitKeyNum(out, "rate_limit_dps", ToFileUnit(a.fins.rate_limit, kDegToRad));
-  EmitKeyNum(out, "Yuudr", a.fins.Yuudr);
-  EmitKeyNum(out, "Zuuds", a.fins.Zuuds);
-  EmitKeyNum(out, "Muuds", a.fins.Muuds);
-  EmitKeyNum(out, "Nuudr", a.fins.Nuudr);
-  out << YAML::EndMap;
-  out << YAML::Key << "axis_limits" << YAML::Value << YAML::BeginMap;
-  EmitKeyNum(out, "tauX_n", a.axis_limits(0));
-  EmitKeyNum(out, "tauM_nm", a.axis_limits(1));
-  EmitKeyNum(out, "tauN_nm", a.axis_limits(2));
-  out << YAML::EndMap;
-  out << YAML::EndMap;
-}
-
-/// The scenario's actuators, current and navigation blocks, each only when it is not the
-/// paper's idealisation (so the paper scenarios dump as before).
-void EmitEffects(YAML::Emitter& out, const Scenario& s) {
-  if (s.actuators.model != ActuatorSpec::Model::kIdeal) {
-    out << YAML::Key << "actuators" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "model" << YAML::Value << NameOf(kActuatorModelNames, s.actuators.model);
-    out << YAML::EndMap;
-  }
-  const CurrentSpec c0;
-  if (s.current.velocity_mps != c0.velocity_mps || s.current.gm_sigma_mps != c0.gm_sigma_mps ||
-      s.current.gm_time_constant_s != c0.gm_time_constant_s) {
-    out << YAML::Key << "current" << YAML::Value << YAML::BeginMap;
-    EmitKeyList(out, "velocity_mps", s.current.velocity_mps);
-    EmitKeyNum(out, "gm_sigma_mps", s.current.gm_sigma_mps);
-    EmitKeyNum(out, "gm_time_constant_s", s.current.gm_time_constant_s);
-    out << YAML::EndMap;
-  }
-  const NavigationSpec& n = s.navigation;
-  if (n.model != NavigationSpec::Model::kTruth || n.bias_sigma_mps != 0.0 ||
-      n.noise_mps_rthz != 0.0 || n.fix_period_s != 0.0 || n.fix_sigma_m != 0.0) {
-    out << YAML::Key << "navigation" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "model" << YAML::Value << NameOf(kNavigationModelNames, n.model);
-    EmitKeyNum(out, "bias_sigma_mps", n.bias_sigma_mps);
-    EmitKeyNum(out, "noise_mps_rthz", n.noise_mps_rthz);
-    if (n.fix_period_s > 0.0) EmitKeyNum(out, "fix_period_s", n.fix_period_s);
-    EmitKeyNum(out, "fix_sigma_m", n.fix_sigma_m);
-    out << YAML::EndMap;
-  }
-}
-
-void EmitVehicle(YAML::Emitter& out, const VehicleParams& p) {
-  out << YAML::BeginMap;
-  out << YAML::Key << "name" << YAML::Value << p.name;
-  EmitKeyNum(out, "weight_n", p.weight_n);
-  EmitKeyNum(out, "buoyancy_n", p.buoyancy_n);
-  EmitKeyNum(out, "gravity_mps2", p.gravity_mps2);
-  EmitKeyList(out, "r_g_m", p.r_g_m);
-  EmitKeyList(out, "r_b_m", p.r_b_m);
-  EmitKeyList(out, "inertia_kgm2", p.inertia_kgm2);
-  const std::pair<const char*, const std::vector<Coefficient>*> groups[] = {
-      {"added_mass", &kAddedMass}, {"drag", &kDrag}, {"lift", &kLift}};
-  for (const auto& [group, table] : groups) {
-    out << YAML::Key << group << YAML::Value << YAML::BeginMap;
-    for (const auto& c : *table) EmitKeyNum(out, c.key, p.*c.member);
-    out << YAML::EndMap;
-  }
-  if (p.actuators.present) EmitActuatorParams(out, p.actuators);
-  out << YAML::EndMap;
-}
-
-/// Writes the controller keys of `g` that differ from `base` (all of them when base is null).
-void EmitController(YAML::Emitter& out, const VehicleSpec& g, const VehicleSpec* base) {
-  const auto differs = [&](auto get) { return base == nullptr || !(get(g) == get(*base)); };
-  out << YAML::BeginMap;
-  if (differs([](const VehicleSpec& v) { return v.tracking.rho_x_m; })) {
-    EmitKeyNum(out, "rho_x_m", g.tracking.rho_x_m);
-  }
-  if (differs([](const VehicleSpec& v) { return v.tracking.k; })) {
-    EmitKeyNum(out, "k", g.tracking.k);
-  }
-  if (base == nullptr || g.tracking.h != base->tracking.h) {
-    out << YAML::Key << "h" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (Eigen::Index r = 0; r < 3; ++r) EmitList(out, g.tracking.h.row(r));
-    out << YAML::EndSeq;
-  }
-  if (differs([](const VehicleSpec& v) { return v.tracking.xi; })) {
-    EmitKeyNum(out, "xi", g.tracking.xi);
-  }
-  if (differs([](const VehicleSpec& v) { return v.tracking.kappa; })) {
-    EmitKeyNum(out, "kappa", g.tracking.kappa);
-  }
-  if (differs([](const VehicleSpec& v) { return v.tracking.nu_dot_d; })) {
-    out << YAML::Key << "nu_dot_d" << YAML::Value << NameOf(kNuDotDNames, g.tracking.nu_dot_d);
-  }
-  if (base == nullptr || g.virtual_gains.lambda != base->virtual_gains.lambda) {
-    EmitKeyList(out, "lambda", g.virtual_gains.lambda);
-  }
-  if (base == nullptr || g.virtual_gains.mu != base->virtual_gains.mu) {
-    EmitKeyList(out, "mu", g.virtual_gains.mu);
-  }
-  if (base == nullptr || g.virtual_gains.K != base->virtual_gains.K) {
-    EmitKeyList(out, "K", g.virtual_gains.K);
-  }
-  out << YAML::EndMap;
-}
-
-bool SameController(const VehicleSpec& a, const VehicleSpec& b) {
-  return a.tracking.rho_x_m == b.tracking.rho_x_m && a.tracking.k == b.tracking.k &&
-         a.tracking.h == b.tracking.h && a.tracking.xi == b.tracking.xi &&
-         a.tracking.kappa == b.tracking.kappa && a.tracking.nu_dot_d == b.tracking.nu_dot_d &&
-         a.virtual_gains.lambda == b.virtual_gains.lambda &&
-         a.virtual_gains.mu == b.virtual_gains.mu && a.virtual_gains.K == b.virtual_gains.K;
-}
-
-void EmitTrajectory(YAML::Emitter& out, const TrajectorySpec& t) {
-  out << YAML::BeginMap;
-  switch (t.type) {
-    case TrajectorySpec::Type::kLine:
-      out << YAML::Key << "type" << YAML::Value << "line";
-      EmitKeyList(out, "origin_m", t.origin_m);
-      EmitKeyList(out, "velocity_mps", t.velocity_mps);
-      break;
-    case TrajectorySpec::Type::kPolyline:
-      out << YAML::Key << "type" << YAML::Value << "polyline";
-      out << YAML::Key << "waypoints_m" << YAML::Value << YAML::BeginSeq;
-      for (const auto& p : t.waypoints_m) EmitList(out, p);
-      out << YAML::EndSeq;
-      EmitKeyNum(out, "speed_mps", t.speed_mps);
-      EmitKeyNum(out, "turn_radius_m", t.turn_radius_m);
-      break;
-    case TrajectorySpec::Type::kHelix:
-      out << YAML::Key << "type" << YAML::Value << "helix";
-      EmitKeyList(out, "center_m", t.center_m);
-      EmitKeyNum(out, "radius_m", t.radius_m);
-      EmitKeyNum(out, "speed_mps", t.speed_mps);
-      EmitKeyNum(out, "start_angle_deg", ToFileUnit(t.start_angle, kDegToRad));
-      out << YAML::Key << "direction" << YAML::Value << t.direction;
-      EmitKeyNum(out, "vertical_rate_mps", t.vertical_rate_mps);
-      break;
-    case TrajectorySpec::Type::kLawnmower:
-      out << YAML::Key << "type" << YAML::Value << "lawnmower";
-      EmitKeyList(out, "origin_m", t.origin_m);
-      EmitKeyNum(out, "leg_length_m", t.leg_length_m);
-      EmitKeyNum(out, "spacing_m", t.spacing_m);
-      out << YAML::Key << "legs" << YAML::Value << t.legs;
-      EmitKeyNum(out, "speed_mps", t.speed_mps);
-      EmitKeyNum(out, "heading_deg", ToFileUnit(t.heading, kDegToRad));
-      break;
-  }
-  out << YAML::EndMap;
-}
-
-}  // namespace
-
-std::string DumpScenario(const Scenario& s) {
-  YAML::Emitter out;
-  out << YAML::Comment("Resolved scenario (every default filled in; vehicle inline).");
-  out << YAML::Newline;
-  if (!s.source_file.empty())
-    out << YAML::Comment("source_file: " + s.source_file) << YAML::Newline;
-  if (!s.vehicle_file.empty()) {
-    out << YAML::Comment("vehicle_file: " + s.vehicle_file) << YAML::Newline;
-  }
-  out << YAML::BeginMap;
-  out << YAML::Key << "name" << YAML::Value << s.name;
-  out << YAML::Key << "seed" << YAML::Value << std::to_string(s.seed);
-  EmitKeyNum(out, "duration_s", s.duration_s);
-  EmitKeyNum(out, "step_ms", StepToMs(s.step_s));
-  EmitKeyNum(out, "record_hz", s.record_hz);
-  EmitKeyNum(out, "monitor_hz", s.monitor_hz);
-  out << YAML::Key << "vehicle" << YAML::Value;
-  EmitVehicle(out, s.vehicle);
-
-  // The top-level controller holds the first vehicle's gains (or the defaults); each vehicle
-  // writes only the keys where it differs.
-  const VehicleSpec defaults_holder = s.vehicles.empty() ? VehicleSpec{} : s.vehicles.front();
-  out << YAML::Key << "controller" << YAML::Value;
-  EmitController(out, defaults_holder, nullptr);
-
-  out << YAML::Key << "leader_trajectory" << YAML::Value;
-  EmitTrajectory(out, s.leader_trajectory);
-
-  out << YAML::Key << "communication" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "mode" << YAML::Value << NameOf(kModeNames, s.communication.mode);
-  EmitKeyNum(out, "rate_hz", s.communication.rate_hz);
-  out << YAML::Key << "link_profile" << YAML::Value << s.communication.link_profile;
-  out << YAML::EndMap;
-
-  out << YAML::Key << "metrics" << YAML::Value << YAML::BeginMap;
-  EmitKeyNum(out, "transient_s", s.metrics.transient_s);
-  EmitKeyNum(out, "settle_threshold_m", s.metrics.settle_threshold_m);
-  EmitKeyNum(out, "tolerance_m", s.metrics.tolerance_m);
-  out << YAML::EndMap;
-  EmitEffects(out, s);
-
-  if (!s.link_schedule.empty()) {
-    out << YAML::Key << "link_schedule" << YAML::Value << YAML::BeginSeq;
-    for (const auto& e : s.link_schedule) {
-      out << YAML::BeginMap;
-      EmitKeyNum(out, "at_s", e.at_s);
-      if (e.duration_s) EmitKeyNum(out, "duration_s", *e.duration_s);
-      out << YAML::Key << "links" << YAML::Value << e.links;
-      // Inline, as resolved: the dump runs the same profile wherever it is read.
-      out << YAML::Key << "profile" << YAML::Value << YAML::Load(e.profile_yaml);
-      out << YAML::EndMap;
-    }
-    out << YAML::EndSeq;
-  }
-
-  out << YAML::Key << "vehicles" << YAML::Value << YAML::BeginSeq;
-  for (const auto& v : s.vehicles) {
-    out << YAML::BeginMap;
-    out << YAML::Key << "id" << YAML::Value << v.id;
-    if (v.leader) {
-      out << YAML::Key << "leader" << YAML::Value << *v.leader;
-      EmitKeyList(out, "offset_m", v.offset_m);
-    }
-    out << YAML::Key << "leader_input" << YAML::Value << NameOf(kLeaderInputNames, v.leader_input);
-    out << YAML::Key << "virtual_init" << YAML::Value << NameOf(kVirtualInitNames, v.virtual_init);
-    out << YAML::Key << "initial" << YAML::Value << YAML::BeginMap;
-    EmitKeyList(out, "position_m", v.initial.position_m);
-    Vec3 euler_deg;
-    for (Eigen::Index i = 0; i < 3; ++i)
-      euler_deg(i) = ToFileUnit(v.initial.euler_rad(i), kDegToRad);
-    EmitKeyList(out, "euler_deg", euler_deg);
-    EmitKeyList(out, "nu", v.initial.nu);
-    out << YAML::EndMap;
-    if (!SameController(v, defaults_holder)) {
-      out << YAML::Key << "controller" << YAML::Value;
-      EmitController(out, v, &defaults_holder);
-    }
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-  out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
 }
 
 }  // namespace auvsim

@@ -1,5 +1,7 @@
 #include "common/soak.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -202,30 +204,23 @@ std::vector<PhaseResult> EvaluatePhases(const Scenario& sc, const RunRecord& rec
 namespace auvsim {
 namespace {
 
-std::string Fixed(double v, int digits) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
-}
-
 void JudgePhase(const PhaseResult& r, const SoakThresholds& thr, double duration,
                 std::vector<std::string>& fails) {
   const double rms_limit = thr.Rms(r.phase.profile), max_limit = thr.Max(r.phase.profile);
   const std::string name =
-      r.phase.profile + " [" + Fixed(r.phase.start_s, 0) + ", " + Fixed(r.phase.end_s, 0) + ") s";
+      fmt::format("{} [{:.0f}, {:.0f}) s", r.phase.profile, r.phase.start_s, r.phase.end_s);
   if (r.samples > 0 && r.worst_pair_rms_m > rms_limit) {
-    fails.push_back(name + ": worst pair RMS " + Fixed(r.worst_pair_rms_m, 2) + " m > " +
-                    Fixed(rms_limit, 2));
+    fails.push_back(
+        fmt::format("{}: worst pair RMS {:.2f} m > {:.2f}", name, r.worst_pair_rms_m, rms_limit));
   }
   if (r.samples > 0 && r.worst_pair_max_m > max_limit) {
-    fails.push_back(name + ": worst pair max " + Fixed(r.worst_pair_max_m, 2) + " m > " +
-                    Fixed(max_limit, 2));
+    fails.push_back(
+        fmt::format("{}: worst pair max {:.2f} m > {:.2f}", name, r.worst_pair_max_m, max_limit));
   }
   if (r.phase.degraded && r.phase.end_s < duration - thr.recovery_time_s &&
       (!r.recovered || !r.recovery_s || *r.recovery_s > thr.recovery_time_s)) {
-    fails.push_back(name + ": recovery " +
-                    (r.recovery_s ? Fixed(*r.recovery_s, 1) + " s" : std::string("never")) + " > " +
-                    Fixed(thr.recovery_time_s, 0) + " s");
+    const std::string took = r.recovery_s ? fmt::format("{:.1f} s", *r.recovery_s) : "never";
+    fails.push_back(fmt::format("{}: recovery {} > {:.0f} s", name, took, thr.recovery_time_s));
   }
 }
 
@@ -244,16 +239,16 @@ SoakVerdict JudgeSoak(const Scenario& sc, const RunRecord& rec,
     for (const std::string& p : facts.dead_processes) v.failures.push_back("process " + p);
   }
   if (facts.worst_memory_growth_kb_per_hour > thr.memory_growth_kb_per_hour) {
-    v.failures.push_back("memory growth of " + facts.worst_memory_growth_process + ": " +
-                         Fixed(facts.worst_memory_growth_kb_per_hour, 0) + " kB/h > " +
-                         Fixed(thr.memory_growth_kb_per_hour, 0));
+    v.failures.push_back(
+        fmt::format("memory growth of {}: {:.0f} kB/h > {:.0f}", facts.worst_memory_growth_process,
+                    facts.worst_memory_growth_kb_per_hour, thr.memory_growth_kb_per_hour));
   }
   const std::uint64_t all = facts.ticks + facts.overruns;
   v.deadline_miss_rate =
       all > 0 ? static_cast<double>(facts.overruns) / static_cast<double>(all) : 0.0;
   if (v.deadline_miss_rate > thr.deadline_miss_rate) {
-    v.failures.push_back("deadline-miss rate " + Fixed(v.deadline_miss_rate, 4) + " > " +
-                         Fixed(thr.deadline_miss_rate, 4));
+    v.failures.push_back(fmt::format("deadline-miss rate {:.4f} > {:.4f}", v.deadline_miss_rate,
+                                     thr.deadline_miss_rate));
   }
   if ((facts.run_failed || rec.diverged) && facts.dead_processes.empty()) {
     v.failures.push_back(rec.diverged ? "the run diverged: " + rec.failure

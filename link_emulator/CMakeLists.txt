@@ -4,10 +4,10 @@ find_package(Threads REQUIRED)
 # The core (relay + delivery thread) has no DDS and is a library of its own so tests can use it.
 add_library(link_emulator_core STATIC relay.cpp medium_relay.cpp delivery_thread.cpp)
 target_include_directories(link_emulator_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(link_emulator_core PUBLIC auvsim::core Threads::Threads)
+target_link_libraries(link_emulator_core PUBLIC auvsim::core auvsim::runtime Threads::Threads)
 auvsim_warnings(link_emulator_core)
 
 add_executable(link_emulator main.cpp emulator_node.cpp)
-target_link_libraries(link_emulator PRIVATE link_emulator_core auvsim::dds spdlog::spdlog
+target_link_libraries(link_emulator PRIVATE link_emulator_core auvsim::runtime auvsim::dds spdlog::spdlog
                       CLI11::CLI11)
 auvsim_warnings(link_emulator)

@@ -11,9 +11,9 @@
 #include <mutex>
 #include <thread>
 
-#include "idl/bridge/samples.hpp"
-#include "idl/bridge/sim_clock.hpp"
 #include "link_emulator/relay.hpp"
+#include "runtime/samples.hpp"
+#include "runtime/sim_clock.hpp"
 
 namespace auvsim {
 

@@ -11,8 +11,8 @@
 
 #include "auvsim_msgs.h"
 #include "common/link_schedule.hpp"
-#include "idl/bridge/command_guard.hpp"
 #include "idl/bridge/convert.hpp"
+#include "runtime/command_guard.hpp"
 
 namespace auvsim {
 

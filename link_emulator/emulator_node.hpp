@@ -24,10 +24,10 @@
 #include "common/leader_input.hpp"
 #include "common/scenario.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/rejections.hpp"
-#include "idl/bridge/sim_clock.hpp"
 #include "link_emulator/delivery_thread.hpp"
 #include "link_emulator/relay.hpp"
+#include "runtime/rejections.hpp"
+#include "runtime/sim_clock.hpp"
 
 namespace auvsim {
 

@@ -25,28 +25,17 @@
 #include "common/config.hpp"
 #include "common/link_schedule.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/process_cli.hpp"
-#include "idl/bridge/sim_clock.hpp"
-#include "idl/bridge/startup.hpp"
 #include "link_emulator/emulator_node.hpp"
+#include "runtime/exit_status.hpp"
+#include "runtime/process_cli.hpp"
+#include "runtime/signals.hpp"
+#include "runtime/sim_clock.hpp"
+#include "runtime/startup.hpp"
 
 namespace {
 
-constexpr int kExitConfig = 2;
-constexpr int kExitMiddleware = 3;
-
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-extern "C" void OnSignal(int /*sig*/) { g_stop.store(true); }
-
-void InstallSignalHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
+constexpr int kExitConfig = auvsim::kExitBadInput;
+using auvsim::kExitMiddleware;
 
 double UnixNow() { return auvsim::SimClock(0.0, 1.0).Now(); }
 
@@ -76,7 +65,7 @@ int main(int argc, char** argv) {
   // (LinkSeed(seed, src, dst)), so the same inputs give the same fates.
   auvsim::channel::LinkProfile base_profile;
   try {
-    base_profile = auvsim::LoadScenarioProfile(scenario, auvsim::SharedProfilesDir());
+    base_profile = auvsim::LoadScenarioProfile(scenario);
   } catch (const std::exception& e) {
     log->error("link profile: {}", e.what());
     return kExitConfig;
@@ -94,7 +83,7 @@ int main(int argc, char** argv) {
   if (cli.epoch < 0.0) cli.epoch = UnixNow();
   auvsim::SimClock clock(cli.epoch, cli.time_scale);  // re-epoched below under the launcher
 
-  InstallSignalHandlers();
+  std::atomic<bool>& g_stop = auvsim::InstallStopSignals();
   try {
     auvsim::EmulatorOptions options;
     options.participant = auvsim::ParticipantFromCli(cli, "link_emulator", "link_emulator");

@@ -33,7 +33,7 @@
 #include "common/link_schedule.hpp"
 #include "common/scenario.hpp"
 #include "common/types.hpp"
-#include "idl/bridge/samples.hpp"
+#include "runtime/samples.hpp"
 
 namespace auvsim {
 

@@ -16,14 +16,14 @@
 #include <utility>
 #include <vector>
 
+#include "common/histogram.hpp"
 #include "common/leader_input.hpp"
 #include "common/link.hpp"
 #include "common/link_schedule.hpp"
 #include "common/scenario.hpp"
 #include "common/types.hpp"
-#include "idl/bridge/samples.hpp"
-#include "link_emulator/delay_stats.hpp"
 #include "link_emulator/medium_relay.hpp"
+#include "runtime/samples.hpp"
 
 namespace auvsim {
 
@@ -106,7 +106,7 @@ class Relay {
   struct LinkState {
     std::unique_ptr<Link> link;
     std::uint64_t unintended_gaps = 0;
-    DelayStats delay;
+    DelayHistogram delay;
     // Event log only: when each scheduled sample was submitted, by seq, and how many copies
     // of it are still to be released.
     struct Scheduled {

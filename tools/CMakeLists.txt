@@ -1,7 +1,7 @@
 add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp run_command.cpp process_group.cpp soak_command.cpp
                sweep_command.cpp medium_sweep_command.cpp report_command.cpp
                scenario_command.cpp run_security.cpp security_command.cpp)
-target_link_libraries(auvsim PRIVATE auvsim::core auvsim::recording CLI11::CLI11 yaml-cpp
+target_link_libraries(auvsim PRIVATE auvsim::core auvsim::runtime auvsim::recording CLI11::CLI11 yaml-cpp
                       nlohmann_json::nlohmann_json fmt::fmt)
 target_include_directories(auvsim PRIVATE ${PROJECT_SOURCE_DIR})
 auvsim_warnings(auvsim)
@@ -31,7 +31,3 @@ add_custom_target(auvsim_share ALL
           ${AUVSIM_SHARE}/vehicles
   COMMENT "Copying the Python tools (auvsim_py), profiles, schedules, thresholds, vehicles to share/auvsim")
 add_dependencies(auvsim auvsim_share)
-
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/formation_monitor/CMakeLists.txt)
-  add_subdirectory(formation_monitor)
-endif()

@@ -5,11 +5,11 @@
 #include <string>
 #include <vector>
 
-#include "tools/exit_status.hpp"
+#include "runtime/exit_status.hpp"
 
 namespace auvsim::cli {
 
-// Exit status of every auvsim command (tools/exit_status.hpp).
+// Exit status of every auvsim command (runtime/exit_status.hpp).
 using auvsim::kExitBadInput;
 using auvsim::kExitMiddleware;
 using auvsim::kExitOk;

@@ -28,7 +28,7 @@
 #include "common/link_schedule.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/sim_clock.hpp"
+#include "runtime/sim_clock.hpp"
 #include "tools/cli_common.hpp"
 
 namespace auvsim::cli {
@@ -119,7 +119,7 @@ int FindTarget(const LinkOptions& o, Target& t) {
   }
   t.links = ScenarioLinks(t.scenario);
   try {
-    t.base_profile = LoadScenarioProfile(t.scenario, FindShared("profiles")).name;
+    t.base_profile = LoadScenarioProfile(t.scenario).name;
   } catch (const std::exception& e) {
     Fail("the run's link profile: " + std::string(e.what()));
     return kExitBadInput;

@@ -12,7 +12,7 @@
 #include "common/config.hpp"
 #include "common/run_output.hpp"
 #include "tools/cli_common.hpp"
-#include "tools/formation_monitor/recording.hpp"
+#include "recording/recording.hpp"
 
 namespace auvsim::cli {
 

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "idl/bridge/security.hpp"
+#include "runtime/security.hpp"
 #include "idl/bridge/topics.hpp"
 #include "tools/cli_common.hpp"
 

@@ -1,7 +1,7 @@
 // The DDS-Security material of one run, made by `auvsim run` in RUN_DIR/security with the
 // openssl command-line tool (deploy/setup.sh installs it): a run CA (ECDSA P-256, its key
 // 0600 next to it), one certificate and private key (0600) per role of
-// idl/bridge/security.hpp (link_emulator, formation_monitor, operator, observer) and per
+// runtime/security.hpp (link_emulator, formation_monitor, operator, observer) and per
 // vehicle's agent (agent_<id>), the
 // governance of the run's domain (authenticated participants only; discovery, liveliness and
 // data encrypted; read and write access control on every topic) and each identity's

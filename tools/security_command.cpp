@@ -6,7 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "idl/bridge/security.hpp"
+#include "runtime/security.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/run_security.hpp"
 

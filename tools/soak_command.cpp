@@ -15,10 +15,11 @@
 #include "common/channel/link_profile.hpp"
 #include "common/config.hpp"
 #include "common/engine.hpp"
+#include "common/link_schedule.hpp"
 #include "common/run_output.hpp"
 #include "common/soak.hpp"
 #include "tools/cli_common.hpp"
-#include "tools/formation_monitor/recording.hpp"
+#include "recording/recording.hpp"
 #include "tools/report_command.hpp"
 #include "tools/run_command.hpp"
 
@@ -76,17 +77,15 @@ SoakPlan MakePlan(const SoakOptions& o) {
   p.sc.duration_s = duration;
   p.sc.communication.mode = CommunicationSpec::Mode::kSampled;
   p.phases = ExpandSchedule(schedule, duration, p.sc.communication.link_profile);
-  const std::string profiles = FindShared("profiles");
+  const auto profile_dirs = ProfileSearchDirs(o.scenario);
   for (const SoakPhase& ph : p.phases) {
     if (!ph.degraded) continue;
-    fs::path file = ph.profile;
-    if (!file.has_extension()) file = channel::ResolveProfile(ph.profile, profiles);
     LinkScheduleEntry e;
     e.at_s = ph.start_s;
     e.duration_s = ph.end_s - ph.start_s;
     e.links = "all";
     e.profile_ref = ph.profile;
-    e.profile_yaml = channel::LinkProfileToYaml(channel::LoadLinkProfile(file));
+    e.profile_yaml = channel::LinkProfileToYaml(LoadProfileRef(ph.profile, profile_dirs));
     p.sc.link_schedule.push_back(e);
   }
   p.dir = o.out.empty() ? "runs/" + DefaultRunDirectory(p.sc).substr(5) +

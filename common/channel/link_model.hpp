@@ -14,6 +14,7 @@
 
 #include "common/channel/link_profile.hpp"
 #include "common/channel/rng.hpp"
+#include "common/histogram.hpp"
 #include "common/types.hpp"
 
 namespace auvsim::channel {
@@ -49,34 +50,7 @@ struct SampleFate {
   [[nodiscard]] bool delivered() const { return !drop.has_value(); }
 };
 
-/// Bounded-memory delay statistics: exact count, mean, min, max; quantiles from a fixed
-/// log-spaced histogram (200 bins per decade from 0.1 ms to 10^4 s, i.e. bins 1.16 % wide,
-/// plus an underflow and an overflow bin), interpolated inside the bin.
-class DelayHistogram {
- public:
-  static constexpr double kMinS = 1e-4;
-  static constexpr double kMaxS = 1e4;
-  static constexpr int kBinsPerDecade = 200;
-
-  DelayHistogram();
-  void Add(double delay_s);
-  [[nodiscard]] std::uint64_t count() const { return count_; }
-  [[nodiscard]] double mean() const;
-  [[nodiscard]] double min() const { return count_ > 0 ? min_ : 0.0; }
-  [[nodiscard]] double max() const { return count_ > 0 ? max_ : 0.0; }
-  /// The q-quantile (q in [0, 1]; 0: the minimum, 1: the maximum, exactly); 0 when empty.
-  [[nodiscard]] double Quantile(double q) const;
-  /// Half the relative width of a bin: the resolution of Quantile away from the ends.
-  [[nodiscard]] static double RelativeResolution();
-
- private:
-  [[nodiscard]] static double BinLow(std::size_t i);
-  std::vector<std::uint64_t> bins_;
-  std::uint64_t count_ = 0;
-  double sum_ = 0.0;
-  double min_ = 0.0;
-  double max_ = 0.0;
-};
+using auvsim::DelayHistogram;  // common/histogram.hpp
 
 struct LinkCounters {
   std::uint64_t sent = 0;       // samples submitted

@@ -1,6 +1,5 @@
 #include "common/channel/link_profile.hpp"
 
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -276,35 +275,6 @@ LinkProfile ParseRoot(Reader& r, const YAML::Node& root, const std::string& path
   return p;
 }
 
-std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          std::array<char, 8> buf{};
-          std::snprintf(buf.data(), buf.size(), "\\x%02x", static_cast<unsigned>(c));
-          out += buf.data();
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-
 }  // namespace
 
 LinkProfile IdealProfile() {
@@ -409,78 +379,117 @@ std::filesystem::path ResolveProfile(const std::string& name_or_path,
   return profiles_dir / (name_or_path + ".yaml");
 }
 
-std::string LinkProfileToYaml(const LinkProfile& p) {
-  std::ostringstream o;
-  const auto ms = [](double s) { return FormatDouble(s * 1000.0); };
-  o << "name: " << Quote(p.name) << "\n";
-  if (!p.description.empty()) o << "description: " << Quote(p.description) << "\n";
-  o << "latency_ms: " << ms(p.latency_s) << "\n";
-  o << "propagation: " << (p.propagation ? "true" : "false") << "\n";
-  o << "sound_speed_mps: " << FormatDouble(p.sound_speed_mps) << "\n";
-  o << "reorder: " << (p.reorder ? "true" : "false") << "\n";
-  const JitterSpec& j = p.jitter;
-  o << "jitter:\n  model: " << JitterModelName(j.model) << "\n";
+namespace {
+
+void EmitJitter(ProfileWriter& w, const JitterSpec& j) {
+  w.Begin("jitter");
+  w.Name("model", JitterModelName(j.model));
   switch (j.model) {
     case JitterModel::kNone:
       break;
     case JitterModel::kUniform:
-      o << "  min_ms: " << ms(j.min_s) << "\n  max_ms: " << ms(j.max_s) << "\n";
+      w.Ms("min_ms", j.min_s);
+      w.Ms("max_ms", j.max_s);
       break;
     case JitterModel::kNormal:
-      o << "  mean_ms: " << ms(j.mean_s) << "\n  sd_ms: " << ms(j.sd_s) << "\n";
+      w.Ms("mean_ms", j.mean_s);
+      w.Ms("sd_ms", j.sd_s);
       break;
     case JitterModel::kPareto:
-      o << "  scale_ms: " << ms(j.scale_s) << "\n  shape: " << FormatDouble(j.shape) << "\n";
+      w.Ms("scale_ms", j.scale_s);
+      w.Num("shape", j.shape);
       break;
   }
-  if (j.model != JitterModel::kNone) o << "  correlation: " << FormatDouble(j.correlation) << "\n";
-  if (p.modem.present) {
-    o << "modem:\n  bit_rate_bps: " << FormatDouble(p.modem.bit_rate_bps)
-      << "\n  packet_bytes: " << p.modem.packet_bits / 8
-      << "\n  half_duplex: " << (p.modem.half_duplex ? "true" : "false")
-      << "\n  queue_limit: " << p.modem.queue_limit << "\n";
-  }
-  const RandomLossSpec& l = p.loss;
-  o << "loss:\n  model: " << RandomLossModelName(l.model) << "\n";
+  if (j.model != JitterModel::kNone) w.Num("correlation", j.correlation);
+  w.End();
+}
+
+void EmitLoss(ProfileWriter& w, const RandomLossSpec& l) {
+  w.Begin("loss");
+  w.Name("model", RandomLossModelName(l.model));
   if (l.model == RandomLossModel::kBernoulli) {
-    o << "  probability: " << FormatDouble(l.probability) << "\n";
+    w.Num("probability", l.probability);
   } else if (l.model == RandomLossModel::kGilbertElliott) {
-    o << "  p_good_to_bad: " << FormatDouble(l.p_good_to_bad)
-      << "\n  r_bad_to_good: " << FormatDouble(l.r_bad_to_good)
-      << "\n  loss_good: " << FormatDouble(l.loss_good)
-      << "\n  loss_bad: " << FormatDouble(l.loss_bad) << "\n";
+    w.Num("p_good_to_bad", l.p_good_to_bad);
+    w.Num("r_bad_to_good", l.r_bad_to_good);
+    w.Num("loss_good", l.loss_good);
+    w.Num("loss_bad", l.loss_bad);
   }
+  w.End();
+}
+
+/// range_loss as [range_m, loss_probability] pairs, blackouts as {start_s, end_s}.
+void EmitLists(ProfileWriter& w, const LinkProfile& p) {
   if (!p.range_loss.empty()) {
-    o << "range_loss:\n";
+    w.out << YAML::Key << "range_loss" << YAML::Value << YAML::BeginSeq;
     for (const auto& pt : p.range_loss) {
-      o << "  - [" << FormatDouble(pt.range_m) << ", " << FormatDouble(pt.loss_probability)
-        << "]\n";
+      w.out << YAML::Flow << YAML::BeginSeq << FormatDouble(pt.range_m)
+            << FormatDouble(pt.loss_probability) << YAML::EndSeq;
     }
+    w.out << YAML::EndSeq;
   }
   if (!p.blackouts.empty()) {
-    o << "blackouts:\n";
-    for (const auto& w : p.blackouts) {
-      o << "  - {start_s: " << FormatDouble(w.start_s) << ", end_s: " << FormatDouble(w.end_s)
-        << "}\n";
+    w.out << YAML::Key << "blackouts" << YAML::Value << YAML::BeginSeq;
+    for (const auto& b : p.blackouts) {
+      w.out << YAML::Flow << YAML::BeginMap;
+      w.Num("start_s", b.start_s);
+      w.Num("end_s", b.end_s);
+      w.End();
     }
+    w.out << YAML::EndSeq;
   }
+}
+
+void EmitModemAndPhysics(ProfileWriter& w, const LinkProfile& p) {
+  if (p.modem.present) {
+    w.Begin("modem");
+    w.Num("bit_rate_bps", p.modem.bit_rate_bps);
+    w.Int("packet_bytes", p.modem.packet_bits / 8);
+    w.Flag("half_duplex", p.modem.half_duplex);
+    w.Int("queue_limit", p.modem.queue_limit);
+    w.End();
+  }
+  if (!p.physics_enabled) return;
+  const PhysicsSpec& f = p.physics;
+  w.Begin("physics");
+  w.Num("source_level_db", f.source_level_db);
+  w.Num("frequency_khz", f.frequency_khz);
+  w.Num("bandwidth_khz", f.bandwidth_khz);
+  w.Num("spreading_k", f.spreading_k);
+  w.Num("shipping", f.shipping);
+  w.Num("wind_mps", f.wind_mps);
+  w.Name("modulation", ModulationName(f.modulation));
+  w.End();
+}
+
+}  // namespace
+
+std::string LinkProfileToYaml(const LinkProfile& p) {
+  YAML::Emitter out;
+  ProfileWriter w{out};
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << p.name;
+  if (!p.description.empty()) {
+    out << YAML::Key << "description" << YAML::Value << YAML::DoubleQuoted << p.description;
+  }
+  w.Ms("latency_ms", p.latency_s);
+  w.Flag("propagation", p.propagation);
+  w.Num("sound_speed_mps", p.sound_speed_mps);
+  w.Flag("reorder", p.reorder);
+  EmitJitter(w, p.jitter);
+  EmitLoss(w, p.loss);
+  EmitLists(w, p);
   if (p.duplicate_probability > 0.0 || p.duplicate_delay_s > 0.0) {
-    o << "duplicate:\n  probability: " << FormatDouble(p.duplicate_probability)
-      << "\n  delay_ms: " << ms(p.duplicate_delay_s) << "\n";
+    w.Begin("duplicate");
+    w.Num("probability", p.duplicate_probability);
+    w.Ms("delay_ms", p.duplicate_delay_s);
+    w.End();
   }
-  o << "corrupt_probability: " << FormatDouble(p.corrupt_probability) << "\n";
-  if (p.physics_enabled) {
-    const PhysicsSpec& f = p.physics;
-    o << "physics:\n  source_level_db: " << FormatDouble(f.source_level_db)
-      << "\n  frequency_khz: " << FormatDouble(f.frequency_khz)
-      << "\n  bandwidth_khz: " << FormatDouble(f.bandwidth_khz)
-      << "\n  spreading_k: " << FormatDouble(f.spreading_k)
-      << "\n  shipping: " << FormatDouble(f.shipping)
-      << "\n  wind_mps: " << FormatDouble(f.wind_mps)
-      << "\n  modulation: " << ModulationName(f.modulation) << "\n";
-  }
-  o << MediumBlocksToYaml(p);
-  return o.str();
+  w.Num("corrupt_probability", p.corrupt_probability);
+  EmitModemAndPhysics(w, p);
+  EmitMediumBlocks(w, p);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 std::string_view JitterModelName(JitterModel model) { return NameOf(kJitterNames, model); }

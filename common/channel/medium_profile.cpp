@@ -1,6 +1,5 @@
 // The `medium:` and `mac:` blocks of a link profile: strict parsing, the checks that tie them to
 // the modem (airtime) and to the scenario's vehicles (slot owners), and their YAML text.
-#include <sstream>
 
 #include "common/channel/link_profile.hpp"
 #include "common/channel/profile_reader.hpp"
@@ -214,50 +213,56 @@ void detail::ParseMediumBlocks(Reader& r, const MapView& root, const std::string
   if (mac != nullptr) CheckSlots(r, root, path, p);
 }
 
-std::string detail::MediumBlocksToYaml(const LinkProfile& p) {
-  if (!p.medium.present) return "";
-  std::ostringstream o;
+void detail::EmitMediumBlocks(ProfileWriter& w, const LinkProfile& p) {
+  if (!p.medium.present) return;
   const MediumSpec& m = p.medium;
-  const auto ms = [](double s) { return FormatDouble(s * 1000.0); };
-  o << "medium:\n  mode: " << MediumModeName(m.mode) << "\n  preamble_ms: " << ms(m.preamble_s)
-    << "\n  header_bytes: " << m.header_bits / 8
-    << "\n  transmit_delay_ms: " << ms(m.transmit_delay_s)
-    << "\n  transmit_during_reception: " << TransmitPolicyName(m.transmit_during_reception) << "\n";
+  w.Begin("medium");
+  w.Name("mode", MediumModeName(m.mode));
+  w.Ms("preamble_ms", m.preamble_s);
+  w.Int("header_bytes", m.header_bits / 8);
+  w.Ms("transmit_delay_ms", m.transmit_delay_s);
+  w.Name("transmit_during_reception", TransmitPolicyName(m.transmit_during_reception));
   if (m.mode == MediumMode::kPhysics) {
-    o << "  detection_threshold_db: " << FormatDouble(m.detection_threshold_db)
-      << "\n  sinr_threshold_db: " << FormatDouble(m.sinr_threshold_db)
-      << "\n  noise_offset_db: " << FormatDouble(m.noise_offset_db) << "\n";
+    w.Num("detection_threshold_db", m.detection_threshold_db);
+    w.Num("sinr_threshold_db", m.sinr_threshold_db);
+    w.Num("noise_offset_db", m.noise_offset_db);
   } else {
-    o << "  communication_range_m: " << FormatDouble(m.communication_range_m)
-      << "\n  interference_range_m: " << FormatDouble(m.interference_range_m) << "\n";
+    w.Num("communication_range_m", m.communication_range_m);
+    w.Num("interference_range_m", m.interference_range_m);
   }
+  w.End();
   const MacSpec& c = p.mac;
-  o << "mac:\n  type: " << MacTypeName(c.type) << "\n";
-  if (c.slot_s > 0.0) o << "  slot_s: " << FormatDouble(c.slot_s) << "\n";
-  if (c.guard_range_m > 0.0) o << "  guard_range_m: " << FormatDouble(c.guard_range_m) << "\n";
+  w.Begin("mac");
+  w.Name("type", MacTypeName(c.type));
+  if (c.slot_s > 0.0) w.Num("slot_s", c.slot_s);
+  if (c.guard_range_m > 0.0) w.Num("guard_range_m", c.guard_range_m);
   switch (c.type) {
     case MacType::kTdma:
-      if (c.cycle_s > 0.0) o << "  cycle_s: " << FormatDouble(c.cycle_s) << "\n";
-      if (!c.slots.empty()) o << "  slots:\n";
+      if (c.cycle_s > 0.0) w.Num("cycle_s", c.cycle_s);
+      if (c.slots.empty()) break;
+      w.out << YAML::Key << "slots" << YAML::Value << YAML::BeginSeq;
       for (const TdmaSlot& s : c.slots) {
-        o << "    - {owner: " << s.owner << ", length_s: " << FormatDouble(s.length_s);
-        if (s.start_s) o << ", start_s: " << FormatDouble(*s.start_s);
-        o << "}\n";
+        w.out << YAML::Flow << YAML::BeginMap;
+        w.Int("owner", s.owner);
+        w.Num("length_s", s.length_s);
+        if (s.start_s) w.Num("start_s", *s.start_s);
+        w.End();
       }
+      w.out << YAML::EndSeq;
       break;
     case MacType::kSlottedAloha:
-      o << "  probability: " << FormatDouble(c.probability) << "\n";
+      w.Num("probability", c.probability);
       break;
     case MacType::kAloha:
-      o << "  mean_gap_s: " << FormatDouble(c.mean_gap_s) << "\n";
+      w.Num("mean_gap_s", c.mean_gap_s);
       break;
     case MacType::kCsma:
-      o << "  mean_gap_s: " << FormatDouble(c.mean_gap_s)
-        << "\n  sense_threshold_db: " << FormatDouble(c.sense_threshold_db)
-        << "\n  backoff_max_s: " << FormatDouble(c.backoff_max_s) << "\n";
+      w.Num("mean_gap_s", c.mean_gap_s);
+      w.Num("sense_threshold_db", c.sense_threshold_db);
+      w.Num("backoff_max_s", c.backoff_max_s);
       break;
   }
-  return o.str();
+  w.End();
 }
 
 double MediumAirtimeS(const LinkProfile& p) {

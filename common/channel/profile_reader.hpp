@@ -293,11 +293,31 @@ class Reader {
   std::vector<ProfileIssue> issues_;
 };
 
+/// Writes a profile's keys with yaml-cpp's emitter, in the units of the file (milliseconds for
+/// `_ms` keys), each number in the shortest text that reads back to the same double.
+struct ProfileWriter {
+  YAML::Emitter& out;
+
+  void Num(const char* key, double v) { out << YAML::Key << key << YAML::Value << FormatDouble(v); }
+  void Ms(const char* key, double seconds) { Num(key, seconds * 1000.0); }
+  void Flag(const char* key, bool v) { out << YAML::Key << key << YAML::Value << v; }
+  void Name(const char* key, std::string_view v) {
+    out << YAML::Key << key << YAML::Value << std::string(v);
+  }
+  template <class I>
+  void Int(const char* key, I v) {
+    out << YAML::Key << key << YAML::Value << v;
+  }
+  void Begin(const char* key) { out << YAML::Key << key << YAML::Value << YAML::BeginMap; }
+  void End() { out << YAML::EndMap; }
+};
+
 /// The `medium:` and `mac:` blocks of a profile root (medium_profile.cpp), with the checks that
 /// tie them to the modem and physics blocks.
 void ParseMediumBlocks(Reader& r, const MapView& root, const std::string& path, LinkProfile& p);
 
-/// The two blocks as YAML text that ParseMediumBlocks reads back (nothing without a medium).
-std::string MediumBlocksToYaml(const LinkProfile& p);
+/// Emits the two blocks, as keys of the profile map being written, so that ParseMediumBlocks
+/// reads them back (nothing without a medium).
+void EmitMediumBlocks(ProfileWriter& w, const LinkProfile& p);
 
 }  // namespace auvsim::channel::detail

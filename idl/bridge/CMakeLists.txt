@@ -2,6 +2,6 @@
 add_library(auvsim_dds STATIC convert.cpp participant.cpp qos.cpp)
 add_library(auvsim::dds ALIAS auvsim_dds)
 target_include_directories(auvsim_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(auvsim_dds PUBLIC auvsim::msgs auvsim::core fastrtps fastcdr Eigen3::Eigen)
+target_link_libraries(auvsim_dds PUBLIC auvsim::msgs auvsim::core auvsim::runtime fastrtps fastcdr Eigen3::Eigen)
 target_compile_definitions(auvsim_dds PUBLIC EIGEN_MPL2_ONLY)
 auvsim_warnings(auvsim_dds)

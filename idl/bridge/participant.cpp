@@ -12,7 +12,7 @@
 #include <memory>
 
 #include "auvsim_msgsPubSubTypes.h"
-#include "idl/bridge/security.hpp"
+#include "runtime/security.hpp"
 
 namespace auvsim::dds {
 namespace {
@@ -122,7 +122,7 @@ void ApplyDiscoveryServer(const ParticipantOptions& options, fdds::DomainPartici
   qos.wire_protocol().builtin.initialPeersList.clear();
 }
 
-/// Turns DDS-Security on with `identity`'s files in `dir` (idl/bridge/security.hpp).
+/// Turns DDS-Security on with `identity`'s files in `dir` (runtime/security.hpp).
 void ApplySecurity(const std::string& dir, const std::string& identity,
                    fdds::DomainParticipantQos& qos) {
   try {

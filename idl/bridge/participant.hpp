@@ -19,6 +19,7 @@
 
 #include "idl/bridge/qos.hpp"
 #include "idl/bridge/topics.hpp"
+#include "runtime/process_cli.hpp"
 
 namespace auvsim::dds {
 
@@ -51,7 +52,7 @@ struct ParticipantOptions {
   // the participant discovers through it as a client instead of announcing itself to every
   // participant (simple discovery). Empty: simple discovery.
   std::string discovery_server;
-  // DDS-Security (idl/bridge/security.hpp): the run's security directory and the identity
+  // DDS-Security (runtime/security.hpp): the run's security directory and the identity
   // whose certificate and permissions this participant uses; empty dir: no security.
   std::string security_dir;
   std::string security_identity;
@@ -138,3 +139,22 @@ bool TakeNext(eprosima::fastdds::dds::DataReader* reader, Msg& msg,
 }
 
 }  // namespace auvsim::dds
+
+namespace auvsim {
+
+/// The participant of a run process called `name` whose security identity is `identity`,
+/// from the options every run process takes.
+inline dds::ParticipantOptions ParticipantFromCli(const ProcessCli& o, const std::string& name,
+                                                  const std::string& identity) {
+  dds::ParticipantOptions p;
+  p.domain = o.domain;
+  p.name = name;
+  p.transport = dds::ParseTransport(o.transport);
+  p.profile = o.participant_profile;
+  p.discovery_server = o.discovery_server;
+  p.security_dir = o.security_dir;
+  p.security_identity = identity;
+  return p;
+}
+
+}  // namespace auvsim

@@ -12,7 +12,7 @@
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
 #include "idl/bridge/qos.hpp"
-#include "idl/bridge/sim_clock.hpp"
+#include "runtime/sim_clock.hpp"
 #include "idl/bridge/topics.hpp"
 
 namespace auvsim {

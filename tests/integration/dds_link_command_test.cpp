@@ -25,7 +25,7 @@
 #include "dds_test_support.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/sim_clock.hpp"
+#include "runtime/sim_clock.hpp"
 
 namespace auvsim {
 namespace {

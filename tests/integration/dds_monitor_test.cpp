@@ -15,8 +15,8 @@
 #include "dds_test_support.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/sim_clock.hpp"
-#include "tools/formation_monitor/recording.hpp"
+#include "runtime/sim_clock.hpp"
+#include "recording/recording.hpp"
 
 namespace auvsim {
 namespace {

@@ -35,7 +35,7 @@
 #include "common/link_schedule.hpp"
 #include "common/metrics.hpp"
 #include "tests/integration/run_test_support.hpp"
-#include "tools/formation_monitor/recording.hpp"
+#include "recording/recording.hpp"
 
 namespace fs = std::filesystem;
 

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "tests/integration/run_test_support.hpp"
-#include "tools/formation_monitor/recording.hpp"
+#include "recording/recording.hpp"
 
 namespace fs = std::filesystem;
 

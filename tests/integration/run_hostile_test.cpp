@@ -20,8 +20,8 @@
 #include "auvsim_msgs.h"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/samples.hpp"
-#include "idl/bridge/sim_clock.hpp"
+#include "runtime/samples.hpp"
+#include "runtime/sim_clock.hpp"
 #include "tests/integration/run_test_support.hpp"
 
 namespace fs = std::filesystem;

@@ -36,7 +36,7 @@
 #include "common/config.hpp"
 #include "common/engine.hpp"
 #include "tests/integration/run_test_support.hpp"
-#include "tools/formation_monitor/recording.hpp"
+#include "recording/recording.hpp"
 
 namespace fs = std::filesystem;
 

@@ -16,8 +16,8 @@
 #include "auvsim_msgs.h"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/samples.hpp"
-#include "idl/bridge/security.hpp"
+#include "runtime/samples.hpp"
+#include "runtime/security.hpp"
 #include "tests/integration/dds_test_support.hpp"
 #include "tests/integration/run_test_support.hpp"
 

@@ -1,18 +1,69 @@
-// The wall between the pure core and the middleware: no file in common/ includes a Fast DDS,
-// Fast CDR or generated-message header, a clock, a thread or a logger.
+// The layers of the source tree, checked on every file:
+//  * the wall between the pure core and the middleware: no file in common/ includes a Fast DDS,
+//    Fast CDR or generated-message header, a clock, a thread or a logger;
+//  * each top-level folder includes only the folders of its own layer and below (the table in
+//    kAllowed, the same as the comment in the top-level CMakeLists.txt), and every folder with
+//    C++ in it is in that table, so a new one cannot slip past.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+bool IsCpp(const fs::path& p) {
+  const auto ext = p.extension();
+  return ext == ".hpp" || ext == ".cpp";
+}
+
+/// Who may include whom: folder -> the project folders its files may include from.
+const std::map<std::string, std::set<std::string>>& Allowed() {
+  static const std::map<std::string, std::set<std::string>> kAllowed = {
+      {"common", {"common"}},
+      {"runtime", {"runtime", "common"}},
+      {"recording", {"recording", "runtime", "common"}},
+      {"idl", {"idl", "runtime", "common"}},
+      {"agents", {"agents", "idl", "runtime", "common"}},
+      {"link_emulator", {"link_emulator", "idl", "runtime", "common"}},
+      {"monitor", {"monitor", "recording", "idl", "runtime", "common"}},
+      {"tools", {"tools", "recording", "idl", "runtime", "common"}},
+      {"bench", {"bench", "tools", "link_emulator", "recording", "idl", "runtime", "common"}},
+      {"tests", {}},  // the tests may include anything
+  };
+  return kAllowed;
+}
+
+/// Top-level folders of the source tree that hold C++ files (build trees left out).
+std::vector<std::string> CppFolders() {
+  std::vector<std::string> out;
+  for (const auto& top : fs::directory_iterator(AUVSIM_SOURCE_DIR)) {
+    const std::string name = top.path().filename().string();
+    if (!top.is_directory() || name.rfind("build", 0) == 0 || name.front() == '.') continue;
+    for (const auto& e : fs::recursive_directory_iterator(top.path())) {
+      if (e.is_regular_file() && IsCpp(e.path())) {
+        out.push_back(name);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 TEST(ArchitectureTest, CoreKnowsNothingOfDdsClocksOrThreads) {
   const std::regex forbidden(
       R"(#\s*include\s*[<"](fastdds/|fastrtps/|fastcdr/|idl/|msgs/|spdlog/|thread|chrono|mutex|condition_variable)[^>"]*[>"])");
   int files = 0;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(AUVSIM_SOURCE_DIR "/common")) {
-    const auto ext = e.path().extension();
-    if (ext != ".hpp" && ext != ".cpp") continue;
+  for (const auto& e : fs::recursive_directory_iterator(AUVSIM_SOURCE_DIR "/common")) {
+    if (!IsCpp(e.path())) continue;
     ++files;
     std::ifstream f(e.path());
     int line_no = 0;
@@ -23,4 +74,40 @@ TEST(ArchitectureTest, CoreKnowsNothingOfDdsClocksOrThreads) {
     }
   }
   EXPECT_GT(files, 10);
+}
+
+TEST(ArchitectureTest, EveryFolderWithCodeHasItsAllowedDependencies) {
+  const auto folders = CppFolders();
+  EXPECT_GE(folders.size(), 9u);
+  for (const auto& folder : folders) {
+    EXPECT_TRUE(Allowed().count(folder) == 1)
+        << folder << "/ holds C++ but has no row in the dependency table of this test";
+  }
+}
+
+TEST(ArchitectureTest, EachFolderIncludesOnlyItsLayers) {
+  const std::regex project_include(R"(^\s*#\s*include\s*"([A-Za-z0-9_]+)/)");
+  int checked = 0;
+  for (const auto& [folder, allowed] : Allowed()) {
+    if (folder == "tests") continue;
+    const fs::path root = fs::path(AUVSIM_SOURCE_DIR) / folder;
+    ASSERT_TRUE(fs::is_directory(root)) << root;
+    for (const auto& e : fs::recursive_directory_iterator(root)) {
+      if (!IsCpp(e.path())) continue;
+      std::ifstream f(e.path());
+      int line_no = 0;
+      for (std::string line; std::getline(f, line);) {
+        ++line_no;
+        std::smatch m;
+        if (!std::regex_search(line, m, project_include)) continue;
+        ++checked;
+        const std::string target = m[1].str();
+        if (Allowed().count(target) == 0) continue;  // not a project folder (e.g. CLI/, Eigen/)
+        EXPECT_TRUE(allowed.count(target) == 1)
+            << fs::relative(e.path(), AUVSIM_SOURCE_DIR).string() << ":" << line_no << ": "
+            << folder << "/ may not include from " << target << "/: " << line;
+      }
+    }
+  }
+  EXPECT_GT(checked, 200);
 }

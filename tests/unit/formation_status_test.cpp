@@ -1,6 +1,6 @@
 // The monitor's live tracker: deadline-miss rate and slowest vehicle, truth gaps summarised
 // per vehicle (exact counts).
-#include "tools/formation_monitor/formation_status.hpp"
+#include "recording/formation_status.hpp"
 
 #include <gtest/gtest.h>
 

@@ -247,7 +247,7 @@ EVENT_LOG_POINTS = 20000  # per link and kind, at most, for the plot
 
 
 class Recording:
-    """recording.sqlite (tools/formation_monitor/recording.hpp), the raw series the report
+    """recording.sqlite (recording/recording.hpp), the raw series the report
     draws: truth per vehicle, link_stats per link, events and the per-sample event log."""
 
     def __init__(self, path):

@@ -1,4 +1,4 @@
-#include "tools/formation_monitor/recording.hpp"
+#include "recording/recording.hpp"
 
 #include <sqlite3.h>
 

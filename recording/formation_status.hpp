@@ -11,7 +11,7 @@
 #include <utility>
 
 #include "common/scenario.hpp"
-#include "idl/bridge/samples.hpp"
+#include "runtime/samples.hpp"
 
 namespace auvsim {
 

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "idl/bridge/samples.hpp"
+#include "runtime/samples.hpp"
 
 namespace auvsim::dds {
 

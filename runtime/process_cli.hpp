@@ -1,7 +1,7 @@
 // The command line the launcher gives every run process that is not an agent (link_emulator,
 // formation_monitor): DDS domain and transport, scenario, the sim clock, and the ready /
-// epoch handshake files of idl/bridge/startup.hpp. Each process adds its own options next to
-// these. Also where every run process (agents too) finds the build's shared link profiles.
+// epoch handshake files of runtime/startup.hpp. Each process adds its own options next to
+// these. No DDS here: idl/bridge/participant.hpp turns these options into a participant.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -9,8 +9,6 @@
 #include <optional>
 #include <string>
 #include <system_error>
-
-#include "idl/bridge/participant.hpp"
 
 namespace auvsim {
 
@@ -25,7 +23,7 @@ struct ProcessCli {
   std::string ready_file;
   std::string epoch_file;
   std::string stats_out;     // write what was rejected from the wire here (JSON) at exit
-  std::string security_dir;  // DDS-Security files of the run (idl/bridge/security.hpp)
+  std::string security_dir;  // DDS-Security files of the run (runtime/security.hpp)
 };
 
 inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
@@ -53,20 +51,6 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
                  "none: no security");
 }
 
-/// The participant of a process called `name` whose security identity is `identity`.
-inline dds::ParticipantOptions ParticipantFromCli(const ProcessCli& o, const std::string& name,
-                                                  const std::string& identity) {
-  dds::ParticipantOptions p;
-  p.domain = o.domain;
-  p.name = name;
-  p.transport = dds::ParseTransport(o.transport);
-  p.profile = o.participant_profile;
-  p.discovery_server = o.discovery_server;
-  p.security_dir = o.security_dir;
-  p.security_identity = identity;
-  return p;
-}
-
 /// Parses the command line. Returns the status to exit with (0 after --help, `bad_input` for
 /// bad arguments, with CLI11's message printed), or nothing to go on.
 inline std::optional<int> ParseProcessArgs(CLI::App& app, int argc, char** argv, int bad_input) {
@@ -79,16 +63,6 @@ inline std::optional<int> ParseProcessArgs(CLI::App& app, int argc, char** argv,
     return bad_input;
   }
   return std::nullopt;
-}
-
-/// The build's shared profiles (build/share/auvsim/profiles, next to build/bin), or empty.
-inline std::string SharedProfilesDir() {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return {};
-  const fs::path dir = exe.parent_path() / ".." / "share" / "auvsim" / "profiles";
-  return fs::is_directory(dir, ec) ? fs::weakly_canonical(dir, ec).string() : std::string();
 }
 
 }  // namespace auvsim

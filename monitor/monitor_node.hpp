@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/rejections.hpp"
-#include "idl/bridge/samples.hpp"
-#include "idl/bridge/sim_clock.hpp"
+#include "runtime/rejections.hpp"
+#include "runtime/samples.hpp"
+#include "runtime/sim_clock.hpp"
 
 namespace auvsim {
 

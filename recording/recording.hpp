@@ -31,7 +31,7 @@
 
 #include "common/run_record.hpp"
 #include "common/scenario.hpp"
-#include "idl/bridge/samples.hpp"
+#include "runtime/samples.hpp"
 
 struct sqlite3;
 struct sqlite3_stmt;

@@ -1,4 +1,4 @@
-#include "tools/formation_monitor/monitor_node.hpp"
+#include "monitor/monitor_node.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,9 @@
 #include <utility>
 
 #include "auvsim_msgs.h"
-#include "idl/bridge/command_guard.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/qos.hpp"
+#include "runtime/command_guard.hpp"
 
 namespace auvsim {
 

@@ -1,4 +1,4 @@
-#include "tools/formation_monitor/formation_status.hpp"
+#include "recording/formation_status.hpp"
 
 #include <algorithm>
 #include <cmath>

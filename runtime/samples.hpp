@@ -1,7 +1,7 @@
 // The plain (DDS-free) counterparts of the messages in idl/auvsim_msgs.idl other than
 // PositionSample, which lives in common/types.hpp. Nothing here includes Fast DDS, so pure
 // code (the monitor's recording, reports) may use these structs without linking the bridge.
-// If the core ever needs one of them, move it to common/ and keep this header as a forwarder.
+// They belong to the runtime glue (runtime/), beside the sim clock and the process options.
 #pragma once
 
 #include <cstdint>

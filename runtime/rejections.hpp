@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace auvsim::dds {
@@ -38,19 +39,12 @@ class Rejections {
     return counts_;
   }
 
-  /// {"rejected_by": {kind: n, ...}} plus `extra` (a JSON object's members, may be empty).
-  bool WriteJson(const std::string& path, const std::string& extra = {}) const {
+  /// {"rejected_by": {kind: n, ...}}, merged into `extra` (a JSON object, may be empty).
+  bool WriteJson(const std::string& path, nlohmann::json extra = nlohmann::json::object()) const {
     if (path.empty()) return true;
+    extra["rejected_by"] = counts();
     std::ofstream f(path);
-    f << "{\"rejected_by\": {";
-    const char* sep = "";
-    for (const auto& [kind, n] : counts()) {
-      f << sep << '"' << kind << "\": " << n;
-      sep = ", ";
-    }
-    f << '}';
-    if (!extra.empty()) f << ", " << extra;
-    f << "}\n";
+    f << extra.dump() << '\n';
     return static_cast<bool>(f);
   }
 

@@ -11,6 +11,7 @@
 // apply: bad selector or profile, the emulator refuses it too) and every change of a link's
 // reported profile (kind link_profile: link, from, to, at the report's time).
 // Exit status: 0 ok, 1 run directory not written, 2 configuration error, 3 middleware error.
+#include <fmt/format.h>
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -34,13 +35,14 @@
 #include "common/link_schedule.hpp"
 #include "common/run_output.hpp"
 #include "idl/bridge/participant.hpp"
-#include "idl/bridge/process_cli.hpp"
-#include "idl/bridge/sim_clock.hpp"
-#include "idl/bridge/startup.hpp"
-#include "tools/exit_status.hpp"
-#include "tools/formation_monitor/formation_status.hpp"
-#include "tools/formation_monitor/monitor_node.hpp"
-#include "tools/formation_monitor/recording.hpp"
+#include "monitor/monitor_node.hpp"
+#include "recording/formation_status.hpp"
+#include "recording/recording.hpp"
+#include "runtime/exit_status.hpp"
+#include "runtime/process_cli.hpp"
+#include "runtime/signals.hpp"
+#include "runtime/sim_clock.hpp"
+#include "runtime/startup.hpp"
 
 namespace {
 
@@ -51,39 +53,23 @@ constexpr auto kPoll = std::chrono::milliseconds(50);          // drain / stop c
 constexpr auto kCommitEvery = std::chrono::milliseconds(500);  // < 1 s: SIGKILL loses < 1 s
 constexpr auto kStatusEvery = std::chrono::seconds(1);
 
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-extern "C" void OnSignal(int /*sig*/) { g_stop.store(true); }
-
-void InstallSignalHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::atomic<bool>& g_stop = auvsim::StopFlag();
 
 void PrintStatus(const auvsim::FormationStatus& st, double t_now) {
-  std::string line = "t=" + Fixed(t_now, 1) + "s";
-  line += " leader_err=" + (st.leader_err ? Fixed(*st.leader_err, 3) : std::string("-")) + "m";
-  line += " worst_pair=" + (st.worst_pair ? Fixed(*st.worst_pair, 3) : std::string("-")) + "m";
-  line += " (" + (st.worst_pair ? std::to_string(st.worst_pair_id) : std::string("-")) + ")";
-  line += " delivery=" + (st.delivery ? Fixed(*st.delivery * 100.0, 1) : std::string("-")) + "%";
-  line += " overruns=" + std::to_string(st.overruns);
-  if (st.miss_rate) line += " misses=" + Fixed(*st.miss_rate * 100.0, 2) + "%";
+  const auto metres = [](const std::optional<double>& v) {
+    return v ? fmt::format("{:.3f}", *v) : std::string("-");
+  };
+  std::string line =
+      fmt::format("t={:.1f}s leader_err={}m worst_pair={}m ({})", t_now, metres(st.leader_err),
+                  metres(st.worst_pair), st.worst_pair ? std::to_string(st.worst_pair_id) : "-");
+  line += " delivery=" + (st.delivery ? fmt::format("{:.1f}", *st.delivery * 100.0) : "-") + "%";
+  line += fmt::format(" overruns={}", st.overruns);
+  if (st.miss_rate) line += fmt::format(" misses={:.2f}%", *st.miss_rate * 100.0);
   if (st.slowest_id != 0) {
-    line += " (slowest " + std::to_string(st.slowest_id) + ": " +
-            Fixed(st.slowest_miss_rate * 100.0, 2) + "%)";
+    line += fmt::format(" (slowest {}: {:.2f}%)", st.slowest_id, st.slowest_miss_rate * 100.0);
   }
-  if (st.unintended_gaps > 0) line += " unintended_gaps=" + std::to_string(st.unintended_gaps);
-  std::printf("%s\n", line.c_str());
+  if (st.unintended_gaps > 0) line += fmt::format(" unintended_gaps={}", st.unintended_gaps);
+  fmt::print("{}\n", line);
   std::fflush(stdout);
 }
 
@@ -113,10 +99,11 @@ auvsim::RunEvent CommandEvent(const auvsim::LinkCommand& c, double t_now) {
   e.to = CommandProfile(c);
   if (c.duration_s > 0.0) e.t_end = e.t + c.duration_s;
   e.issuer = "link_command #" + std::to_string(c.cmd_seq) + " from '" + c.issuer + "'";
-  e.text = e.issuer + ": links " + c.selector + ", profile " + (e.to.empty() ? "clear" : e.to) +
-           ", start " + (c.start_t < 0.0 ? std::string("now") : Fixed(c.start_t, 3)) +
-           ", duration " +
-           (c.duration_s > 0.0 ? Fixed(c.duration_s, 3) : std::string("until cleared"));
+  e.text =
+      e.issuer + ": links " + c.selector + ", profile " + (e.to.empty() ? "clear" : e.to) +
+      ", start " + (c.start_t < 0.0 ? std::string("now") : fmt::format("{:.3f}", c.start_t)) +
+      ", duration " +
+      (c.duration_s > 0.0 ? fmt::format("{:.3f}", c.duration_s) : std::string("until cleared"));
   return e;
 }
 
@@ -228,7 +215,8 @@ class Session {
       rec_.Event(g.first_t, "truth_gap",
                  "vehicle " + std::to_string(id) + ": " + std::to_string(g.missing) +
                      " truth sample(s) missing in " + std::to_string(g.gaps) +
-                     " gap(s), the longest " + Fixed(g.longest_s, 3) + " s between samples");
+                     " gap(s), the longest " + fmt::format("{:.3f}", g.longest_s) +
+                     " s between samples");
     }
   }
 
@@ -306,12 +294,12 @@ std::unique_ptr<auvsim::RecordingWriter> OpenRecording(const MonitorOptions& o,
       (std::filesystem::path(o.out_dir) / "recording.sqlite").string());
   rec->SetMeta("scenario", scenario.name);
   rec->SetMeta("scenario_file", scenario.source_file);
-  rec->SetMeta("epoch", Fixed(o.cli.epoch, 6));
-  rec->SetMeta("time_scale", Fixed(o.cli.time_scale, 6));
+  rec->SetMeta("epoch", fmt::format("{:.6f}", o.cli.epoch));
+  rec->SetMeta("time_scale", fmt::format("{:.6f}", o.cli.time_scale));
   rec->SetMeta("domain", std::to_string(o.cli.domain));
-  rec->SetMeta("duration_s", Fixed(o.duration, 3));
-  rec->SetMeta("monitor_hz", Fixed(scenario.monitor_hz, 3));
-  rec->SetMeta("record_hz", Fixed(scenario.record_hz, 3));
+  rec->SetMeta("duration_s", fmt::format("{:.3f}", o.duration));
+  rec->SetMeta("monitor_hz", fmt::format("{:.3f}", scenario.monitor_hz));
+  rec->SetMeta("record_hz", fmt::format("{:.3f}", scenario.record_hz));
   rec->SetMeta("complete", "0");
   rec->Commit();
   return rec;
@@ -340,7 +328,7 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
         return g_stop.load() ? 0 : kExitMiddleware;
       }
       clock.Reset(o.cli.epoch, o.cli.time_scale);
-      rec.SetMeta("epoch", Fixed(o.cli.epoch, 6));
+      rec.SetMeta("epoch", fmt::format("{:.6f}", o.cli.epoch));
       rec.Commit();
     }
     log->info("scenario '{}', domain {}, epoch {:.3f}, time scale {}, recording {}", scenario.name,
@@ -355,7 +343,7 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
     return kExitMiddleware;
   }
   rec.SetMeta("end_reason", end_reason);
-  rec.SetMeta("t_end", Fixed(clock.Now(), 6));
+  rec.SetMeta("t_end", fmt::format("{:.6f}", clock.Now()));
   rec.SetMeta("write_failures", std::to_string(rec.failures()));
   rec.SetMeta("complete", "1");
   rec.Close();
@@ -400,7 +388,7 @@ int main(int argc, char** argv) {
     log->error("cannot create the recording: {}", e.what());
     return kExitConfig;
   }
-  InstallSignalHandlers();
+  auvsim::InstallStopSignals();
   std::string end_reason = "signal";
   if (const int rc = Record(o, scenario, *rec, log, end_reason); rc != 0) return rc;
   if (end_reason.empty()) return 0;  // stopped before the epoch

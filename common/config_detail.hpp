@@ -1,0 +1,128 @@
+// Internal to the scenario and vehicle loader (config.cpp, config_vehicle.cpp,
+// config_dump.cpp): the yaml:: reader names they use, the enum and coefficient tables shared
+// by the reader and the dump, and the vehicle reader.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/config.hpp"
+#include "common/yaml_reader.hpp"
+
+namespace auvsim::config_detail {
+
+using yaml::Check;
+using yaml::ColumnOf;
+using yaml::Ctx;
+using yaml::EditDistance;
+using yaml::EmitKeyList;
+using yaml::EmitKeyNum;
+using yaml::EmitList;
+using yaml::EmitNum;
+using yaml::EnumField;
+using yaml::Field;
+using yaml::Index;
+using yaml::Join;
+using yaml::kAllPositive;
+using yaml::KindOf;
+using yaml::kNonNegative;
+using yaml::kPositive;
+using yaml::LineOf;
+using yaml::LoadDocument;
+using yaml::MapView;
+using yaml::Num;
+using yaml::NumList;
+using yaml::ReadDouble;
+using yaml::ReadFile;
+using yaml::ReadInt;
+using yaml::ReadInteger;
+using yaml::ReadString;
+using yaml::ReadUint64;
+using yaml::ReadValue;
+using yaml::ReadVector;
+
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+inline const Check<double> kNonPositive = [](const double& v) -> std::optional<std::string> {
+  if (v <= 0.0) return std::nullopt;
+  return "must be <= 0 in Prestero's sign convention (got " + Num(v) + ")";
+};
+
+// ---------------------------------------------------------------------------------------------
+// Formatting helpers.
+
+inline std::string Stem(const std::string& path) {
+  const std::string stem = std::filesystem::path(path).stem().string();
+  return stem.empty() ? path : stem;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Enum tables (shared by the reader and the dump).
+
+inline const std::vector<std::pair<std::string, NuDotDMode>> kNuDotDNames = {
+    {"exact", NuDotDMode::kExact},
+    {"backward_difference", NuDotDMode::kBackwardDifference},
+    {"zero", NuDotDMode::kZero}};
+inline const std::vector<std::pair<std::string, LeaderInputPolicy>> kLeaderInputNames = {
+    {"hold", LeaderInputPolicy::kHold}, {"predict", LeaderInputPolicy::kPredict}};
+inline const std::vector<std::pair<std::string, VirtualInit>> kVirtualInitNames = {
+    {"follower_position", VirtualInit::kFollowerPosition}, {"zero", VirtualInit::kZero}};
+inline const std::vector<std::pair<std::string, CommunicationSpec::Mode>> kModeNames = {
+    {"continuous", CommunicationSpec::Mode::kContinuous},
+    {"sampled", CommunicationSpec::Mode::kSampled}};
+
+template <class E>
+inline std::string NameOf(const std::vector<std::pair<std::string, E>>& table, E value) {
+  for (const auto& [name, v] : table) {
+    if (v == value) return name;
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Vehicle.
+
+struct Coefficient {
+  const char* key;
+  double VehicleParams::*member;
+  bool diagonal;  // must be <= 0 (a positive M_A diagonal / dissipative drag)
+};
+
+inline const std::vector<Coefficient> kAddedMass = {
+    {"Xudot", &VehicleParams::Xudot, true},  {"Yvdot", &VehicleParams::Yvdot, true},
+    {"Yrdot", &VehicleParams::Yrdot, false}, {"Zwdot", &VehicleParams::Zwdot, true},
+    {"Zqdot", &VehicleParams::Zqdot, false}, {"Kpdot", &VehicleParams::Kpdot, true},
+    {"Mwdot", &VehicleParams::Mwdot, false}, {"Mqdot", &VehicleParams::Mqdot, true},
+    {"Nvdot", &VehicleParams::Nvdot, false}, {"Nrdot", &VehicleParams::Nrdot, true}};
+inline const std::vector<Coefficient> kDrag = {
+    {"Xuu", &VehicleParams::Xuu, true},  {"Yvv", &VehicleParams::Yvv, true},
+    {"Yrr", &VehicleParams::Yrr, false}, {"Zww", &VehicleParams::Zww, true},
+    {"Zqq", &VehicleParams::Zqq, false}, {"Kpp", &VehicleParams::Kpp, true},
+    {"Mww", &VehicleParams::Mww, false}, {"Mqq", &VehicleParams::Mqq, true},
+    {"Nvv", &VehicleParams::Nvv, false}, {"Nrr", &VehicleParams::Nrr, true}};
+inline const std::vector<Coefficient> kLift = {
+    {"Yuv", &VehicleParams::Yuv, false}, {"Yur", &VehicleParams::Yur, false},
+    {"Zuw", &VehicleParams::Zuw, false}, {"Zuq", &VehicleParams::Zuq, false},
+    {"Muw", &VehicleParams::Muw, false}, {"Muq", &VehicleParams::Muq, false},
+    {"Nuv", &VehicleParams::Nuv, false}, {"Nur", &VehicleParams::Nur, false}};
+
+inline const std::vector<std::pair<std::string, ActuatorSpec::Model>> kActuatorModelNames = {
+    {"ideal", ActuatorSpec::Model::kIdeal},
+    {"saturation", ActuatorSpec::Model::kSaturation},
+    {"propeller_fins", ActuatorSpec::Model::kPropellerFins},
+    {"off", ActuatorSpec::Model::kOff}};
+inline const std::vector<std::pair<std::string, NavigationSpec::Model>> kNavigationModelNames = {
+    {"truth", NavigationSpec::Model::kTruth},
+    {"dead_reckoning", NavigationSpec::Model::kDeadReckoning}};
+
+/// Reads a vehicle (a vehicle file, or the inline `vehicle:` mapping) at `path`.
+void ReadVehicle(Ctx& ctx, const YAML::Node& node, const std::string& path,
+                 const std::string& default_name, VehicleParams* p);
+
+}  // namespace auvsim::config_detail
