@@ -166,7 +166,7 @@ void AgentNode::PublishTruth(double t) {
   v.info_age_s = (spec_->leader && input_.has_sample()) ? input_.InformationAge(t) : -1.0;
   v.leader_id = spec_->leader.value_or(0);
   msgs::VehicleTruth msg = dds::ToMsg(v);
-  truth_writer_->write(&msg);
+  if (truth_writer_->write(&msg)) ++truth_published_;
 }
 
 void AgentNode::LogStatus(double t) const {
@@ -223,8 +223,8 @@ int AgentNode::Run() {
     // each missed deadline is counted. The position samples due in it are still sent, late
     // but stamped with their own measurement times, so every sample of the exchange exists
     // however loaded the machine is (the shared medium takes, at each MAC event, the newest
-    // sample stamped before it: link_emulator/medium_relay.hpp); missed truth reports are
-    // skipped.
+    // sample stamped before it: link_emulator/medium_relay.hpp); so are the truth reports due
+    // in it, each the true state at its own time, so that the recording has every one.
     const double now = clock_.Now();
     if (now > static_cast<double>(k) * dt + dt) {
       const long target = std::min(steps, static_cast<long>(std::floor(now / dt)));
@@ -234,11 +234,14 @@ int AgentNode::Run() {
           PublishPosition(t_k);
           next_position_t_ += position_period;
         }
+        if (t_k + 1e-9 >= next_truth_t_) {
+          PublishTruth(t_k);
+          next_truth_t_ += truth_period;
+        }
         Rk4Step(*agent_, t_k, dt, x_, leader_at);
         ++k;
         ++counters_.overruns;
       }
-      while (next_truth_t_ <= static_cast<double>(k) * dt) next_truth_t_ += truth_period;
     }
     const double busy = WallNow() - w0;
     tick_duration_.Add(busy);
@@ -249,6 +252,9 @@ int AgentNode::Run() {
     }
   }
   if (status == 0 && k >= steps) PublishTruth(static_cast<double>(k) * dt);
+  // The last truth samples are acknowledged (or 1 s passes) before the writer goes, so that a
+  // sample the transport dropped at the end can still be repaired.
+  truth_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
   LogStatus(static_cast<double>(k) * dt);
   WriteStats();
   return status;
@@ -269,6 +275,7 @@ void AgentNode::WriteStats() const {
                       {"accepted", c.accepted},
                       {"stale", c.stale},
                       {"rejected", c.rejected},
+                      {"truth_published", truth_published_},
                       {"rejected_by", nlohmann::json::object()}};
   for (int r = 0; r < kRejectReasons; ++r) {
     const std::uint64_t n = c.rejected_by[static_cast<std::size_t>(r)];

@@ -81,6 +81,7 @@ class AgentNode {
   std::uint32_t seq_ = 0;
   double next_position_t_ = 0.0;
   double next_truth_t_ = 0.0;
+  std::uint64_t truth_published_ = 0;  // truth samples the writer accepted (stats: truth_published)
   std::optional<double> diverged_at_;  // sim time the vehicle diverged (it stops then)
 
   std::unique_ptr<dds::Participant> participant_;

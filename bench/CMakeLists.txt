@@ -15,3 +15,10 @@ if(AUVSIM_BUILD_DDS)
   auvsim_warnings(relay_latency)
   add_dependencies(relay_latency link_emulator)
 endif()
+
+# dds_floor: the middleware floor of an agent's traffic (deploy/bench.sh floor).
+if(AUVSIM_BUILD_DDS)
+  add_executable(dds_floor dds_floor.cpp)
+  target_link_libraries(dds_floor PRIVATE auvsim::dds auvsim::core CLI11::CLI11)
+  auvsim_warnings(dds_floor)
+endif()

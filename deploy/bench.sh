@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
-#   deploy/bench.sh [quick|full|medium]
+#   deploy/bench.sh [quick|full|medium|floor]
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
@@ -10,10 +10,19 @@
 # medium: the shared-medium benchmarks and the link emulator's CPU (pipe against medium) only
 #        (about 4 minutes). CPU time is measured (getrusage of each process), not wall time, so
 #        the numbers hold on a machine busy with other work; the load average is printed.
+# floor: only the middleware floor (bench/dds_floor: a bare writer/reader process pair at an
+#        agent's rates) side by side with a real 3-agent run at 1, 10 and 100 samples/s, 60 s
+#        each: CPU per process (getrusage and /proc, not wall time) and the agent's ratio.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./deploy/setup.sh >/dev/null
 mode="${1:-quick}"
+if [[ "$mode" == "floor" ]]; then  # only what the floor bench runs
+  ./deploy/setup.sh --no-build >/dev/null
+  [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
+  cmake --build build --target auvsim auv_agent link_emulator formation_monitor dds_floor >/dev/null
+else
+  ./deploy/setup.sh >/dev/null
+fi
 bin=build/bin
 out="runs/bench-$(date -u +%Y%m%dT%H%M%SZ)"
 mkdir -p "$out"
@@ -49,6 +58,42 @@ PY
 if [[ "$mode" == "medium" ]]; then
   medium_bench
   emulator_cpu
+  exit 0
+fi
+
+floor_bench() {  # the floor pair and a chain 1 -> 2 -> 3 run at the same time, same rates
+  local seconds=60
+  for rate in 1 10 100; do
+    local truth=$((rate < 10 ? rate : 10))
+    local scen="$out/floor_$rate.yaml"
+    "$bin/auvsim" scenario scale 3 --branching 1 --exchange-hz "$rate" --truth-hz "$truth" \
+      --duration "$seconds" --out "$scen"
+    "$bin/dds_floor" --rate "$rate" --truth-hz "$truth" --seconds "$seconds" >"$out/floor_$rate.txt" &
+    local fpid=$!
+    "$bin/auvsim" run "$scen" --out "$out/floor_run_$rate" -q >/dev/null || true
+    wait "$fpid" || true
+    /usr/bin/python3 - "$out" "$rate" "$truth" "$seconds" <<'PY' | tee -a "$out/floor.txt"
+import json, os, re, sys
+out, rate, truth, seconds = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4])
+text = open(os.path.join(out, "floor_%s.txt" % rate)).read()
+agent_floor = float(re.search(r"floor agent: cpu ([0-9.]+)", text).group(1))
+peer_floor = float(re.search(r"floor peer : cpu ([0-9.]+)", text).group(1))
+s = json.load(open(os.path.join(out, "floor_run_%s" % rate, "summary.json")))
+cpu = {p["name"]: p["cpu_s"] for p in s["processes"]}
+agent = cpu["auv_agent[2]"]
+print("%3s samples/s (truth %2s Hz), %.0f s: floor agent %.2f s (%.2f %% of a core), floor peer "
+      "%.2f s; agent 2 %.2f s (%.2f %%), ratio %.2fx; emulator %.2f s, monitor %.2f s, "
+      "leader %.2f s, leaf %.2f s" % (
+          rate, truth, seconds, agent_floor, 100 * agent_floor / seconds, peer_floor, agent,
+          100 * agent / seconds, agent / agent_floor, cpu["link_emulator"],
+          cpu["formation_monitor"], cpu["auv_agent[1]"], cpu["auv_agent[3]"]))
+PY
+  done
+  echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)" | tee -a "$out/floor.txt"
+}
+if [[ "$mode" == "floor" ]]; then
+  echo "== middleware floor against a real agent (load average $(cut -d' ' -f1-3 /proc/loadavg))"
+  floor_bench
   exit 0
 fi
 

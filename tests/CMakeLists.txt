@@ -14,6 +14,10 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   if(name MATCHES "^relay_")  # the link emulator's DDS-free core
     target_link_libraries(${name} PRIVATE link_emulator_core)
   endif()
+  if(name MATCHES "^run_capacity_")  # the launcher's capacity check (a pure function)
+    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_capacity.cpp)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  endif()
   if(name MATCHES "^formation_status_")  # the monitor's DDS-free tracker
     target_link_libraries(${name} PRIVATE auvsim::recording)
   endif()

@@ -21,12 +21,15 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "common/config.hpp"
 #include "common/run_output.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/process_group.hpp"
+#include "tools/run_capacity.hpp"
 #include "tools/run_security.hpp"
+#include "tools/run_truth.hpp"
 
 namespace auvsim::cli {
 
@@ -326,6 +329,10 @@ int RunDistributed(const RunOptions& o) {
                 sc.metrics.transient_s, duration, t);
     sc.metrics.transient_s = t;
   }
+  if (const std::string w = CapacityWarning(sc, o.time_scale, std::thread::hardware_concurrency());
+      !w.empty()) {
+    std::printf("%s\n", w.c_str());
+  }
   const std::string bin = ExecutableDir();
   for (const char* exe : {"auv_agent", "link_emulator", "formation_monitor"}) {
     if (access((bin + "/" + exe).c_str(), X_OK) != 0) {
@@ -603,6 +610,11 @@ int RunDistributed(const RunOptions& o) {
   AddRejections(dir, group.children(), summary);
   if (!reasons.empty()) summary["complete"] = false;  // a saturated run is complete, but failed
   const double miss_rate = AddSaturation(dir, group.children(), o.max_miss_rate, summary);
+  {
+    std::vector<int> ids;
+    for (const VehicleSpec& v : sc.vehicles) ids.push_back(v.id);
+    summary["truth"] = TruthAccounting(CountTruth(dir, ids));
+  }
   if (o.max_miss_rate >= 0.0 && miss_rate > o.max_miss_rate) {
     reasons.push_back("deadline-miss rate " + Fixed(miss_rate * 100.0, 3) + " % above the limit " +
                       Fixed(o.max_miss_rate * 100.0, 3) + " % (--max-miss-rate)");

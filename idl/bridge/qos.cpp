@@ -1,5 +1,7 @@
 #include "idl/bridge/qos.hpp"
 
+#include <cstdint>
+
 namespace auvsim::dds {
 namespace {
 
@@ -19,7 +21,10 @@ Spec SpecOf(TopicKind kind) {
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, kPositionDepth,
               kMaxInstances};
     case TopicKind::kTruth:
-      return {fdds::BEST_EFFORT_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, kMaxInstances};
+      // The writers' QoS; the default reader (the link emulator: geometry only, the newest
+      // sample) is best effort, keep-last 1 (ReaderQos).
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, kTruthDepth,
+              kMaxInstances};
     case TopicKind::kLinkCommand:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS,
               kLinkCommandDepth, 1};
@@ -67,6 +72,13 @@ fdds::DataWriterQos WriterQos(TopicKind kind) {
     q.writer_resource_limits().reader_filters_allocation =
         eprosima::fastrtps::ResourceLimitedContainerConfig(0u, 0u, 0u);
   }
+  if (kind == TopicKind::kTruth) {
+    // A lost truth sample is repaired when the monitor answers a heartbeat: one every
+    // kTruthHeartbeatMs while a sample is unacknowledged (none once all are acknowledged), so
+    // kTruthDepth samples per vehicle must outlast it (qos.hpp).
+    q.reliable_writer_qos().times.heartbeatPeriod =
+        eprosima::fastrtps::Duration_t(0, static_cast<std::uint32_t>(kTruthHeartbeatMs) * 1000000u);
+  }
   return q;
 }
 
@@ -77,6 +89,12 @@ fdds::DataReaderQos ReaderQos(TopicKind kind) {
   const int depth =
       s.depth == 1 && (kind == TopicKind::kLinkStats || kind == TopicKind::kMediumStats) ? 8
                                                                                          : s.depth;
+  if (kind == TopicKind::kTruth) {
+    // Best effort, keep-last 1: a reader that wants only the newest truth (the link emulator)
+    // never asks for a repair, and a best-effort reader matches the reliable writers.
+    Apply({fdds::BEST_EFFORT_RELIABILITY_QOS, s.durability, 1, s.max_instances}, 1, q);
+    return q;
+  }
   Apply(s, depth, q);
   return q;
 }

@@ -202,15 +202,16 @@ TEST_F(DdsBridge, QosOfEveryTopicIsAsSpecified) {
     EXPECT_GE(r.history().depth, 16);
     EXPECT_EQ(w.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
   }
-  // truth: best effort, keep-last 1 per key; the recorder keeps more but stays best effort.
-  EXPECT_EQ(dds::WriterQos(TopicKind::kTruth).reliability().kind,
-            fdds::BEST_EFFORT_RELIABILITY_QOS);
+  // truth: reliable, keep-last kTruthDepth per key (never blocks, bounded); the recorder reads
+  // it reliably, the default reader (the emulator's) best effort, keep-last 1.
+  EXPECT_EQ(dds::WriterQos(TopicKind::kTruth).reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(dds::WriterQos(TopicKind::kTruth).history().kind, fdds::KEEP_LAST_HISTORY_QOS);
-  EXPECT_EQ(dds::WriterQos(TopicKind::kTruth).history().depth, 1);
+  EXPECT_EQ(dds::WriterQos(TopicKind::kTruth).history().depth, dds::kTruthDepth);
   EXPECT_EQ(dds::ReaderQos(TopicKind::kTruth).reliability().kind,
             fdds::BEST_EFFORT_RELIABILITY_QOS);
-  EXPECT_EQ(dds::TruthRecorderReaderQos().reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
-  EXPECT_GT(dds::TruthRecorderReaderQos().history().depth, 1);
+  EXPECT_EQ(dds::ReaderQos(TopicKind::kTruth).history().depth, 1);
+  EXPECT_EQ(dds::TruthRecorderReaderQos().reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_GE(dds::TruthRecorderReaderQos().history().depth, dds::kTruthDepth);
   // link_command: reliable, transient local (late joiners get the commands in force).
   EXPECT_EQ(dds::WriterQos(TopicKind::kLinkCommand).reliability().kind,
             fdds::RELIABLE_RELIABILITY_QOS);

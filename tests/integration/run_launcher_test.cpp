@@ -77,6 +77,33 @@ std::vector<double> ReferencePairRms(const std::string& scenario, double duratio
   return out;
 }
 
+// Rows of a trajectory.csv with an empty cell (a vehicle missing at that time), or -1 if the
+// file cannot be read.
+long RowsWithEmptyCells(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return -1;
+  std::string line;
+  std::getline(f, line);  // header
+  long n = 0;
+  while (std::getline(f, line)) {
+    if (line.find(",,") != std::string::npos || line.front() == ',' || line.back() == ',') ++n;
+  }
+  return n;
+}
+
+// The recording holds every truth sample the agents published (the reliable truth path:
+// summary.json `truth` from the agents' stats against recording.sqlite), so trajectory.csv
+// has every vehicle at every row.
+void CheckTruthComplete(const RunResult& r, const std::string& dir) {
+  const nlohmann::json& t = r.summary["truth"];
+  ASSERT_TRUE(t.is_object()) << r.summary.dump(2);
+  EXPECT_GT(t["published"].get<long>(), 0) << t.dump();
+  EXPECT_EQ(t["recorded"].get<long>(), t["published"].get<long>()) << t.dump();
+  EXPECT_EQ(t["lost"].get<long>(), 0) << t.dump();
+  EXPECT_TRUE(t["without_stats"].empty()) << t.dump();
+  EXPECT_EQ(RowsWithEmptyCells(dir + "/trajectory.csv"), 0);
+}
+
 // The distributed paper scenario with an ideal link gives the in-process engine's formation
 // metrics. Differences come from (a) the leader sample a follower holds being up to one tick
 // plus the relay latency old (at 1.05 m/s, 10 ms is ~1 cm of leader motion) and (b) ticks
@@ -106,6 +133,7 @@ void CheckDistributedMatches(const std::string& scenario, double time_scale, dou
     EXPECT_GT(l["delivered"].get<long>(), 0) << l.dump();
   }
   for (const auto& p : r.summary["processes"]) EXPECT_FALSE(p["failed"].get<bool>()) << p.dump();
+  CheckTruthComplete(r, dir);
   EXPECT_TRUE(fs::exists(dir + "/trajectory.csv"));
   EXPECT_TRUE(fs::exists(dir + "/recording.sqlite"));
   fs::remove_all(dir);

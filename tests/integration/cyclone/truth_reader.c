@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   }
   const dds_entity_t topic =
       dds_create_topic(participant, &auvsim_msgs_VehicleTruth_desc, "truth", NULL, NULL);
-  /* The run's truth writers are best effort, volatile, keep last. */
+  /* The run's truth writers are reliable, volatile, keep last: a best-effort reader matches. */
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);

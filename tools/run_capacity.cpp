@@ -1,0 +1,68 @@
+#include "tools/run_capacity.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace auvsim::cli {
+namespace {
+
+// The cost model, in fractions of one core of this 2-core machine, from the middleware floor
+// (bench/dds_floor: a bare Fast DDS process pair with the project's QoS over shared memory,
+// `deploy/bench.sh floor`, README "Benchmarks"): a process's CPU is an idle participant, plus
+// a cost per wake-up of its loop, plus a cost per DDS sample it sends or receives.
+// Floor agent at 1 / 10 / 100 samples/s (100 Hz loop, truth at 1 / 10 / 10 Hz): FLOOR_NUMBERS.
+constexpr double kIdleCore = 0.002;        // an idle participant (discovery, timers)
+constexpr double kPerWakeupCore = 3e-5;    // one loop wake-up per second
+constexpr double kPerSampleCore = 1.7e-4;  // one sample sent or received per second
+// A real agent costs this much more than the floor at the same rates (its physics, control,
+// loop accounting and logging): the ratio measured side by side at 100 samples/s.
+constexpr double kAgentOverFloor = 1.3;
+// The share of the cores a run may use before the agents' wake-ups come late enough to miss
+// deadlines: 24 agents at 100 Hz (about 1 core busy) missed 0.09 %, 48 agents (1.9 cores)
+// missed 3.6 % (README "Benchmarks").
+constexpr double kUsableShare = 0.6;
+
+}  // namespace
+
+CapacityEstimate EstimateCapacity(const Scenario& sc, double time_scale, unsigned cores) {
+  CapacityEstimate e;
+  const double rate = sc.communication.rate_hz * time_scale;  // per wall second
+  const double truth = sc.monitor_hz * time_scale;
+  const double ticks = time_scale / sc.step_s;
+  double relayed = 0.0;  // samples the emulator receives (and sends again) per wall second
+  for (const VehicleSpec& v : sc.vehicles) {
+    const bool leads = std::any_of(sc.vehicles.begin(), sc.vehicles.end(),
+                                   [&](const VehicleSpec& f) { return f.leader == v.id; });
+    const double samples = truth + (leads ? rate : 0.0) + (v.leader ? rate : 0.0);
+    e.agents_cores +=
+        kAgentOverFloor * (kIdleCore + kPerWakeupCore * ticks + kPerSampleCore * samples);
+    if (v.leader) relayed += rate;
+    e.samples_per_s += samples;
+    e.wakeups_per_s += ticks;
+  }
+  const double n = static_cast<double>(sc.vehicles.size());
+  // The emulator takes each position and truth sample and sends each delivery; the monitor
+  // takes every truth sample.
+  e.relay_cores = 2.0 * kIdleCore + kPerSampleCore * (2.0 * relayed + 2.0 * n * truth);
+  e.demand_cores = e.agents_cores + e.relay_cores;
+  e.budget_cores = kUsableShare * static_cast<double>(std::max(1u, cores));
+  return e;
+}
+
+std::string CapacityWarning(const Scenario& sc, double time_scale, unsigned cores) {
+  const CapacityEstimate e = EstimateCapacity(sc, time_scale, cores);
+  if (e.demand_cores <= e.budget_cores) return "";
+  char text[640];
+  std::snprintf(text, sizeof text,
+                "warning: %zu agents at %g Hz exchange, %g Hz truth, %g Hz ticks and time scale "
+                "%g need about %.2f cores of CPU (agents %.2f, emulator and monitor %.2f), more "
+                "than the %.2f this machine's %u core(s) carry without late ticks (the "
+                "middleware floor, README \"Benchmarks\"): expect deadline misses; fewer agents, "
+                "lower rates or a smaller time scale fit",
+                sc.vehicles.size(), sc.communication.rate_hz, sc.monitor_hz, 1.0 / sc.step_s,
+                time_scale, e.demand_cores, e.agents_cores, e.relay_cores, e.budget_cores,
+                std::max(1u, cores));
+  return text;
+}
+
+}  // namespace auvsim::cli
