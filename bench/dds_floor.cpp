@@ -105,6 +105,7 @@ int RunPeer(const Options& o) {
   }
   std::printf("floor peer : cpu %.3f s (relayed %ld positions, took %ld truth samples)\n",
               CpuSeconds(RUSAGE_SELF) - cpu0, relayed, truth);
+  std::fflush(stdout);  // the peer ends with _exit
   return 0;
 }
 
@@ -138,6 +139,7 @@ int RunAgent(const Options& o) {
   clock_gettime(CLOCK_REALTIME, &next);
   const long period_ns = std::lround(1e9 / o.loop_hz);
   long received = 0;
+  double take_s = 0.0;  // wall time in the per-tick take of position_rx
   auvsim::msgs::PositionDelivery d;
   auvsim::PositionSample s{kAgentId, 0, 0.0, auvsim::Vec3(1, 2, 3)};
   auvsim::VehicleTruth v;
@@ -150,7 +152,9 @@ int RunAgent(const Options& o) {
     }
     while (clock_nanosleep(CLOCK_REALTIME, TIMER_ABSTIME, &next, nullptr) == EINTR) {
     }
+    const auto take0 = std::chrono::steady_clock::now();
     while (bridge::TakeNext(rx, d)) ++received;
+    take_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - take0).count();
     const double t = static_cast<double>(k) / o.loop_hz;
     if (k % position_every == 0) {
       s.seq = static_cast<std::uint32_t>(k / position_every + 1);
@@ -170,6 +174,8 @@ int RunAgent(const Options& o) {
   std::printf("floor agent: cpu %.3f s over %.0f s (%.2f %% of a core), received %ld of %ld\n",
               CpuSeconds(RUSAGE_SELF), o.seconds, 100.0 * CpuSeconds(RUSAGE_SELF) / o.seconds,
               received, (ticks + position_every - 1) / position_every);
+  std::printf("floor agent: the per-tick take of position_rx %.1f us mean\n",
+              1e6 * take_s / static_cast<double>(ticks));
   return 0;
 }
 

@@ -13,6 +13,7 @@
 # floor: only the middleware floor (bench/dds_floor: a bare writer/reader process pair at an
 #        agent's rates) side by side with a real 3-agent run at 1, 10 and 100 samples/s, 60 s
 #        each: CPU per process (getrusage and /proc, not wall time) and the agent's ratio.
+#        (FLOOR_SECONDS=N: N s each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-quick}"
@@ -62,7 +63,7 @@ if [[ "$mode" == "medium" ]]; then
 fi
 
 floor_bench() {  # the floor pair and a chain 1 -> 2 -> 3 run at the same time, same rates
-  local seconds=60
+  local seconds="${FLOOR_SECONDS:-60}"
   for rate in 1 10 100; do
     local truth=$((rate < 10 ? rate : 10))
     local scen="$out/floor_$rate.yaml"

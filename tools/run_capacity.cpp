@@ -6,21 +6,28 @@
 namespace auvsim::cli {
 namespace {
 
-// The cost model, in fractions of one core of this 2-core machine, from the middleware floor
-// (bench/dds_floor: a bare Fast DDS process pair with the project's QoS over shared memory,
-// `deploy/bench.sh floor`, README "Benchmarks"): a process's CPU is an idle participant, plus
-// a cost per wake-up of its loop, plus a cost per DDS sample it sends or receives.
-// Floor agent at 1 / 10 / 100 samples/s (100 Hz loop, truth at 1 / 10 / 10 Hz): FLOOR_NUMBERS.
-constexpr double kIdleCore = 0.002;        // an idle participant (discovery, timers)
-constexpr double kPerWakeupCore = 3e-5;    // one loop wake-up per second
-constexpr double kPerSampleCore = 1.7e-4;  // one sample sent or received per second
-// A real agent costs this much more than the floor at the same rates (its physics, control,
-// loop accounting and logging): the ratio measured side by side at 100 samples/s.
-constexpr double kAgentOverFloor = 1.3;
+// The cost model, in fractions of one core of this 2-core machine. A process's CPU is an idle
+// participant, plus a cost per wake-up of its loop, plus a cost per DDS sample it sends or
+// receives. From the middleware floor (bench/dds_floor: a bare Fast DDS process pair with the
+// project's QoS over shared memory, 100 Hz loop; `deploy/bench.sh floor`, README
+// "Benchmarks"), 40 s each under a load average of 7-8 from other jobs: the floor's agent
+// side used 0.73 % / 0.99 % / 3.98 % of a core at 1 / 10 / 100 samples/s out and in (truth
+// 1 / 10 / 10 Hz), i.e. 1.66e-4 of a core per sample/s between 10 and 100; an idle
+// participant is 0.2 % (bare Fast DDS pair, issue notes), the rest of the intercept the loop.
+constexpr double kIdleCore = 0.002;         // an idle participant (discovery, timers)
+constexpr double kPerWakeupCore = 4.8e-5;   // one loop wake-up per second
+constexpr double kPerSampleCore = 1.66e-4;  // one sample sent or received per second (agent)
+// The agent against the floor side by side at the same rates: 0.83x at 100 samples/s (1.79x and
+// 1.46x at 1 and 10, where the agent's start-up, loading its scenario, is most of its CPU).
+constexpr double kAgentOverFloor = 1.0;
+// The link emulator and the monitor take many samples per wake-up of their listener threads:
+// the emulator used 6.27 s over 30 s for 2 300 positions in, 2 300 deliveries out and 240
+// truth samples per second (24 agents at 100 Hz, README "Benchmarks"): 4.1e-5 per sample/s.
+constexpr double kRelayPerSampleCore = 4.1e-5;
 // The share of the cores a run may use before the agents' wake-ups come late enough to miss
 // deadlines: 24 agents at 100 Hz (about 1 core busy) missed 0.09 %, 48 agents (1.9 cores)
 // missed 3.6 % (README "Benchmarks").
-constexpr double kUsableShare = 0.6;
+constexpr double kUsableShare = 0.75;
 
 }  // namespace
 
@@ -43,7 +50,7 @@ CapacityEstimate EstimateCapacity(const Scenario& sc, double time_scale, unsigne
   const double n = static_cast<double>(sc.vehicles.size());
   // The emulator takes each position and truth sample and sends each delivery; the monitor
   // takes every truth sample.
-  e.relay_cores = 2.0 * kIdleCore + kPerSampleCore * (2.0 * relayed + 2.0 * n * truth);
+  e.relay_cores = 2.0 * kIdleCore + kRelayPerSampleCore * (2.0 * relayed + 2.0 * n * truth);
   e.demand_cores = e.agents_cores + e.relay_cores;
   e.budget_cores = kUsableShare * static_cast<double>(std::max(1u, cores));
   return e;
