@@ -122,7 +122,9 @@ AgentNode::~AgentNode() = default;
 
 void AgentNode::DrainDeliveries(double t_now) {
   if (rx_reader_ == nullptr) return;
-  msgs::PositionDelivery msg;
+  // One message for the whole run: the generated constructor re-registers every type's
+  // TypeObject (fastddsgen -typeobject), ~45 us a call, which was most of a follower's tick.
+  static thread_local msgs::PositionDelivery msg;
   while (dds::TakeNext(rx_reader_, msg)) {
     const PositionDelivery d = dds::FromMsg(msg);
     // A delivery addressed elsewhere (only a foreign writer in this vehicle's partition can

@@ -17,8 +17,8 @@ namespace {
 constexpr double kIdleCore = 0.002;         // an idle participant (discovery, timers)
 constexpr double kPerWakeupCore = 4.8e-5;   // one loop wake-up per second
 constexpr double kPerSampleCore = 1.66e-4;  // one sample sent or received per second (agent)
-// The agent against the floor side by side at the same rates: 0.83x at 100 samples/s (1.79x and
-// 1.46x at 1 and 10, where the agent's start-up, loading its scenario, is most of its CPU).
+// The agent against the floor side by side at the same rates: 1.07x / 0.98x / 1.02x at 1 / 10
+// / 100 samples/s (README "Benchmarks").
 constexpr double kAgentOverFloor = 1.0;
 // The link emulator and the monitor take many samples per wake-up of their listener threads:
 // the emulator used 6.27 s over 30 s for 2 300 positions in, 2 300 deliveries out and 240
