@@ -86,6 +86,7 @@ long RowsWithEmptyCells(const std::string& path) {
   std::getline(f, line);  // header
   long n = 0;
   while (std::getline(f, line)) {
+    if (line.empty()) continue;
     if (line.find(",,") != std::string::npos || line.front() == ',' || line.back() == ',') ++n;
   }
   return n;
