@@ -1,5 +1,6 @@
 #include "tools/link_command.hpp"
 
+#include <fmt/format.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -39,12 +40,6 @@ namespace fdds = eprosima::fastdds::dds;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string Fixed(double x, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
-  return buf;
-}
 
 /// A number as written in a profile (shortest form that reads back exactly).
 std::string Num(double x) {
@@ -142,7 +137,7 @@ std::optional<channel::LinkProfile> BuildProfile(const LinkOptions& o, const Tar
       with_profile.noise_offset_db.clear();
       channel::LinkProfile base;
       if (o.profile.empty()) {
-        base = LoadScenarioProfile(t.scenario, FindShared("profiles"));
+        base = LoadScenarioProfile(t.scenario);
       } else if (auto p = BuildProfile(with_profile, t)) {
         base = *p;
       } else {
@@ -274,7 +269,7 @@ int Publish(const LinkOptions& o, const Target& t, const std::vector<std::size_t
   }
   if (!matched) {
     Fail("no link emulator answered on domain " + std::to_string(t.domain) + " within " +
-         Fixed(o.timeout_s, 1) + " s (is the run still going?)");
+         fmt::format("{:.1f}", o.timeout_s) + " s (is the run still going?)");
     return kExitMiddleware;
   }
   const double sim_now = t.epoch ? SimClock(*t.epoch, t.time_scale).Now() : stats.LatestT();
@@ -294,13 +289,14 @@ int Publish(const LinkOptions& o, const Target& t, const std::vector<std::size_t
   }
   if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(o.timeout_s)) !=
       ReturnCode_t::RETCODE_OK) {
-    Fail("the link_command was not acknowledged within " + Fixed(o.timeout_s, 1) + " s");
+    Fail("the link_command was not acknowledged within " + fmt::format("{:.1f}", o.timeout_s) +
+         " s");
     return kExitMiddleware;
   }
   const std::string what = o.action == "clear" ? "cleared (back to '" + expected_profile + "')"
                                                : "-> profile '" + expected_profile + "'";
-  const std::string window =
-      o.duration > 0.0 ? " for " + Fixed(o.duration, 1) + " s" : std::string(" until cleared");
+  const std::string window = o.duration > 0.0 ? " for " + fmt::format("{:.1f}", o.duration) + " s"
+                                              : std::string(" until cleared");
   if (o.at >= 0.0 && o.at > sim_now + 0.5) {
     std::printf("link_command #%llu: links %s %s from t=%.1f s%s (scheduled; now t=%.1f s)\n",
                 static_cast<unsigned long long>(c.cmd_seq), Selected(t, sel).c_str(), what.c_str(),
@@ -389,7 +385,7 @@ int Show(const LinkOptions& o, const Target& t) {
   }
   if (!stats.any()) {
     Fail("no link_stats on domain " + std::to_string(t.domain) + " within " +
-         Fixed(o.timeout_s, 1) + " s (is the run still going?)");
+         fmt::format("{:.1f}", o.timeout_s) + " s (is the run still going?)");
     return kExitMiddleware;
   }
   std::printf("%-7s %-22s %9s %9s %8s %9s %6s %10s %10s  %s\n", "link", "profile", "sent",
