@@ -3,7 +3,7 @@
 #include <fstream>
 #include <vector>
 
-#include "tools/formation_monitor/recording.hpp"
+#include "recording/recording.hpp"
 
 namespace auvsim::cli {
 
