@@ -83,7 +83,9 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
 }
 
 bool AgentNode::WaitForPeers() {
-  const double deadline = WallNow() + options_.discovery_timeout_s;
+  const double start = WallNow();
+  const double deadline = start + options_.discovery_timeout_s;
+  double next_report = start + 5.0;
   while (!stop_.load()) {
     eprosima::fastdds::dds::PublicationMatchedStatus pos{}, truth{};
     if (position_writer_ != nullptr) position_writer_->get_publication_matched_status(pos);
@@ -101,7 +103,17 @@ bool AgentNode::WaitForPeers() {
       TouchReadyFile(options_.ready_file);
       return true;
     }
-    if (WallNow() > deadline) return false;
+    const double now = WallNow();
+    if (now > next_report || now > deadline) {  // what is missing, in the agent's log
+      eprosima::fastdds::dds::SubscriptionMatchedStatus rx{};
+      if (rx_reader_ != nullptr) rx_reader_->get_subscription_matched_status(rx);
+      spdlog::warn(
+          "not matched yet after {:.0f} s: position_tx readers {}, truth readers {} "
+          "(of 2), position_rx writers {}",
+          now - start, pos.current_count, truth.current_count, rx.current_count);
+      next_report = now + 5.0;
+    }
+    if (now > deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return false;

@@ -1,6 +1,7 @@
 #include "idl/bridge/participant.hpp"
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/TransportInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -22,6 +23,9 @@ using eprosima::fastrtps::Duration_t;
 
 // Participants per domain reached by loopback unicast discovery (participant ids 0..N-1).
 constexpr int kLoopbackMaxParticipants = 32;
+// Participants per domain that a secure shared-memory participant announces itself to
+// (UnicastOnlyDiscovery).
+constexpr int kShmSecureMaxParticipants = 64;
 
 fdds::TypeSupport MakeType(TopicKind kind) {
   switch (kind) {
@@ -45,7 +49,38 @@ fdds::TypeSupport MakeType(TopicKind kind) {
   throw MiddlewareError("unknown topic kind");
 }
 
-void ApplyTransport(Transport transport, int domain, fdds::DomainParticipantQos& qos) {
+/// Shared memory without the multicast discovery port: every discovery and handshake message
+/// of the participant then arrives on one port, its metatraffic unicast port, and so on one
+/// receive thread. With DDS-Security, Fast DDS 2.9.1 must not discover two participants at once
+/// on two threads: SecurityManager::match_builtin_endpoints fills one shared temporary proxy per
+/// participant, and two concurrent discoveries can match a peer's authentication reader with the
+/// other's locators, so that handshake never completes (fixed upstream in 2.9.2, "Replaced
+/// SecurityManager temporary ProxyDatas with ProxyPools"; docs/design.md "DDS-Security"). The
+/// participant announces itself to the metatraffic unicast ports of participant ids
+/// 0..kShmSecureMaxParticipants-1 instead (the ports Fast DDS hands out in turn on one host).
+void UnicastOnlyDiscovery(int domain, fdds::DomainParticipantQos& qos) {
+  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+  // The transport only makes the locators here (this host's shared-memory address); it is
+  // never initialised, opens nothing.
+  const std::unique_ptr<eprosima::fastdds::rtps::TransportInterface> shm(
+      SharedMemTransportDescriptor().create_transport());
+  eprosima::fastdds::rtps::LocatorList unicast;
+  shm->getDefaultMetatrafficUnicastLocators(unicast, 0);  // port 0: given at creation
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  for (const auto& loc : unicast) {
+    builtin.metatrafficUnicastLocatorList.push_back(loc);
+    for (int id = 0; id < kShmSecureMaxParticipants; ++id) {
+      auto peer = loc;
+      peer.port = static_cast<std::uint32_t>(7400 + 250 * domain + 10 + 2 * id);
+      builtin.initialPeersList.push_back(peer);
+    }
+  }
+}
+
+void ApplyTransport(Transport transport, int domain, bool secure, fdds::DomainParticipantQos& qos) {
   using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
   using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
   switch (transport) {
@@ -55,6 +90,7 @@ void ApplyTransport(Transport transport, int domain, fdds::DomainParticipantQos&
       qos.transport().use_builtin_transports = false;
       qos.transport().user_transports.clear();
       qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+      if (secure) UnicastOnlyDiscovery(domain, qos);
       return;
     case Transport::kLoopback: {
       qos.transport().use_builtin_transports = false;
@@ -205,7 +241,7 @@ Participant::Participant(const ParticipantOptions& options)
                           "' in the loaded XML profiles");
   }
   qos.name(options.name);
-  ApplyTransport(options.transport, options.domain, qos);
+  ApplyTransport(options.transport, options.domain, !options.security_dir.empty(), qos);
   try {
     ApplyDiscoveryServer(options, qos);
   } catch (const std::invalid_argument& e) {
@@ -219,7 +255,8 @@ Participant::Participant(const ParticipantOptions& options)
   if (!options.security_dir.empty()) {
     ApplySecurity(options.security_dir, options.security_identity, qos);
   }
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos,
+                                             options.listener, fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw MiddlewareError(
         "cannot create a DDS participant on domain " + std::to_string(options.domain) +

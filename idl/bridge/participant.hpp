@@ -4,6 +4,7 @@
 
 #include <fastdds/dds/core/status/StatusMask.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -56,6 +57,9 @@ struct ParticipantOptions {
   // whose certificate and permissions this participant uses; empty dir: no security.
   std::string security_dir;
   std::string security_identity;
+  // Told of discovered participants (and, with security, of their authentication); must
+  // outlive the Participant. Its status mask is none: writers and readers keep their own.
+  eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 };
 
 /// "IPv4:port" -> (address, port); throws std::invalid_argument naming the text.

@@ -6,8 +6,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -40,6 +42,28 @@ long CountSamples(const std::vector<fdds::DataReader*>& readers) {
   for (fdds::DataReader* r : readers) n += static_cast<long>(r->get_unread_count());
   return n;
 }
+
+/// The names of the participants a participant discovered.
+class DiscoveredNames : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(
+      fdds::DomainParticipant* /*p*/,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
+      return;
+    }
+    std::lock_guard lock(mutex_);
+    names_.emplace_back(info.info.m_participantName.to_string());
+  }
+  bool Saw(const std::string& name) {
+    std::lock_guard lock(mutex_);
+    return std::find(names_.begin(), names_.end(), name) != names_.end();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::string> names_;
+};
 
 class RunSecurityTest : public testing::Test {
  protected:
@@ -127,10 +151,17 @@ void RunSecurityTest::RunDirectoryHoldsCredentialsWithPrivateKeys() {
 void RunSecurityTest::StrangerReceivesNothingAndReachesNoOne() {
   ASSERT_TRUE(started_);
   {
-    bridge::Participant p(Options(""));
+    DiscoveredNames seen;
+    bridge::ParticipantOptions po = Options("");
+    po.listener = &seen;
+    bridge::Participant p(po);
     std::vector<fdds::DataReader*> readers;
     for (const bridge::TopicKind k : kAllTopics) readers.push_back(p.CreateReader(k));
     std::this_thread::sleep_for(std::chrono::seconds(3));  // a certified peer matches in ~1 s
+    // It sees the run's participants (their announcements are not secret), so what follows is
+    // access control refusing it, not a stranger that found no one.
+    EXPECT_TRUE(seen.Saw("link_emulator"));
+    EXPECT_TRUE(seen.Saw("auv_agent[1]"));
     EXPECT_EQ(CountSamples(readers), 0);
     for (fdds::DataReader* r : readers) {
       fdds::SubscriptionMatchedStatus st;
