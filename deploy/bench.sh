@@ -38,7 +38,7 @@ emulator_cpu() {
   for profile in nominal medium_tdma_evologics medium_tdma_fsk80; do
     echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)" | tee -a "$out/emulator_cpu.txt"
     "$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 60 --profile "$profile" \
-      --out "$out/emulator_$profile" -q
+      --out "$out/emulator_$profile" -q --insecure
     /usr/bin/python3 - "$out/emulator_$profile" "$profile" <<'PY' | tee -a "$out/emulator_cpu.txt"
 import json, sys, os
 s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
@@ -110,6 +110,8 @@ for rate in 10 100 1000; do
 done
 
 [[ "$mode" == "full" ]] || exit 0
+# The distributed runs (also emulator_cpu above) go --insecure, as their numbers in the README
+# were measured (DDS-Security's own cost is measured apart: README "On the wire").
 
 summarise() {  # run dir -> one line per process and the agents' loop statistics
   /usr/bin/python3 - "$1" <<'PY'
@@ -131,7 +133,7 @@ PY
 }
 
 echo "== 5 minutes, real time, 6 agents + emulator + monitor at 100 Hz"
-"$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 300 --out "$out/soak5min" -q
+"$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration 300 --out "$out/soak5min" -q --insecure
 summarise "$out/soak5min" | tee "$out/soak5min.txt"
 
 emulator_cpu
@@ -141,6 +143,6 @@ for n in 12 24 48; do
   scen="$out/scale_$n.yaml"
   # A tree of followers on a grid, each starting at its place (valid in-process at any N).
   "$bin/auvsim" scenario scale "$n" --exchange-hz 100 --duration 60 --out "$scen"
-  "$bin/auvsim" run "$scen" --out "$out/scale_$n" -q --startup-timeout 120 || true
+  "$bin/auvsim" run "$scen" --out "$out/scale_$n" -q --startup-timeout 120 --insecure || true
   echo "-- $n agents"; summarise "$out/scale_$n" | tail -1 | tee -a "$out/scaling.txt"
 done

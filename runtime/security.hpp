@@ -57,6 +57,11 @@ inline const std::vector<SecurityRole>& SecurityRoles() {
   return roles;
 }
 
+/// Participants per domain that a secure shared-memory participant announces itself to (its
+/// discovery goes over its unicast port only, participant.cpp): every id of the domain's block
+/// of 250 ports.
+inline constexpr int kShmSecureMaxParticipants = 120;
+
 /// The security identity of vehicle `id`'s agent.
 inline std::string AgentIdentity(int id) { return "agent_" + std::to_string(id); }
 

@@ -25,6 +25,7 @@
 
 #include "common/config.hpp"
 #include "common/run_output.hpp"
+#include "idl/bridge/security.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/process_group.hpp"
 #include "tools/run_capacity.hpp"
@@ -195,11 +196,14 @@ std::string StartDiscoveryServer(const RunOptions& o, const Scenario& sc, int do
                     (o.discovery == "auto" &&
                      static_cast<int>(sc.vehicles.size()) >= kDiscoveryServerFromVehicles);
   if (!want) return {};
-  if (!o.insecure) {  // the server would need the run's identity and permissions of its own
-    if (o.discovery == "server") {
-      throw std::runtime_error("--discovery server does not run with DDS-Security yet (--secure)");
-    }
-    std::printf("note: DDS-Security on: simple discovery (no discovery server)\n");
+  // Fast DDS 2.9.1's discovery server does not take part in DDS-Security: its server never
+  // authenticates a client and its clients never authenticate each other, so no secure
+  // endpoint would ever match (security with the discovery server came with Fast DDS 2.10;
+  // docs/design.md "DDS-Security").
+  if (!o.insecure) {  // --discovery server: refused before anything starts (RunDistributed)
+    std::printf(
+        "note: DDS-Security on: simple discovery (Fast DDS 2.9.1's discovery server "
+        "does not work with DDS-Security; --insecure for one)\n");
     return {};
   }
   const std::string exe = FindOnPath("fast-discovery-server");
@@ -304,9 +308,9 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
                       std::to_string(kDiscoveryServerFromVehicles) + " vehicles on; default)")
       ->check(CLI::IsMember({"auto", "simple", "server"}));
   run->add_flag("--insecure,!--secure", o.insecure,
-                "DDS-Security: a run CA, certificates and permissions per role in "
-                "RUN_DIR/security (default: --insecure, every participant on the domain may "
-                "read and write every topic)");
+                "No DDS-Security: every participant on the domain may read and write every "
+                "topic (a foreign DDS tool). Default --secure: a run CA, certificates and "
+                "permissions per role in RUN_DIR/security");
 }
 
 int RunDistributed(const RunOptions& o) {
@@ -358,6 +362,21 @@ int RunDistributed(const RunOptions& o) {
   }
   if (!WriteAtomically(scenario_file, dumped)) {
     std::cerr << "auvsim run: cannot write " << scenario_file << '\n';
+    return kExitBadInput;
+  }
+  if (!o.insecure && o.discovery == "server") {
+    std::cerr << "auvsim run: --discovery server needs --insecure: Fast DDS 2.9.1's discovery "
+                 "server does not work with DDS-Security (it came with Fast DDS 2.10)\n";
+    return kExitBadInput;
+  }
+  // A secure shared-memory run discovers without a server and over unicast ports only: the
+  // processes plus a few tools (auvsim link, observers) must fit in the ids it announces to.
+  if (!o.insecure && o.transport == "shm" &&
+      static_cast<int>(sc.vehicles.size()) + 8 > dds::kShmSecureMaxParticipants) {
+    std::cerr << "auvsim run: " << sc.vehicles.size()
+              << " vehicles: a secure run over shared memory takes at most "
+              << dds::kShmSecureMaxParticipants - 8
+              << " (Fast DDS 2.9.1 has no discovery server with DDS-Security); use --insecure\n";
     return kExitBadInput;
   }
   int lock_fd = -1;

@@ -28,8 +28,8 @@ struct RunOptions {
   // "auto" (server from kDiscoveryServerFromVehicles vehicles on).
   std::string discovery = "auto";
   // No DDS-Security (tools/run_security.hpp): any participant on the domain can read and write
-  // every topic (a foreign tool such as a Cyclone DDS subscriber). --secure turns it on.
-  bool insecure = true;
+  // every topic (a foreign tool such as a Cyclone DDS subscriber). Off unless --insecure.
+  bool insecure = false;
   // Called about once a second while the run goes (sim time, planned duration).
   std::function<void(double t_sim, double duration)> on_progress;
   // If set, run this scenario instead of loading `scenario` (the soak adds its schedule).

@@ -275,7 +275,8 @@ void AddSoakCommand(CLI::App& app, SoakOptions& o) {
       ->check(CLI::IsMember({"shm", "loopback", "udp"}));
   c->add_flag("--event-log", o.event_log,
               "Record every sample's fate per link in recording.sqlite (table link_events)");
-  c->add_flag("--insecure,!--secure", o.insecure, "DDS-Security (as auvsim run --secure)");
+  c->add_flag("--insecure,!--secure", o.insecure,
+              "No DDS-Security (as auvsim run --insecure; default: secure)");
   c->add_flag("--in-process", o.in_process,
               "Run the same schedule in the in-process engine instead (seconds, not hours): "
               "the reference a distributed soak is compared with; process, deadline and "

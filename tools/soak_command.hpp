@@ -15,10 +15,9 @@ struct SoakOptions {
   double time_scale = 10.0;
   std::string out;
   std::string transport = "shm";
-  bool in_process = false;
-  bool insecure = true;    // no DDS-Security unless --secure (as auvsim run)
-  bool event_log = false;  // record every sample's fate (recording.sqlite, link_events)  // the
-                           // in-process engine instead of processes (the reference)
+  bool in_process = false;  // the in-process engine instead of processes (the reference)
+  bool insecure = false;    // no DDS-Security (as auvsim run --insecure)
+  bool event_log = false;   // record every sample's fate (recording.sqlite, link_events)
 };
 
 void AddSoakCommand(CLI::App& app, SoakOptions& options);

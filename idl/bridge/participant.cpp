@@ -23,9 +23,6 @@ using eprosima::fastrtps::Duration_t;
 
 // Participants per domain reached by loopback unicast discovery (participant ids 0..N-1).
 constexpr int kLoopbackMaxParticipants = 32;
-// Participants per domain that a secure shared-memory participant announces itself to
-// (UnicastOnlyDiscovery).
-constexpr int kShmSecureMaxParticipants = 64;
 
 fdds::TypeSupport MakeType(TopicKind kind) {
   switch (kind) {
@@ -57,7 +54,8 @@ fdds::TypeSupport MakeType(TopicKind kind) {
 /// other's locators, so that handshake never completes (fixed upstream in 2.9.2, "Replaced
 /// SecurityManager temporary ProxyDatas with ProxyPools"; docs/design.md "DDS-Security"). The
 /// participant announces itself to the metatraffic unicast ports of participant ids
-/// 0..kShmSecureMaxParticipants-1 instead (the ports Fast DDS hands out in turn on one host).
+/// 0..kShmSecureMaxParticipants-1 instead (the ports Fast DDS hands out in turn on one host;
+/// a run needs no more: auvsim run refuses a bigger secure one).
 void UnicastOnlyDiscovery(int domain, fdds::DomainParticipantQos& qos) {
   using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
   // The transport only makes the locators here (this host's shared-memory address); it is

@@ -25,15 +25,8 @@ foreach(src IN LISTS AUVSIM_DDS_TESTS)
     # another distributed run of the suite.
     set(serial TRUE)
   endif()
-  set(label integration)
-  if(name STREQUAL "run_security_test")
-    # Secure start-up is not reliable yet (an agent can stay unauthenticated past the start-up
-    # timeout; README "DDS-Security"): out of the default suite until it is, run with
-    # `ctest --test-dir build -L secure`.
-    set(label secure)
-  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
-    PROPERTIES LABELS ${label} TIMEOUT ${timeout} RUN_SERIAL ${serial}
+    PROPERTIES LABELS integration TIMEOUT ${timeout} RUN_SERIAL ${serial}
     ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
 endforeach()
 

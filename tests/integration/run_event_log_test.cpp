@@ -25,7 +25,7 @@ TEST(RunEventLog, EverySampleOfEveryLinkIsRecordedWithItsFate) {
   const pid_t pid = auvsim::test::StartAuvsim(
       {"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", "--profile",
        AUVSIM_SOURCE_DIR "/tests/data/profiles/event_mix.yaml", "--time-scale", "5", "--duration",
-       "60", "--event-log", "-q", "--out", dir.string()},
+       "60", "--event-log", "-q", "--out", dir.string(), auvsim::test::kTimeScaledInsecure},
       out);
   const int rc = auvsim::test::WaitExit(pid);
   const std::string output = auvsim::test::Slurp(out);

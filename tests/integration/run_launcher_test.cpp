@@ -112,10 +112,17 @@ void CheckTruthComplete(const RunResult& r, const std::string& dir) {
 // difference is < 1 mm in steady state (engine_test); we allow 3 cm on pair RMS.
 void CheckDistributedMatches(const std::string& scenario, double time_scale, double duration) {
   const std::string dir = TempDir("paper_x" + std::to_string(static_cast<int>(time_scale)));
-  const RunResult r =
-      RunCli({"run", scenario, "--out", dir, "--time-scale", std::to_string(time_scale),
-              "--duration", std::to_string(duration), "-q"},
-             dir);
+  std::vector<std::string> args = {"run",
+                                   scenario,
+                                   "--out",
+                                   dir,
+                                   "--time-scale",
+                                   std::to_string(time_scale),
+                                   "--duration",
+                                   std::to_string(duration),
+                                   "-q"};
+  if (time_scale > 1.0) args.emplace_back(auvsim::test::kTimeScaledInsecure);  // real time: secure
+  const RunResult r = RunCli(args, dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ASSERT_TRUE(r.summary.is_object()) << r.output;
   EXPECT_TRUE(r.summary["complete"].get<bool>()) << r.summary.dump(2);
@@ -290,6 +297,20 @@ TEST(RunLauncherTest, MalformedScenarioExitsTwoBeforeStarting) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("cycle"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir));
+}
+
+// Fast DDS 2.9.1's discovery server does not work with DDS-Security: a secure run (the
+// default) refuses it, naming --insecure, before any process starts; insecure it is taken
+// (run_scale_test).
+TEST(RunLauncherTest, SecureRunRefusesTheDiscoveryServer) {
+  const std::string dir = TempDir("secure_server");
+  const RunResult r = RunCli({"run", AUVSIM_SOURCE_DIR "/tests/data/dds_pair.yaml", "--out", dir,
+                              "--discovery", "server", "-q"},
+                             dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--discovery server needs --insecure"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/logs/link_emulator.log"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

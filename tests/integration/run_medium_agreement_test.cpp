@@ -122,10 +122,11 @@ void CheckCounts(const fs::path& dir, const std::vector<auvsim::LinkEvent>& log)
 TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   const fs::path dir = auvsim::test::FreshRunDir("medium_agreement_test");
   const std::string out = dir.string() + ".out";
-  const pid_t pid = auvsim::test::StartAuvsim(
-      {"run", kScenario, "--profile", kProfile, "--time-scale", "5", "--duration",
-       std::to_string(kDuration), "--event-log", "-q", "--out", dir.string()},
-      out);
+  const pid_t pid =
+      auvsim::test::StartAuvsim({"run", kScenario, "--profile", kProfile, "--time-scale", "5",
+                                 "--duration", std::to_string(kDuration), "--event-log", "-q",
+                                 "--out", dir.string(), auvsim::test::kTimeScaledInsecure},
+                                out);
   const int rc = auvsim::test::WaitExit(pid);
   ASSERT_EQ(rc, 0) << auvsim::test::Slurp(out);
 

@@ -36,7 +36,7 @@ TEST(RunScaleTest, SixtyAgentsStartFlyAndStopCleanly) {
                 dir.string() + ".gen")),
             0)
       << Slurp(dir.string() + ".gen");
-  // --insecure: the discovery server does not take the run's DDS-Security yet.
+  // --insecure: Fast DDS 2.9.1's discovery server does not work with DDS-Security.
   const pid_t run =
       auvsim::test::StartAuvsim({"run", scenario, "--out", dir.string(), "-q", "--discovery",
                                  "server", "--startup-timeout", "120", "--insecure"},

@@ -100,7 +100,7 @@ void RunSecurityTest::SetUpTestSuite() {
   dir_ = auvsim::test::FreshRunDir("security");
   security_ = dir_ / "security";
   run_ = auvsim::test::StartAuvsim({"run", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
-                                    "--duration", "25", "--out", dir_.string(), "-q", "--secure"},
+                                    "--duration", "25", "--out", dir_.string(), "-q"},
                                    dir_.string() + ".out");
   for (int i = 0; i < 600 && !fs::exists(dir_ / "epoch"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

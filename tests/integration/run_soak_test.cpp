@@ -34,7 +34,8 @@ TEST(SoakRunTest, ShortSoakJudgesPhases) {
   const int rc = auvsim::test::WaitExit(auvsim::test::StartAuvsim(
       {"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", "--duration", "150",
        "--time-scale", "5", "--schedule", AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml",
-       "--thresholds", AUVSIM_SOURCE_DIR "/tests/data/soak_thresholds.yaml", "--out", dir},
+       "--thresholds", AUVSIM_SOURCE_DIR "/tests/data/soak_thresholds.yaml", "--out", dir,
+       auvsim::test::kTimeScaledInsecure},
       dir + ".out"));
   const std::string out = Slurp(dir + ".out");
   ASSERT_TRUE(fs::exists(dir + "/soak.json")) << out;
@@ -65,11 +66,11 @@ TEST(SoakRunTest, ShortSoakJudgesPhases) {
 // recorded, marked incomplete.
 TEST(SoakRunTest, KilledSoakStillReports) {
   const std::string dir = Dir("killed");
-  const pid_t pid =
-      auvsim::test::StartAuvsim({"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml",
-                                 "--duration", "300", "--time-scale", "5", "--schedule",
-                                 AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml", "--out", dir},
-                                dir + ".out");
+  const pid_t pid = auvsim::test::StartAuvsim(
+      {"soak", AUVSIM_SOURCE_DIR "/tests/data/prism_forward_20hz.yaml", "--duration", "300",
+       "--time-scale", "5", "--schedule", AUVSIM_SOURCE_DIR "/deploy/schedules/short.yaml", "--out",
+       dir, auvsim::test::kTimeScaledInsecure},
+      dir + ".out");
   for (int i = 0; i < 600 && !fs::exists(dir + "/epoch"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }

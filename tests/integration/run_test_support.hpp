@@ -14,6 +14,11 @@
 
 namespace auvsim::test {
 
+/// The option of a time-scaled run judged on its numbers: it needs its deadlines, and
+/// DDS-Security costs up to twice the CPU (README "On the wire"), so it goes without;
+/// run_security_test covers security (and that it computes the same metrics).
+inline constexpr char kTimeScaledInsecure[] = "--insecure";
+
 /// A run directory under the temp dir, unique to this test process, removed if it exists.
 inline std::filesystem::path FreshRunDir(const std::string& name) {
   const std::filesystem::path d =
