@@ -25,7 +25,7 @@
 
 #include "common/config.hpp"
 #include "common/run_output.hpp"
-#include "idl/bridge/security.hpp"
+#include "runtime/security.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/process_group.hpp"
 #include "tools/run_capacity.hpp"
