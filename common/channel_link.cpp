@@ -219,8 +219,7 @@ channel::LinkProfile LoadScenarioProfile(const Scenario& sc) {
   namespace fs = std::filesystem;
   const fs::path base_dir =
       sc.source_file.empty() ? fs::path() : fs::path(sc.source_file).parent_path();
-  return LoadProfileRef(sc.communication.link_profile, ProfileSearchDirs(sc.source_file),
-                        base_dir);
+  return LoadProfileRef(sc.communication.link_profile, ProfileSearchDirs(sc.source_file), base_dir);
 }
 
 }  // namespace auvsim

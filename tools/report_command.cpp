@@ -11,8 +11,8 @@
 
 #include "common/config.hpp"
 #include "common/run_output.hpp"
-#include "tools/cli_common.hpp"
 #include "recording/recording.hpp"
+#include "tools/cli_common.hpp"
 
 namespace auvsim::cli {
 

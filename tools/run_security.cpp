@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "runtime/security.hpp"
 #include "idl/bridge/topics.hpp"
+#include "runtime/security.hpp"
 #include "tools/cli_common.hpp"
 
 namespace auvsim::cli {

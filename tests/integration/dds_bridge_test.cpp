@@ -12,8 +12,8 @@
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
 #include "idl/bridge/qos.hpp"
-#include "runtime/sim_clock.hpp"
 #include "idl/bridge/topics.hpp"
+#include "runtime/sim_clock.hpp"
 
 namespace auvsim {
 namespace {

@@ -15,8 +15,8 @@
 #include "dds_test_support.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "runtime/sim_clock.hpp"
 #include "recording/recording.hpp"
+#include "runtime/sim_clock.hpp"
 
 namespace auvsim {
 namespace {

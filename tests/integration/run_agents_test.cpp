@@ -24,10 +24,10 @@
 #include "auvsim_msgs.h"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
+#include "recording/recording.hpp"
 #include "runtime/samples.hpp"
 #include "runtime/sim_clock.hpp"
 #include "tests/integration/run_test_support.hpp"
-#include "recording/recording.hpp"
 
 namespace fs = std::filesystem;
 namespace fdds = eprosima::fastdds::dds;

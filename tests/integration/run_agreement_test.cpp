@@ -34,8 +34,8 @@
 #include "common/engine.hpp"
 #include "common/link_schedule.hpp"
 #include "common/metrics.hpp"
-#include "tests/integration/run_test_support.hpp"
 #include "recording/recording.hpp"
+#include "tests/integration/run_test_support.hpp"
 
 namespace fs = std::filesystem;
 

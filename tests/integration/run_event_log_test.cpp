@@ -12,8 +12,8 @@
 #include <set>
 #include <string>
 
-#include "tests/integration/run_test_support.hpp"
 #include "recording/recording.hpp"
+#include "tests/integration/run_test_support.hpp"
 
 namespace fs = std::filesystem;
 

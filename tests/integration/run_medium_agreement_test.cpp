@@ -35,8 +35,8 @@
 #include "common/channel_link.hpp"
 #include "common/config.hpp"
 #include "common/engine.hpp"
-#include "tests/integration/run_test_support.hpp"
 #include "recording/recording.hpp"
+#include "tests/integration/run_test_support.hpp"
 
 namespace fs = std::filesystem;
 
