@@ -134,8 +134,8 @@ AgentNode::~AgentNode() = default;
 
 void AgentNode::DrainDeliveries(double t_now) {
   if (rx_reader_ == nullptr) return;
-  // One message for the whole run: the generated constructor re-registers every type's
-  // TypeObject (fastddsgen -typeobject), ~45 us a call, which was most of a follower's tick.
+  // One message for the whole run (a generated constructor with type objects, which the build
+  // no longer makes, re-registered them all: ~45 us a call, most of a follower's tick).
   static thread_local msgs::PositionDelivery msg;
   while (dds::TakeNext(rx_reader_, msg)) {
     const PositionDelivery d = dds::FromMsg(msg);
@@ -153,7 +153,9 @@ void AgentNode::PublishPosition(double t) {
   s.seq = ++seq_;
   s.t_tx = t;
   s.p_N = agent_->PositionEstimate(x_);  // a leader knows only its estimate
-  msgs::PositionSample msg = dds::ToMsg(s);
+  // Its true position rides along for the emulator's medium (ranges, as in-process); the
+  // emulator strips it: position_rx carries only the estimate.
+  msgs::PositionSample msg = dds::ToMsg(s, Vec3(x_.segment<3>(0)));
   position_writer_->write(&msg);
 }
 

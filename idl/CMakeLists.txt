@@ -11,19 +11,20 @@ foreach(idl IN LISTS AUVSIM_IDL_FILES)
   get_filename_component(stem ${idl} NAME_WE)
   set(outputs
     ${AUVSIM_MSGS_GEN_DIR}/${stem}.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}.h
-    ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.h
-    ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.h)
-  # -typeobject: generated, not registered (no content filter uses them). The output folder
+    ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.h)
+  # No -typeobject: nothing here needs XTypes type objects (no content filter; discovery leaves
+  # the type information out for other vendors), and with them every generated constructor
+  # re-registers all the types' objects (tens of microseconds a message). The output folder
   # must exist.
   add_custom_command(
     OUTPUT ${outputs}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVSIM_MSGS_GEN_DIR}
-    COMMAND ${FASTDDSGEN_EXECUTABLE} -typeobject -replace -d ${AUVSIM_MSGS_GEN_DIR} ${idl}
+    COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${AUVSIM_MSGS_GEN_DIR} ${idl}
     DEPENDS ${idl}
     COMMENT "fastddsgen ${stem}.idl"
     VERBATIM)
   list(APPEND AUVSIM_MSGS_SOURCES ${AUVSIM_MSGS_GEN_DIR}/${stem}.cxx
-       ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.cxx ${AUVSIM_MSGS_GEN_DIR}/${stem}TypeObject.cxx)
+       ${AUVSIM_MSGS_GEN_DIR}/${stem}PubSubTypes.cxx)
 endforeach()
 
 # Generated code: no project warning flags (they are not our code); its headers are SYSTEM includes so

@@ -63,6 +63,7 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
     limits.start = v.initial.position_m;
     validators_.emplace(v.id, PositionValidator(v.id, limits));
     truth_validators_.emplace(v.id, PositionValidator(v.id, limits));
+    true_validators_.emplace(v.id, PositionValidator(v.id, limits));
   }
   auto scheduler = std::make_unique<LinkScheduler>(relay_.links(), options_.base_profile);
   scheduler->AddScenarioSchedule(scenario);
@@ -116,16 +117,23 @@ EmulatorNode::~EmulatorNode() {
   participant_.reset();
 }
 
-bool EmulatorNode::ValidatePosition(const PositionSample& s, double t_now) {
+bool EmulatorNode::ValidatePosition(const PositionSample& s, const Vec3& p_true, double t_now) {
   std::lock_guard lock(validate_mutex_);
+  // The estimate and the true position are each checked as a track of their own (finite,
+  // reachable at the vehicle's speed, in time): a poisoned true position would move the
+  // sender on the medium.
+  PositionSample truth = s;
+  truth.p_N = p_true;
   const auto it = validators_.find(s.src);
+  const auto it_true = true_validators_.find(s.src);
   RejectReason why = RejectReason::kWrongSource;
+  std::string what = "position_tx/";
   if (it != validators_.end() && it->second.Check(s, t_now, &why) != SampleVerdict::kRejected) {
-    return true;
+    if (it_true->second.Check(truth, t_now, &why) != SampleVerdict::kRejected) return true;
+    what += "p_true_N/";
   }
-  rejections_.Count(
-      std::string("position_tx/") + RejectReasonName(why),
-      fmt::format("src {} seq {} t_tx {} at t={:.3f} s", s.src, s.seq, s.t_tx, t_now));
+  rejections_.Count(what + RejectReasonName(why), fmt::format("src {} seq {} t_tx {} at t={:.3f} s",
+                                                              s.src, s.seq, s.t_tx, t_now));
   return false;
 }
 
@@ -144,9 +152,10 @@ void EmulatorNode::OnPositionTx() {
   bool any = false;
   while (dds::TakeNext(tx_reader_, m, &info)) {
     const PositionSample s = dds::FromMsg(m);
+    const Vec3 p_true = dds::TruePosition(m);
     const double now = clock_.Now();
-    if (ValidatePosition(s, now)) {
-      any = relay_.Ingest(s, now, WriterOf(info.publication_handle)) || any;
+    if (ValidatePosition(s, p_true, now)) {
+      any = relay_.Ingest(s, p_true, now, WriterOf(info.publication_handle)) || any;
     }
   }
   if (any) delivery_->Notify();

@@ -69,8 +69,9 @@ class EmulatorNode {
   /// Applies the schedule up to t, logs every change; true if there was one.
   bool ApplySchedule(double t);
   /// Validates a position_tx sample before it is relayed (common/leader_input.hpp); false
-  /// (counted) when it is invalid. Stale samples are relayed (the relay counts them).
-  bool ValidatePosition(const PositionSample& s, double t_now);
+  /// (counted) when it or its true position is invalid. Stale samples are relayed (the relay
+  /// counts them).
+  bool ValidatePosition(const PositionSample& s, const Vec3& p_true, double t_now);
   void OnPositionTx();
   /// A position_tx writer matched (true) or was lost (false).
   void OnPositionWriter(const eprosima::fastdds::dds::InstanceHandle_t& writer, bool matched);
@@ -85,6 +86,7 @@ class EmulatorNode {
   dds::Rejections rejections_;
   std::mutex validate_mutex_;
   std::map<int, PositionValidator> validators_;        // position_tx, per vehicle of the scenario
+  std::map<int, PositionValidator> true_validators_;   // position_tx's true positions
   std::map<int, PositionValidator> truth_validators_;  // truth (one reader thread)
   std::atomic<bool> stop_requested_{false};
   std::atomic<std::uint64_t> write_failures_{0};

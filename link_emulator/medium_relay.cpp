@@ -29,7 +29,7 @@ std::size_t MediumRelay::IndexOf(int id) const {
   return static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
 }
 
-bool MediumRelay::Ingest(const PositionSample& s, const WriterId& writer) {
+bool MediumRelay::Ingest(const PositionSample& s, const Vec3& p_true, const WriterId& writer) {
   const std::size_t i = IndexOf(s.src);
   if (i >= nodes_.size() || !std::isfinite(s.t_tx)) return false;
   Node& n = nodes_[i];
@@ -42,8 +42,8 @@ bool MediumRelay::Ingest(const PositionSample& s, const WriterId& writer) {
   n.last_seq = std::max(n.last_seq, s.seq);
   n.stamp = std::max(n.stamp, s.t_tx);
   const auto at = std::upper_bound(n.queue.begin(), n.queue.end(), s.t_tx,
-                                   [](double t, const PositionSample& q) { return t < q.t_tx; });
-  n.queue.insert(at, s);
+                                   [](double t, const Queued& q) { return t < q.sample.t_tx; });
+  n.queue.insert(at, Queued{s, p_true});
   return true;
 }
 
@@ -94,7 +94,7 @@ double MediumRelay::Horizon() const {
 double MediumRelay::EarliestQueued() const {
   double t = kInf;
   for (const Node& n : nodes_) {
-    if (!n.queue.empty()) t = std::min(t, n.queue.front().t_tx);
+    if (!n.queue.empty()) t = std::min(t, n.queue.front().sample.t_tx);
   }
   return t;
 }
@@ -116,12 +116,13 @@ std::vector<PositionDelivery> MediumRelay::TakeDue(double t_now, std::vector<Lin
     Advance(channel::Medium::SettledBefore(t_in), out);
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
       Node& n = nodes_[i];
-      while (!n.queue.empty() && n.queue.front().t_tx <= t_in) {
-        if (n.queue.front().t_tx < t_medium_) ++totals_.late_inputs;
+      while (!n.queue.empty() && n.queue.front().sample.t_tx <= t_in) {
+        const Queued& q = n.queue.front();
+        if (q.sample.t_tx < t_medium_) ++totals_.late_inputs;
         // The sender's true position at its measurement time: the range of its next frames.
-        positions_[i] = n.queue.front().p_N;
+        positions_[i] = q.p_true;
         n.has_position = true;
-        channel_.Offer(n.queue.front(), t_in);
+        channel_.Offer(q.sample, t_in);
         n.queue.pop_front();
       }
     }

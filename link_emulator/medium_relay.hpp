@@ -53,8 +53,12 @@ class MediumRelay {
   MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario);
 
   /// A sample from its source (a vehicle of the scenario with a finite stamp; false otherwise),
-  /// carried by `writer`.
-  bool Ingest(const PositionSample& s, const WriterId& writer = WriterId{});
+  /// carried by `writer`, with the source's true position at s.t_tx (the range of its frames,
+  /// as in-process; the estimate s.p_N is what receivers get).
+  bool Ingest(const PositionSample& s, const Vec3& p_true, const WriterId& writer = WriterId{});
+  bool Ingest(const PositionSample& s, const WriterId& writer = WriterId{}) {
+    return Ingest(s, s.p_N, writer);
+  }
   /// A position_tx writer matched (its samples may follow) or was lost (unmatched, or its
   /// liveliness lost): a node all of whose writers are lost is no longer awaited.
   void WriterMatched(const WriterId& writer);
@@ -90,10 +94,14 @@ class MediumRelay {
   [[nodiscard]] const MediumTotals& totals() const { return totals_; }
 
  private:
+  struct Queued {
+    PositionSample sample;
+    Vec3 p_true;  // the sender's true position at sample.t_tx
+  };
   struct Node {
-    std::deque<PositionSample> queue;  // received, not yet offered, by t_tx
-    double stamp = -1e300;             // t_tx of the newest sample received
-    bool has_position = false;         // positions_ holds one of its samples' (not truth)
+    std::deque<Queued> queue;   // received, not yet offered, by t_tx
+    double stamp = -1e300;      // t_tx of the newest sample received
+    bool has_position = false;  // positions_ holds the true position of one of its samples
     std::uint32_t last_seq = 0;
     std::uint64_t gaps = 0;      // samples missing in the input sequence
     std::set<WriterId> writers;  // every writer that carried one of its samples

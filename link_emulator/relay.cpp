@@ -29,11 +29,12 @@ Relay::Relay(std::vector<DirectedLink> links, const LinkFactory& make_link)
   }
 }
 
-bool Relay::Ingest(const PositionSample& s, double t_now, const WriterId& writer) {
+bool Relay::Ingest(const PositionSample& s, const Vec3& p_true, double t_now,
+                   const WriterId& writer) {
   std::lock_guard lock(mutex_);
   if (medium_) {
     AdvanceLocked(t_now);
-    if (!medium_->Ingest(s, writer)) ++unrouted_;
+    if (!medium_->Ingest(s, p_true, writer)) ++unrouted_;
     return true;
   }
   const auto it = sources_.find(s.src);
@@ -41,7 +42,8 @@ bool Relay::Ingest(const PositionSample& s, double t_now, const WriterId& writer
     ++unrouted_;
     return false;
   }
-  AdvanceLocked(t_now);  // the profile active at the sample's time decides its fate
+  positions_[s.src] = p_true;  // the sender where it was when it measured
+  AdvanceLocked(t_now);        // the profile active at the sample's time decides its fate
   SourceState& src = it->second;
   // Sequence numbers start at 1, so a first sample with seq > 1 also reveals a local loss. The
   // guard handles wraparound and refuses jumps no sender's counter makes (a poisoned sample

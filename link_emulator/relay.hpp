@@ -46,7 +46,13 @@ class Relay {
   /// A sample arrived from src at sim time t_now: counts input gaps by sequence number and
   /// sends it on every link from src. Returns false if no link carries src's samples.
   /// `writer`: the DDS writer that carried it (the shared medium waits for its sources).
-  bool Ingest(const PositionSample& s, double t_now, const WriterId& writer = WriterId{});
+  /// `p_true`: the sender's true position at s.t_tx, which ranges its links and its frames on
+  /// the shared medium (never relayed); without it, the estimate s.p_N stands for it.
+  bool Ingest(const PositionSample& s, const Vec3& p_true, double t_now,
+              const WriterId& writer = WriterId{});
+  bool Ingest(const PositionSample& s, double t_now, const WriterId& writer = WriterId{}) {
+    return Ingest(s, s.p_N, t_now, writer);
+  }
   /// A position_tx writer matched or was lost (MediumRelay::WriterMatched / WriterLost; the
   /// links do not need them).
   void WriterMatched(const WriterId& writer);

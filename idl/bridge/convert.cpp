@@ -32,14 +32,17 @@ V FromArray(const std::array<double, N>& a) {
 
 unsigned short WireId(int id) { return static_cast<unsigned short>(std::clamp(id, 0, 65535)); }
 
-msgs::PositionSample ToMsg(const PositionSample& s) {
+msgs::PositionSample ToMsg(const PositionSample& s, const Vec3& p_true) {
   msgs::PositionSample m;
   m.src(WireId(s.src));
   m.seq(s.seq);
   m.t_tx(s.t_tx);
   m.p_N(ToArray<3>(s.p_N));
+  m.p_true_N(ToArray<3>(p_true));
   return m;
 }
+
+msgs::PositionSample ToMsg(const PositionSample& s) { return ToMsg(s, s.p_N); }
 
 PositionSample FromMsg(const msgs::PositionSample& m) {
   PositionSample s;
@@ -49,6 +52,8 @@ PositionSample FromMsg(const msgs::PositionSample& m) {
   s.p_N = FromArray<Vec3>(m.p_N());
   return s;
 }
+
+Vec3 TruePosition(const msgs::PositionSample& m) { return FromArray<Vec3>(m.p_true_N()); }
 
 msgs::PositionDelivery ToMsg(const PositionDelivery& d) {
   msgs::PositionDelivery m;

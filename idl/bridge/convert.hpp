@@ -9,8 +9,12 @@
 
 namespace auvsim::dds {
 
+/// position_tx: the sample and the sender's true position at t_tx (the shared medium ranges
+/// with it; the emulator never relays it). Without `p_true`, the estimate stands for it.
+msgs::PositionSample ToMsg(const PositionSample& s, const Vec3& p_true);
 msgs::PositionSample ToMsg(const PositionSample& s);
 PositionSample FromMsg(const msgs::PositionSample& m);
+Vec3 TruePosition(const msgs::PositionSample& m);
 
 msgs::PositionDelivery ToMsg(const PositionDelivery& d);
 PositionDelivery FromMsg(const msgs::PositionDelivery& m);

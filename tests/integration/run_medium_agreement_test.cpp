@@ -6,14 +6,20 @@
 // Why exact. Under TDMA a node transmits at its slot starts (the schedule locked to the run's
 // epoch) the newest sample stamped at or before the slot start; the fate at each receiver
 // follows from the geometry (ranges of a few metres here: no collision, no range loss) and a
-// keyed draw per (pair, emission) for the 30 % loss on top. Arrival times of samples at the
-// emulator do not enter: the emulator offers each sample at its own stamp and advances the
-// medium only as far as every node's newest sample is known (link_emulator/medium_relay.hpp),
-// and the engine offers at the same stamps in the same order (Medium::SettledBefore); an agent
-// that misses deadlines on a loaded machine still sends every sample, late, with its own stamp
-// (agents/agent_node.cpp), and the emulator waits for it as long as that agent's writer is
-// alive. Slot starts that fall on a sample stamp (every 2.5 s here) are where an engine that
-// offered a sample before the events just ahead of it would carry a different sample.
+// keyed draw per (pair, emission) for the 30 % loss on top. The vehicles navigate by dead
+// reckoning, so what they send (their estimates) drifts from where they are (up to 9 m between
+// two vehicles here): both engines range with the true positions (the emulator gets them with
+// each position_tx sample and never relays them). Each distributed delivery's propagation time
+// is checked against the true range in the run's own recording (within 0.15 m measured, 0.5 m
+// allowed; an emulator that ranged with the estimates was off by up to 9.2 m at 36 of 74).
+// Arrival times of samples at the emulator do not enter: the emulator offers each sample at its
+// own stamp and advances the medium only as far as every node's newest sample is known
+// (link_emulator/medium_relay.hpp), and the engine offers at the same stamps in the same order
+// (Medium::SettledBefore); an agent that misses deadlines on a loaded machine still sends every
+// sample, late, with its own stamp (agents/agent_node.cpp), and the emulator waits for it as long
+// as that agent's writer is alive. Slot starts that fall on a sample stamp (every 2.5 s here) are
+// where an engine that offered a sample before the events just ahead of it would carry a different
+// sample.
 //
 // The counts (medium_stats -> recording -> summary.json "medium") add up on the distributed
 // run: per emission one fate at each of the 5 others, per vehicle the sums over the pairs into
@@ -21,11 +27,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -47,6 +56,10 @@ constexpr char kProfile[] = AUVSIM_SOURCE_DIR "/tests/data/profiles/medium_tdma_
 constexpr double kDuration = 100.0;
 // Emissions after this are left out: the distributed run may stop before their fates.
 constexpr double kCompareUntil = kDuration - 3.0;
+// A delivered frame's propagation time gives the range the emulator used. Against the two
+// vehicles' recorded true positions at the emission, it may differ by their motion since their
+// latest samples (50 ms at 20 Hz, about 1 m/s each) and the recording's interpolation (10 Hz).
+constexpr double kRangeTolerance = 0.5;  // m
 
 struct Fate {
   std::string reason;  // "" delivered to a listener, else the outcome or "overheard"
@@ -119,11 +132,72 @@ void CheckCounts(const fs::path& dir, const std::vector<auvsim::LinkEvent>& log)
   }
 }
 
+/// Vehicle `id`'s recorded true position and estimate at t, linearly interpolated (none
+/// outside the recording).
+std::optional<std::pair<auvsim::Vec3, auvsim::Vec3>> TrackAt(
+    const std::map<int, std::vector<auvsim::VehicleTruth>>& tracks, int id, double t) {
+  const auto it = tracks.find(id);
+  if (it == tracks.end()) return std::nullopt;
+  const std::vector<auvsim::VehicleTruth>& v = it->second;
+  const auto hi = std::lower_bound(v.begin(), v.end(), t,
+                                   [](const auvsim::VehicleTruth& a, double x) { return a.t < x; });
+  if (hi == v.begin() || hi == v.end()) return std::nullopt;
+  const auvsim::VehicleTruth& a = *(hi - 1);
+  const double w = (t - a.t) / (hi->t - a.t);
+  const auvsim::Vec3 p = (1.0 - w) * a.eta.head<3>() + w * hi->eta.head<3>();
+  return std::make_pair(p, ((1.0 - w) * a.p_estimate + w * hi->p_estimate).eval());
+}
+
+/// The distributed medium ranged with the true positions: each delivered frame's propagation
+/// time (t_rx - t_emit - airtime - latency) is the true range between the two vehicles (the
+/// recording's truth at the emission), not the range between their drifting estimates.
+void CheckRangesAreTrue(const fs::path& dir, const std::vector<auvsim::LinkEvent>& log,
+                        const auvsim::channel::Medium& medium) {
+  std::map<int, std::vector<auvsim::VehicleTruth>> tracks;
+  for (const auvsim::VehicleTruth& v :
+       auvsim::ReadRecording((dir / "recording.sqlite").string()).truth) {
+    tracks[v.id].push_back(v);  // ordered by t
+  }
+  const auvsim::channel::LinkProfile& p = medium.profile();
+  double worst = 0.0;
+  double drift = 0.0;  // the largest |estimated range - true range| at a delivery
+  int checked = 0;
+  for (const auvsim::LinkEvent& e : log) {
+    if (e.fate != auvsim::LinkEvent::Fate::kDelivered) continue;
+    const auto a = TrackAt(tracks, e.src, e.t_in);
+    const auto b = TrackAt(tracks, e.dst, e.t_in);
+    if (!a || !b) continue;
+    const double used = (e.t_rx - e.t_in - medium.airtime_s() - p.latency_s) * p.sound_speed_mps;
+    const double truth = (a->first - b->first).norm();
+    EXPECT_NEAR(used, truth, kRangeTolerance)
+        << e.src << "->" << e.dst << " seq " << e.seq << " emitted at " << e.t_in;
+    worst = std::max(worst, std::abs(used - truth));
+    drift = std::max(drift, std::abs((a->second - b->second).norm() - truth));
+    ++checked;
+  }
+  std::printf(
+      "%d deliveries: range used - true range at most %.3f m; the estimates' range was "
+      "up to %.2f m off\n",
+      checked, worst, drift);
+  EXPECT_GT(checked, 40);
+  EXPECT_GT(drift, 4.0 * kRangeTolerance) << "the estimates drift enough to tell";
+}
+
 TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   const fs::path dir = auvsim::test::FreshRunDir("medium_agreement_test");
   const std::string out = dir.string() + ".out";
+  // Dead reckoning without fixes: the estimates drift by metres over the run.
+  auvsim::Scenario sc = auvsim::LoadScenario(kScenario);
+  sc.navigation.model = auvsim::NavigationSpec::Model::kDeadReckoning;
+  sc.navigation.bias_sigma_mps = 0.05;
+  sc.navigation.noise_mps_rthz = 0.01;
+  const std::string scenario = dir.string() + ".yaml";
+  {
+    std::ofstream f(scenario);
+    f << auvsim::DumpScenario(sc);
+  }
   const pid_t pid =
-      auvsim::test::StartAuvsim({"run", kScenario, "--profile", kProfile, "--time-scale", "5",
+      auvsim::test::StartAuvsim({"run", scenario, "--profile", kProfile, "--time-scale", "5",
                                  "--duration", std::to_string(kDuration), "--event-log", "-q",
                                  "--out", dir.string(), auvsim::test::kTimeScaledInsecure},
                                 out);
@@ -131,7 +205,6 @@ TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   ASSERT_EQ(rc, 0) << auvsim::test::Slurp(out);
 
   // In-process, same scenario, profile and seed.
-  auvsim::Scenario sc = auvsim::LoadScenario(kScenario);
   sc.duration_s = kDuration;
   sc.communication.link_profile = kProfile;
   auvsim::Engine engine(sc);
@@ -190,10 +263,13 @@ TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   EXPECT_GT(by_reason["link_loss"], 40);
   EXPECT_GT(by_reason["overheard"], 150);
 
-  CheckCounts(dir, ReadLinkEventsAll(dir));
+  const std::vector<auvsim::LinkEvent> log = ReadLinkEventsAll(dir);
+  CheckCounts(dir, log);
+  CheckRangesAreTrue(dir, log, engine.medium()->medium());
 
   fs::remove_all(dir);
   fs::remove(out);
+  fs::remove(scenario);
 }
 
 }  // namespace

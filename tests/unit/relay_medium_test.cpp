@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -264,6 +265,52 @@ TEST(RelayMedium, ANodeNotHeardFromIsAwaitedWhileAWriterHasCarriedNothing) {
   m.WriterLost(WriterOfNode(n - 1));
   EXPECT_FALSE(m.TakeDue(30.0, nullptr).empty());
   EXPECT_EQ(m.totals().nodes_let_go, 1U);
+}
+
+/// The deliveries of 40 s of every node's samples; node kMoved's estimate is off its true
+/// position by `estimate_shift`, and its true position moved by `truth_shift` (it is 600 m east
+/// of the first node, its frames reach its follower 300 m further east every cycle).
+constexpr std::size_t kMoved = 2;
+std::vector<Key> DeliveriesWith(const Vec3& estimate_shift, const Vec3& truth_shift) {
+  const Scenario sc = TestScenario();
+  MediumRelay m(Preset("medium_tdma_evologics"), sc);
+  std::vector<Key> got;
+  for (long k = 0; k < 800; ++k) {
+    for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
+      PositionSample s = SampleOf(sc.vehicles[i].id, i, k);
+      if (i == kMoved) s.p_N += truth_shift;
+      const Vec3 p_true = s.p_N;
+      if (i == kMoved) s.p_N += estimate_shift;
+      m.Ingest(s, p_true);
+    }
+  }
+  for (const PositionDelivery& d : m.TakeDue(50.0, nullptr)) {
+    got.push_back({d.sample.src, d.dst, d.sample.seq, d.t_rx});
+  }
+  return got;
+}
+
+TEST(RelayMedium, RangesWithTheTruePositionNotTheEstimate) {
+  const std::vector<Key> truth = DeliveriesWith(Vec3::Zero(), Vec3::Zero());
+  ASSERT_GT(truth.size(), 25U);
+  // Its estimate 150 m off (navigation drift): the same frames arrive at the same times.
+  EXPECT_EQ(DeliveriesWith(Vec3(150.0, 0.0, 0.0), Vec3::Zero()), truth);
+  // The same estimates, node kMoved truly 150 m further east, closer to its follower: each
+  // of its frames arrives there 0.1 s earlier.
+  const int moved = TestScenario().vehicles[kMoved].id;
+  std::map<std::tuple<int, int, std::uint32_t>, double> t_rx;
+  for (const Key& k : truth)
+    t_rx[{std::get<0>(k), std::get<1>(k), std::get<2>(k)}] = std::get<3>(k);
+  int earlier = 0;
+  int from_it = 0;
+  for (const Key& k : DeliveriesWith(Vec3::Zero(), Vec3(150.0, 0.0, 0.0))) {
+    if (std::get<0>(k) != moved) continue;
+    ++from_it;
+    const auto it = t_rx.find({std::get<0>(k), std::get<1>(k), std::get<2>(k)});
+    if (it != t_rx.end() && std::get<3>(k) < it->second - 0.05) ++earlier;
+  }
+  EXPECT_GT(from_it, 5);
+  EXPECT_EQ(earlier, from_it) << "every frame of the moved vehicle ranged from where it truly is";
 }
 
 TEST(RelayMedium, RefusesAProfileThatDoesNotFit) {
