@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
-#   deploy/bench.sh [quick|full|medium|floor]
+#   deploy/bench.sh [quick|full|medium|floor|security]
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
@@ -14,13 +14,18 @@
 #        agent's rates) side by side with a real 3-agent run at 1, 10 and 100 samples/s, 60 s
 #        each: CPU per process (getrusage and /proc, not wall time) and the agent's ratio.
 #        (FLOOR_SECONDS=N: N s each).
+# security: what DDS-Security costs: the paper's formation (prism_forward, 100 Hz, real time)
+#        secure then insecure, CPU per process (getrusage, not wall time), and the relay
+#        latency agent -> emulator -> agent at 10 and 100 samples/s, p50/p99, secure and
+#        insecure (SECURITY_SECONDS=N: each run N s, default 40; about 4 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-quick}"
-if [[ "$mode" == "floor" ]]; then  # only what the floor bench runs
+if [[ "$mode" == "floor" || "$mode" == "security" ]]; then  # only what these benches run
   ./deploy/setup.sh --no-build >/dev/null
   [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
-  cmake --build build --target auvsim auv_agent link_emulator formation_monitor dds_floor >/dev/null
+  cmake --build build --target auvsim auv_agent link_emulator formation_monitor dds_floor \
+    relay_latency >/dev/null
 else
   ./deploy/setup.sh >/dev/null
 fi
@@ -95,6 +100,49 @@ PY
 if [[ "$mode" == "floor" ]]; then
   echo "== middleware floor against a real agent (load average $(cut -d' ' -f1-3 /proc/loadavg))"
   floor_bench
+  exit 0
+fi
+
+security_bench() {
+  local seconds="${SECURITY_SECONDS:-40}"
+  for kind in secure insecure; do
+    local flag=()
+    [[ "$kind" == insecure ]] && flag=(--insecure)
+    echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)" | tee -a "$out/security.txt"
+    "$bin/auvsim" run deploy/scenarios/prism_forward.yaml --duration "$seconds" \
+      --out "$out/security_$kind" -q "${flag[@]}" >/dev/null || true
+  done
+  /usr/bin/python3 - "$out" "$seconds" <<'PY' | tee -a "$out/security.txt"
+import json, os, sys
+out, seconds = sys.argv[1], float(sys.argv[2])
+cpu = {}
+for kind in ("secure", "insecure"):
+    s = json.load(open(os.path.join(out, "security_" + kind, "summary.json")))
+    cpu[kind] = {p["name"]: p["cpu_s"] for p in s["processes"]}
+    print("%-8s start-up %.2f s, complete %s" % (kind, s["launcher"]["startup_s"], s.get("complete")))
+print("CPU over %.0f s of real time (s; secure / insecure = ratio):" % seconds)
+for name in sorted(cpu["secure"]):
+    a, b = cpu["secure"][name], cpu["insecure"].get(name, float("nan"))
+    print("  %-20s %6.2f / %6.2f = %.2fx" % (name, a, b, a / b if b > 0 else float("nan")))
+agents = [n for n in cpu["secure"] if n.startswith("auv_agent")]
+a = sum(cpu["secure"][n] for n in agents) / len(agents)
+b = sum(cpu["insecure"][n] for n in agents) / len(agents)
+print("  per agent (mean)     %6.2f / %6.2f = %.2fx (%.2f / %.2f %% of a core)" % (
+    a, b, a / b, 100 * a / seconds, 100 * b / seconds))
+PY
+  local sec="$out/security_relay"
+  local domain=$((100 + $$ % 100))
+  "$bin/auvsim" security init --dir "$sec" --domain "$domain" --vehicles 1,2 >/dev/null
+  for rate in 10 100; do
+    "$bin/relay_latency" --rate "$rate" --seconds 20 | tee -a "$out/security.txt"
+    "$bin/relay_latency" --rate "$rate" --seconds 20 --security "$sec" --domain "$domain" |
+      tee -a "$out/security.txt"
+  done
+  echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)" | tee -a "$out/security.txt"
+}
+if [[ "$mode" == "security" ]]; then
+  echo "== DDS-Security's cost (load average $(cut -d' ' -f1-3 /proc/loadavg))"
+  security_bench
   exit 0
 fi
 
