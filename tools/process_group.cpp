@@ -62,6 +62,13 @@ ProcStats ReadProcStats(pid_t pid) {
   return st;
 }
 
+std::string ProcExeName(pid_t pid) {
+  std::error_code ec;
+  return std::filesystem::read_symlink("/proc/" + std::to_string(pid) + "/exe", ec)
+      .filename()
+      .string();
+}
+
 double Child::RssGrowthKbPerSimHour() const {
   if (rss_samples.size() < 4) return 0.0;
   const double t_mid = 0.5 * (rss_samples.front().first + rss_samples.back().first);
@@ -126,8 +133,8 @@ pid_t StartProcess(const ChildSpec& spec) {
     }
     const int devnull = open("/dev/null", O_RDONLY);
     if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-    signal(SIGINT, SIG_IGN);  // Ctrl-C reaches the launcher, which stops children in order
-    execv(argv[0], argv.data());
+    signal(SIGINT, SIG_IGN);       // Ctrl-C reaches the launcher, which stops children in order
+    execvp(argv[0], argv.data());  // a host's command prefix (`ip`, `ssh`) from $PATH
     _exit(127);
   }
   return pid;

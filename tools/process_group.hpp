@@ -14,9 +14,13 @@ namespace auvsim::cli {
 
 struct ChildSpec {
   std::string name;               // e.g. "auv_agent[3]"
-  std::vector<std::string> argv;  // argv[0] is the executable path
+  std::vector<std::string> argv;  // argv[0]: the executable (a path, or a name on $PATH)
   std::string log_path;           // stdout+stderr go here; empty: inherit the launcher's
   bool stdout_inherit = false;    // stdout to the terminal (the monitor's status line)
+  // Several hosts: the host it runs on, and where in argv the program itself is (after the
+  // host's command prefix, e.g. `ip netns exec h1` or `ssh user@host`); 0: no prefix.
+  std::string host = {};
+  std::size_t program_arg = 0;
 };
 
 /// Resource use of a process, from /proc.
@@ -26,6 +30,8 @@ struct ProcStats {
   bool ok = false;
 };
 ProcStats ReadProcStats(pid_t pid);
+/// The file name of the executable process `pid` runs (/proc/PID/exe), or empty.
+std::string ProcExeName(pid_t pid);
 
 struct Child {
   ChildSpec spec;
@@ -36,6 +42,9 @@ struct Child {
   double cpu_s = 0.0;
   double rss_first_t = 0.0, rss_last_t = 0.0;        // sim times of the first and last samples
   std::vector<std::pair<double, long>> rss_samples;  // (sim time, RSS kB), every 2 s
+  // Why /proc says nothing about the program (its pid is the host's command, e.g. ssh, that
+  // did not exec it); empty: the figures above are the program's.
+  std::string resources_unavailable;
 
   /// RSS growth in kB per hour of sim time: the least-squares slope over the second half of
   /// the samples (the first half holds the warm-up: allocator pools, DDS history caches,

@@ -30,6 +30,9 @@ struct RunOptions {
   // No DDS-Security (tools/run_security.hpp): any participant on the domain can read and write
   // every topic (a foreign tool such as a Cyclone DDS subscriber). Off unless --insecure.
   bool insecure = false;
+  // Several hosts (tools/run_hosts.hpp): each process runs through its host's command; empty:
+  // every process on this machine.
+  std::string hosts_file;
   // Called about once a second while the run goes (sim time, planned duration).
   std::function<void(double t_sim, double duration)> on_progress;
   // If set, run this scenario instead of loading `scenario` (the soak adds its schedule).

@@ -1,0 +1,604 @@
+// `auvsim run SCENARIO`: the distributed run. One auv_agent process per vehicle, the
+// link_emulator between them and the formation_monitor recording, on a private DDS domain;
+// the launcher validates first, starts everything (with --hosts, each process through the
+// command of the host that runs it), waits for discovery, sets the shared epoch, supervises,
+// and stops everything cleanly.
+#include "tools/run_launcher.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "common/config.hpp"
+#include "common/run_output.hpp"
+#include "runtime/security.hpp"
+#include "tools/cli_common.hpp"
+#include "tools/run_capacity.hpp"
+#include "tools/run_security.hpp"
+#include "tools/run_summary.hpp"
+#include "tools/run_truth.hpp"
+
+namespace auvsim::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_signal{0};
+void OnSignal(int sig) { g_signal.store(sig); }
+
+double UnixNow() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+bool WriteAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << text;
+    if (!f) return false;
+  }
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+/// The executable `name` on $PATH, or empty.
+std::string FindOnPath(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path != nullptr ? path : "/usr/bin:/bin");
+  for (std::string d; std::getline(dirs, d, ':');) {
+    const std::string exe = (d.empty() ? "." : d) + "/" + name;
+    if (access(exe.c_str(), X_OK) == 0) return exe;
+  }
+  return {};
+}
+
+std::vector<int> VehicleIds(const Scenario& sc) {
+  std::vector<int> ids;
+  for (const VehicleSpec& v : sc.vehicles) ids.push_back(v.id);
+  return ids;
+}
+
+bool IsAgent(const Child& c) { return c.spec.name.rfind("auv_agent", 0) == 0; }
+bool Any(const Child& /*c*/) { return true; }
+
+}  // namespace
+
+RunLauncher::~RunLauncher() { ReleaseDomain(lock_fd_); }
+
+int RunLauncher::Run() {
+  for (int (RunLauncher::*step)() :
+       {&RunLauncher::LoadRunScenario, &RunLauncher::PrepareDirectory, &RunLauncher::CheckRefusals,
+        &RunLauncher::LoadRunHosts, &RunLauncher::TakeDomainAndSecurity}) {
+    if (const int rc = (this->*step)(); rc != kExitOk) return rc;
+  }
+  WriteRunInfo();
+  t_launch_ = MonotonicNow();
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  try {
+    SpawnAll();
+  } catch (const std::exception& e) {
+    std::cerr << "auvsim run: " << e.what() << '\n';
+    return kExitMiddleware;
+  }
+  std::printf("run %s: domain %d%s, %zu processes%s, time scale %g, logs in %s/logs\n",
+              sc_.name.c_str(), domain_,
+              security_dir_.empty() ? " (INSECURE)" : ", DDS-Security on", group_.children().size(),
+              hosts_.empty() ? "" : fmt::format(" on {} hosts", hosts_.size()).c_str(),
+              o_.time_scale, dir_.c_str());
+  std::fflush(stdout);
+  if (WaitReady()) {
+    // The shared epoch, a little in the future so everyone starts stepping together.
+    group_.NoteShmSegments();
+    const double epoch = UnixNow() + 0.5;
+    WriteAtomically(epoch_file_, fmt::format("{:.6f}\n", epoch));
+    std::printf("all %zu processes ready after %.2f s; t = 0 at epoch %.3f\n",
+                group_.children().size(), t_ready_, epoch);
+    std::fflush(stdout);
+    Supervise(epoch);
+    OrderlyStop();
+  } else {
+    StartupFailed();
+  }
+  StopEverything();
+  WriteSummary();
+  if (o_.plot && fs::exists(dir_ + "/trajectory.csv")) MakePlots(dir_, o_.quiet);
+  PrintOutcome();
+  return rc_;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Validate everything before starting anything.
+
+int RunLauncher::LoadRunScenario() {
+  try {
+    sc_ = o_.preloaded != nullptr ? *o_.preloaded : LoadScenario(o_.scenario);
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  }
+  if (!o_.link_profile.empty()) sc_.communication.link_profile = o_.link_profile;
+  // Distributed runs always exchange sampled positions.
+  sc_.communication.mode = CommunicationSpec::Mode::kSampled;
+  duration_ = o_.duration > 0.0 ? o_.duration : sc_.duration_s;
+  sc_.duration_s = duration_;
+  if (sc_.metrics.transient_s >= duration_) {
+    const double t = 0.3 * duration_;
+    std::printf("note: metrics.transient_s %.1f s does not fit a %.1f s run: using %.1f s\n",
+                sc_.metrics.transient_s, duration_, t);
+    sc_.metrics.transient_s = t;
+  }
+  if (const std::string w =
+          CapacityWarning(sc_, o_.time_scale, std::thread::hardware_concurrency());
+      !w.empty()) {
+    std::printf("%s\n", w.c_str());
+  }
+  bin_ = ExecutableDir();
+  for (const char* exe : {"auv_agent", "link_emulator", "formation_monitor"}) {
+    if (access((bin_ + "/" + exe).c_str(), X_OK) != 0) {
+      std::cerr << "auvsim run: " << bin_ << "/" << exe << " is missing: build it first\n";
+      return kExitBadInput;
+    }
+  }
+  return kExitOk;
+}
+
+int RunLauncher::PrepareDirectory() {
+  dir_ = o_.out.empty() ? DefaultRunDirectory(sc_) : o_.out;
+  std::error_code ec;
+  fs::create_directories(dir_ + "/logs", ec);
+  if (ec) {
+    std::cerr << "auvsim run: cannot create " << dir_ << ": " << ec.message() << '\n';
+    return kExitBadInput;
+  }
+  // The processes read the resolved scenario, so every one runs exactly the same thing.
+  scenario_file_ = fs::absolute(dir_ + "/scenario.yaml").string();
+  const std::string dumped = DumpScenario(sc_);
+  try {  // what the processes will load must load: check it before starting any of them
+    ParseScenario(dumped, scenario_file_, dir_);
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  }
+  if (!WriteAtomically(scenario_file_, dumped)) {
+    std::cerr << "auvsim run: cannot write " << scenario_file_ << '\n';
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+int RunLauncher::CheckRefusals() {
+  if (!o_.insecure && o_.discovery == "server") {
+    std::cerr << "auvsim run: --discovery server needs --insecure: Fast DDS 2.9.1's discovery "
+                 "server does not work with DDS-Security (it came with Fast DDS 2.10)\n";
+    return kExitBadInput;
+  }
+  // A secure shared-memory run discovers without a server and over unicast ports only: the
+  // processes plus a few tools (auvsim link, observers) must fit in the ids it announces to.
+  if (!o_.insecure && o_.transport == "shm" &&
+      static_cast<int>(sc_.vehicles.size()) + 8 > dds::kShmSecureMaxParticipants) {
+    std::cerr << "auvsim run: " << sc_.vehicles.size()
+              << " vehicles: a secure run over shared memory takes at most "
+              << dds::kShmSecureMaxParticipants - 8
+              << " (Fast DDS 2.9.1 has no discovery server with DDS-Security); use --insecure\n";
+    return kExitBadInput;
+  }
+  if (!o_.hosts_file.empty() && o_.transport != "udp") {
+    std::cerr << "auvsim run: --hosts needs --transport udp (the hosts reach each other over "
+                 "the network; --transport "
+              << o_.transport << " stays on one machine)\n";
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+int RunLauncher::LoadRunHosts() {
+  if (o_.hosts_file.empty()) return kExitOk;
+  try {
+    hosts_ = LoadHosts(o_.hosts_file, VehicleIds(sc_));
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+int RunLauncher::TakeDomainAndSecurity() {
+  domain_ = AcquireDomain(o_.domain, lock_fd_);
+  if (domain_ < 0) {
+    std::cerr << "auvsim run: no free DDS domain"
+              << (o_.domain >= 0 ? " (domain " + std::to_string(o_.domain) + " is in use)" : "")
+              << '\n';
+    return kExitBadInput;
+  }
+  // The run's certificates and permissions, made before anything starts.
+  if (!o_.insecure) {
+    security_dir_ = fs::absolute(dir_ + "/security").string();
+    if (const std::string err = CreateRunSecurity(security_dir_, domain_, VehicleIds(sc_));
+        !err.empty()) {
+      std::cerr << "auvsim run: " << err << '\n';
+      return kExitMiddleware;
+    }
+  }
+  return kExitOk;
+}
+
+void RunLauncher::WriteRunInfo() const {
+  // What makes a live run findable (`auvsim link set --run DIR`): kept after the run.
+  nlohmann::json run_info = {
+      {"domain", domain_},
+      {"pid", static_cast<long>(getpid())},
+      {"transport", o_.transport},
+      {"time_scale", o_.time_scale},
+      {"scenario", scenario_file_},
+      {"security", security_dir_.empty() ? nlohmann::json() : nlohmann::json(security_dir_)}};
+  if (!hosts_.empty()) {
+    nlohmann::json hosts = nlohmann::json::array();
+    for (const RunHost& h : hosts_) {
+      nlohmann::json processes = nlohmann::json::array();
+      if (h.link_emulator) processes.push_back("link_emulator");
+      if (h.formation_monitor) processes.push_back("formation_monitor");
+      for (const int id : h.vehicles) processes.push_back("auv_agent[" + std::to_string(id) + "]");
+      hosts.push_back({{"name", h.name},
+                       {"address", h.address},
+                       {"command", h.command},
+                       {"processes", processes}});
+    }
+    run_info["hosts"] = hosts;
+  }
+  WriteAtomically(dir_ + "/run.json", run_info.dump(2) + "\n");
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Spawn.
+
+std::vector<std::string> RunLauncher::CommonArgs(const std::string& exe) const {
+  std::vector<std::string> args{bin_ + "/" + exe,
+                                "--scenario",
+                                scenario_file_,
+                                "--domain",
+                                std::to_string(domain_),
+                                "--epoch-file",
+                                epoch_file_,
+                                "--time-scale",
+                                fmt::format("{:.6f}", o_.time_scale),
+                                "--transport",
+                                o_.transport};
+  args.insert(args.end(), server_args_.begin(), server_args_.end());
+  if (!security_dir_.empty()) args.insert(args.end(), {"--security", security_dir_});
+  return args;
+}
+
+const RunHost* RunLauncher::HostOf(const std::string& process) const {
+  for (const RunHost& h : hosts_) {
+    if ((process == "link_emulator" && h.link_emulator) ||
+        (process == "formation_monitor" && h.formation_monitor) ||
+        (process == "discovery_server" && &h == &hosts_.front())) {
+      return &h;
+    }
+    for (const int id : h.vehicles) {
+      if (process == "auv_agent[" + std::to_string(id) + "]") return &h;
+    }
+  }
+  return nullptr;
+}
+
+void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
+                              const std::string& ready) {
+  if (const RunHost* h = HostOf(process)) {
+    spec.host = h->name;
+    spec.program_arg = h->command.size();
+    spec.argv.insert(spec.argv.begin(), h->command.begin(), h->command.end());
+    if (!ready.empty()) ready_host_[ready] = h->name;
+  }
+  group_.Spawn(spec);
+  if (!ready.empty()) ready_names_.push_back(ready);
+}
+
+/// Starts the run's Fast DDS discovery server (fast-discovery-server, server id 0, on a port
+/// of the run's domain; on 127.0.0.1, or with --hosts on the first host and its address) when
+/// --discovery asks for it, and gives every process its address. Throws std::runtime_error
+/// when a server was asked for and cannot be started.
+void RunLauncher::StartDiscoveryServer() {
+  const bool want = o_.discovery == "server" ||
+                    (o_.discovery == "auto" &&
+                     static_cast<int>(sc_.vehicles.size()) >= kDiscoveryServerFromVehicles);
+  if (!want) return;
+  // Fast DDS 2.9.1's discovery server does not take part in DDS-Security: its server never
+  // authenticates a client and its clients never authenticate each other, so no secure
+  // endpoint would ever match (security with the discovery server came with Fast DDS 2.10;
+  // docs/design.md "DDS-Security").
+  if (!o_.insecure) {  // --discovery server: refused before anything starts (CheckRefusals)
+    std::printf(
+        "note: DDS-Security on: simple discovery (Fast DDS 2.9.1's discovery server "
+        "does not work with DDS-Security; --insecure for one)\n");
+    return;
+  }
+  const std::string exe = FindOnPath("fast-discovery-server");
+  if (exe.empty()) {
+    if (o_.discovery == "server") {
+      throw std::runtime_error("fast-discovery-server is not on PATH (package fastdds-tools)");
+    }
+    std::printf("note: fast-discovery-server is not on PATH: simple discovery\n");
+    return;
+  }
+  const std::string address = hosts_.empty() ? "127.0.0.1" : hosts_.front().address;
+  const std::string port = std::to_string(11811 + domain_);
+  SpawnOnHost("discovery_server",
+              ChildSpec{"discovery_server",
+                        {exe, "-i", "0", "-l", address, "-p", port},
+                        dir_ + "/logs/discovery_server.log"},
+              "");
+  server_args_ = {"--discovery-server", address + ":" + port};
+  std::printf("discovery server at %s:%s%s\n", address.c_str(), port.c_str(),
+              hosts_.empty() ? "" : (" (host " + hosts_.front().name + ")").c_str());
+}
+
+void RunLauncher::SpawnAll() {
+  epoch_file_ = fs::absolute(dir_ + "/epoch").string();
+  ready_dir_ = fs::absolute(dir_ + "/.ready").string();
+  std::error_code ec;
+  fs::remove(epoch_file_, ec);
+  fs::remove_all(ready_dir_, ec);
+  fs::create_directories(ready_dir_, ec);
+  StartDiscoveryServer();
+  const auto stats = [&](const std::string& name) {
+    return fs::absolute(dir_ + "/logs/" + name + "_stats.json").string();
+  };
+  ChildSpec emu{"link_emulator", CommonArgs("link_emulator"), dir_ + "/logs/link_emulator.log"};
+  emu.argv.insert(emu.argv.end(), {"--ready-file", ready_dir_ + "/link_emulator", "--stats-out",
+                                   stats("link_emulator")});
+  if (o_.event_log) emu.argv.emplace_back("--event-log");
+  SpawnOnHost("link_emulator", emu, "link_emulator");
+  ChildSpec mon{"formation_monitor", CommonArgs("formation_monitor"),
+                dir_ + "/logs/formation_monitor.log", !o_.quiet};
+  mon.argv.insert(mon.argv.end(), {"--out", fs::absolute(dir_).string(), "--duration",
+                                   fmt::format("{:.3f}", duration_), "--ready-file",
+                                   ready_dir_ + "/formation_monitor", "--linger", "20",
+                                   "--stats-out", stats("formation_monitor")});
+  SpawnOnHost("formation_monitor", mon, "formation_monitor");
+  for (const VehicleSpec& v : sc_.vehicles) {
+    const std::string id = std::to_string(v.id);
+    ChildSpec a{"auv_agent[" + id + "]", CommonArgs("auv_agent"),
+                dir_ + "/logs/auv_agent_" + id + ".log"};
+    a.argv.insert(a.argv.end(), {"--id", id, "--duration", fmt::format("{:.3f}", duration_),
+                                 "--discovery-timeout", fmt::format("{:.3f}", o_.startup_timeout_s),
+                                 "--ready-file", ready_dir_ + "/agent_" + id, "--stats-out",
+                                 stats("agent_" + id)});
+    SpawnOnHost(a.name, a, "agent_" + id);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Wait for discovery: every process reports ready once its DDS entities exist and (agents)
+// its writers and readers have matched their peers.
+
+bool RunLauncher::WaitReady() {
+  std::error_code ec;
+  bool all_ready = false;
+  while (MonotonicNow() - t_launch_ < o_.startup_timeout_s && g_signal.load() == 0) {
+    all_ready = true;
+    for (const std::string& n : ready_names_)
+      all_ready = all_ready && fs::exists(ready_dir_ + "/" + n, ec);
+    if (all_ready) break;
+    group_.Poll();
+    bool died = false;
+    for (const Child& c : group_.children()) died = died || !c.running;
+    if (died) break;
+    SleepSeconds(0.02);
+  }
+  t_ready_ = MonotonicNow() - t_launch_;
+  return all_ready;
+}
+
+/// The processes without a ready file: the first few by name (with their hosts) and how many
+/// in all ("agent_7, agent_9 (2 of 63)", "agent_5 on h3 (1 of 8)").
+std::string RunLauncher::NotReady() const {
+  constexpr std::size_t kNamed = 8;
+  std::string out;
+  std::size_t missing = 0;
+  std::error_code ec;
+  for (const std::string& n : ready_names_) {
+    if (fs::exists(ready_dir_ + "/" + n, ec)) continue;
+    if (++missing > kNamed) continue;
+    out += (out.empty() ? "" : ", ") + n;
+    if (const auto it = ready_host_.find(n); it != ready_host_.end()) out += " on " + it->second;
+  }
+  if (missing > kNamed) out += ", ...";
+  return out + " (" + std::to_string(missing) + " of " + std::to_string(ready_names_.size()) + ")";
+}
+
+void RunLauncher::StartupFailed() {
+  for (const Child& c : group_.children()) {
+    if (!c.running) reasons_.push_back(c.spec.name + " " + c.Describe() + " during start-up");
+  }
+  if (reasons_.empty() && g_signal.load() == 0) {
+    reasons_.push_back(fmt::format("discovery did not complete within {:.0f} s; not ready: {}",
+                                   o_.startup_timeout_s, NotReady()));
+  }
+  if (g_signal.load() != 0) reasons_.push_back("interrupted during start-up");
+  rc_ = kExitMiddleware;
+  for (const Child& c : group_.children()) {
+    if (c.exit_code == kExitBadInput) rc_ = kExitBadInput;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Supervise until the agents finish (duration) or a stop is requested.
+
+void RunLauncher::Supervise(double epoch) {
+  double next_sample = MonotonicNow();
+  double next_progress = MonotonicNow();
+  for (;;) {
+    if (o_.on_progress && MonotonicNow() >= next_progress) {
+      next_progress += 1.0;
+      o_.on_progress((UnixNow() - epoch) * o_.time_scale, duration_);
+    }
+    // Resource use of every process, every 2 s: memory growth and CPU per process.
+    if (MonotonicNow() >= next_sample) {
+      next_sample += 2.0;
+      SampleResources(epoch);
+    }
+    if (g_signal.load() != 0) {
+      reasons_.push_back(std::string("stopped by ") + strsignal(g_signal.load()));
+      return;
+    }
+    if (HandleExits(epoch)) return;
+    bool agents_running = false;
+    for (const Child& c : group_.children())
+      agents_running = agents_running || (c.running && IsAgent(c));
+    if (!agents_running) return;
+    SleepSeconds(0.05);
+  }
+}
+
+void RunLauncher::SampleResources(double epoch) {
+  group_.NoteShmSegments();
+  const double t_sim = (UnixNow() - epoch) * o_.time_scale;
+  for (Child& c : group_.children()) {
+    if (!c.running) continue;
+    if (c.spec.program_arg > 0) {
+      // Through a host's command: /proc describes the program only if that command exec'd it
+      // (`ip netns exec` does; `ssh` runs it elsewhere and stays the pid).
+      const fs::path path = c.spec.argv[c.spec.program_arg];
+      std::error_code ec;
+      const fs::path real = fs::canonical(path, ec);  // a symlink's target is what runs
+      const std::string program = (ec ? path : real).filename().string();
+      const std::string exe = ProcExeName(c.pid);
+      if (exe != program) {
+        c.resources_unavailable = "pid " + std::to_string(c.pid) + " runs '" + exe +
+                                  "' (the host's command), not " + program;
+        continue;
+      }
+    }
+    const ProcStats st = ReadProcStats(c.pid);
+    if (!st.ok) continue;
+    if (c.rss_first_kb == 0 && t_sim >= 0.0) {
+      c.rss_first_kb = st.rss_kb;
+      c.rss_first_t = t_sim;
+    }
+    c.rss_last_kb = st.rss_kb;
+    c.rss_last_t = t_sim;
+    if (t_sim >= 0.0) c.rss_samples.emplace_back(t_sim, st.rss_kb);
+    c.rss_max_kb = std::max(c.rss_max_kb, st.rss_kb);
+    c.cpu_s = st.cpu_s;
+  }
+}
+
+bool RunLauncher::HandleExits(double epoch) {
+  bool stop_run = false;
+  for (std::size_t i : group_.Poll()) {
+    Child& c = group_.children()[i];
+    if (!c.Failed()) continue;
+    const double t_sim = (UnixNow() - epoch) * o_.time_scale;
+    const std::string what =
+        fmt::format("{} (pid {}{}) {} at t = {:.1f} s", c.spec.name, c.pid,
+                    c.spec.host.empty() ? "" : ", host " + c.spec.host, c.Describe(), t_sim);
+    std::fprintf(stderr, "\nauvsim run: %s\n", what.c_str());
+    reasons_.push_back(what);
+    if (o_.on_death == "stop") {
+      stop_run = true;
+    } else if (o_.on_death == "restart" && IsAgent(c)) {
+      std::fprintf(stderr, "auvsim run: restarting %s\n", c.spec.name.c_str());
+      group_.Respawn(i);
+    }
+  }
+  return stop_run;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Orderly stop: agents, then the emulator (it publishes its final counters and event log and
+// waits until the monitor has them), then the monitor, which after its duration keeps
+// recording until told (--linger) and then writes the run directory.
+
+void RunLauncher::OrderlyStop() {
+  const auto is_monitor = [](const Child& c) { return c.spec.name == "formation_monitor"; };
+  const auto is_emulator = [](const Child& c) { return c.spec.name == "link_emulator"; };
+  group_.SignalIf(SIGTERM, IsAgent);
+  group_.WaitFor(IsAgent, 5.0);
+  group_.SignalIf(SIGTERM, is_emulator);
+  group_.WaitFor(is_emulator, 5.0);
+  group_.SignalIf(SIGTERM, is_monitor);
+  group_.WaitFor(is_monitor, 15.0);
+}
+
+void RunLauncher::StopEverything() {
+  // The discovery server last; SIGINT is its orderly stop (it removes its shared memory).
+  const auto is_server = [](const Child& c) { return c.spec.name == "discovery_server"; };
+  group_.SignalIf(SIGINT, is_server);
+  group_.WaitFor(is_server, 5.0);
+  group_.SignalIf(SIGTERM, Any);
+  if (!group_.WaitFor(Any, 10.0)) {
+    group_.SignalIf(SIGKILL, Any);
+    group_.WaitFor(Any, 5.0);
+  }
+  for (const Child& c : group_.children()) {
+    if (c.Failed() && rc_ == kExitOk) rc_ = kExitRunFailed;
+  }
+  // What killed children left in /dev/shm (a clean exit leaves nothing).
+  if (const std::size_t n = group_.CleanShm(domain_); n > 0) {
+    std::printf("removed %zu shared-memory file(s) left by killed processes\n", n);
+  }
+  if (!reasons_.empty() && rc_ == kExitOk) rc_ = kExitRunFailed;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. Record how every process ended, in summary.json (written by the monitor).
+
+void RunLauncher::WriteSummary() {
+  const std::string summary_path = dir_ + "/summary.json";
+  nlohmann::json summary = nlohmann::json::object();
+  if (std::ifstream f(summary_path); f) {
+    try {
+      f >> summary;
+    } catch (const std::exception&) {
+      summary = nlohmann::json::object();
+    }
+  }
+  summary["processes"] = ProcessesJson(group_.children());
+  AddRejections(dir_, group_.children(), summary);
+  if (!reasons_.empty()) summary["complete"] = false;  // a saturated run is complete, but failed
+  miss_rate_ = AddSaturation(dir_, group_.children(), o_.max_miss_rate, summary);
+  summary["truth"] = TruthAccounting(CountTruth(dir_, VehicleIds(sc_)));
+  if (o_.max_miss_rate >= 0.0 && miss_rate_ > o_.max_miss_rate) {
+    reasons_.push_back(
+        fmt::format("deadline-miss rate {:.3f} % above the limit {:.3f} % "
+                    "(--max-miss-rate)",
+                    miss_rate_ * 100.0, o_.max_miss_rate * 100.0));
+    if (rc_ == kExitOk) rc_ = kExitRunFailed;
+  }
+  summary["launcher"] = {
+      {"domain", domain_},       {"time_scale", o_.time_scale},      {"startup_s", t_ready_},
+      {"on_death", o_.on_death}, {"secure", !security_dir_.empty()}, {"problems", reasons_}};
+  if (!hosts_.empty()) summary["launcher"]["hosts"] = fs::absolute(o_.hosts_file).string();
+  WriteAtomically(summary_path, summary.dump(2) + "\n");
+  std::error_code ec;
+  fs::remove_all(ready_dir_, ec);
+  ReleaseDomain(lock_fd_);
+  lock_fd_ = -1;
+}
+
+void RunLauncher::PrintOutcome() {
+  std::printf("\nrun directory: %s\n", dir_.c_str());
+  for (const Child& c : group_.children()) {
+    if (c.Failed()) std::printf("  %s: %s\n", c.spec.name.c_str(), c.Describe().c_str());
+  }
+  std::printf("deadline misses: %.3f %% over all agents\n", miss_rate_ * 100.0);
+  for (const std::string& r : reasons_) std::printf("problem: %s\n", r.c_str());
+  std::printf("%s\n", rc_ == kExitOk ? "run completed" : "run FAILED");
+}
+
+}  // namespace auvsim::cli

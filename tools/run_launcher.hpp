@@ -1,0 +1,76 @@
+// The launcher of `auvsim run` (RunDistributed), in its phases: validate and prepare
+// everything before starting anything, spawn the processes (on their hosts, with --hosts),
+// wait until every one is ready, write the shared epoch and supervise, stop them in order,
+// and add how each ended to summary.json.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/scenario.hpp"
+#include "tools/process_group.hpp"
+#include "tools/run_command.hpp"
+#include "tools/run_hosts.hpp"
+
+namespace auvsim::cli {
+
+class RunLauncher {
+ public:
+  explicit RunLauncher(const RunOptions& options) : o_(options) {}
+  ~RunLauncher();
+  RunLauncher(const RunLauncher&) = delete;
+  RunLauncher& operator=(const RunLauncher&) = delete;
+
+  /// The whole run; the exit status of `auvsim run`.
+  int Run();
+
+ private:
+  // 1. Validate and prepare. Each returns kExitOk or the status to exit with, having said why.
+  int LoadRunScenario();
+  int PrepareDirectory();
+  int CheckRefusals();
+  int LoadRunHosts();
+  int TakeDomainAndSecurity();
+  void WriteRunInfo() const;
+  // 2. Spawn everything (throws std::runtime_error when a process cannot be started).
+  void SpawnAll();
+  void StartDiscoveryServer();
+  /// Spawns `spec` on the host that runs `process` (its command prefix first); `ready` is
+  /// the name of its ready file.
+  void SpawnOnHost(const std::string& process, ChildSpec spec, const std::string& ready);
+  [[nodiscard]] std::vector<std::string> CommonArgs(const std::string& exe) const;
+  [[nodiscard]] const RunHost* HostOf(const std::string& process) const;
+  // 3. Until every process is ready, one dies, the start-up timeout or a signal.
+  bool WaitReady();
+  void StartupFailed();
+  [[nodiscard]] std::string NotReady() const;
+  // 4. The run itself, from the epoch until the agents finish or a stop.
+  void Supervise(double epoch);
+  void SampleResources(double epoch);
+  /// Reports the children that ended now; true when the run must stop (--on-death stop).
+  bool HandleExits(double epoch);
+  // 5. Agents, emulator, monitor, then the discovery server and whatever is left.
+  void OrderlyStop();
+  void StopEverything();
+  // 6. summary.json and what is printed at the end.
+  void WriteSummary();
+  void PrintOutcome();
+
+  const RunOptions& o_;
+  Scenario sc_;
+  double duration_ = 0.0;
+  std::string bin_, dir_, scenario_file_, security_dir_, epoch_file_, ready_dir_;
+  int domain_ = -1;
+  int lock_fd_ = -1;
+  std::vector<RunHost> hosts_;            // empty: everything on this machine
+  std::vector<std::string> server_args_;  // --discovery-server ADDRESS, if any
+  ProcessGroup group_;
+  std::vector<std::string> ready_names_;
+  std::map<std::string, std::string> ready_host_;  // ready file name -> host (with hosts)
+  std::vector<std::string> reasons_;               // why the run failed
+  int rc_ = 0;
+  double t_launch_ = 0.0, t_ready_ = 0.0, miss_rate_ = 0.0;
+};
+
+}  // namespace auvsim::cli
