@@ -23,6 +23,7 @@
 #include "common/config.hpp"
 #include "common/run_output.hpp"
 #include "runtime/security.hpp"
+#include "runtime/startup.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/run_capacity.hpp"
 #include "tools/run_security.hpp"
@@ -300,8 +301,16 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
                               const std::string& ready) {
   if (const RunHost* h = HostOf(process)) {
     spec.host = h->name;
-    spec.program_arg = h->command.size();
-    spec.argv.insert(spec.argv.begin(), h->command.begin(), h->command.end());
+    // Every process but the server discovers through the hosts' addresses (not multicast:
+    // README "Several hosts"); `env` passes them on through any command (ssh too) and execs.
+    std::vector<std::string> prefix = h->command;
+    if (process != "discovery_server") {
+      std::string peers;
+      for (const RunHost& p : hosts_) peers += (peers.empty() ? "" : ",") + p.address;
+      prefix.insert(prefix.end(), {"env", std::string(kPeersEnv) + "=" + peers});
+    }
+    spec.program_arg = prefix.size();
+    spec.argv.insert(spec.argv.begin(), prefix.begin(), prefix.end());
     if (!ready.empty()) ready_host_[ready] = h->name;
   }
   group_.Spawn(spec);

@@ -23,6 +23,8 @@ using eprosima::fastrtps::Duration_t;
 
 // Participants per domain reached by loopback unicast discovery (participant ids 0..N-1).
 constexpr int kLoopbackMaxParticipants = 32;
+// ... and per host by UDP discovery to the given peers.
+constexpr int kUdpPeerParticipants = 32;
 
 fdds::TypeSupport MakeType(TopicKind kind) {
   switch (kind) {
@@ -74,6 +76,31 @@ void UnicastOnlyDiscovery(int domain, fdds::DomainParticipantQos& qos) {
       auto peer = loc;
       peer.port = static_cast<std::uint32_t>(7400 + 250 * domain + 10 + 2 * id);
       builtin.initialPeersList.push_back(peer);
+    }
+  }
+}
+
+/// UDP to the hosts of `peers` (IPv4 addresses): discovery over the participant's unicast port
+/// only, announced to the metatraffic unicast ports of participant ids
+/// 0..kUdpPeerParticipants-1 on each host, no multicast. One discovery port, for the reason of
+/// UnicastOnlyDiscovery when DDS-Security is on; and no multicast needed between the hosts.
+void PeersOnlyDiscovery(int domain, const std::vector<std::string>& peers,
+                        fdds::DomainParticipantQos& qos) {
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  const std::unique_ptr<eprosima::fastdds::rtps::TransportInterface> udp(
+      UDPv4TransportDescriptor().create_transport());
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  udp->getDefaultMetatrafficUnicastLocators(builtin.metatrafficUnicastLocatorList, 0);
+  for (const std::string& address : peers) {
+    for (int id = 0; id < kUdpPeerParticipants; ++id) {
+      eprosima::fastrtps::rtps::Locator_t loc;
+      loc.kind = LOCATOR_KIND_UDPv4;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, address);
+      loc.port = static_cast<std::uint32_t>(7400 + 250 * domain + 10 + 2 * id);
+      builtin.initialPeersList.push_back(loc);
     }
   }
 }
@@ -240,6 +267,14 @@ Participant::Participant(const ParticipantOptions& options)
   }
   qos.name(options.name);
   ApplyTransport(options.transport, options.domain, !options.security_dir.empty(), qos);
+  if (options.transport == Transport::kUdp && !options.peers.empty()) {
+    for (const std::string& a : options.peers) {
+      if (!eprosima::fastrtps::rtps::IPLocator::isIPv4(a)) {
+        throw MiddlewareError("peer '" + a + "' is not an IPv4 address");
+      }
+    }
+    PeersOnlyDiscovery(options.domain, options.peers, qos);
+  }
   try {
     ApplyDiscoveryServer(options, qos);
   } catch (const std::invalid_argument& e) {

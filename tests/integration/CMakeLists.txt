@@ -43,7 +43,7 @@ endforeach()
 # `auvsim run` end to end: the launcher and every process it starts.
 foreach(t run_launcher_test run_soak_test run_agents_test run_event_log_test
         run_agreement_test run_cyclone_test run_hostile_test run_cleanup_test run_scale_test
-        run_medium_agreement_test run_security_test)
+        run_medium_agreement_test run_security_test run_multihost_test)
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE nlohmann_json::nlohmann_json)
     add_dependencies(${t} auvsim auv_agent link_emulator formation_monitor)

@@ -55,27 +55,8 @@ std::string Scenario(const char* name) {
   return std::string(AUVSIM_SOURCE_DIR "/deploy/scenarios/") + name + ".yaml";
 }
 
-std::vector<double> PairRms(const nlohmann::json& summary) {
-  std::vector<double> out;
-  for (const auto& v : summary["vehicles"]) {
-    if (v.contains("pair_error")) out.push_back(v["pair_error"]["rms_m"].get<double>());
-  }
-  return out;
-}
-
-// The in-process reference: same scenario, sampled at the scenario's rate through ideal links.
-std::vector<double> ReferencePairRms(const std::string& scenario, double duration) {
-  auvsim::Scenario sc = auvsim::LoadScenario(scenario);
-  sc.duration_s = duration;
-  sc.communication.mode = auvsim::CommunicationSpec::Mode::kSampled;
-  const auvsim::RunRecord rec = auvsim::Engine(sc).Run();
-  const auvsim::RunMetrics m = auvsim::ComputeMetrics(sc, rec);
-  std::vector<double> out;
-  for (const auto& v : m.vehicles) {
-    if (v.leader) out.push_back(v.tracking.rms);
-  }
-  return out;
-}
+using auvsim::test::PairRms;
+using auvsim::test::ReferencePairRms;
 
 // Rows of a trajectory.csv with an empty cell (a vehicle missing at that time), or -1 if the
 // file cannot be read.

@@ -8,9 +8,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "common/config.hpp"
+#include "common/engine.hpp"
+#include "common/metrics.hpp"
 
 namespace auvsim::test {
 
@@ -77,6 +82,32 @@ inline std::string Slurp(const std::string& path) {
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+
+/// Pair RMS per follower as a run's summary.json reports it, in vehicle order.
+inline std::vector<double> PairRms(const nlohmann::json& summary) {
+  std::vector<double> out;
+  for (const auto& v : summary["vehicles"]) {
+    if (v.contains("pair_error")) out.push_back(v["pair_error"]["rms_m"].get<double>());
+  }
+  return out;
+}
+
+/// The in-process reference of a distributed run of `scenario` for `duration` s: the engine,
+/// sampled at the scenario's rate through ideal links, its metrics over the transient the
+/// launcher uses (the scenario's, or 30 % of a run too short for it).
+inline std::vector<double> ReferencePairRms(const std::string& scenario, double duration) {
+  auvsim::Scenario sc = auvsim::LoadScenario(scenario);
+  sc.duration_s = duration;
+  sc.communication.mode = auvsim::CommunicationSpec::Mode::kSampled;
+  if (sc.metrics.transient_s >= duration) sc.metrics.transient_s = 0.3 * duration;
+  const auvsim::RunRecord rec = auvsim::Engine(sc).Run();
+  const auvsim::RunMetrics m = auvsim::ComputeMetrics(sc, rec);
+  std::vector<double> out;
+  for (const auto& v : m.vehicles) {
+    if (v.leader) out.push_back(v.tracking.rms);
+  }
+  return out;
 }
 
 }  // namespace auvsim::test
