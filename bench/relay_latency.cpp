@@ -8,8 +8,13 @@
 // as agent_2, the direct publisher and the emulator as link_emulator, the direct receiver as
 // observer. It also reports the CPU time of this process (its three participants) and of the
 // emulator.
+// Across hosts: --transport udp --peers A,B (the hosts' IPv4 addresses) and
+// --emulator-prefix "ip netns exec NS" start the emulator through that command (another
+// network namespace, `deploy/bench.sh hosts`) while this process runs where it was started:
+// the relayed sample then crosses the network twice (direct publish -> subscribe stays in
+// this process's host).
 //   relay_latency [--rate HZ] [--seconds S] [--delay-ms D] [--bin DIR] [--security DIR
-//                 --domain N]
+//                 --domain N] [--transport shm|udp --peers A,B --emulator-prefix CMD]
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -23,6 +28,8 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -31,6 +38,7 @@
 #include "idl/bridge/participant.hpp"
 #include "runtime/security.hpp"
 #include "runtime/sim_clock.hpp"
+#include "runtime/startup.hpp"
 
 namespace fs = std::filesystem;
 namespace fdds = eprosima::fastdds::dds;
@@ -89,7 +97,15 @@ int main(int argc, char** argv) {
   app.add_option("--security", security, "DDS-Security directory (auvsim security init)");
   app.add_option("--domain", domain, "DDS domain (default: from the pid)")
       ->check(CLI::Range(0, 232));
+  std::string transport = "shm", peers, prefix;
+  app.add_option("--transport", transport, "shm (default) | udp")
+      ->check(CLI::IsMember({"shm", "udp"}));
+  app.add_option("--peers", peers, "with udp: the hosts' IPv4 addresses, comma-separated");
+  app.add_option("--emulator-prefix", prefix,
+                 "start the emulator through this command (words split on spaces), e.g. "
+                 "\"ip netns exec auvsim-h1\"");
   CLI11_PARSE(app, argc, argv);
+  if (!peers.empty()) setenv(auvsim::kPeersEnv, peers.c_str(), 1);  // the emulator's too
 
   const fs::path tmp =
       fs::temp_directory_path() / ("auvsim_relay_latency_" + std::to_string(getpid()));
@@ -118,14 +134,16 @@ int main(int argc, char** argv) {
     const std::string exe = bin + "/link_emulator", scen = (tmp / "scenario.yaml").string(),
                       dom = std::to_string(domain), log = (tmp / "emulator.log").string();
     std::freopen(log.c_str(), "w", stderr);
-    if (security.empty()) {
-      execl(exe.c_str(), exe.c_str(), "--domain", dom.c_str(), "--scenario", scen.c_str(),
-            "--epoch", epoch_text, "--transport", "shm", static_cast<char*>(nullptr));
-    } else {
-      execl(exe.c_str(), exe.c_str(), "--domain", dom.c_str(), "--scenario", scen.c_str(),
-            "--epoch", epoch_text, "--transport", "shm", "--security", security.c_str(),
-            static_cast<char*>(nullptr));
-    }
+    std::vector<std::string> words;
+    std::istringstream split(prefix);
+    for (std::string w; split >> w;) words.push_back(w);
+    words.insert(words.end(), {exe, "--domain", dom, "--scenario", scen, "--epoch", epoch_text,
+                               "--transport", transport});
+    if (!security.empty()) words.insert(words.end(), {"--security", security});
+    std::vector<char*> args;
+    for (std::string& w : words) args.push_back(w.data());
+    args.push_back(nullptr);
+    execvp(args[0], args.data());
     _exit(127);
   }
   int rc = 0;
@@ -133,7 +151,9 @@ int main(int argc, char** argv) {
     auvsim::dds::ParticipantOptions po;
     po.domain = domain;
     po.name = "relay_latency";
-    po.transport = auvsim::dds::Transport::kSharedMemory;
+    po.transport = auvsim::dds::ParseTransport(transport);
+    std::istringstream peer_list(peers);
+    for (std::string a; std::getline(peer_list, a, ',');) po.peers.push_back(a);
     po.security_dir = security;
     po.security_identity = auvsim::dds::AgentIdentity(2);
     auvsim::dds::Participant p(po);
@@ -175,8 +195,11 @@ int main(int argc, char** argv) {
       direct_tx->write(&dm);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500 + static_cast<int>(delay_ms)));
-    std::printf("rate %.0f samples/s for %.0f s, channel delay %.0f ms (shared memory%s)\n", rate,
-                seconds, delay_ms, security.empty() ? "" : ", DDS-Security");
+    const std::string how = std::string(transport == "shm" ? "shared memory" : "UDP") +
+                            (security.empty() ? "" : ", DDS-Security") +
+                            (prefix.empty() ? "" : ", emulator through '" + prefix + "'");
+    std::printf("rate %.0f samples/s for %.0f s, channel delay %.0f ms (%s)\n", rate, seconds,
+                delay_ms, how.c_str());
     std::lock_guard<std::mutex> l1(relay.m), l2(direct.m);
     Report("agent -> emulator -> agent", relay.latency);
     Report("direct publish -> subscribe", direct.latency);

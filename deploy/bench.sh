@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
-#   deploy/bench.sh [quick|full|medium|floor|security]
+#   deploy/bench.sh [quick|full|medium|floor|security|hosts]
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
@@ -18,10 +18,14 @@
 #        secure then insecure, CPU per process (getrusage, not wall time), and the relay
 #        latency agent -> emulator -> agent at 10 and 100 samples/s, p50/p99, secure and
 #        insecure (SECURITY_SECONDS=N: each run N s, default 40; about 4 minutes).
+# hosts: the latency across hosts (root and `ip netns`: deploy/netns.sh makes two namespaces):
+#        bench/relay_latency in host 2, its link_emulator in host 1, so a relayed sample
+#        crosses the veth and bridge twice; insecure and with DDS-Security, 100 samples/s
+#        for 30 s each (HOSTS_SECONDS=N: N s each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-quick}"
-if [[ "$mode" == "floor" || "$mode" == "security" ]]; then  # only what these benches run
+if [[ "$mode" == "floor" || "$mode" == "security" || "$mode" == "hosts" ]]; then  # only what these benches run
   ./deploy/setup.sh --no-build >/dev/null
   [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
   cmake --build build --target auvsim auv_agent link_emulator formation_monitor dds_floor \
@@ -97,6 +101,22 @@ PY
   done
   echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)" | tee -a "$out/floor.txt"
 }
+hosts_bench() {
+  local prefix="auvbench$$" secs="${HOSTS_SECONDS:-30}" domain=$((200 + $$ % 30))
+  trap './deploy/netns.sh down 2 '"$prefix" EXIT
+  ./deploy/netns.sh up 2 "$prefix" >/dev/null
+  local run=(ip netns exec "$prefix-h2" "$bin/relay_latency" --rate 100 --seconds "$secs"
+             --transport udp --peers 10.251.0.1,10.251.0.2 --domain "$domain"
+             --emulator-prefix "ip netns exec $prefix-h1")
+  echo "== latency across hosts (network namespaces, UDP), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+  "${run[@]}" | tee -a "$out/hosts.txt"
+  "$bin/auvsim" security init --dir "$out/hosts_security" --domain "$domain" --vehicles 2 >/dev/null
+  "${run[@]}" --security "$(realpath "$out/hosts_security")" | tee -a "$out/hosts.txt"
+}
+if [[ "$mode" == "hosts" ]]; then
+  hosts_bench
+  exit 0
+fi
 if [[ "$mode" == "floor" ]]; then
   echo "== middleware floor against a real agent (load average $(cut -d' ' -f1-3 /proc/loadavg))"
   floor_bench

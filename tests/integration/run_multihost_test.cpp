@@ -163,10 +163,16 @@ class RunMultihostTest : public testing::Test {
   static inline std::string skip_;
 };
 
-// Secure (DDS-Security on, simple discovery: multicast over the bridge).
+// Secure (DDS-Security on, simple discovery to the hosts' addresses). One retry when the
+// start-up fails: Fast DDS 2.9.1 leaves a secure pair unauthenticated in about one UDP start in
+// six here (docs/design.md "DDS-Security"); a run that starts must match.
 TEST_F(RunMultihostTest, SecurePaperScenarioOnThreeHostsMatchesInProcess) {
   const long rx2 = ns_->RxBytes(2), rx3 = ns_->RxBytes(3);
-  const RunResult r = RunOnHosts("multihost_secure", PaperHosts(), 30.0, {"--secure"});
+  RunResult r = RunOnHosts("multihost_secure", PaperHosts(), 30.0, {"--secure"});
+  if (r.rc == 3 && r.output.find("discovery did not complete") != std::string::npos) {
+    std::printf("secure start-up failed, once more:\n%s\n", r.output.c_str());
+    r = RunOnHosts("multihost_secure", PaperHosts(), 30.0, {"--secure"});
+  }
   CheckPaperRun(r, 30.0);
   if (r.summary.is_object()) {
     EXPECT_TRUE(r.summary["launcher"]["secure"].get<bool>());
