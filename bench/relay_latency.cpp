@@ -81,6 +81,25 @@ void Report(const char* what, std::vector<double> v) {
               q(0.5) * 1e6, q(0.99) * 1e6, v.back() * 1e6);
 }
 
+/// Starts the link emulator (`args`, with --security DIR if `security` is set) through the
+/// command `prefix` (words split on spaces; empty: directly), its stderr to `log`.
+pid_t StartEmulator(const std::string& prefix, std::vector<std::string> args,
+                    const std::string& security, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  std::freopen(log.c_str(), "w", stderr);
+  std::vector<std::string> words;
+  std::istringstream split(prefix);
+  for (std::string w; split >> w;) words.push_back(w);
+  words.insert(words.end(), args.begin(), args.end());
+  if (!security.empty()) words.insert(words.end(), {"--security", security});
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  execvp(argv[0], argv.data());
+  _exit(127);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -129,23 +148,11 @@ int main(int argc, char** argv) {
   char epoch_text[64];
   std::snprintf(epoch_text, sizeof epoch_text, "%.6f", epoch);
 
-  const pid_t emu = fork();
-  if (emu == 0) {
-    const std::string exe = bin + "/link_emulator", scen = (tmp / "scenario.yaml").string(),
-                      dom = std::to_string(domain), log = (tmp / "emulator.log").string();
-    std::freopen(log.c_str(), "w", stderr);
-    std::vector<std::string> words;
-    std::istringstream split(prefix);
-    for (std::string w; split >> w;) words.push_back(w);
-    words.insert(words.end(), {exe, "--domain", dom, "--scenario", scen, "--epoch", epoch_text,
-                               "--transport", transport});
-    if (!security.empty()) words.insert(words.end(), {"--security", security});
-    std::vector<char*> args;
-    for (std::string& w : words) args.push_back(w.data());
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
-    _exit(127);
-  }
+  const pid_t emu = StartEmulator(
+      prefix,
+      {bin + "/link_emulator", "--domain", std::to_string(domain), "--scenario",
+       (tmp / "scenario.yaml").string(), "--epoch", epoch_text, "--transport", transport},
+      security, (tmp / "emulator.log").string());
   int rc = 0;
   {
     auvsim::dds::ParticipantOptions po;

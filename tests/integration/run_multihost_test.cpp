@@ -242,3 +242,26 @@ TEST(RunMultihostRefusalTest, WrongHostAssignmentIsRefused) {
 }
 
 }  // namespace
+
+namespace {
+
+// A host whose command runs the program as its child instead of exec'ing it (as ssh does;
+// here `timeout`, on this machine's loopback): /proc sees the command, so the summary has no
+// CPU or memory figures for those processes and says why, rather than the command's.
+TEST(RunMultihostLocalTest, CommandThatDoesNotExecHasNoResourceFigures) {
+  const std::string hosts =
+      "hosts:\n  - name: here\n    address: 127.0.0.1\n    link_emulator: true\n"
+      "    formation_monitor: true\n    vehicles: [1, 2, 3]\n"
+      "  - name: wrapped\n    address: 127.0.0.2\n    command: [timeout, \"600\"]\n"
+      "    vehicles: [4, 5, 6]\n";
+  const RunResult r = RunOnHosts("multihost_wrapped", hosts, 5.0, {"--insecure"});
+  ASSERT_EQ(r.rc, 0) << r.output;
+  for (const json& p : r.summary["processes"]) {
+    const bool wrapped = p["host"] == "wrapped";
+    EXPECT_EQ(p["cpu_s"].is_null(), wrapped) << p.dump();
+    EXPECT_EQ(p.value("resources", "").find("runs 'timeout'") != std::string::npos, wrapped)
+        << p.dump();
+  }
+}
+
+}  // namespace
