@@ -39,13 +39,13 @@ bool OnSharedMedium(const Scenario& sc) {
 
 AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
     : options_(options),
-      scenario_(LoadScenario(options.scenario_path)),
+      scenario_(LoadScenario(options.cli.scenario_path)),
       input_(0, LeaderInputPolicy::kHold),
-      clock_(options.epoch, options.time_scale),
+      clock_(options.cli.epoch, options.cli.time_scale),
       stop_(stop) {
   spec_ = scenario_.Find(options.id);
   if (spec_ == nullptr) {
-    throw std::invalid_argument(options.scenario_path + ": no vehicle with id " +
+    throw std::invalid_argument(options.cli.scenario_path + ": no vehicle with id " +
                                 std::to_string(options.id));
   }
   if (options_.duration_s < 0.0) options_.duration_s = scenario_.duration_s;
@@ -53,7 +53,7 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   agent_ = std::make_unique<VehicleAgent>(scenario_, *spec_, trajectory);
   x_ = agent_->InitialState();
   PositionLimits limits;
-  limits.max_future_s = ClockToleranceS(scenario_.step_s, options.time_scale);
+  limits.max_future_s = ClockToleranceS(scenario_.step_s, options.cli.time_scale);
   if (spec_->leader) {
     if (const VehicleSpec* leader = scenario_.Find(*spec_->leader)) {
       limits.start = leader->initial.position_m;
@@ -61,15 +61,9 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   }
   input_ = LeaderInput(spec_->leader.value_or(0), spec_->leader_input, limits);
 
-  dds::ParticipantOptions po;
-  po.domain = options.domain;
-  po.name = "auv_agent[" + std::to_string(options.id) + "]";
-  po.transport = options.transport;
-  po.profile = options.participant_profile;
-  po.discovery_server = options.discovery_server;
-  po.security_dir = options.security_dir;
-  po.security_identity = dds::AgentIdentity(options.id);
-  participant_ = std::make_unique<dds::Participant>(po);
+  participant_ = std::make_unique<dds::Participant>(
+      ParticipantFromCli(options.cli, "auv_agent[" + std::to_string(options.id) + "]",
+                         dds::AgentIdentity(options.id)));
   // A vehicle that leads no one has no link out: it publishes no position at all, except on a
   // shared medium, where every vehicle's modem transmits as in-process (its frames take their
   // TDMA slot, collide, and are overheard).
@@ -100,7 +94,7 @@ bool AgentNode::WaitForPeers() {
       ok = ok && rx.current_count >= 1;
     }
     if (ok) {
-      TouchReadyFile(options_.ready_file);
+      TouchReadyFile(options_.cli.ready_file);
       return true;
     }
     const double now = WallNow();
@@ -120,13 +114,14 @@ bool AgentNode::WaitForPeers() {
 }
 
 bool AgentNode::WaitForEpoch() {
-  if (options_.epoch_file.empty()) return true;
+  if (options_.cli.epoch_file.empty()) return true;
   double epoch = 0.0;
-  if (!WaitForEpochFile(options_.epoch_file, stop_, options_.discovery_timeout_s + 30.0, epoch)) {
+  if (!WaitForEpochFile(options_.cli.epoch_file, stop_, options_.discovery_timeout_s + 30.0,
+                        epoch)) {
     return false;
   }
-  options_.epoch = epoch;
-  clock_.Reset(epoch, options_.time_scale);
+  options_.cli.epoch = epoch;
+  clock_.Reset(epoch, options_.cli.time_scale);
   return true;
 }
 
@@ -207,7 +202,7 @@ int AgentNode::Run() {
     const double t = static_cast<double>(k) * dt;
     // Wait for the tick's absolute deadline on the shared clock.
     if (!clock_.SleepUntil(t, stop_)) break;
-    const double late_real = (clock_.Now() - t) / options_.time_scale;
+    const double late_real = (clock_.Now() - t) / options_.cli.time_scale;
     wake_late_.Add(late_real);
     const double w0 = WallNow();
 
@@ -277,7 +272,7 @@ int AgentNode::Run() {
 }
 
 void AgentNode::WriteStats() const {
-  if (options_.stats_out.empty()) return;
+  if (options_.cli.stats_out.empty()) return;
   const LeaderInputCounters& c = input_.counters();
   nlohmann::json j = {{"id", options_.id},
                       {"ticks", counters_.ticks},
@@ -300,7 +295,7 @@ void AgentNode::WriteStats() const {
        [std::string("position_rx/") + RejectReasonName(static_cast<RejectReason>(r))] = n;
   }
   if (diverged_at_) j["diverged_at"] = *diverged_at_;
-  std::ofstream(options_.stats_out) << j.dump() << '\n';
+  std::ofstream(options_.cli.stats_out) << j.dump() << '\n';
 }
 
 }  // namespace auvsim

@@ -15,25 +15,19 @@
 #include "common/leader_input.hpp"
 #include "common/scenario.hpp"
 #include "idl/bridge/participant.hpp"
+#include "runtime/process_cli.hpp"
 #include "runtime/sim_clock.hpp"
 
 namespace auvsim {
 
+/// The options every run process takes (runtime/process_cli.hpp; `cli.epoch` resolved: >= 0)
+/// and the agent's own.
 struct AgentOptions {
-  std::string scenario_path;
+  ProcessCli cli;  // cli.stats_out: loop statistics (JSON) at exit; cli.security_dir: identity
+                   // agent_<id>; cli.ready_file: touched once every writer and reader matched
   int id = 0;
-  int domain = 0;
-  double epoch = 0.0;
-  double time_scale = 1.0;
   double duration_s = -1.0;  // < 0: the scenario's duration
-  dds::Transport transport = dds::Transport::kSharedMemory;
-  std::string participant_profile;  // a participant profile in FASTRTPS_DEFAULT_PROFILES_FILE
-  std::string discovery_server;     // "IPv4:port" of the run's discovery server; empty: none
-  std::string stats_out;            // write loop statistics (JSON) here at exit, if set
-  std::string ready_file;           // touch this file once every writer and reader has matched
-  std::string epoch_file;  // if set, wait for it and read the epoch from it (the launcher's)
   double discovery_timeout_s = 30.0;
-  std::string security_dir;  // the run's DDS-Security files (identity agent_<id>); empty: none
 };
 
 /// Loop and link counters, published with truth and logged at 1 Hz.

@@ -1,4 +1,4 @@
-// The command line the launcher gives every run process that is not an agent (link_emulator,
+// The command line the launcher gives every run process (auv_agent, link_emulator,
 // formation_monitor): DDS domain and transport, scenario, the sim clock, and the ready /
 // epoch handshake files of runtime/startup.hpp. Each process adds its own options next to
 // these. No DDS here: idl/bridge/participant.hpp turns these options into a participant.
