@@ -2,6 +2,9 @@
 // max; quantiles from log-spaced bins (kBinsPerDecade per decade between 10^MinExp and
 // 10^MaxExp, plus an underflow and an overflow bin), interpolated inside the bin (in log scale),
 // so a quantile away from the ends is within RelativeResolution() of the true value.
+// Add takes no logarithm: the double's exponent and top mantissa bits index a table of the first
+// bin each slice of an octave falls in (a slice is narrower than a bin), and one or two
+// comparisons with the bins' bounds finish it. The tables are shared by every instance.
 // Instances: link delays (DelayHistogram, 0.1 ms .. 10^4 s), an agent's tick times and wake-up
 // lateness (TickHistogram, 0.1 us .. 10 s).
 #pragma once
@@ -11,6 +14,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 namespace auvsim {
 
@@ -30,8 +34,7 @@ class LogHistogram {
     if (d >= kMaxS) {
       i = kLogBins + 1;
     } else if (d >= kMinS) {
-      const double b = std::floor(std::log10(d / kMinS) * kBinsPerDecade);
-      i = std::min(static_cast<std::size_t>(b) + 1, kLogBins);
+      i = LogBin(d) + 1;
     }
     ++bins_[i];
     min_ = count_ == 0 ? d : std::min(min_, d);
@@ -82,10 +85,56 @@ class LogHistogram {
  private:
   static constexpr std::size_t kLogBins =
       static_cast<std::size_t>((MaxExp - MinExp) * BinsPerDecade);
-  /// Bin i (1..kLogBins) covers [BinLow(i), BinLow(i + 1)).
-  [[nodiscard]] static double BinLow(std::size_t i) {
-    return kMinS * std::pow(10.0, static_cast<double>(i - 1) / kBinsPerDecade);
+  static constexpr int kSliceBits = 7;  // 128 slices an octave: < 0.8 % wide, < a bin
+  static constexpr int kExpMin = (MinExp * 3322) / 1000 - 2;  // below log2(10^MinExp)
+  static constexpr int kExpMax = (MaxExp * 3322) / 1000 + 2;  // above log2(10^MaxExp)
+  static constexpr std::size_t kSlices = static_cast<std::size_t>(kExpMax - kExpMin + 1)
+                                         << kSliceBits;
+
+  struct Tables {
+    std::array<double, kLogBins + 1> bound{};    // log bin b covers [bound[b], bound[b + 1])
+    std::array<std::uint16_t, kSlices> first{};  // the log bin of each slice's lowest value
+  };
+  static_assert(kLogBins < 65535);
+
+  /// The biased exponent and top mantissa bits of a positive double: the slice it falls in,
+  /// counted from 2^kExpMin.
+  static std::size_t Slice(double d) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &d, sizeof bits);
+    return static_cast<std::size_t>((bits >> (52 - kSliceBits)) -
+                                    (static_cast<std::uint64_t>(kExpMin + 1023) << kSliceBits));
   }
+
+  static Tables MakeTables() {
+    Tables t;
+    const double lo = std::pow(10.0, MinExp);
+    for (std::size_t b = 0; b < kLogBins; ++b) {
+      t.bound[b] = lo * std::pow(10.0, static_cast<double>(b) / kBinsPerDecade);
+    }
+    t.bound[kLogBins] = std::pow(10.0, MaxExp);
+    std::size_t b = 0;
+    for (std::size_t s = 0; s < kSlices; ++s) {
+      const std::uint64_t bits = (static_cast<std::uint64_t>(kExpMin + 1023) << 52) +
+                                 (static_cast<std::uint64_t>(s) << (52 - kSliceBits));
+      double low = 0.0;
+      std::memcpy(&low, &bits, sizeof low);
+      while (b + 1 < kLogBins && low >= t.bound[b + 1]) ++b;
+      t.first[s] = static_cast<std::uint16_t>(b);
+    }
+    return t;
+  }
+  static inline const Tables kTables = MakeTables();
+
+  /// The log bin (0 .. kLogBins - 1) of d in [kMinS, kMaxS).
+  static std::size_t LogBin(double d) {
+    std::size_t b = kTables.first[Slice(d)];
+    while (d >= kTables.bound[b + 1]) ++b;
+    return b;
+  }
+
+  /// Bin i (1..kLogBins) covers [BinLow(i), BinLow(i + 1)).
+  [[nodiscard]] static double BinLow(std::size_t i) { return kTables.bound[i - 1]; }
 
   std::array<std::uint64_t, kLogBins + 2> bins_{};
   std::uint64_t count_ = 0;
