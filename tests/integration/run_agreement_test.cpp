@@ -55,14 +55,7 @@ auvsim::Scenario Degraded(std::uint64_t seed) {
 
 TEST(RunAgreement, DegradedProfileSameSeedSameFatesSameFormation) {
   const fs::path dir = auvsim::test::FreshRunDir("agreement_test");
-  const std::string out = dir.string() + ".out";
-  const pid_t pid =
-      auvsim::test::StartAuvsim({"run", kScenario, "--profile", kProfile, "--time-scale", "5",
-                                 "--duration", std::to_string(kDuration), "--event-log", "-q",
-                                 "--out", dir.string(), auvsim::test::kTimeScaledInsecure},
-                                out);
-  const int rc = auvsim::test::WaitExit(pid);
-  ASSERT_EQ(rc, 0) << auvsim::test::Slurp(out);
+  ASSERT_NO_FATAL_FAILURE(auvsim::test::RunWithEventLog(dir, kScenario, kProfile, kDuration));
 
   const auvsim::Scenario sc = Degraded(1);
   const std::string db = (dir / "recording.sqlite").string();
@@ -124,7 +117,6 @@ TEST(RunAgreement, DegradedProfileSameSeedSameFatesSameFormation) {
   }
 
   fs::remove_all(dir);
-  fs::remove(out);
 }
 
 }  // namespace

@@ -185,7 +185,6 @@ void CheckRangesAreTrue(const fs::path& dir, const std::vector<auvsim::LinkEvent
 
 TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   const fs::path dir = auvsim::test::FreshRunDir("medium_agreement_test");
-  const std::string out = dir.string() + ".out";
   // Dead reckoning without fixes: the estimates drift by metres over the run.
   auvsim::Scenario sc = auvsim::LoadScenario(kScenario);
   sc.navigation.model = auvsim::NavigationSpec::Model::kDeadReckoning;
@@ -196,13 +195,7 @@ TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
     std::ofstream f(scenario);
     f << auvsim::DumpScenario(sc);
   }
-  const pid_t pid =
-      auvsim::test::StartAuvsim({"run", scenario, "--profile", kProfile, "--time-scale", "5",
-                                 "--duration", std::to_string(kDuration), "--event-log", "-q",
-                                 "--out", dir.string(), auvsim::test::kTimeScaledInsecure},
-                                out);
-  const int rc = auvsim::test::WaitExit(pid);
-  ASSERT_EQ(rc, 0) << auvsim::test::Slurp(out);
+  ASSERT_NO_FATAL_FAILURE(auvsim::test::RunWithEventLog(dir, scenario, kProfile, kDuration));
 
   // In-process, same scenario, profile and seed.
   sc.duration_s = kDuration;
@@ -268,7 +261,6 @@ TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   CheckRangesAreTrue(dir, log, engine.medium()->medium());
 
   fs::remove_all(dir);
-  fs::remove(out);
   fs::remove(scenario);
 }
 

@@ -1,6 +1,7 @@
 // Shared helpers of the tests that drive the `auvsim` front end as a child process.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -108,6 +109,21 @@ inline std::vector<double> ReferencePairRms(const std::string& scenario, double 
     if (v.leader) out.push_back(v.tracking.rms);
   }
   return out;
+}
+
+/// Runs `auvsim run SCENARIO --profile PROFILE` for `duration_s` sim seconds at time scale 5
+/// (kTimeScaledInsecure) with the per-sample event log, into `dir`; its output goes to
+/// DIR.out (removed after a pass). Asserts that it exits 0 (call it in ASSERT_NO_FATAL_FAILURE).
+inline void RunWithEventLog(const std::filesystem::path& dir, const std::string& scenario,
+                            const std::string& profile, double duration_s) {
+  const std::string out = dir.string() + ".out";
+  const pid_t pid = StartAuvsim(
+      {"run", scenario, "--profile", profile, "--time-scale", "5", "--duration",
+       std::to_string(duration_s), "--event-log", "-q", "--out", dir.string(), kTimeScaledInsecure},
+      out);
+  const int rc = WaitExit(pid);
+  ASSERT_EQ(rc, 0) << Slurp(out);
+  std::filesystem::remove(out);
 }
 
 }  // namespace auvsim::test

@@ -184,30 +184,25 @@ def make_medium_run(directory):
         json.dump(summary, f, indent=2)
 
 
+def recording_schema():
+    """The formation monitor's recording schema, as recording/recording.cpp creates it."""
+    with open(os.path.join(ROOT, "recording", "recording.cpp"), encoding="utf-8") as f:
+        return re.search(r'R"sql\((.*?)\)sql"', f.read(), re.S).group(1)
+
+
+RECORDING_SCHEMA = recording_schema()
+# The truth columns a killed recording fills (without the estimate and delivered-force ones).
+TRUTH_COLUMNS = ("t", "id", *COLUMNS, "ticks", "overruns", "worst_tick", "accepted", "stale",
+                 "rejected", "info_age", "leader_id")
+
+
 def make_killed_recording(directory, t_killed=45.0, hz=10.0):
     """A recording as the formation monitor leaves it when SIGKILLed at t_killed: truth and
     link_stats up to then, meta complete = 0, no end_reason; plus scenario.yaml."""
     with open(os.path.join(directory, "scenario.yaml"), "w", encoding="utf-8") as f:
         f.write(SCENARIO_YAML.format(duration=60.0))
     db = sqlite3.connect(os.path.join(directory, "recording.sqlite"))
-    db.executescript("""
-CREATE TABLE truth(
-  t REAL NOT NULL, id INTEGER NOT NULL,
-  x REAL, y REAL, z REAL, phi REAL, theta REAL, psi REAL,
-  u REAL, v REAL, w REAL, p REAL, q REAL, r REAL,
-  tauX REAL, tauM REAL, tauN REAL,
-  xd REAL, yd REAL, zd REAL,
-  ticks INTEGER, overruns INTEGER, worst_tick REAL,
-  accepted INTEGER, stale INTEGER, rejected INTEGER, info_age REAL, leader_id INTEGER);
-CREATE TABLE link_stats(
-  t REAL NOT NULL, src INTEGER NOT NULL, dst INTEGER NOT NULL,
-  sent INTEGER, delivered INTEGER, dropped INTEGER, in_flight INTEGER, unintended_gaps INTEGER,
-  delay_mean REAL, delay_p50 REAL, delay_p99 REAL, delay_max REAL,
-  dropped_by_reason TEXT, profile TEXT);
-CREATE TABLE events(t REAL, kind TEXT NOT NULL, text TEXT, link TEXT, from_profile TEXT,
-  to_profile TEXT, t_end REAL, issuer TEXT);
-CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
-""")
+    db.executescript(RECORDING_SCHEMA)
     rows = []
     for k in range(int(t_killed * hz) + 1):
         t = k / hz
@@ -221,7 +216,8 @@ CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
             rows.append((t, vid, *pos[vid], 0, 0, 0.46, u[vid], 0, 0, 0, 0, 0, 1, 0.1, -0.2,
                          *desired[vid], k, 0, 0.001, k, 0, 0, age,
                          v["leader"] if v["leader"] is not None else -1))
-    db.executemany("INSERT INTO truth VALUES(" + ",".join("?" * 28) + ")", rows)
+    db.executemany(f"INSERT INTO truth({','.join(TRUTH_COLUMNS)}) VALUES("
+                   + ",".join("?" * len(TRUTH_COLUMNS)) + ")", rows)
     lrows = []
     for k in range(int(t_killed) + 1):
         t = float(k)
@@ -376,13 +372,10 @@ class InProcessRunTest(ReportedRun, unittest.TestCase):
 
 
 def add_event_log(directory, t_end=45.0, rate=2.0):
-    """A link_events table as `auvsim run --event-log` leaves it: link 1->2 loses every third
+    """The link_events rows `auvsim run --event-log` leaves: link 1->2 loses every third
     sample at random and every seventh to a busy modem and delivers the rest 0.25 s later
     (handed over 1 ms late), with one duplicate; link 2->3 delivers everything."""
     db = sqlite3.connect(os.path.join(directory, "recording.sqlite"))
-    db.execute("CREATE TABLE link_events(src INTEGER NOT NULL, dst INTEGER NOT NULL, "
-               "seq INTEGER NOT NULL, t_tx REAL, t_in REAL, fate TEXT NOT NULL, reason TEXT, "
-               "t_rx REAL, t_out REAL)")
     rows = []
     for k in range(1, int(t_end * rate) + 1):
         t = k / rate
