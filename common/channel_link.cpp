@@ -222,4 +222,12 @@ channel::LinkProfile LoadScenarioProfile(const Scenario& sc) {
   return LoadProfileRef(sc.communication.link_profile, ProfileSearchDirs(sc.source_file), base_dir);
 }
 
+std::optional<channel::LinkProfile> ResolveScenarioChannel(const Scenario& sc) {
+  if (sc.communication.mode == CommunicationSpec::Mode::kContinuous ||
+      sc.communication.link_profile == "ideal") {
+    return std::nullopt;
+  }
+  return LoadScenarioProfile(sc);
+}
+
 }  // namespace auvsim

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,5 +86,10 @@ LinkCounters ToLinkCounters(const channel::LinkCounters& c);
 /// the one lookup rule of every profile reference (LoadProfileRef over ProfileSearchDirs,
 /// common/link_schedule.hpp). Throws channel::ProfileError (a bad file, or none found).
 channel::LinkProfile LoadScenarioProfile(const Scenario& sc);
+
+/// The scenario's channel resolved for the in-process engine (EngineOptions::profile, which
+/// reads no files): LoadScenarioProfile, or nothing for "ideal" and the continuous mode (no
+/// channel). Throws channel::ProfileError.
+std::optional<channel::LinkProfile> ResolveScenarioChannel(const Scenario& sc);
 
 }  // namespace auvsim

@@ -23,10 +23,14 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
   if (!options_.make_link && !continuous_ &&
       (options_.profile || scenario_.communication.link_profile != "ideal" || scheduled)) {
     // The scenario's channel, the same model and per-link seeds the link emulator uses.
-    const channel::LinkProfile profile = options_.profile ? *options_.profile
-                                         : scenario_.communication.link_profile == "ideal"
-                                             ? channel::IdealProfile()
-                                             : LoadScenarioProfile(scenario_);
+    // The engine reads no files: a named profile comes resolved (ResolveScenarioChannel).
+    if (!options_.profile && scenario_.communication.link_profile != "ideal") {
+      throw std::invalid_argument("link_profile '" + scenario_.communication.link_profile +
+                                  "' is not resolved: give EngineOptions::profile "
+                                  "(ResolveScenarioChannel)");
+    }
+    const channel::LinkProfile profile =
+        options_.profile ? *options_.profile : channel::IdealProfile();
     if (profile.medium.present) {
       medium_ = std::make_unique<MediumChannel>(profile, scenario_);
     } else {

@@ -35,8 +35,9 @@ using ParallelFor = std::function<void(std::size_t n, const VehicleRange& body)>
 
 struct EngineOptions {
   LinkFactory make_link;  // empty: IdealLink
-  // The channel to run instead of the scenario's link_profile (when make_link is empty); a
-  // profile with a medium block runs the shared medium.
+  // The channel to run (when make_link is empty): the scenario's link_profile resolved by the
+  // caller (ResolveScenarioChannel; the engine reads no files), or another one. Required when
+  // the scenario names a profile other than "ideal". A medium block runs the shared medium.
   std::optional<channel::LinkProfile> profile;
   bool record = true;                         // fill the RunRecord at scenario.record_hz
   std::function<void(double t)> on_progress;  // called about once per simulated second

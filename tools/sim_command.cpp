@@ -64,6 +64,7 @@ int RunSim(const SimOptions& o) {
   RunRecord rec;
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    eo.profile = ResolveScenarioChannel(sc);
     Engine engine(sc, eo);
     rec = engine.Run();
   } catch (const std::exception& e) {

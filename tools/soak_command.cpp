@@ -118,6 +118,7 @@ int RunInProcess(const SoakPlan& p, RunRecord& rec) {
     ShowProgress(p.phases, t, duration, t > 0.0 ? wall * (duration - t) / t : 0.0);
   };
   try {
+    eo.profile = ResolveScenarioChannel(p.sc);
     Engine engine(p.sc, eo);
     rec = engine.Run();
     WriteRunDirectory(p.dir, p.sc, rec);

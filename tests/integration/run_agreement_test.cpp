@@ -61,7 +61,9 @@ TEST(RunAgreement, DegradedProfileSameSeedSameFatesSameFormation) {
   const std::string db = (dir / "recording.sqlite").string();
   const auvsim::RunRecord dist = auvsim::ToRunRecord(auvsim::ReadRecording(db), sc, sc.record_hz);
   const std::vector<auvsim::LinkEvent> events = auvsim::ReadLinkEvents(db);
-  const auvsim::RunRecord ref = auvsim::Engine(sc).Run();
+  auvsim::EngineOptions eo;
+  eo.profile = auvsim::ResolveScenarioChannel(sc);  // the engine reads no files
+  const auvsim::RunRecord ref = auvsim::Engine(sc, eo).Run();
 
   // 1. The same samples are lost: replay each link's channel (seeded as both runs seed it)
   // over the sequence numbers the distributed run decided on.

@@ -200,7 +200,9 @@ TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   // In-process, same scenario, profile and seed.
   sc.duration_s = kDuration;
   sc.communication.link_profile = kProfile;
-  auvsim::Engine engine(sc);
+  auvsim::EngineOptions eo;
+  eo.profile = auvsim::ResolveScenarioChannel(sc);  // the engine reads no files
+  auvsim::Engine engine(sc, eo);
   ASSERT_NE(engine.medium(), nullptr);
   engine.medium()->EnableRecords();
   engine.Run();

@@ -15,6 +15,13 @@ Scenario Load(const char* name) {
   return LoadScenario(std::string(AUVSIM_SOURCE_DIR "/deploy/scenarios/") + name + ".yaml");
 }
 
+/// The scenario's channel resolved, as the commands pass it (the engine reads no files).
+EngineOptions Resolved(const Scenario& sc) {
+  EngineOptions o;
+  o.profile = ResolveScenarioChannel(sc);
+  return o;
+}
+
 Scenario AllEffects() {
   Scenario sc = Load("realistic_circle");
   sc.duration_s = 30.0;
@@ -23,7 +30,7 @@ Scenario AllEffects() {
 
 TEST(RealismEngine, SameSeedSameRunOtherSeedOtherRun) {
   const Scenario sc = AllEffects();
-  const RunRecord a = Engine(sc).Run(), b = Engine(sc).Run();
+  const RunRecord a = Engine(sc, Resolved(sc)).Run(), b = Engine(sc, Resolved(sc)).Run();
   ASSERT_EQ(a.rows.size(), b.rows.size());
   for (std::size_t k = 0; k < a.rows.size(); ++k) {
     for (std::size_t i = 0; i < a.ids.size(); ++i) {
@@ -34,7 +41,7 @@ TEST(RealismEngine, SameSeedSameRunOtherSeedOtherRun) {
   }
   Scenario other = sc;
   other.seed = sc.seed + 1;
-  const RunRecord c = Engine(other).Run();
+  const RunRecord c = Engine(other, Resolved(other)).Run();
   EXPECT_NE(a.rows.back()[0].p_estimate, c.rows.back()[0].p_estimate);
 }
 
@@ -42,7 +49,7 @@ TEST(RealismEngine, SameSeedSameRunOtherSeedOtherRun) {
 // give exactly the engine's trajectory, with every effect on.
 TEST(RealismEngine, AgentProcessStepEqualsTheEngine) {
   const Scenario sc = AllEffects();
-  Engine engine(sc);
+  Engine engine(sc, Resolved(sc));
   const VehicleSpec& spec = sc.GlobalLeader();
   VehicleAgent agent(sc, spec, MakeTrajectory(sc.leader_trajectory));
   AgentVector x = agent.InitialState();
