@@ -99,6 +99,79 @@ void ReadController(MapView& parent, ControllerGains* g) {
   m.Finish();
 }
 
+void ReadSpeed(MapView& m, TrajectorySpec* t) {
+  Field<double>(m, "speed_mps", &t->speed_mps, true, kPositive);
+}
+
+void ReadPolyline(MapView& m, TrajectorySpec* t) {
+  m.SetKnown({"type", "waypoints_m", "speed_mps", "turn_radius_m"});
+  t->type = TrajectorySpec::Type::kPolyline;
+  if (const auto wp_node = m.Require("waypoints_m")) {
+    const YAML::Node& wp = *wp_node;
+    const std::string path = m.Path("waypoints_m");
+    if (!wp.IsSequence()) {
+      m.ctx().Add(wp.Mark(), path, "expected a list of [x, y, z] points, got " + KindOf(wp));
+    } else if (wp.size() < 2) {
+      m.ctx().Add(wp.Mark(), path,
+                  "a polyline needs at least 2 waypoints, got " + std::to_string(wp.size()));
+    } else {
+      t->waypoints_m.clear();
+      for (std::size_t i = 0; i < wp.size(); ++i) {
+        Vec3 p = Vec3::Zero();
+        const std::string pi = Index(path, i);
+        m.ctx().marks.emplace(pi, wp[i].Mark());
+        if (!ReadVector<3>(m.ctx(), wp[i], pi, &p)) continue;
+        if (!t->waypoints_m.empty() && (p - t->waypoints_m.back()).norm() == 0.0) {
+          m.ctx().Add(wp[i].Mark(), pi, "repeats the previous waypoint (a leg of zero length)");
+        }
+        t->waypoints_m.push_back(p);
+      }
+    }
+  }
+  ReadSpeed(m, t);
+  Field<double>(m, "turn_radius_m", &t->turn_radius_m, false, kPositive);
+}
+
+/// A helix, or a circle (a helix without vertical_rate_mps).
+void ReadHelix(MapView& m, TrajectorySpec* t, const std::string& type) {
+  if (type == "helix") {
+    m.SetKnown({"type", "center_m", "radius_m", "speed_mps", "start_angle_deg", "direction",
+                "vertical_rate_mps"});
+  } else {
+    m.SetKnown({"type", "center_m", "radius_m", "speed_mps", "start_angle_deg", "direction"});
+  }
+  t->type = TrajectorySpec::Type::kHelix;
+  Field<Vec3>(m, "center_m", &t->center_m, true);
+  Field<double>(m, "radius_m", &t->radius_m, true, kPositive);
+  ReadSpeed(m, t);
+  double start_deg = 0.0;
+  if (Field<double>(m, "start_angle_deg", &start_deg, false)) {
+    t->start_angle = start_deg * kDegToRad;
+  }
+  Field<int>(m, "direction", &t->direction, false, [](const int& d) -> std::optional<std::string> {
+    if (d == 1 || d == -1) return std::nullopt;
+    return "must be 1 (clockwise seen from above, north -> east) or -1 (got " + std::to_string(d) +
+           ")";
+  });
+  t->vertical_rate_mps = 0.0;
+  if (type == "helix") Field<double>(m, "vertical_rate_mps", &t->vertical_rate_mps, false);
+}
+
+void ReadLawnmower(MapView& m, TrajectorySpec* t) {
+  m.SetKnown({"type", "origin_m", "leg_length_m", "spacing_m", "legs", "speed_mps", "heading_deg"});
+  t->type = TrajectorySpec::Type::kLawnmower;
+  Field<Vec3>(m, "origin_m", &t->origin_m, true);
+  Field<double>(m, "leg_length_m", &t->leg_length_m, true, kPositive);
+  Field<double>(m, "spacing_m", &t->spacing_m, true, kPositive);
+  Field<int>(m, "legs", &t->legs, true, [](const int& n) -> std::optional<std::string> {
+    if (n >= 1) return std::nullopt;
+    return "must be >= 1 (got " + std::to_string(n) + ")";
+  });
+  ReadSpeed(m, t);
+  double heading_deg = 0.0;
+  if (Field<double>(m, "heading_deg", &heading_deg, false)) t->heading = heading_deg * kDegToRad;
+}
+
 void ReadTrajectory(MapView& parent, TrajectorySpec* t) {
   const auto node = parent.Require("leader_trajectory");
   if (!node) return;
@@ -107,76 +180,17 @@ void ReadTrajectory(MapView& parent, TrajectorySpec* t) {
   std::string type;
   const auto type_node = m.Require("type");
   if (!type_node || !ReadString(m.ctx(), *type_node, m.Path("type"), &type)) return;
-  const auto speed = [&] { Field<double>(m, "speed_mps", &t->speed_mps, true, kPositive); };
   if (type == "line") {
     m.SetKnown({"type", "origin_m", "velocity_mps"});
     t->type = TrajectorySpec::Type::kLine;
     Field<Vec3>(m, "origin_m", &t->origin_m, true);
     Field<Vec3>(m, "velocity_mps", &t->velocity_mps, true);
   } else if (type == "polyline") {
-    m.SetKnown({"type", "waypoints_m", "speed_mps", "turn_radius_m"});
-    t->type = TrajectorySpec::Type::kPolyline;
-    if (const auto wp_node = m.Require("waypoints_m")) {
-      const YAML::Node& wp = *wp_node;
-      const std::string path = m.Path("waypoints_m");
-      if (!wp.IsSequence()) {
-        m.ctx().Add(wp.Mark(), path, "expected a list of [x, y, z] points, got " + KindOf(wp));
-      } else if (wp.size() < 2) {
-        m.ctx().Add(wp.Mark(), path,
-                    "a polyline needs at least 2 waypoints, got " + std::to_string(wp.size()));
-      } else {
-        t->waypoints_m.clear();
-        for (std::size_t i = 0; i < wp.size(); ++i) {
-          Vec3 p = Vec3::Zero();
-          const std::string pi = Index(path, i);
-          m.ctx().marks.emplace(pi, wp[i].Mark());
-          if (!ReadVector<3>(m.ctx(), wp[i], pi, &p)) continue;
-          if (!t->waypoints_m.empty() && (p - t->waypoints_m.back()).norm() == 0.0) {
-            m.ctx().Add(wp[i].Mark(), pi, "repeats the previous waypoint (a leg of zero length)");
-          }
-          t->waypoints_m.push_back(p);
-        }
-      }
-    }
-    speed();
-    Field<double>(m, "turn_radius_m", &t->turn_radius_m, false, kPositive);
+    ReadPolyline(m, t);
   } else if (type == "helix" || type == "circle") {
-    if (type == "helix") {
-      m.SetKnown({"type", "center_m", "radius_m", "speed_mps", "start_angle_deg", "direction",
-                  "vertical_rate_mps"});
-    } else {
-      m.SetKnown({"type", "center_m", "radius_m", "speed_mps", "start_angle_deg", "direction"});
-    }
-    t->type = TrajectorySpec::Type::kHelix;
-    Field<Vec3>(m, "center_m", &t->center_m, true);
-    Field<double>(m, "radius_m", &t->radius_m, true, kPositive);
-    speed();
-    double start_deg = 0.0;
-    if (Field<double>(m, "start_angle_deg", &start_deg, false)) {
-      t->start_angle = start_deg * kDegToRad;
-    }
-    Field<int>(m, "direction", &t->direction, false,
-               [](const int& d) -> std::optional<std::string> {
-                 if (d == 1 || d == -1) return std::nullopt;
-                 return "must be 1 (clockwise seen from above, north -> east) or -1 (got " +
-                        std::to_string(d) + ")";
-               });
-    t->vertical_rate_mps = 0.0;
-    if (type == "helix") Field<double>(m, "vertical_rate_mps", &t->vertical_rate_mps, false);
+    ReadHelix(m, t, type);
   } else if (type == "lawnmower") {
-    m.SetKnown(
-        {"type", "origin_m", "leg_length_m", "spacing_m", "legs", "speed_mps", "heading_deg"});
-    t->type = TrajectorySpec::Type::kLawnmower;
-    Field<Vec3>(m, "origin_m", &t->origin_m, true);
-    Field<double>(m, "leg_length_m", &t->leg_length_m, true, kPositive);
-    Field<double>(m, "spacing_m", &t->spacing_m, true, kPositive);
-    Field<int>(m, "legs", &t->legs, true, [](const int& n) -> std::optional<std::string> {
-      if (n >= 1) return std::nullopt;
-      return "must be >= 1 (got " + std::to_string(n) + ")";
-    });
-    speed();
-    double heading_deg = 0.0;
-    if (Field<double>(m, "heading_deg", &heading_deg, false)) t->heading = heading_deg * kDegToRad;
+    ReadLawnmower(m, t);
   } else {
     m.ctx().Add(type_node->Mark(), m.Path("type"),
                 "unknown trajectory type '" + type +

@@ -201,6 +201,51 @@ void EmitTrajectory(YAML::Emitter& out, const TrajectorySpec& t) {
   out << YAML::EndMap;
 }
 
+void EmitLinkSchedule(YAML::Emitter& out, const Scenario& s) {
+  if (!s.link_schedule.empty()) {
+    out << YAML::Key << "link_schedule" << YAML::Value << YAML::BeginSeq;
+    for (const auto& e : s.link_schedule) {
+      out << YAML::BeginMap;
+      EmitKeyNum(out, "at_s", e.at_s);
+      if (e.duration_s) EmitKeyNum(out, "duration_s", *e.duration_s);
+      out << YAML::Key << "links" << YAML::Value << e.links;
+      // Inline, as resolved: the dump runs the same profile wherever it is read.
+      out << YAML::Key << "profile" << YAML::Value << YAML::Load(e.profile_yaml);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+}
+
+/// Each vehicle; its controller only where it differs from `defaults_holder`'s.
+void EmitVehicles(YAML::Emitter& out, const Scenario& s, const VehicleSpec& defaults_holder) {
+  out << YAML::Key << "vehicles" << YAML::Value << YAML::BeginSeq;
+  for (const auto& v : s.vehicles) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "id" << YAML::Value << v.id;
+    if (v.leader) {
+      out << YAML::Key << "leader" << YAML::Value << *v.leader;
+      EmitKeyList(out, "offset_m", v.offset_m);
+    }
+    out << YAML::Key << "leader_input" << YAML::Value << NameOf(kLeaderInputNames, v.leader_input);
+    out << YAML::Key << "virtual_init" << YAML::Value << NameOf(kVirtualInitNames, v.virtual_init);
+    out << YAML::Key << "initial" << YAML::Value << YAML::BeginMap;
+    EmitKeyList(out, "position_m", v.initial.position_m);
+    Vec3 euler_deg;
+    for (Eigen::Index i = 0; i < 3; ++i)
+      euler_deg(i) = ToFileUnit(v.initial.euler_rad(i), kDegToRad);
+    EmitKeyList(out, "euler_deg", euler_deg);
+    EmitKeyList(out, "nu", v.initial.nu);
+    out << YAML::EndMap;
+    if (!SameController(v, defaults_holder)) {
+      out << YAML::Key << "controller" << YAML::Value;
+      EmitController(out, v, &defaults_holder);
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+}
+
 }  // namespace
 
 std::string DumpScenario(const Scenario& s) {
@@ -244,45 +289,8 @@ std::string DumpScenario(const Scenario& s) {
   out << YAML::EndMap;
   EmitEffects(out, s);
 
-  if (!s.link_schedule.empty()) {
-    out << YAML::Key << "link_schedule" << YAML::Value << YAML::BeginSeq;
-    for (const auto& e : s.link_schedule) {
-      out << YAML::BeginMap;
-      EmitKeyNum(out, "at_s", e.at_s);
-      if (e.duration_s) EmitKeyNum(out, "duration_s", *e.duration_s);
-      out << YAML::Key << "links" << YAML::Value << e.links;
-      // Inline, as resolved: the dump runs the same profile wherever it is read.
-      out << YAML::Key << "profile" << YAML::Value << YAML::Load(e.profile_yaml);
-      out << YAML::EndMap;
-    }
-    out << YAML::EndSeq;
-  }
-
-  out << YAML::Key << "vehicles" << YAML::Value << YAML::BeginSeq;
-  for (const auto& v : s.vehicles) {
-    out << YAML::BeginMap;
-    out << YAML::Key << "id" << YAML::Value << v.id;
-    if (v.leader) {
-      out << YAML::Key << "leader" << YAML::Value << *v.leader;
-      EmitKeyList(out, "offset_m", v.offset_m);
-    }
-    out << YAML::Key << "leader_input" << YAML::Value << NameOf(kLeaderInputNames, v.leader_input);
-    out << YAML::Key << "virtual_init" << YAML::Value << NameOf(kVirtualInitNames, v.virtual_init);
-    out << YAML::Key << "initial" << YAML::Value << YAML::BeginMap;
-    EmitKeyList(out, "position_m", v.initial.position_m);
-    Vec3 euler_deg;
-    for (Eigen::Index i = 0; i < 3; ++i)
-      euler_deg(i) = ToFileUnit(v.initial.euler_rad(i), kDegToRad);
-    EmitKeyList(out, "euler_deg", euler_deg);
-    EmitKeyList(out, "nu", v.initial.nu);
-    out << YAML::EndMap;
-    if (!SameController(v, defaults_holder)) {
-      out << YAML::Key << "controller" << YAML::Value;
-      EmitController(out, v, &defaults_holder);
-    }
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
+  EmitLinkSchedule(out, s);
+  EmitVehicles(out, s, defaults_holder);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

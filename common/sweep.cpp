@@ -155,15 +155,11 @@ std::vector<LeaderInputPolicy> ParsePolicies(std::string_view text) {
   return out;
 }
 
-Baseline MakeBaseline(const Scenario& loaded, const SweepSpec& spec) {
-  if (spec.axes.empty()) {
-    throw SweepError("--loss/--delay-ms/--period-s/--burst",
-                     "nothing to sweep: give at least one axis");
-  }
-  if (!(spec.burst_loss >= 0.0 && spec.burst_loss < 1.0)) {
-    throw SweepError("--burst-loss",
-                     "stationary loss " + FormatValue(spec.burst_loss) + " is outside [0, 1)");
-  }
+namespace {
+
+/// Every swept value is in its axis's range (the effect axes by CheckEffectValue). Throws
+/// SweepError naming the option.
+void CheckAxisValues(const Scenario& loaded, const SweepSpec& spec) {
   for (const AxisValues& a : spec.axes) {
     const std::string opt(AxisOption(a.axis));
     if (a.values.empty()) throw SweepError(opt, "no values");
@@ -198,6 +194,38 @@ Baseline MakeBaseline(const Scenario& loaded, const SweepSpec& spec) {
       }
     }
   }
+}
+
+/// The number of runs is within kMaxRuns, unless allowed. Throws SweepError.
+void CheckRunCount(const SweepSpec& spec) {
+  std::size_t points = 1;
+  for (const AxisValues& a : spec.axes) {
+    points = spec.grid ? points * a.values.size() : points + a.values.size();
+  }
+  if (!spec.grid) points -= 1;
+  const std::size_t runs = points * spec.policies.size() * static_cast<std::size_t>(spec.seeds);
+  if (runs > kMaxRuns && !spec.allow_many_runs) {
+    throw SweepError(spec.grid ? "--grid" : "--grid-limit-free",
+                     std::to_string(runs) + " runs (" + std::to_string(points) + " points x " +
+                         std::to_string(spec.policies.size()) + " policies x " +
+                         std::to_string(spec.seeds) + " seeds) exceed the cap of " +
+                         std::to_string(kMaxRuns) +
+                         "; use coarser steps, or pass --grid-limit-free to run them anyway");
+  }
+}
+
+}  // namespace
+
+Baseline MakeBaseline(const Scenario& loaded, const SweepSpec& spec) {
+  if (spec.axes.empty()) {
+    throw SweepError("--loss/--delay-ms/--period-s/--burst",
+                     "nothing to sweep: give at least one axis");
+  }
+  if (!(spec.burst_loss >= 0.0 && spec.burst_loss < 1.0)) {
+    throw SweepError("--burst-loss",
+                     "stationary loss " + FormatValue(spec.burst_loss) + " is outside [0, 1)");
+  }
+  CheckAxisValues(loaded, spec);
   if (spec.seeds < 1) throw SweepError("--seeds", "must be >= 1");
   if (spec.policies.empty()) throw SweepError("--policy", "no policy given");
 
@@ -232,20 +260,7 @@ Baseline MakeBaseline(const Scenario& loaded, const SweepSpec& spec) {
   }
   b.period_s = 1.0 / sc.communication.rate_hz;
 
-  std::size_t points = 1;
-  for (const AxisValues& a : spec.axes) {
-    points = spec.grid ? points * a.values.size() : points + a.values.size();
-  }
-  if (!spec.grid) points -= 1;
-  const std::size_t runs = points * spec.policies.size() * static_cast<std::size_t>(spec.seeds);
-  if (runs > kMaxRuns && !spec.allow_many_runs) {
-    throw SweepError(spec.grid ? "--grid" : "--grid-limit-free",
-                     std::to_string(runs) + " runs (" + std::to_string(points) + " points x " +
-                         std::to_string(spec.policies.size()) + " policies x " +
-                         std::to_string(spec.seeds) + " seeds) exceed the cap of " +
-                         std::to_string(kMaxRuns) +
-                         "; use coarser steps, or pass --grid-limit-free to run them anyway");
-  }
+  CheckRunCount(spec);
   return b;
 }
 

@@ -428,6 +428,56 @@ Recording ReadRecording(const std::string& path) {
   return rec;
 }
 
+namespace {
+
+/// The sample of `samples` (time order) nearest to t, if it is within half a period.
+const VehicleTruth* NearestSample(const std::vector<const VehicleTruth*>& samples, double t,
+                                  double period) {
+  const auto after = std::lower_bound(samples.begin(), samples.end(), t,
+                                      [](const VehicleTruth* v, double tt) { return v->t < tt; });
+  const VehicleTruth* best = nullptr;
+  if (after != samples.end()) best = *after;
+  if (after != samples.begin()) {
+    const VehicleTruth* before = *(after - 1);
+    if (best == nullptr || t - before->t < best->t - t) best = before;
+  }
+  if (best == nullptr || std::abs(best->t - t) > 0.5 * period + 1e-9) return nullptr;
+  return best;
+}
+
+TruthRow ToTruthRow(const VehicleTruth& v) {
+  TruthRow r;
+  r.p_N = v.eta.head<3>();
+  r.euler = v.eta.tail<3>();
+  r.nu = v.nu;
+  r.u = v.tau;
+  r.p_desired = v.p_desired;
+  r.p_estimate = v.p_estimate;
+  r.u_delivered = v.tau_delivered;
+  r.info_age_s = std::max(0.0, v.info_age_s);
+  r.valid = true;
+  return r;
+}
+
+LinkRecord ToLinkRecord(const LinkStatsSample& l) {
+  LinkRecord lr;
+  lr.src = l.src;
+  lr.dst = l.dst;
+  lr.counters.sent = l.sent;
+  lr.counters.delivered = l.delivered;
+  lr.counters.dropped = l.dropped;
+  lr.counters.in_flight = l.in_flight;
+  lr.counters.dropped_by_reason = l.dropped_by_reason;
+  lr.unintended_gaps = l.unintended_gaps;
+  lr.delay_mean_s = l.delay_mean;
+  lr.delay_p50_s = l.delay_p50;
+  lr.delay_p99_s = l.delay_p99;
+  lr.delay_max_s = l.delay_max;
+  return lr;
+}
+
+}  // namespace
+
 RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double record_hz) {
   RunRecord out;
   out.mode = "distributed";
@@ -462,27 +512,9 @@ RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double rec
     for (std::size_t i = 0; i < out.ids.size(); ++i) {
       const auto it = by_id.find(out.ids[i]);
       if (it == by_id.end()) continue;
-      const auto& samples = it->second;
-      const auto after =
-          std::lower_bound(samples.begin(), samples.end(), t,
-                           [](const VehicleTruth* v, double tt) { return v->t < tt; });
-      const VehicleTruth* best = nullptr;
-      if (after != samples.end()) best = *after;
-      if (after != samples.begin()) {
-        const VehicleTruth* before = *(after - 1);
-        if (best == nullptr || t - before->t < best->t - t) best = before;
+      if (const VehicleTruth* best = NearestSample(it->second, t, period)) {
+        row[i] = ToTruthRow(*best);
       }
-      if (best == nullptr || std::abs(best->t - t) > 0.5 * period + 1e-9) continue;
-      TruthRow& r = row[i];
-      r.p_N = best->eta.head<3>();
-      r.euler = best->eta.tail<3>();
-      r.nu = best->nu;
-      r.u = best->tau;
-      r.p_desired = best->p_desired;
-      r.p_estimate = best->p_estimate;
-      r.u_delivered = best->tau_delivered;
-      r.info_age_s = std::max(0.0, best->info_age_s);
-      r.valid = true;
     }
     out.t.push_back(t);
     out.rows.push_back(std::move(row));
@@ -490,22 +522,7 @@ RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double rec
 
   std::map<std::pair<int, int>, const LinkStatsSample*> last;
   for (const auto& l : rec.link_stats) last[{l.src, l.dst}] = &l;
-  for (const auto& [key, l] : last) {
-    LinkRecord lr;
-    lr.src = l->src;
-    lr.dst = l->dst;
-    lr.counters.sent = l->sent;
-    lr.counters.delivered = l->delivered;
-    lr.counters.dropped = l->dropped;
-    lr.counters.in_flight = l->in_flight;
-    lr.counters.dropped_by_reason = l->dropped_by_reason;
-    lr.unintended_gaps = l->unintended_gaps;
-    lr.delay_mean_s = l->delay_mean;
-    lr.delay_p50_s = l->delay_p50;
-    lr.delay_p99_s = l->delay_p99;
-    lr.delay_max_s = l->delay_max;
-    out.links.push_back(std::move(lr));
-  }
+  for (const auto& [key, l] : last) out.links.push_back(ToLinkRecord(*l));
   out.medium = rec.medium.medium;
   out.events = rec.events;
   std::uint64_t overruns = 0;

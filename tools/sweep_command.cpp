@@ -146,30 +146,12 @@ void AddSweepCommand(CLI::App& app, SweepOptions& o) {
   s->add_flag("-q,--quiet", o.quiet, "No progress line");
 }
 
-int RunSweepCommand(const SweepOptions& o) {
-  if (!o.medium.empty()) return RunMediumSweepCommand(o);
-  Scenario loaded;
-  try {
-    loaded = LoadScenario(o.scenario);
-  } catch (const ConfigError& e) {
-    std::cerr << e.what() << '\n';
-    return kExitBadInput;
-  }
-  sweep::SweepSpec spec;
-  sweep::Baseline base;
-  std::vector<sweep::SweepPoint> points;
-  try {
-    spec = MakeSpec(o);
-    base = sweep::MakeBaseline(loaded, spec);
-    points = sweep::BuildPoints(spec, base.period_s);
-  } catch (const sweep::SweepError& e) {
-    std::cerr << "auvsim sweep: " << e.what() << '\n';
-    return kExitBadInput;
-  }
-  const std::vector<sweep::Job> jobs =
-      sweep::MakeJobs(points.size(), spec.policies.size(), spec.seeds);
-  std::vector<sweep::RunResult> results(jobs.size());
+namespace {
 
+/// Runs every job on o.jobs threads with a progress line; returns the wall time (s).
+double RunJobs(const SweepOptions& o, const sweep::Baseline& base, const sweep::SweepSpec& spec,
+               const std::vector<sweep::SweepPoint>& points, const std::vector<sweep::Job>& jobs,
+               std::vector<sweep::RunResult>& results) {
   if (!o.quiet) {
     std::fprintf(stderr,
                  "sweep %s: %zu runs (%zu points x %zu policies x %d seeds), %.0f s "
@@ -196,30 +178,30 @@ int RunSweepCommand(const SweepOptions& o) {
       [&](std::size_t i) { results[i] = sweep::RunOne(base, spec, points, jobs[i]); }, progress);
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   if (!o.quiet) std::fprintf(stderr, "\n");
+  return wall;
+}
 
-  std::string dir = o.out;
-  if (dir.empty()) {
-    Scenario named = base.scenario;
-    named.name = "sweep-" + named.name;
-    dir = DefaultRunDirectory(named);
-  }
-  try {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
-    WriteFile(fs::path(dir) / "sweep.csv", sweep::ToCsv(spec, points, results));
-    WriteFile(fs::path(dir) / "sweep.json", sweep::ToJson(base, spec, points, results, wall));
-    std::string yaml =
-        "# The base scenario of `auvsim sweep`: sampled communication at the baseline rate, the "
-        "baseline channel.\n# Each run changes the channel (loss, delay, burst), the rate, the "
-        "effects (current, navigation,\n# actuators, turn rate), every follower's leader_input "
-        "and the seed; see sweep.json.\n";
-    WriteFile(fs::path(dir) / "scenario.yaml", yaml + DumpScenario(base.scenario));
-  } catch (const std::exception& e) {
-    std::cerr << "auvsim sweep: " << e.what() << '\n';
-    return kExitRunFailed;
-  }
+/// sweep.csv, sweep.json and the base scenario.yaml into `dir`. Throws on failure.
+void WriteSweepDirectory(const std::string& dir, const sweep::Baseline& base,
+                         const sweep::SweepSpec& spec, const std::vector<sweep::SweepPoint>& points,
+                         const std::vector<sweep::RunResult>& results, double wall) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
+  WriteFile(fs::path(dir) / "sweep.csv", sweep::ToCsv(spec, points, results));
+  WriteFile(fs::path(dir) / "sweep.json", sweep::ToJson(base, spec, points, results, wall));
+  std::string yaml =
+      "# The base scenario of `auvsim sweep`: sampled communication at the baseline rate, the "
+      "baseline channel.\n# Each run changes the channel (loss, delay, burst), the rate, the "
+      "effects (current, navigation,\n# actuators, turn rate), every follower's leader_input "
+      "and the seed; see sweep.json.\n";
+  WriteFile(fs::path(dir) / "scenario.yaml", yaml + DumpScenario(base.scenario));
+}
 
+/// The baseline, the convergence rule and each axis's frontier per policy, on stdout.
+void PrintSweepSummary(const SweepOptions& o, const std::string& dir, const sweep::Baseline& base,
+                       const sweep::SweepSpec& spec, const std::vector<sweep::SweepPoint>& points,
+                       const std::vector<sweep::RunResult>& results, double wall) {
   std::printf("sweep directory: %s\n", dir.c_str());
   std::printf("%zu runs of %.0f s in %.1f s wall on %d jobs\n", results.size(),
               base.scenario.duration_s, wall, o.jobs);
@@ -249,6 +231,48 @@ int RunSweepCommand(const SweepOptions& o) {
     std::printf("\n");
   }
   std::fflush(stdout);  // before the plotting child writes to the same stream
+}
+
+}  // namespace
+
+int RunSweepCommand(const SweepOptions& o) {
+  if (!o.medium.empty()) return RunMediumSweepCommand(o);
+  Scenario loaded;
+  try {
+    loaded = LoadScenario(o.scenario);
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  }
+  sweep::SweepSpec spec;
+  sweep::Baseline base;
+  std::vector<sweep::SweepPoint> points;
+  try {
+    spec = MakeSpec(o);
+    base = sweep::MakeBaseline(loaded, spec);
+    points = sweep::BuildPoints(spec, base.period_s);
+  } catch (const sweep::SweepError& e) {
+    std::cerr << "auvsim sweep: " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  const std::vector<sweep::Job> jobs =
+      sweep::MakeJobs(points.size(), spec.policies.size(), spec.seeds);
+  std::vector<sweep::RunResult> results(jobs.size());
+  const double wall = RunJobs(o, base, spec, points, jobs, results);
+
+  std::string dir = o.out;
+  if (dir.empty()) {
+    Scenario named = base.scenario;
+    named.name = "sweep-" + named.name;
+    dir = DefaultRunDirectory(named);
+  }
+  try {
+    WriteSweepDirectory(dir, base, spec, points, results, wall);
+  } catch (const std::exception& e) {
+    std::cerr << "auvsim sweep: " << e.what() << '\n';
+    return kExitRunFailed;
+  }
+  PrintSweepSummary(o, dir, base, spec, points, results, wall);
   if (o.plot) MakeSweepPlots(dir, o.quiet);
   for (const sweep::RunResult& r : results) {
     if (!r.error.empty()) {
