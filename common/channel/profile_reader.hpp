@@ -1,6 +1,7 @@
 // The strict YAML reading shared by the profile loaders (link_profile.cpp, medium_profile.cpp):
 // a map's fields in file order with their lines, and a Reader that collects every problem
-// (file, key path, line) instead of stopping at the first. Internal to common/channel.
+// (file, key path, line) instead of stopping at the first. Internal to common/channel. Key
+// paths, number text and key suggestions are common/yaml_reader.hpp's (the scenario reader's).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "common/channel/link_profile.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace auvsim::channel::detail {
 
@@ -40,21 +42,11 @@ inline std::string NameList(const std::array<std::pair<std::string_view, E>, N>&
   return out;
 }
 
-/// Shortest text that reads back to the same double.
-inline std::string FormatDouble(double x) {
-  std::array<char, 64> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), x);
-  return {buf.data(), res.ptr};
-}
+using yaml::Index;
+using yaml::Join;
 
-inline std::string Join(const std::string& parent, std::string_view key) {
-  if (parent.empty()) return std::string(key);
-  return parent + "." + std::string(key);
-}
-
-inline std::string Index(const std::string& parent, std::size_t i) {
-  return parent + "[" + std::to_string(i) + "]";
-}
+/// Shortest text that reads back to the same double (the numbers of a profile are finite).
+inline std::string FormatDouble(double x) { return yaml::Num(x); }
 
 inline int LineOf(const YAML::Node& node) {
   if (!node.IsDefined()) return 0;
@@ -134,16 +126,28 @@ class Reader {
     return view;
   }
 
+  /// Unknown keys, each with the nearest allowed one (if a close one exists) and the list.
   void AllowOnly(const MapView& m, const std::string& path,
                  std::initializer_list<std::string_view> allowed) {
+    std::string list;
+    for (const auto a : allowed) {
+      if (!list.empty()) list += ", ";
+      list += a;
+    }
     for (const auto& f : m.fields) {
       if (std::find(allowed.begin(), allowed.end(), f.key) != allowed.end()) continue;
-      std::string list;
+      std::string_view best;
+      std::size_t best_d = 3;
       for (const auto a : allowed) {
-        if (!list.empty()) list += ", ";
-        list += a;
+        const std::size_t d = yaml::EditDistance(f.key, a);
+        if (d < best_d) {
+          best_d = d;
+          best = a;
+        }
       }
-      Add(f.key_node, Join(path, f.key), "unknown key '" + f.key + "' (allowed: " + list + ")");
+      const std::string hint = best.empty() ? "" : "did you mean '" + std::string(best) + "'? ";
+      Add(f.key_node, Join(path, f.key),
+          "unknown key '" + f.key + "' (" + hint + "allowed: " + list + ")");
     }
   }
 

@@ -320,6 +320,16 @@ TEST(ChannelProfileErrors, DuplicateKey) {
               "duplicate key 'latency_ms'");
 }
 
+// A misspelt key is answered with the nearest allowed one (the scenario reader's suggestion),
+// then the whole list; one far from every allowed key only with the list.
+TEST(ChannelProfileErrors, UnknownKeySuggestsTheNearestAllowedOne) {
+  ExpectIssue(IssuesOfText("latency_m: 5\n"), "latency_m", 1,
+              "unknown key 'latency_m' (did you mean 'latency_ms'? allowed: name, description,");
+  ExpectIssue(IssuesOfText("jitter: {model: uniform, min_ms: 1, max_m: 2}\n"), "jitter.max_m", 1,
+              "(did you mean 'max_ms'? allowed: model, min_ms,");
+  ExpectIssue(IssuesOfText("colour: red\n"), "colour", 1, "unknown key 'colour' (allowed: name,");
+}
+
 TEST(ChannelProfileErrors, EmptyNameAndNonFiniteNumbers) {
   ExpectIssue(IssuesOfText("name: ''\n"), "name", 1, "must not be empty");
   ExpectIssue(IssuesOfText("sound_speed_mps: .inf\n"), "sound_speed_mps", 1,
