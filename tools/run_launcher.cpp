@@ -314,7 +314,10 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
     if (!ready.empty()) ready_host_[ready] = h->name;
   }
   group_.Spawn(spec);
-  if (!ready.empty()) ready_names_.push_back(ready);
+  if (!ready.empty()) {
+    ready_names_.push_back(ready);
+    ready_child_[ready] = group_.children().size() - 1;
+  }
 }
 
 /// Starts the run's Fast DDS discovery server (fast-discovery-server, server id 0, on a port
@@ -396,13 +399,30 @@ void RunLauncher::SpawnAll() {
 // its writers and readers have matched their peers.
 
 bool RunLauncher::WaitReady() {
+  // A secure start normally completes within a few seconds; when the last few processes are
+  // still not ready this long after the others' last progress, they are stuck.
+  constexpr double kStuckS = 5.0;
   std::error_code ec;
   bool all_ready = false;
+  std::size_t ready_before = 0;
+  double last_progress = MonotonicNow();
   while (MonotonicNow() - t_launch_ < o_.startup_timeout_s && g_signal.load() == 0) {
-    all_ready = true;
-    for (const std::string& n : ready_names_)
-      all_ready = all_ready && fs::exists(ready_dir_ + "/" + n, ec);
+    std::vector<std::string> not_ready;
+    for (const std::string& n : ready_names_) {
+      if (!fs::exists(ready_dir_ + "/" + n, ec)) not_ready.push_back(n);
+    }
+    all_ready = not_ready.empty();
     if (all_ready) break;
+    if (ready_names_.size() - not_ready.size() > ready_before) {
+      ready_before = ready_names_.size() - not_ready.size();
+      last_progress = MonotonicNow();
+    }
+    const std::size_t few = std::max<std::size_t>(2, ready_names_.size() / 10);
+    if (!security_dir_.empty() && startup_restarts_.empty() && not_ready.size() <= few &&
+        MonotonicNow() - last_progress > kStuckS) {
+      RestartStuck(not_ready);
+      last_progress = MonotonicNow();
+    }
     group_.Poll();
     bool died = false;
     for (const Child& c : group_.children()) died = died || !c.running;
@@ -411,6 +431,25 @@ bool RunLauncher::WaitReady() {
   }
   t_ready_ = MonotonicNow() - t_launch_;
   return all_ready;
+}
+
+void RunLauncher::RestartStuck(const std::vector<std::string>& not_ready) {
+  for (const std::string& n : not_ready) {
+    const auto it = ready_child_.find(n);
+    if (it == ready_child_.end()) continue;
+    const std::size_t i = it->second;
+    std::fprintf(stderr,
+                 "auvsim run: %s not ready %.0f s after the others: restarting it (a secure "
+                 "start-up race of Fast DDS 2.9.1, docs/design.md \"DDS-Security\")\n",
+                 group_.children()[i].spec.name.c_str(), MonotonicNow() - t_launch_);
+    group_.Signal(i, SIGTERM);
+    if (!group_.WaitFor([&](const Child& c) { return &c == &group_.children()[i]; }, 3.0)) {
+      group_.Signal(i, SIGKILL);
+      group_.WaitFor([&](const Child& c) { return &c == &group_.children()[i]; }, 2.0);
+    }
+    group_.Respawn(i);
+    startup_restarts_.push_back(n);
+  }
 }
 
 /// The processes without a ready file: the first few by name (with their hosts) and how many
@@ -589,9 +628,13 @@ void RunLauncher::WriteSummary() {
                     miss_rate_ * 100.0, o_.max_miss_rate * 100.0));
     if (rc_ == kExitOk) rc_ = kExitRunFailed;
   }
-  summary["launcher"] = {
-      {"domain", domain_},       {"time_scale", o_.time_scale},      {"startup_s", t_ready_},
-      {"on_death", o_.on_death}, {"secure", !security_dir_.empty()}, {"problems", reasons_}};
+  summary["launcher"] = {{"domain", domain_},
+                         {"time_scale", o_.time_scale},
+                         {"startup_s", t_ready_},
+                         {"on_death", o_.on_death},
+                         {"secure", !security_dir_.empty()},
+                         {"problems", reasons_},
+                         {"startup_restarts", startup_restarts_}};
   if (!hosts_.empty()) summary["launcher"]["hosts"] = fs::absolute(o_.hosts_file).string();
   WriteAtomically(summary_path, summary.dump(2) + "\n");
   std::error_code ec;

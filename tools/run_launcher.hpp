@@ -43,6 +43,9 @@ class RunLauncher {
   [[nodiscard]] const RunHost* HostOf(const std::string& process) const;
   // 3. Until every process is ready, one dies, the start-up timeout or a signal.
   bool WaitReady();
+  /// A secure start whose last few processes stay not ready while the others are: restarts
+  /// them, once (Fast DDS 2.9.1's handshake race, docs/design.md "DDS-Security").
+  void RestartStuck(const std::vector<std::string>& not_ready);
   void StartupFailed();
   [[nodiscard]] std::string NotReady() const;
   // 4. The run itself, from the epoch until the agents finish or a stop.
@@ -67,8 +70,10 @@ class RunLauncher {
   std::vector<std::string> server_args_;  // --discovery-server ADDRESS, if any
   ProcessGroup group_;
   std::vector<std::string> ready_names_;
-  std::map<std::string, std::string> ready_host_;  // ready file name -> host (with hosts)
-  std::vector<std::string> reasons_;               // why the run failed
+  std::map<std::string, std::string> ready_host_;   // ready file name -> host (with hosts)
+  std::map<std::string, std::size_t> ready_child_;  // ready file name -> index in group_
+  std::vector<std::string> startup_restarts_;       // restarted by RestartStuck
+  std::vector<std::string> reasons_;                // why the run failed
   int rc_ = 0;
   double t_launch_ = 0.0, t_ready_ = 0.0, miss_rate_ = 0.0;
 };

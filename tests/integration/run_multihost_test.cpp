@@ -163,15 +163,15 @@ class RunMultihostTest : public testing::Test {
   static inline std::string skip_;
 };
 
-// Secure (DDS-Security on, simple discovery to the hosts' addresses). One retry when the
-// start-up fails: Fast DDS 2.9.1 leaves a secure pair unauthenticated in about one UDP start in
-// six here (docs/design.md "DDS-Security"); a run that starts must match.
+// Secure (DDS-Security on, simple discovery to the hosts' addresses). Fast DDS 2.9.1 can leave
+// a secure pair unauthenticated (docs/design.md "DDS-Security"); the launcher then restarts
+// the processes left not ready, once (AStuckSecureStartIsRestartedOnce).
 TEST_F(RunMultihostTest, SecurePaperScenarioOnThreeHostsMatchesInProcess) {
   const long rx2 = ns_->RxBytes(2), rx3 = ns_->RxBytes(3);
-  RunResult r = RunOnHosts("multihost_secure", PaperHosts(), 30.0, {"--secure"});
-  if (r.rc == 3 && r.output.find("discovery did not complete") != std::string::npos) {
-    std::printf("secure start-up failed, once more:\n%s\n", r.output.c_str());
-    r = RunOnHosts("multihost_secure", PaperHosts(), 30.0, {"--secure"});
+  const RunResult r = RunOnHosts("multihost_secure", PaperHosts(), 30.0, {"--secure"});
+  if (r.summary.is_object() && !r.summary["launcher"]["startup_restarts"].empty()) {
+    std::printf("restarted during start-up: %s\n",
+                r.summary["launcher"]["startup_restarts"].dump().c_str());
   }
   CheckPaperRun(r, 30.0);
   if (r.summary.is_object()) {
@@ -261,6 +261,34 @@ TEST(RunMultihostLocalTest, CommandThatDoesNotExecHasNoResourceFigures) {
     EXPECT_EQ(p["cpu_s"].is_null(), wrapped) << p.dump();
     EXPECT_EQ(p.value("resources", "").find("runs 'timeout'") != std::string::npos, wrapped)
         << p.dump();
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// A secure start whose last process stays not ready while the others are (as Fast DDS 2.9.1's
+// handshake race leaves a pair, docs/design.md "DDS-Security") is restarted once and the run
+// goes on. Here the host's command hangs the first start of its one agent (it sleeps instead
+// of running it) and runs it when started again; on this machine's loopback.
+TEST(RunMultihostLocalTest, AStuckSecureStartIsRestartedOnce) {
+  const fs::path flag = auvsim::test::FreshRunDir("multihost_stuck_flag");
+  const std::string hosts =
+      "hosts:\n  - name: here\n    address: 127.0.0.1\n    link_emulator: true\n"
+      "    formation_monitor: true\n    vehicles: [1, 2, 3, 4, 5]\n"
+      "  - name: stuck\n    address: 127.0.0.2\n"
+      "    command: [sh, -c, 'if [ -e " +
+      flag.string() + " ]; then exec \"$@\"; fi; touch " + flag.string() +
+      "; exec sleep 600', hang-once]\n    vehicles: [6]\n";
+  const RunResult r = RunOnHosts("multihost_stuck", hosts, 5.0, {"--secure"});
+  fs::remove(flag);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("auv_agent[6] not ready"), std::string::npos) << r.output;
+  EXPECT_EQ(r.summary["launcher"]["startup_restarts"], json::array({"agent_6"}));
+  for (const json& p : r.summary["processes"]) {
+    EXPECT_EQ(p["restarts"].get<int>(), p["name"] == "auv_agent[6]" ? 1 : 0) << p.dump();
+    EXPECT_FALSE(p["failed"].get<bool>()) << p.dump();
   }
 }
 
