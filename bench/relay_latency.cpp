@@ -124,7 +124,6 @@ int main(int argc, char** argv) {
                  "start the emulator through this command (words split on spaces), e.g. "
                  "\"ip netns exec auvsim-h1\"");
   CLI11_PARSE(app, argc, argv);
-  if (!peers.empty()) setenv(auvsim::kPeersEnv, peers.c_str(), 1);  // the emulator's too
 
   const fs::path tmp =
       fs::temp_directory_path() / ("auvsim_relay_latency_" + std::to_string(getpid()));
@@ -148,11 +147,17 @@ int main(int argc, char** argv) {
   char epoch_text[64];
   std::snprintf(epoch_text, sizeof epoch_text, "%.6f", epoch);
 
-  const pid_t emu = StartEmulator(
-      prefix,
-      {bin + "/link_emulator", "--domain", std::to_string(domain), "--scenario",
-       (tmp / "scenario.yaml").string(), "--epoch", epoch_text, "--transport", transport},
-      security, (tmp / "emulator.log").string());
+  std::vector<std::string> emu_args = {bin + "/link_emulator",
+                                       "--domain",
+                                       std::to_string(domain),
+                                       "--scenario",
+                                       (tmp / "scenario.yaml").string(),
+                                       "--epoch",
+                                       epoch_text,
+                                       "--transport",
+                                       transport};
+  if (!peers.empty()) emu_args.insert(emu_args.end(), {"--peers", peers});
+  const pid_t emu = StartEmulator(prefix, emu_args, security, (tmp / "emulator.log").string());
   int rc = 0;
   {
     auvsim::dds::ParticipantOptions po;

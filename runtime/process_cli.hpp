@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <system_error>
+#include <vector>
 
 namespace auvsim {
 
@@ -20,6 +21,7 @@ struct ProcessCli {
   std::string transport = "profile";  // profile | shm | loopback | udp
   std::string participant_profile;    // a participant profile in FASTRTPS_DEFAULT_PROFILES_FILE
   std::string discovery_server;       // "IPv4:port" of the run's discovery server; empty: none
+  std::vector<std::string> peers;     // udp: the run's hosts' IPv4 addresses (auvsim run --hosts)
   std::string ready_file;
   std::string epoch_file;
   std::string stats_out;     // write what was rejected from the wire here (JSON) at exit
@@ -41,6 +43,11 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
   app.add_option("--discovery-server", o.discovery_server,
                  "discover through the Fast DDS discovery server at IPv4:port (default: simple "
                  "discovery)");
+  app.add_option("--peers", o.peers,
+                 "with --transport udp: the IPv4 addresses of the run's hosts, comma-separated; "
+                 "discovery goes to their unicast ports only, no multicast")
+      ->delimiter(',')
+      ->check(CLI::ValidIPV4);
   app.add_option("--ready-file", o.ready_file, "create this file once the DDS entities exist");
   app.add_option("--epoch-file", o.epoch_file,
                  "wait for this file and read the epoch from it (the launcher's handshake)");

@@ -11,11 +11,6 @@
 
 namespace auvsim {
 
-/// With several hosts (`auvsim run --hosts`), the environment variable in which the launcher
-/// gives every process the hosts' IPv4 addresses ("10.0.0.1,10.0.0.2"): its UDP participant
-/// then discovers through their unicast ports only (idl/bridge/participant.hpp).
-inline constexpr char kPeersEnv[] = "AUVSIM_DDS_PEERS";
-
 inline void TouchReadyFile(const std::string& path) {
   if (!path.empty()) std::ofstream(path) << "ready\n";
 }

@@ -302,12 +302,12 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
   if (const RunHost* h = HostOf(process)) {
     spec.host = h->name;
     // Every process but the server discovers through the hosts' addresses (not multicast:
-    // README "Several hosts"); `env` passes them on through any command (ssh too) and execs.
-    std::vector<std::string> prefix = h->command;
+    // README "Several hosts").
+    const std::vector<std::string>& prefix = h->command;
     if (process != "discovery_server") {
       std::string peers;
       for (const RunHost& p : hosts_) peers += (peers.empty() ? "" : ",") + p.address;
-      prefix.insert(prefix.end(), {"env", std::string(kPeersEnv) + "=" + peers});
+      spec.argv.insert(spec.argv.end(), {"--peers", peers});
     }
     spec.program_arg = prefix.size();
     spec.argv.insert(spec.argv.begin(), prefix.begin(), prefix.end());

@@ -2,7 +2,6 @@
 // it creates and deleting them in one place (its destructor).
 #pragma once
 
-#include <cstdlib>
 #include <fastdds/dds/core/status/StatusMask.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -14,7 +13,6 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <map>
 #include <mutex>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -24,7 +22,6 @@
 #include "idl/bridge/qos.hpp"
 #include "idl/bridge/topics.hpp"
 #include "runtime/process_cli.hpp"
-#include "runtime/startup.hpp"
 
 namespace auvsim::dds {
 
@@ -57,7 +54,7 @@ struct ParticipantOptions {
   // the participant discovers through it as a client instead of announcing itself to every
   // participant (simple discovery). Empty: simple discovery.
   std::string discovery_server;
-  // UDP only: the IPv4 addresses of the hosts of the run (kPeersEnv, runtime/startup.hpp);
+  // UDP only: the IPv4 addresses of the hosts of the run (--peers, runtime/process_cli.hpp);
   // discovery then goes to their unicast ports only, no multicast. Empty: multicast discovery.
   std::vector<std::string> peers;
   // DDS-Security (runtime/security.hpp): the run's security directory and the identity
@@ -165,12 +162,7 @@ inline dds::ParticipantOptions ParticipantFromCli(const ProcessCli& o, const std
   p.discovery_server = o.discovery_server;
   p.security_dir = o.security_dir;
   p.security_identity = identity;
-  if (const char* peers = std::getenv(kPeersEnv); peers != nullptr) {
-    std::stringstream list(peers);
-    for (std::string a; std::getline(list, a, ',');) {
-      if (!a.empty()) p.peers.push_back(a);
-    }
-  }
+  p.peers = o.peers;
   return p;
 }
 
