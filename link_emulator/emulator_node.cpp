@@ -121,16 +121,24 @@ bool EmulatorNode::ValidatePosition(const PositionSample& s, const Vec3& p_true,
   std::lock_guard lock(validate_mutex_);
   // The estimate and the true position are each checked as a track of their own (finite,
   // reachable at the vehicle's speed, in time): a poisoned true position would move the
-  // sender on the medium.
+  // sender on the medium. Both tracks move on only when both pass (checked on copies).
   PositionSample truth = s;
   truth.p_N = p_true;
   const auto it = validators_.find(s.src);
-  const auto it_true = true_validators_.find(s.src);
   RejectReason why = RejectReason::kWrongSource;
   std::string what = "position_tx/";
-  if (it != validators_.end() && it->second.Check(s, t_now, &why) != SampleVerdict::kRejected) {
-    if (it_true->second.Check(truth, t_now, &why) != SampleVerdict::kRejected) return true;
-    what += "p_true_N/";
+  if (it != validators_.end()) {
+    PositionValidator estimate = it->second;
+    PositionValidator& true_track = true_validators_.at(s.src);
+    PositionValidator true_next = true_track;
+    if (estimate.Check(s, t_now, &why) != SampleVerdict::kRejected) {
+      if (true_next.Check(truth, t_now, &why) != SampleVerdict::kRejected) {
+        it->second = std::move(estimate);
+        true_track = std::move(true_next);
+        return true;
+      }
+      what += "p_true_N/";
+    }
   }
   rejections_.Count(what + RejectReasonName(why), fmt::format("src {} seq {} t_tx {} at t={:.3f} s",
                                                               s.src, s.seq, s.t_tx, t_now));

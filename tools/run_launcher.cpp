@@ -439,8 +439,9 @@ void RunLauncher::RestartStuck(const std::vector<std::string>& not_ready) {
     if (it == ready_child_.end()) continue;
     const std::size_t i = it->second;
     std::fprintf(stderr,
-                 "auvsim run: %s not ready %.0f s after the others: restarting it (a secure "
-                 "start-up race of Fast DDS 2.9.1, docs/design.md \"DDS-Security\")\n",
+                 "auvsim run: %s not ready %.0f s after launch, the others ready: restarting "
+                 "it (a secure start-up race of Fast DDS 2.9.1, docs/design.md "
+                 "\"DDS-Security\")\n",
                  group_.children()[i].spec.name.c_str(), MonotonicNow() - t_launch_);
     group_.Signal(i, SIGTERM);
     if (!group_.WaitFor([&](const Child& c) { return &c == &group_.children()[i]; }, 3.0)) {
