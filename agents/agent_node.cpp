@@ -108,7 +108,9 @@ bool AgentNode::WaitForPeers() {
       next_report = now + 5.0;
     }
     if (now > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    // 20 polls a second: 250 agents polling at 100 Hz kept a core busy while they waited, and
+    // starved the discovery they wait for (docs/design.md "Discovery").
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   return false;
 }

@@ -28,7 +28,9 @@ Scenario MakeScaleScenario(const ScaleSpec& spec, const VehicleParams& vehicle) 
   s.step_s = 0.01;
   // Rates are checked by the loader against the step (a file that does not load is refused).
   s.monitor_hz = spec.truth_hz;
-  s.record_hz = 10.0;
+  // A distributed run's trajectory.csv has a vehicle at a row only where its truth came in:
+  // no faster than truth, so no row has empty cells, in-process sampled the same.
+  s.record_hz = std::min(10.0, spec.truth_hz);
   // Summaries after the transient (30 s, as the paper scenario), or the second half of a
   // shorter run.
   s.metrics.transient_s = std::min(s.metrics.transient_s, 0.5 * spec.duration_s);

@@ -22,14 +22,24 @@
 #        bench/relay_latency in host 2, its link_emulator in host 1, so a relayed sample
 #        crosses the veth and bridge twice; insecure and with DDS-Security, 100 samples/s
 #        for 30 s each (HOSTS_SECONDS=N: N s each).
+# scale: the distributed runtime at scale against the in-process engine (ideal link, real time,
+#        control at 100 Hz, --insecure): 6, 24 and 48 agents at 100 Hz exchange, 100 agents at
+#        10 Hz exchange and 2 Hz truth, 250 agents at 1 Hz exchange and 1 Hz truth (SCALE_SECONDS
+#        each, default 60; SCALE_AGENTS="N:EXCHANGE_HZ:TRUTH_HZ ..." for other counts), then
+#        the paper's formation (prism_forward) at time scale 5 with
+#        100 Hz exchange and at time scale 10 with 20 Hz exchange (100 sim seconds each), and
+#        1000 AUVs in-process for 100 s. Per run: start-up, deadline misses, CPU per agent and
+#        of the emulator, monitor and discovery server, rows of trajectory.csv with an empty
+#        cell, and every pair's RMS error against `auvsim sim` of the same scenario (about
+#        15 minutes; run it on an otherwise idle machine: the load average is printed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-quick}"
-if [[ "$mode" == "floor" || "$mode" == "security" || "$mode" == "hosts" ]]; then  # only what these benches run
+if [[ "$mode" == "floor" || "$mode" == "security" || "$mode" == "hosts" || "$mode" == "scale" ]]; then  # only what these benches run
   ./deploy/setup.sh --no-build >/dev/null
   [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
   cmake --build build --target auvsim auv_agent link_emulator formation_monitor dds_floor \
-    relay_latency >/dev/null
+    relay_latency engine_bench >/dev/null
 else
   ./deploy/setup.sh >/dev/null
 fi
@@ -115,6 +125,34 @@ hosts_bench() {
 }
 if [[ "$mode" == "hosts" ]]; then
   hosts_bench
+  exit 0
+fi
+
+scale_case() {  # label scenario time-scale [duration]: auvsim sim, then auvsim run, compared
+  local label="$1" scen="$2" ts="$3" dur=("${@:4}")
+  "$bin/auvsim" sim "$scen" "${dur[@]}" --out "$out/${label}_sim" >/dev/null 2>&1
+  echo "-- $label (load average before: $(cut -d' ' -f1-3 /proc/loadavg))" | tee -a "$out/scale.txt"
+  "$bin/auvsim" run "$scen" "${dur[@]}" --time-scale "$ts" --out "$out/$label" -q --insecure \
+    --startup-timeout 300 >"$out/$label.log" 2>&1 || echo "   (auvsim run exited $?)" | tee -a "$out/scale.txt"
+  /usr/bin/python3 bench/scale_compare.py "$out/$label" "$out/${label}_sim" | tee -a "$out/scale.txt" ||
+    true
+}
+scale_bench() {
+  local secs="${SCALE_SECONDS:-60}"
+  for spec in ${SCALE_AGENTS:-6:100:10 24:100:10 48:100:10 100:10:2 250:1:1}; do
+    IFS=: read -r n rate truth <<<"$spec"
+    "$bin/auvsim" scenario scale "$n" --exchange-hz "$rate" --truth-hz "$truth" --duration "$secs" \
+      --out "$out/scale_$n.yaml" >/dev/null
+    scale_case "agents_${n}_at_${rate}hz" "$out/scale_$n.yaml" 1
+  done
+  scale_case prism_forward_x5_100hz deploy/scenarios/prism_forward.yaml 5 --duration 100
+  scale_case prism_forward_x10_20hz tests/data/prism_forward_20hz.yaml 10 --duration 100
+  echo "-- 1000 AUVs in-process, 100 s (load average $(cut -d' ' -f1-3 /proc/loadavg))" | tee -a "$out/scale.txt"
+  "$bin/engine_bench" --benchmark_filter=BM_Scale1000 | tee -a "$out/scale.txt"
+}
+if [[ "$mode" == "scale" ]]; then
+  echo "== the distributed runtime at scale against in-process ($(nproc) cores)"
+  scale_bench
   exit 0
 fi
 if [[ "$mode" == "floor" ]]; then

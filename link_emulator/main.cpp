@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
     }
     auvsim::TouchReadyFile(cli.ready_file);
     if (!cli.epoch_file.empty()) {
-      if (!auvsim::WaitForEpochFile(cli.epoch_file, g_stop, 120.0, cli.epoch)) {
+      if (!auvsim::WaitForEpochFile(cli.epoch_file, g_stop, cli.epoch_timeout_s, cli.epoch)) {
         if (g_stop.load()) return 0;
         log->error("no epoch in {}", cli.epoch_file);
         return kExitMiddleware;

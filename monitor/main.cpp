@@ -322,7 +322,7 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
     auvsim::MonitorNode node(options, log, checks);
     auvsim::TouchReadyFile(o.cli.ready_file);
     if (!o.cli.epoch_file.empty()) {
-      if (!auvsim::WaitForEpochFile(o.cli.epoch_file, g_stop, 120.0, o.cli.epoch)) {
+      if (!auvsim::WaitForEpochFile(o.cli.epoch_file, g_stop, o.cli.epoch_timeout_s, o.cli.epoch)) {
         log->error("no epoch in {}", o.cli.epoch_file);
         end_reason.clear();  // nothing was recorded: no run directory
         return g_stop.load() ? 0 : kExitMiddleware;

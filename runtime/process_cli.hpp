@@ -24,8 +24,11 @@ struct ProcessCli {
   std::vector<std::string> peers;     // udp: the run's hosts' IPv4 addresses (auvsim run --hosts)
   std::string ready_file;
   std::string epoch_file;
-  std::string stats_out;     // write what was rejected from the wire here (JSON) at exit
-  std::string security_dir;  // DDS-Security files of the run (runtime/security.hpp)
+  std::string stats_out;           // write what was rejected from the wire here (JSON) at exit
+  std::string security_dir;        // DDS-Security files of the run (runtime/security.hpp)
+  double lease_s = 3.0;            // participant liveliness lease (announced every lease / 3)
+  int participant_id = -1;         // RTPS participant id (fixes the ports); -1: Fast DDS picks one
+  double epoch_timeout_s = 120.0;  // how long to wait for the epoch file once ready
 };
 
 inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
@@ -56,6 +59,19 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
   app.add_option("--security", o.security_dir,
                  "the run's DDS-Security directory (certificates, governance, permissions); "
                  "none: no security");
+  app.add_option("--lease", o.lease_s,
+                 "participant liveliness lease in seconds, announced every lease / 3 (a "
+                 "crashed process is forgotten after it; the launcher lengthens it for large "
+                 "runs)")
+      ->check(CLI::Range(0.5, 600.0));
+  app.add_option("--participant-id", o.participant_id,
+                 "RTPS participant id, unique on this host within the run (fixes the UDP and "
+                 "shared-memory ports); -1: Fast DDS picks a free one")
+      ->check(CLI::Range(-1, 1000));
+  app.add_option("--epoch-timeout", o.epoch_timeout_s,
+                 "seconds to wait for the epoch file once ready (the launcher gives its "
+                 "start-up timeout)")
+      ->check(CLI::PositiveNumber);
 }
 
 /// Parses the command line. Returns the status to exit with (0 after --help, `bad_input` for

@@ -16,13 +16,15 @@ inline void TouchReadyFile(const std::string& path) {
 }
 
 /// Waits for `path` to hold a number (the epoch, UNIX s). False on stop or after timeout_s.
+/// Polls every 20 ms: the launcher sets the epoch 0.5 s ahead, and hundreds of processes
+/// polling faster cost the machine a core while discovery is still going on.
 inline bool WaitForEpochFile(const std::string& path, const std::atomic<bool>& stop,
                              double timeout_s, double& epoch) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (!stop.load() && std::chrono::steady_clock::now() < deadline) {
     std::ifstream f(path);
     if (f >> epoch) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
 }

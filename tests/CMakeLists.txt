@@ -18,6 +18,10 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_capacity.cpp)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   endif()
+  if(name MATCHES "^run_domain_")  # the launcher's domain locks and size-dependent settings
+    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_domain.cpp)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  endif()
   if(name MATCHES "^formation_status_")  # the monitor's DDS-free tracker
     target_link_libraries(${name} PRIVATE auvsim::recording)
   endif()

@@ -1,65 +1,13 @@
-// `auvsim run SCENARIO`: its command line and the DDS domain a run takes; the launcher itself
+// `auvsim run SCENARIO`: its command line (the DDS domain a run takes is tools/run_domain.cpp);
+// the launcher itself
 // (validate, spawn, wait for ready, supervise, stop, summary) is tools/run_launcher.cpp.
 #include "tools/run_command.hpp"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cstdlib>
-#include <map>
 #include <string>
 
 #include "tools/run_launcher.hpp"
 
 namespace auvsim::cli {
-
-namespace {
-std::string DomainLockPath(int d) {
-  const char* tmp = std::getenv("TMPDIR");
-  const std::string dir = (tmp != nullptr && *tmp != '\0') ? tmp : "/tmp";
-  return dir + "/auvsim-domain-" + std::to_string(d) + ".lock";
-}
-std::map<int, int> g_lock_domains;  // lock fd -> the domain whose lock file it holds
-}  // namespace
-
-int AcquireDomain(int requested, int& lock_fd) {
-  const auto try_lock = [&](int d) {
-    const std::string path = DomainLockPath(d);
-    const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) return false;
-    // The holder removes the file when it releases it: a lock on a file that is no longer
-    // the one at the path (removed between our open and flock) does not count.
-    struct stat at_path {
-    }, held{};
-    if (flock(fd, LOCK_EX | LOCK_NB) != 0 || fstat(fd, &held) != 0 ||
-        stat(path.c_str(), &at_path) != 0 || held.st_ino != at_path.st_ino ||
-        held.st_dev != at_path.st_dev) {
-      close(fd);
-      return false;
-    }
-    lock_fd = fd;
-    g_lock_domains[fd] = d;
-    return true;
-  };
-  if (requested >= 0) return try_lock(requested) ? requested : -1;
-  const int start = static_cast<int>(getpid() % 199);
-  for (int i = 0; i < 199; ++i) {
-    const int d = 1 + (start + i) % 199;
-    if (try_lock(d)) return d;
-  }
-  return -1;
-}
-
-void ReleaseDomain(int lock_fd) {
-  if (lock_fd < 0) return;
-  if (const auto it = g_lock_domains.find(lock_fd); it != g_lock_domains.end()) {
-    unlink(DomainLockPath(it->second).c_str());  // while still locked: no one else holds it
-    g_lock_domains.erase(it);
-  }
-  close(lock_fd);
-}
 
 void AddRunCommand(CLI::App& app, RunOptions& o) {
   CLI::App* run = app.add_subcommand(

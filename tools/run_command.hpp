@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/scenario.hpp"
+#include "tools/run_domain.hpp"
 
 namespace auvsim::cli {
 
@@ -43,11 +44,5 @@ inline constexpr int kDiscoveryServerFromVehicles = 16;
 
 void AddRunCommand(CLI::App& app, RunOptions& options);
 int RunDistributed(const RunOptions& options);
-
-/// Takes a DDS domain for this run: `requested` if >= 0, else the first free one in a
-/// pid-dependent order over 1..199, held by an advisory lock file under $TMPDIR (or /tmp)
-/// until `ReleaseDomain`. Returns -1 if none is free.
-int AcquireDomain(int requested, int& lock_fd);
-void ReleaseDomain(int lock_fd);
 
 }  // namespace auvsim::cli

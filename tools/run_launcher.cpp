@@ -218,7 +218,9 @@ int RunLauncher::LoadRunHosts() {
 }
 
 int RunLauncher::TakeDomainAndSecurity() {
-  domain_ = AcquireDomain(o_.domain, lock_fd_);
+  // Every process of a host has its own participant id (SpawnOnHost): the emulator, the
+  // monitor and the agents, at most all on one host.
+  domain_ = AcquireDomain(o_.domain, lock_fd_, DomainSpan(sc_.vehicles.size() + 2));
   if (domain_ < 0) {
     std::cerr << "auvsim run: no free DDS domain"
               << (o_.domain >= 0 ? " (domain " + std::to_string(o_.domain) + " is in use)" : "")
@@ -280,6 +282,8 @@ std::vector<std::string> RunLauncher::CommonArgs(const std::string& exe) const {
                                 o_.transport};
   args.insert(args.end(), server_args_.begin(), server_args_.end());
   if (!security_dir_.empty()) args.insert(args.end(), {"--security", security_dir_});
+  args.insert(args.end(), {"--lease", fmt::format("{:.1f}", LeaseS(sc_.vehicles.size())),
+                           "--epoch-timeout", fmt::format("{:.1f}", o_.startup_timeout_s + 10.0)});
   return args;
 }
 
@@ -312,6 +316,11 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
     spec.program_arg = prefix.size();
     spec.argv.insert(spec.argv.begin(), prefix.begin(), prefix.end());
     if (!ready.empty()) ready_host_[ready] = h->name;
+  }
+  // Each process of a host its own participant id, so that no two race for the same ports.
+  if (process != "discovery_server") {
+    spec.argv.insert(spec.argv.end(),
+                     {"--participant-id", std::to_string(participant_ids_[spec.host]++)});
   }
   group_.Spawn(spec);
   if (!ready.empty()) {
@@ -348,7 +357,9 @@ void RunLauncher::StartDiscoveryServer() {
     return;
   }
   const std::string address = hosts_.empty() ? "127.0.0.1" : hosts_.front().address;
-  const std::string port = std::to_string(11811 + domain_);
+  // In the run's own port block, where no participant listens (RTPS: multicast at +0 and +1,
+  // participant k at +10 + 2k and +11 + 2k).
+  const std::string port = std::to_string(7400 + 250 * domain_ + 2);
   SpawnOnHost("discovery_server",
               ChildSpec{"discovery_server",
                         {exe, "-i", "0", "-l", address, "-p", port},
@@ -382,7 +393,12 @@ void RunLauncher::SpawnAll() {
                                    ready_dir_ + "/formation_monitor", "--linger", "20",
                                    "--stats-out", stats("formation_monitor")});
   SpawnOnHost("formation_monitor", mon, "formation_monitor");
+  std::size_t spawned = 0;
   for (const VehicleSpec& v : sc_.vehicles) {
+    if (sc_.vehicles.size() > kWaveFromVehicles && spawned > 0 && spawned % kWave == 0) {
+      AwaitWave();
+    }
+    ++spawned;
     const std::string id = std::to_string(v.id);
     ChildSpec a{"auv_agent[" + id + "]", CommonArgs("auv_agent"),
                 dir_ + "/logs/auv_agent_" + id + ".log"};
@@ -394,14 +410,37 @@ void RunLauncher::SpawnAll() {
   }
 }
 
+/// Waits until all but a few of the processes started so far are ready (or kWaveS passed): a
+/// large run starts its agents in waves. 250 agents started at once never finished discovery
+/// on 2 cores: each one is sent the emulator's 250 position_rx writers through the one
+/// discovery server, all at the same time (docs/design.md "Discovery").
+void RunLauncher::AwaitWave() {
+  constexpr double kWaveS = 30.0;
+  constexpr std::size_t kSlack = 2;
+  const double until = MonotonicNow() + kWaveS;
+  std::error_code ec;
+  while (MonotonicNow() < until && g_signal.load() == 0) {
+    std::size_t ready = 0;
+    for (const std::string& n : ready_names_) {
+      if (fs::exists(ready_dir_ + "/" + n, ec)) ++ready;
+    }
+    if (ready + kSlack >= ready_names_.size()) return;
+    group_.Poll();
+    SleepSeconds(0.1);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 3. Wait for discovery: every process reports ready once its DDS entities exist and (agents)
 // its writers and readers have matched their peers.
 
 bool RunLauncher::WaitReady() {
-  // A secure start normally completes within a few seconds; when the last few processes are
-  // still not ready this long after the others' last progress, they are stuck.
+  // A secure start, or one through the discovery server, normally completes within seconds;
+  // when the last few processes are still not ready this long after the others' last
+  // progress, they are stuck (two start-up races of Fast DDS 2.9.1, docs/design.md
+  // "Discovery"): restarted once, with a new participant.
   constexpr double kStuckS = 5.0;
+  const bool race_prone = !security_dir_.empty() || !server_args_.empty();
   std::error_code ec;
   bool all_ready = false;
   std::size_t ready_before = 0;
@@ -418,7 +457,7 @@ bool RunLauncher::WaitReady() {
       last_progress = MonotonicNow();
     }
     const std::size_t few = std::max<std::size_t>(2, ready_names_.size() / 10);
-    if (!security_dir_.empty() && startup_restarts_.empty() && not_ready.size() <= few &&
+    if (race_prone && startup_restarts_.empty() && not_ready.size() <= few &&
         MonotonicNow() - last_progress > kStuckS) {
       RestartStuck(not_ready);
       last_progress = MonotonicNow();
@@ -427,7 +466,7 @@ bool RunLauncher::WaitReady() {
     bool died = false;
     for (const Child& c : group_.children()) died = died || !c.running;
     if (died) break;
-    SleepSeconds(0.02);
+    SleepSeconds(0.05);
   }
   t_ready_ = MonotonicNow() - t_launch_;
   return all_ready;
@@ -440,9 +479,9 @@ void RunLauncher::RestartStuck(const std::vector<std::string>& not_ready) {
     const std::size_t i = it->second;
     std::fprintf(stderr,
                  "auvsim run: %s not ready %.0f s after launch, the others ready: restarting "
-                 "it (a secure start-up race of Fast DDS 2.9.1, docs/design.md "
-                 "\"DDS-Security\")\n",
-                 group_.children()[i].spec.name.c_str(), MonotonicNow() - t_launch_);
+                 "it (a %s start-up race of Fast DDS 2.9.1, docs/design.md \"Discovery\")\n",
+                 group_.children()[i].spec.name.c_str(), MonotonicNow() - t_launch_,
+                 server_args_.empty() ? "secure" : "discovery server");
     group_.Signal(i, SIGTERM);
     if (!group_.WaitFor([&](const Child& c) { return &c == &group_.children()[i]; }, 3.0)) {
       group_.Signal(i, SIGKILL);

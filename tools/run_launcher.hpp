@@ -35,6 +35,9 @@ class RunLauncher {
   void WriteRunInfo() const;
   // 2. Spawn everything (throws std::runtime_error when a process cannot be started).
   void SpawnAll();
+  void AwaitWave();
+  static constexpr std::size_t kWaveFromVehicles = 100;  // larger runs start in waves
+  static constexpr std::size_t kWave = 25;               // agents per wave
   void StartDiscoveryServer();
   /// Spawns `spec` on the host that runs `process` (its command prefix first); `ready` is
   /// the name of its ready file.
@@ -66,8 +69,9 @@ class RunLauncher {
   std::string bin_, dir_, scenario_file_, security_dir_, epoch_file_, ready_dir_;
   int domain_ = -1;
   int lock_fd_ = -1;
-  std::vector<RunHost> hosts_;            // empty: everything on this machine
-  std::vector<std::string> server_args_;  // --discovery-server ADDRESS, if any
+  std::vector<RunHost> hosts_;                  // empty: everything on this machine
+  std::vector<std::string> server_args_;        // --discovery-server ADDRESS, if any
+  std::map<std::string, int> participant_ids_;  // host ("": this one) -> the next free id
   ProcessGroup group_;
   std::vector<std::string> ready_names_;
   std::map<std::string, std::string> ready_host_;   // ready file name -> host (with hosts)

@@ -266,6 +266,7 @@ Participant::Participant(const ParticipantOptions& options)
                           "' in the loaded XML profiles");
   }
   qos.name(options.name);
+  if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
   ApplyTransport(options.transport, options.domain, !options.security_dir.empty(), qos);
   if (options.transport == Transport::kUdp && !options.peers.empty()) {
     for (const std::string& a : options.peers) {

@@ -50,6 +50,10 @@ struct ParticipantOptions {
   std::string profile;   // XML participant profile name; empty: the default one
   double lease_s = 3.0;  // liveliness lease (announce every lease/3); <= 0: keep
                          // the profile's (Fast DDS: 20 s)
+  // The RTPS participant id, which fixes the participant's ports (7400 + 250 domain + 10 +
+  // 2 id and the next one). -1: Fast DDS picks a free one, which races when many processes of
+  // one host start at once (docs/design.md "Discovery"); the launcher gives each its own.
+  int participant_id = -1;
   // "IPv4:port" of a Fast DDS discovery server (server id 0, the fast-discovery-server tool):
   // the participant discovers through it as a client instead of announcing itself to every
   // participant (simple discovery). Empty: simple discovery.
@@ -163,6 +167,8 @@ inline dds::ParticipantOptions ParticipantFromCli(const ProcessCli& o, const std
   p.security_dir = o.security_dir;
   p.security_identity = identity;
   p.peers = o.peers;
+  p.lease_s = o.lease_s;
+  p.participant_id = o.participant_id;
   return p;
 }
 

@@ -1,0 +1,30 @@
+// The DDS domain a distributed run takes on this machine, and the discovery settings that
+// depend on the run's size (docs/design.md "Discovery"). No DDS here: plain POSIX locks.
+#pragma once
+
+#include <cstddef>
+
+namespace auvsim::cli {
+
+/// The participants' liveliness lease for a run of `vehicles` agents: 3 s (a crashed process
+/// is forgotten soon), and 1 s more per 10 vehicles beyond 30. While a large run starts, its
+/// processes keep both cores busy; with a 3 s lease, Fast DDS 2.9.1's discovery server drops
+/// clients whose announcements come late, then skips their endpoints ("has no associated
+/// participant") and they never match: 2 and 27 of 102 processes of a 100-agent run; with
+/// 10 s, all 103 ready after 27 s (docs/design.md "Discovery").
+inline double LeaseS(std::size_t vehicles) {
+  return vehicles <= 30 ? 3.0 : 3.0 + static_cast<double>(vehicles - 30) / 10.0;
+}
+
+/// Takes a DDS domain for this run: `requested` if >= 0, else the first free one in a
+/// pid-dependent order over 1..199, those whose ports lie below the kernel's ephemeral range
+/// first. With `span` > 1 (more than 120 participants on a host: their ports run into the
+/// next domains' blocks) it takes `span` consecutive domains and returns the first. Held by
+/// advisory lock files under $TMPDIR (or /tmp) until `ReleaseDomain`. Returns -1 if none is
+/// free.
+int AcquireDomain(int requested, int& lock_fd, int span = 1);
+/// How many consecutive domains' port blocks the participant ids 0..participants-1 use.
+int DomainSpan(std::size_t participants_per_host);
+void ReleaseDomain(int lock_fd);
+
+}  // namespace auvsim::cli
