@@ -99,6 +99,13 @@ void ReadController(MapView& parent, ControllerGains* g) {
   m.Finish();
 }
 
+/// Every key of every trajectory type (a key of another type does not apply to this one).
+const std::vector<std::string> kTrajectoryKeys = {
+    "origin_m",      "velocity_mps",      "waypoints_m", "speed_mps",
+    "turn_radius_m", "center_m",          "radius_m",    "start_angle_deg",
+    "direction",     "vertical_rate_mps", "spacing_m",   "leg_length_m",
+    "legs",          "heading_deg"};
+
 void ReadSpeed(MapView& m, TrajectorySpec* t) {
   Field<double>(m, "speed_mps", &t->speed_mps, true, kPositive);
 }
@@ -150,8 +157,7 @@ void ReadHelix(MapView& m, TrajectorySpec* t, const std::string& type) {
   }
   Field<int>(m, "direction", &t->direction, false, [](const int& d) -> std::optional<std::string> {
     if (d == 1 || d == -1) return std::nullopt;
-    return "must be 1 (clockwise seen from above, north -> east) or -1 (got " + std::to_string(d) +
-           ")";
+    return "must be 1 (clockwise seen from above, north -> east) or -1, got " + std::to_string(d);
   });
   t->vertical_rate_mps = 0.0;
   if (type == "helix") Field<double>(m, "vertical_rate_mps", &t->vertical_rate_mps, false);
@@ -163,10 +169,7 @@ void ReadLawnmower(MapView& m, TrajectorySpec* t) {
   Field<Vec3>(m, "origin_m", &t->origin_m, true);
   Field<double>(m, "leg_length_m", &t->leg_length_m, true, kPositive);
   Field<double>(m, "spacing_m", &t->spacing_m, true, kPositive);
-  Field<int>(m, "legs", &t->legs, true, [](const int& n) -> std::optional<std::string> {
-    if (n >= 1) return std::nullopt;
-    return "must be >= 1 (got " + std::to_string(n) + ")";
-  });
+  Field<int>(m, "legs", &t->legs, true, IntRange(1));
   ReadSpeed(m, t);
   double heading_deg = 0.0;
   if (Field<double>(m, "heading_deg", &heading_deg, false)) t->heading = heading_deg * kDegToRad;
@@ -192,13 +195,13 @@ void ReadTrajectory(MapView& parent, TrajectorySpec* t) {
   } else if (type == "lawnmower") {
     ReadLawnmower(m, t);
   } else {
-    m.ctx().Add(type_node->Mark(), m.Path("type"),
-                "unknown trajectory type '" + type +
-                    "'; expected one of: line polyline helix circle lawnmower");
+    m.ctx().Add(
+        type_node->Mark(), m.Path("type"),
+        "unknown value '" + type + "'; expected one of: line, polyline, helix, circle, lawnmower");
     return;  // the other keys cannot be judged without a type
   }
-  // Keys of another type are reported as unknown, with the keys this type accepts.
-  m.Finish(" for type " + type);
+  m.NotApplicable(kTrajectoryKeys, "type '" + type + "'");  // keys of another type
+  m.Finish();
 }
 
 void ReadCommunication(MapView& parent, CommunicationSpec* c) {
@@ -286,8 +289,8 @@ void ReadInitial(MapView& parent, InitialState* init) {
                   [](const Vec3& e) -> std::optional<std::string> {
                     if (std::abs(e.y()) < 90.0) return std::nullopt;
                     return "pitch (the second angle) must be strictly between -90 and 90 deg "
-                           "(got " +
-                           Num(e.y()) + "; Euler angles are singular there)";
+                           "(Euler angles are singular there), got " +
+                           Num(e.y());
                   })) {
     init->euler_rad = euler_deg * kDegToRad;
   }
@@ -327,23 +330,16 @@ void ReadVehicleSpec(Ctx& ctx, const YAML::Node& node, const std::string& path,
   m.Finish();
 }
 
-/// Copies a profile's issues into the scenario's (they keep their own file, key path, line).
+/// Adds a profile's issues to the scenario's (they keep their own file, key path, line).
 void AddProfileIssues(Ctx& ctx, const channel::ProfileError& e) {
-  for (const auto& i : e.issues()) {
-    ctx.issues->push_back(ConfigIssue{i.file, i.key_path, i.line, 0, i.message});
-  }
+  ctx.issues->insert(ctx.issues->end(), e.issues().begin(), e.issues().end());
 }
 
 void ReadLinkSchedule(MapView& parent, const std::string& base_dir, bool links_known, Scenario* s) {
-  const auto node = parent.Get("link_schedule");
+  const auto node = yaml::ListField(parent, "link_schedule", "{at_s, duration_s, links, profile}");
   if (!node) return;
   Ctx& ctx = parent.ctx();
   const YAML::Node& list = *node;
-  if (!list.IsSequence()) {
-    ctx.Add(list.Mark(), "link_schedule",
-            "expected a list of {at_s, duration_s, links, profile}, got " + KindOf(list));
-    return;
-  }
   const std::vector<LinkKey> links = ScenarioLinks(*s);
   const auto dirs = ProfileSearchDirs((std::filesystem::path(base_dir) / "scenario").string());
   for (std::size_t i = 0; i < list.size(); ++i) {
@@ -457,14 +453,9 @@ struct VehicleList {
 
 VehicleList ReadVehicleList(MapView& m, const ControllerGains& defaults, Scenario* s) {
   VehicleList out;
-  const auto list = m.Require("vehicles");
+  const auto list = yaml::ListField(m, "vehicles", "vehicles", true);
   if (!list) return out;
   const YAML::Node& list_node = *list;
-  if (!list_node.IsSequence()) {
-    m.ctx().Add(list_node.Mark(), "vehicles",
-                "expected a list of vehicles, got " + KindOf(list_node));
-    return out;
-  }
   out.is_list = true;
   for (std::size_t i = 0; i < list_node.size(); ++i) {
     VehicleSpec v;
@@ -530,12 +521,12 @@ void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir,
   ReadOk ok;
   ok.duration = Field<double>(m, "duration_s", &s->duration_s, true, kPositive);
   double step_ms = 0.0;
-  ok.step = Field<double>(m, "step_ms", &step_ms, true,
-                          [](const double& v) -> std::optional<std::string> {
-                            if (v > 0.0 && v <= kMaxStepMs) return std::nullopt;
-                            return "must be > 0 and <= " + Num(kMaxStepMs) + " ms (got " + Num(v) +
-                                   "; RK4 with the Section IV gains diverges at 20 ms)";
-                          });
+  ok.step = Field<double>(
+      m, "step_ms", &step_ms, true, [](const double& v) -> std::optional<std::string> {
+        if (v > 0.0 && v <= kMaxStepMs) return std::nullopt;
+        return "must be > 0 and <= " + Num(kMaxStepMs) +
+               " ms (RK4 with the Section IV gains diverges at 20 ms), got " + Num(v);
+      });
   if (ok.step) s->step_s = step_ms / 1000.0;
   ok.record = Field<double>(m, "record_hz", &s->record_hz, false, kPositive);
   ok.monitor = Field<double>(m, "monitor_hz", &s->monitor_hz, false, kPositive);
@@ -577,12 +568,12 @@ void ThrowIfAny(std::vector<ConfigIssue> issues) {
 // -------------------------------------------------------------------------------------------------
 
 std::string ToString(const ConfigIssue& issue) {
-  std::string s = issue.file + ":";
+  std::string s = issue.file;
   if (issue.line > 0) {
-    s += std::to_string(issue.line) + ":";
-    if (issue.column > 0) s += std::to_string(issue.column) + ":";
+    s += ":" + std::to_string(issue.line);
+    if (issue.column > 0) s += ":" + std::to_string(issue.column);
   }
-  s += " ";
+  if (!s.empty()) s += ": ";
   if (!issue.key_path.empty()) s += issue.key_path + ": ";
   return s + issue.message;
 }
@@ -599,7 +590,7 @@ std::string JoinIssues(const std::vector<ConfigIssue>& issues) {
 }  // namespace
 
 ConfigError::ConfigError(std::vector<ConfigIssue> issues_in)
-    : std::runtime_error(JoinIssues(issues_in)), issues(std::move(issues_in)) {}
+    : std::runtime_error(JoinIssues(issues_in)), issues_(std::move(issues_in)) {}
 
 VehicleParams ParseVehicle(const std::string& yaml_text, const std::string& display_name) {
   std::vector<ConfigIssue> issues;

@@ -7,34 +7,13 @@
 // The accepted keys are listed at the top of config.cpp.
 #pragma once
 
-#include <stdexcept>
 #include <string>
-#include <vector>
 
+#include "common/config_issue.hpp"
 #include "common/scenario.hpp"
 #include "common/vehicle_params.hpp"
 
 namespace auvsim {
-
-/// One problem found in a configuration file.
-struct ConfigIssue {
-  std::string file;      // the file as the user named it (or the display name given to Parse*)
-  std::string key_path;  // e.g. "vehicles[2].offset_m"; empty for whole-document problems
-  int line = 0;          // 1-based; 0 when unknown
-  int column = 0;        // 1-based; 0 when unknown
-  std::string message;
-};
-
-/// `file:line:col: key.path: message`. The `line:col:` part is left out when the line is
-/// unknown (0), and the `key.path: ` part when the issue concerns the whole document.
-std::string ToString(const ConfigIssue& issue);
-
-/// Every issue found in one load, all at once. what() holds them all, one per line.
-class ConfigError : public std::runtime_error {
- public:
-  explicit ConfigError(std::vector<ConfigIssue> issues);
-  std::vector<ConfigIssue> issues;
-};
 
 /// Loads a vehicle file (deploy/vehicles/*.yaml). Throws ConfigError.
 VehicleParams LoadVehicle(const std::string& path);

@@ -28,6 +28,7 @@ using yaml::EmitNum;
 using yaml::EnumField;
 using yaml::Field;
 using yaml::Index;
+using yaml::IntRange;
 using yaml::Join;
 using yaml::kAllPositive;
 using yaml::KindOf;
@@ -36,6 +37,8 @@ using yaml::kPositive;
 using yaml::LineOf;
 using yaml::LoadDocument;
 using yaml::MapView;
+using yaml::NameOf;
+using yaml::NameTable;
 using yaml::Num;
 using yaml::NumList;
 using yaml::ReadDouble;
@@ -51,7 +54,7 @@ inline constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 inline const Check<double> kNonPositive = [](const double& v) -> std::optional<std::string> {
   if (v <= 0.0) return std::nullopt;
-  return "must be <= 0 in Prestero's sign convention (got " + Num(v) + ")";
+  return "must be <= 0 in Prestero's sign convention, got " + Num(v);
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -65,25 +68,17 @@ inline std::string Stem(const std::string& path) {
 // ---------------------------------------------------------------------------------------------
 // Enum tables (shared by the reader and the dump).
 
-inline const std::vector<std::pair<std::string, NuDotDMode>> kNuDotDNames = {
+inline const NameTable<NuDotDMode> kNuDotDNames = {
     {"exact", NuDotDMode::kExact},
     {"backward_difference", NuDotDMode::kBackwardDifference},
     {"zero", NuDotDMode::kZero}};
-inline const std::vector<std::pair<std::string, LeaderInputPolicy>> kLeaderInputNames = {
+inline const NameTable<LeaderInputPolicy> kLeaderInputNames = {
     {"hold", LeaderInputPolicy::kHold}, {"predict", LeaderInputPolicy::kPredict}};
-inline const std::vector<std::pair<std::string, VirtualInit>> kVirtualInitNames = {
+inline const NameTable<VirtualInit> kVirtualInitNames = {
     {"follower_position", VirtualInit::kFollowerPosition}, {"zero", VirtualInit::kZero}};
-inline const std::vector<std::pair<std::string, CommunicationSpec::Mode>> kModeNames = {
+inline const NameTable<CommunicationSpec::Mode> kModeNames = {
     {"continuous", CommunicationSpec::Mode::kContinuous},
     {"sampled", CommunicationSpec::Mode::kSampled}};
-
-template <class E>
-inline std::string NameOf(const std::vector<std::pair<std::string, E>>& table, E value) {
-  for (const auto& [name, v] : table) {
-    if (v == value) return name;
-  }
-  return "?";
-}
 
 // ---------------------------------------------------------------------------------------------
 // Vehicle.
@@ -112,12 +107,12 @@ inline const std::vector<Coefficient> kLift = {
     {"Muw", &VehicleParams::Muw, false}, {"Muq", &VehicleParams::Muq, false},
     {"Nuv", &VehicleParams::Nuv, false}, {"Nur", &VehicleParams::Nur, false}};
 
-inline const std::vector<std::pair<std::string, ActuatorSpec::Model>> kActuatorModelNames = {
+inline const NameTable<ActuatorSpec::Model> kActuatorModelNames = {
     {"ideal", ActuatorSpec::Model::kIdeal},
     {"saturation", ActuatorSpec::Model::kSaturation},
     {"propeller_fins", ActuatorSpec::Model::kPropellerFins},
     {"off", ActuatorSpec::Model::kOff}};
-inline const std::vector<std::pair<std::string, NavigationSpec::Model>> kNavigationModelNames = {
+inline const NameTable<NavigationSpec::Model> kNavigationModelNames = {
     {"truth", NavigationSpec::Model::kTruth},
     {"dead_reckoning", NavigationSpec::Model::kDeadReckoning}};
 

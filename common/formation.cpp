@@ -32,8 +32,8 @@ std::vector<ConfigIssue> ValidateFormation(const std::vector<VehicleSpec>& vehic
   for (std::size_t i = 0; i < vehicles.size(); ++i) {
     const int id = vehicles[i].id;
     if (id < 1 || id > kMaxVehicleId) {
-      add(VehiclePath(file_index, i) + ".id", "id must be in 1.." + std::to_string(kMaxVehicleId) +
-                                                  " (got " + std::to_string(id) + ")");
+      add(VehiclePath(file_index, i) + ".id",
+          "id must be in 1.." + std::to_string(kMaxVehicleId) + ", got " + std::to_string(id));
       continue;
     }
     const auto [it, inserted] = index_of.emplace(id, i);

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "common/channel/profile_reader.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace auvsim {
 
@@ -117,7 +117,7 @@ channel::LinkProfile LoadProfileRef(const std::string& ref, const std::vector<fs
     fs::path p = as_path;
     if (p.is_relative() && !fs::exists(p, ec) && !base_dir.empty()) p = base_dir / as_path;
     if (!fs::exists(p, ec)) {
-      throw channel::ProfileError({channel::ProfileIssue{ref, "", 0, "no such profile file"}});
+      throw channel::ProfileError({channel::ProfileIssue{ref, "", 0, 0, "no such profile file"}});
     }
     return channel::LoadLinkProfile(p);
   }
@@ -129,7 +129,7 @@ channel::LinkProfile LoadProfileRef(const std::string& ref, const std::vector<fs
     looked += d.lexically_normal().string();
   }
   throw channel::ProfileError({channel::ProfileIssue{
-      ref, "", 0, "no profile named '" + ref + "' (looked in: " + looked + ")"}});
+      ref, "", 0, 0, "no profile named '" + ref + "' (looked in: " + looked + ")"}});
 }
 
 channel::LinkProfile ParseProfileArgument(const std::string& text,
@@ -151,7 +151,7 @@ channel::LinkProfile ParseProfileArgument(const std::string& text,
 channel::LinkProfile WithNoiseOffset(const channel::LinkProfile& base,
                                      const std::string& offset_db_text, const std::string& option) {
   const auto fail = [&](const std::string& why) {
-    throw channel::ProfileError({channel::ProfileIssue{"", option, 0, why}});
+    throw channel::ProfileError({channel::ProfileIssue{"", option, 0, 0, why}});
   };
   const char* begin = offset_db_text.c_str();
   char* end = nullptr;
@@ -160,8 +160,8 @@ channel::LinkProfile WithNoiseOffset(const channel::LinkProfile& base,
   const bool parsed = end != begin && *end == '\0' && errno == 0;
   const double most = channel::kMaxNoiseOffsetDb;
   if (!parsed || !std::isfinite(x) || std::abs(x) > most) {
-    fail("'" + offset_db_text + "': expected a number of dB within [-" +
-         channel::detail::FormatDouble(most) + ", " + channel::detail::FormatDouble(most) + "]");
+    fail("'" + offset_db_text + "': expected a number of dB within [-" + yaml::Num(most) + ", " +
+         yaml::Num(most) + "]");
   }
   if (!base.medium.present || base.medium.mode != channel::MediumMode::kPhysics) {
     fail("profile '" + base.name + "' has no shared medium in physics mode (" +
@@ -174,8 +174,7 @@ channel::LinkProfile WithNoiseOffset(const channel::LinkProfile& base,
   const std::size_t at = base.name.rfind("_noise");
   const bool made_here = at != std::string::npos && base.name.size() >= 2 &&
                          base.name.compare(base.name.size() - 2, 2, "dB") == 0;
-  p.name = (made_here ? base.name.substr(0, at) : base.name) + "_noise" +
-           channel::detail::FormatDouble(x) + "dB";
+  p.name = (made_here ? base.name.substr(0, at) : base.name) + "_noise" + yaml::Num(x) + "dB";
   return p;
 }
 

@@ -49,10 +49,10 @@ channel::LinkProfile WithSlot(const channel::LinkProfile& profile, double slot_s
   if (slot_s <= 0.0) return p;
   const std::string where = profile.name + ": --slot-s";
   if (p.mac.type != channel::MacType::kTdma && p.mac.type != channel::MacType::kSlottedAloha) {
-    throw channel::ProfileError({{where, "mac.slot_s", 0, "MAC has no slots"}});
+    throw channel::ProfileError({{where, "mac.slot_s", 0, 0, "MAC has no slots"}});
   }
   if (slot_s < channel::MediumAirtimeS(p)) {
-    throw channel::ProfileError({{where, "mac.slot_s", 0, "slot shorter than the airtime"}});
+    throw channel::ProfileError({{where, "mac.slot_s", 0, 0, "slot shorter than the airtime"}});
   }
   p.mac.slot_s = slot_s;
   p.mac.slots.clear();

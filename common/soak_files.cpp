@@ -12,16 +12,6 @@ using yaml::Ctx;
 using yaml::Field;
 using yaml::MapView;
 
-const yaml::Check<double> kUnitInterval = [](const double& v) -> std::optional<std::string> {
-  if (v >= 0.0 && v <= 1.0) return std::nullopt;
-  return "must be in [0, 1] (got " + yaml::Num(v) + ")";
-};
-
-const yaml::Check<int> kNonNegativeInt = [](const int& v) -> std::optional<std::string> {
-  if (v >= 0) return std::nullopt;
-  return "must be >= 0 (got " + std::to_string(v) + ")";
-};
-
 void ReadStep(Ctx& ctx, const YAML::Node& node, const std::string& path, SoakSchedule* s) {
   MapView m(ctx, node, path, {"profile", "duration_s"});
   if (!m.valid()) return;
@@ -77,15 +67,9 @@ SoakSchedule LoadSoakSchedule(const std::string& path) {
     MapView m(ctx, *root, "", {"start_s", "cycle"});
     if (m.valid()) {
       Field<double>(m, "start_s", &s.start_s, false, yaml::kNonNegative);
-      if (const auto cycle = m.Require("cycle")) {
-        if (!cycle->IsSequence() || cycle->size() == 0) {
-          ctx.Add(
-              cycle->Mark(), "cycle",
-              "expected a non-empty list of {profile, duration_s}, got " + yaml::KindOf(*cycle));
-        } else {
-          for (std::size_t i = 0; i < cycle->size(); ++i) {
-            ReadStep(ctx, (*cycle)[i], yaml::Index("cycle", i), &s);
-          }
+      if (const auto cycle = yaml::ListField(m, "cycle", "{profile, duration_s}", true, true)) {
+        for (std::size_t i = 0; i < cycle->size(); ++i) {
+          ReadStep(ctx, (*cycle)[i], yaml::Index("cycle", i), &s);
         }
       }
       m.Finish();
@@ -108,8 +92,8 @@ SoakThresholds LoadSoakThresholds(const std::string& path) {
       ReadBudget(m, "phase_max_m", &t.phase_max_m);
       Field<double>(m, "recovery_time_s", &t.recovery_time_s, false, yaml::kNonNegative);
       Field<std::uint64_t>(m, "unintended_losses", &t.unintended_losses, false);
-      Field<double>(m, "deadline_miss_rate", &t.deadline_miss_rate, false, kUnitInterval);
-      Field<int>(m, "processes_died", &t.processes_died, false, kNonNegativeInt);
+      Field<double>(m, "deadline_miss_rate", &t.deadline_miss_rate, false, yaml::kUnitClosed);
+      Field<int>(m, "processes_died", &t.processes_died, false, yaml::IntRange(0));
       Field<double>(m, "memory_growth_kb_per_hour", &t.memory_growth_kb_per_hour, false,
                     yaml::kNonNegative);
       m.Finish();

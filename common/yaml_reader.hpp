@@ -1,11 +1,16 @@
-// The one strict YAML reader of the project's files (scenarios, vehicles, soak schedules and
-// thresholds), and the number format its writers use.
+// The one strict YAML reader of the project's files (scenarios, vehicles, link profiles, soak
+// schedules and thresholds, hosts), and the number format its writers use.
 //
 // A file is read through a Ctx (its name, the shared issue list, where each key path is) and
 // MapView (a mapping whose every key must be asked for: unknown keys are reported with a
 // suggestion, duplicates with the line of the first). Typed readers report their own problems
 // and return false; nothing throws while reading, so one load reports every problem at once,
 // each with file, line, column and key path (ConfigIssue). The caller throws ConfigError.
+//
+// One wording per kind of problem: "expected a mapping, got ...", "missing required key 'k'",
+// "unknown key 'k' (did you mean 'j'?); accepted here: a, b", "duplicate key (first given on
+// line N)", "key 'k' does not apply to ...", "unknown value 'v'; expected one of: a, b", and
+// bounds as "must be > 0, got -5" (the checks below).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -26,7 +31,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/config.hpp"
+#include "common/config_issue.hpp"
 #include "common/types.hpp"
 
 namespace auvsim::yaml {
@@ -47,6 +52,17 @@ inline std::string NumList(const V& v) {
     s += Num(v(i));
   }
   return s + "]";
+}
+
+/// Items separated by ", ".
+template <class Range>
+inline std::string CommaList(const Range& items) {
+  std::string out;
+  for (const auto& item : items) {
+    if (!out.empty()) out += ", ";
+    out += item;
+  }
+  return out;
 }
 
 inline std::size_t EditDistance(std::string_view a, std::string_view b) {
@@ -190,12 +206,31 @@ class MapView {
   /// Replaces the list of accepted keys (used for suggestions in Finish).
   void SetKnown(std::vector<std::string> known) { known_ = std::move(known); }
 
-  /// Reports every key that was not asked for; `context` is appended to the message.
-  void Finish(const std::string& context = "") {
+  /// Reports each of `keys` that is present and was not asked for as not applying to `why`
+  /// (e.g. "jitter model 'none'"): a key of the block that the chosen variant does not read.
+  void NotApplicable(const std::vector<std::string>& keys, const std::string& why) {
+    for (auto& e : entries_) {
+      if (e.used || std::find(keys.begin(), keys.end(), e.key) == keys.end()) continue;
+      e.used = true;
+      ctx_.Add(e.key_mark, Path(e.key), "key '" + e.key + "' does not apply to " + why);
+    }
+  }
+
+  /// Takes `keys` as asked for without reading them (they cannot be judged, e.g. under an
+  /// unknown variant that was reported already).
+  void Ignore(const std::vector<std::string>& keys) {
+    for (auto& e : entries_) {
+      if (std::find(keys.begin(), keys.end(), e.key) != keys.end()) e.used = true;
+    }
+  }
+
+  /// Reports every key that was not asked for, with the nearest accepted key (if one is close)
+  /// and the list of accepted keys.
+  void Finish() {
     if (!valid_) return;
     for (const auto& e : entries_) {
       if (e.used) continue;
-      std::string msg = "unknown key '" + e.key + "'" + context;
+      std::string msg = "unknown key '" + e.key + "'";
       std::string best;
       std::size_t best_d = 3;
       for (const auto& k : known_) {
@@ -205,12 +240,8 @@ class MapView {
           best = k;
         }
       }
-      if (!best.empty()) {
-        msg += " (did you mean '" + best + "'?)";
-      } else if (!known_.empty()) {
-        msg += "; accepted here:";
-        for (const auto& k : known_) msg += " " + k;
-      }
+      if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+      if (!known_.empty()) msg += "; accepted here: " + CommaList(known_);
       ctx_.Add(e.key_mark, Path(e.key), msg);
     }
   }
@@ -309,6 +340,17 @@ inline bool ReadString(Ctx& ctx, const YAML::Node& n, const std::string& path, s
   return true;
 }
 
+inline bool ReadBool(Ctx& ctx, const YAML::Node& n, const std::string& path, bool* out) {
+  bool v = false;
+  if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<bool>::decode(n, v)) {
+    ctx.Add(n.Mark(), path,
+            "expected true or false, got " + (n.IsScalar() ? "'" + n.Scalar() + "'" : KindOf(n)));
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
 template <int N>
 inline bool ReadVector(Ctx& ctx, const YAML::Node& n, const std::string& path,
                        Eigen::Matrix<double, N, 1>* out) {
@@ -348,6 +390,9 @@ inline bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, std::ui
 inline bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, std::string* o) {
   return ReadString(c, n, p, o);
 }
+inline bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, bool* o) {
+  return ReadBool(c, n, p, o);
+}
 inline bool ReadValue(Ctx& c, const YAML::Node& n, const std::string& p, Vec3* o) {
   return ReadVector<3>(c, n, p, o);
 }
@@ -380,18 +425,15 @@ inline bool ReadValue(Ctx& ctx, const YAML::Node& n, const std::string& path, Ma
 template <class T>
 using Check = std::function<std::optional<std::string>(const T&)>;
 
-/// Reads `key` of `m` into `*out` (left unchanged if absent or invalid). Returns true when the
-/// key was present and valid.
+/// Reads the value `n` at `path` into `*out` and checks it (left unchanged if invalid).
 template <class T>
-inline bool Field(MapView& m, std::string_view key, T* out, bool required,
-                  const Check<T>& check = {}) {
-  const auto node = required ? m.Require(key) : m.Get(key);
-  if (!node) return false;
+inline bool ReadChecked(Ctx& ctx, const YAML::Node& n, const std::string& path, T* out,
+                        const Check<T>& check = {}) {
   T v{};
-  if (!ReadValue(m.ctx(), *node, m.Path(key), &v)) return false;
+  if (!ReadValue(ctx, n, path, &v)) return false;
   if (check) {
     if (auto err = check(v)) {
-      m.ctx().Add(node->Mark(), m.Path(key), *err);
+      ctx.Add(n.Mark(), path, *err);
       return false;
     }
   }
@@ -399,10 +441,49 @@ inline bool Field(MapView& m, std::string_view key, T* out, bool required,
   return true;
 }
 
-/// Reads a string key that must be one of `names`; `values[i]` is stored for `names[i]`.
+/// Reads `key` of `m` into `*out` (left unchanged if absent or invalid). Returns true when the
+/// key was present and valid. `why` is appended to the message of a missing required key.
+template <class T>
+inline bool Field(MapView& m, std::string_view key, T* out, bool required,
+                  const Check<T>& check = {}, const std::string& why = "") {
+  const auto node = required ? m.Require(key, why) : m.Get(key);
+  return node && ReadChecked(m.ctx(), *node, m.Path(key), out, check);
+}
+
+/// The list at `key` of `m`: nothing when absent (reported if `required`), or (reported) when it
+/// is not a list, or an empty one and `non_empty`. `what` names the items: "expected a list of
+/// <what>, got ...".
+inline std::optional<YAML::Node> ListField(MapView& m, std::string_view key,
+                                           const std::string& what, bool required = false,
+                                           bool non_empty = false) {
+  auto node = required ? m.Require(key) : m.Get(key);
+  if (!node) return std::nullopt;
+  if (!node->IsSequence() || (non_empty && node->size() == 0)) {
+    m.ctx().Add(node->Mark(), m.Path(key),
+                "expected a list of " + what + ", got " +
+                    (node->IsSequence() ? "an empty list" : KindOf(*node)));
+    return std::nullopt;
+  }
+  return node;
+}
+
+/// An enum's names as written in files, in the order they are listed in messages.
+template <class E>
+using NameTable = std::vector<std::pair<std::string, E>>;
+
+/// The name of `value` in `table` (every value of an enum has one).
+template <class E>
+inline const std::string& NameOf(const NameTable<E>& table, E value) {
+  for (const auto& entry : table) {
+    if (entry.second == value) return entry.first;
+  }
+  return table.front().first;
+}
+
+/// Reads a string key that must be one of the names of `table`.
 template <class E>
 inline bool EnumField(MapView& m, std::string_view key, E* out, bool required,
-                      const std::vector<std::pair<std::string, E>>& table) {
+                      const NameTable<E>& table) {
   std::string s;
   const auto node = required ? m.Require(key) : m.Get(key);
   if (!node) return false;
@@ -413,24 +494,49 @@ inline bool EnumField(MapView& m, std::string_view key, E* out, bool required,
       return true;
     }
   }
-  std::string msg = "unknown value '" + s + "'; expected one of:";
-  for (const auto& entry : table) msg += " " + entry.first;
-  m.ctx().Add(node->Mark(), m.Path(key), msg);
+  std::vector<std::string> names;
+  for (const auto& entry : table) names.push_back(entry.first);
+  m.ctx().Add(node->Mark(), m.Path(key),
+              "unknown value '" + s + "'; expected one of: " + CommaList(names));
   return false;
 }
 
+// The bounds: "must be <rule>, got <value>".
 inline const Check<double> kPositive = [](const double& v) -> std::optional<std::string> {
   if (v > 0.0) return std::nullopt;
-  return "must be > 0 (got " + Num(v) + ")";
+  return "must be > 0, got " + Num(v);
 };
 inline const Check<double> kNonNegative = [](const double& v) -> std::optional<std::string> {
   if (v >= 0.0) return std::nullopt;
-  return "must be >= 0 (got " + Num(v) + ")";
+  return "must be >= 0, got " + Num(v);
+};
+/// A probability: [0, 1].
+inline const Check<double> kUnitClosed = [](const double& v) -> std::optional<std::string> {
+  if (v >= 0.0 && v <= 1.0) return std::nullopt;
+  return "must be in [0, 1], got " + Num(v);
+};
+/// A correlation coefficient that keeps a process stationary: [0, 1).
+inline const Check<double> kUnitOpen = [](const double& v) -> std::optional<std::string> {
+  if (v >= 0.0 && v < 1.0) return std::nullopt;
+  return "must be in [0, 1), got " + Num(v);
+};
+/// A probability that must not be 0: (0, 1].
+inline const Check<double> kUnitPositive = [](const double& v) -> std::optional<std::string> {
+  if (v > 0.0 && v <= 1.0) return std::nullopt;
+  return "must be in (0, 1], got " + Num(v);
 };
 inline const Check<Vec3> kAllPositive = [](const Vec3& v) -> std::optional<std::string> {
   if ((v.array() > 0.0).all()) return std::nullopt;
-  return "every component must be > 0 (got " + NumList(v) + ")";
+  return "every component must be > 0, got " + NumList(v);
 };
+/// An integer in [lo, hi].
+inline Check<int> IntRange(int lo, int hi = 1000000000) {
+  return [lo, hi](const int& v) -> std::optional<std::string> {
+    if (v < lo) return "must be >= " + std::to_string(lo) + ", got " + std::to_string(v);
+    if (v > hi) return "must be <= " + std::to_string(hi) + ", got " + std::to_string(v);
+    return std::nullopt;
+  };
+}
 
 // ---------------------------------------------------------------------------------------------
 // Documents and files.
@@ -448,7 +554,7 @@ inline std::optional<YAML::Node> LoadDocument(Ctx& ctx, const std::string& text)
     return std::nullopt;
   }
   if (docs.empty() || (docs.size() == 1 && docs[0].IsNull())) {
-    ctx.Add(YAML::Mark::null_mark(), "", "the file is empty (expected a mapping of keys)");
+    ctx.Add(YAML::Mark::null_mark(), "", "the file is empty (expected a mapping)");
     return std::nullopt;
   }
   if (docs.size() > 1) {

@@ -19,16 +19,7 @@ namespace {
 
 using yaml::Ctx;
 using yaml::MapView;
-
-bool ReadBool(Ctx& ctx, const YAML::Node& n, const std::string& path, bool* out) {
-  bool v = false;
-  if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<bool>::decode(n, v)) {
-    ctx.Add(n.Mark(), path, "expected true or false, got " + yaml::KindOf(n));
-    return false;
-  }
-  *out = v;
-  return true;
-}
+using yaml::ReadBool;
 
 bool ValidName(const std::string& s) {
   return !s.empty() && s.size() <= 64 && std::all_of(s.begin(), s.end(), [](char c) {
@@ -50,15 +41,10 @@ void Place(Ctx& ctx, Placement& placed, const std::string& process, const std::s
 }
 
 void ReadCommand(MapView& m, RunHost& h) {
-  const auto node = m.Get("command");
+  const auto node =
+      yaml::ListField(m, "command", "words (e.g. [ip, netns, exec, h1] or [ssh, user@host])");
   if (!node) return;
   const std::string path = m.Path("command");
-  if (!node->IsSequence()) {
-    m.ctx().Add(node->Mark(), path,
-                "expected a list of words (e.g. [ip, netns, exec, h1] or [ssh, user@host]), got " +
-                    yaml::KindOf(*node));
-    return;
-  }
   for (std::size_t i = 0; i < node->size(); ++i) {
     std::string w;
     if (!yaml::ReadString(m.ctx(), (*node)[i], yaml::Index(path, i), &w)) continue;
@@ -68,13 +54,9 @@ void ReadCommand(MapView& m, RunHost& h) {
 }
 
 void ReadVehicles(MapView& m, RunHost& h, Placement& placed, const std::vector<int>& ids) {
-  const auto node = m.Get("vehicles");
+  const auto node = yaml::ListField(m, "vehicles", "vehicle ids");
   if (!node) return;
   const std::string path = m.Path("vehicles");
-  if (!node->IsSequence()) {
-    m.ctx().Add(node->Mark(), path, "expected a list of vehicle ids, got " + yaml::KindOf(*node));
-    return;
-  }
   for (std::size_t i = 0; i < node->size(); ++i) {
     const std::string item = yaml::Index(path, i);
     m.ctx().marks.emplace(item, (*node)[i].Mark());
@@ -156,18 +138,14 @@ std::vector<RunHost> LoadHosts(const std::string& path, const std::vector<int>& 
   if (const auto root = yaml::LoadFile(ctx, path)) {
     MapView m(ctx, *root, "", {"hosts"});
     if (m.valid()) {
-      if (const auto list = m.Require("hosts")) {
-        if (!list->IsSequence() || list->size() == 0) {
-          ctx.Add(list->Mark(), "hosts", "expected a list of hosts, got " + yaml::KindOf(*list));
-        } else {
-          Placement placed;
-          for (std::size_t i = 0; i < list->size(); ++i) {
-            const std::string item = yaml::Index("hosts", i);
-            ctx.marks.emplace(item, (*list)[i].Mark());
-            if (auto h = ReadHost(ctx, (*list)[i], item, placed, vehicle_ids)) hosts.push_back(*h);
-          }
-          if (issues.empty()) CheckCover(ctx, hosts, placed, vehicle_ids);
+      if (const auto list = yaml::ListField(m, "hosts", "hosts", true, true)) {
+        Placement placed;
+        for (std::size_t i = 0; i < list->size(); ++i) {
+          const std::string item = yaml::Index("hosts", i);
+          ctx.marks.emplace(item, (*list)[i].Mark());
+          if (auto h = ReadHost(ctx, (*list)[i], item, placed, vehicle_ids)) hosts.push_back(*h);
         }
+        if (issues.empty()) CheckCover(ctx, hosts, placed, vehicle_ids);
       }
       m.Finish();
     }

@@ -1,21 +1,22 @@
 // A link profile: the channel of one directed link as plain data, and its strict YAML loader.
 // Struct members are SI (s, m, m/s, bit/s); the file's keys carry their unit (`latency_ms`,
-// `sound_speed_mps`, `packet_bytes`, ...) and the loader converts once. Every key is checked:
-// unknown keys, wrong types, out-of-range values and unknown names are collected and thrown
-// together as one ProfileError (file, key path, 1-based line for each).
+// `sound_speed_mps`, `packet_bytes`, ...) and the loader converts once. Every key is checked
+// by the project's one strict reader (common/yaml_reader.hpp): unknown keys, wrong types,
+// out-of-range values and unknown names are collected and thrown together as one ProfileError
+// (file, key path, 1-based line for each).
 //
 // yaml-cpp stays out of this header: YAML::Node is only forward-declared, for callers that
 // already hold a node (a link_command or a scenario carrying an inline profile).
 #pragma once
 
 #include <filesystem>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "common/channel/medium_spec.hpp"
 #include "common/channel/physics.hpp"
+#include "common/config_issue.hpp"
 
 namespace YAML {
 class Node;
@@ -134,25 +135,11 @@ double RangeAtPer(const LinkProfile& profile, double per = 0.5);
 /// bit rate + transmit delay (0 without a modem).
 double MediumAirtimeS(const LinkProfile& profile);
 
-struct ProfileIssue {
-  std::string file;      // as given to the loader (display name)
-  std::string key_path;  // e.g. "loss.probability", "blackouts[1].start_s"; empty: document
-  int line = 0;          // 1-based; 0 when unknown
-  std::string message;
-
-  /// "file:line: key_path: message" (parts that are unknown are left out).
-  [[nodiscard]] std::string ToString() const;
-};
-
-/// Every problem found in one profile, in file (line) order; what() lists them all, one per line.
-class ProfileError : public std::runtime_error {
- public:
-  explicit ProfileError(std::vector<ProfileIssue> issues);
-  [[nodiscard]] const std::vector<ProfileIssue>& issues() const { return issues_; }
-
- private:
-  std::vector<ProfileIssue> issues_;
-};
+/// A profile's problems are the config reader's (common/config_issue.hpp): file, line, column,
+/// key path (e.g. "loss.probability", "blackouts[1].start_s"; empty: the document), message.
+/// ProfileError lists every problem of one profile in file (line) order.
+using ProfileIssue = ConfigIssue;
+using ProfileError = ConfigError;
 
 /// Reads and validates a profile file. Throws ProfileError (also when the file cannot be read).
 LinkProfile LoadLinkProfile(const std::filesystem::path& path);

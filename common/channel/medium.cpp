@@ -67,7 +67,7 @@ Medium::Medium(const LinkProfile& profile, std::vector<int> node_ids,
     : ids_(std::move(node_ids)), seed_(scenario_seed) {
   const std::size_t n = ids_.size();
   if (!profile.medium.present) {
-    throw ProfileError({ProfileIssue{profile.mac.file, "medium", 0,
+    throw ProfileError({ProfileIssue{profile.mac.file, "medium", 0, 0,
                                      "profile '" + profile.name + "' has no medium block"}});
   }
   mac_ = std::make_unique<MacSchedule>(profile, ids_, seed_);
@@ -115,7 +115,7 @@ void Medium::StartMac(double t) {
 
 std::vector<ProfileIssue> Medium::SetProfile(const LinkProfile& profile) {
   if (!profile.medium.present) {
-    return {ProfileIssue{"", "medium", 0,
+    return {ProfileIssue{"", "medium", 0, 0,
                          "profile '" + profile.name +
                              "' has no medium block: the shared medium keeps '" + profile_.name +
                              "'"}};

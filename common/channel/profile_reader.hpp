@@ -1,20 +1,20 @@
-// The strict YAML reading shared by the profile loaders (link_profile.cpp, medium_profile.cpp):
-// a map's fields in file order with their lines, and a Reader that collects every problem
-// (file, key path, line) instead of stopping at the first. Internal to common/channel. Key
-// paths, number text and key suggestions are common/yaml_reader.hpp's (the scenario reader's).
+// The profile vocabulary over the one strict reader (common/yaml_reader.hpp), shared by
+// link_profile.cpp and medium_profile.cpp. Internal to common/channel.
+//
+// A block of a profile is a table of rows, one per key: the key, the struct member, its bound
+// and its unit scale (file `_ms` -> member seconds, `_bytes` -> bits), and which variants of the
+// block (jitter model, loss model, medium mode, MAC type) read it or require it. One table reads
+// the block (ReadRows: every problem collected, keys of another variant reported as not
+// applying) and writes it (WriteRows: yaml-cpp's emitter, numbers as yaml::Num), so a new field
+// is its struct member and one row.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <array>
-#include <charconv>
-#include <cmath>
-#include <initializer_list>
+#include <functional>
 #include <optional>
 #include <string>
-#include <string_view>
-#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -23,305 +23,238 @@
 
 namespace auvsim::channel::detail {
 
-template <class E, std::size_t N>
-inline std::string_view NameOf(const std::array<std::pair<std::string_view, E>, N>& names,
-                               E value) {
-  for (const auto& [name, v] : names) {
-    if (v == value) return name;
-  }
-  return "?";
+using yaml::Check;
+using yaml::Ctx;
+using yaml::MapView;
+using yaml::NameOf;
+using yaml::NameTable;
+using yaml::Num;
+
+/// Variants of a block as a bit set: Of(JitterModel::kUniform, JitterModel::kNormal).
+template <class... E>
+constexpr unsigned Of(E... variants) {
+  return ((1U << static_cast<unsigned>(variants)) | ...);
 }
+inline constexpr unsigned kEvery = ~0U;
 
-template <class E, std::size_t N>
-inline std::string NameList(const std::array<std::pair<std::string_view, E>, N>& names) {
-  std::string out;
-  for (const auto& [name, v] : names) {
-    if (!out.empty()) out += ", ";
-    out += name;
-  }
-  return out;
-}
-
-using yaml::Index;
-using yaml::Join;
-
-/// Shortest text that reads back to the same double (the numbers of a profile are finite).
-inline std::string FormatDouble(double x) { return yaml::Num(x); }
-
-inline int LineOf(const YAML::Node& node) {
-  if (!node.IsDefined()) return 0;
-  const YAML::Mark mark = node.Mark();
-  return mark.line >= 0 ? mark.line + 1 : 0;
-}
-
-inline std::string Describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Map:
-      return "a map";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Null:
-      return "nothing";
-    case YAML::NodeType::Scalar:
-      return node.Tag() == "!" ? "the string \"" + node.Scalar() + "\"" : "'" + node.Scalar() + "'";
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "nothing";
-}
-
-/// A map's entries in file order, so each key's own node (and line) stays at hand.
-struct Field {
+/// One key of a block of struct S.
+template <class S>
+struct Row {
   std::string key;
-  YAML::Node key_node;
-  YAML::Node value;
-};
+  /// Reads the key into `s`; `why` follows "missing required key 'k'" when it is required.
+  std::function<bool(MapView& m, const std::string& key, bool required, const std::string& why,
+                     S& s)>
+      read;
+  /// Writes `key: value` (nothing when `skip_zero` and the member is 0 or empty).
+  std::function<void(YAML::Emitter& out, const std::string& key, const S& s, bool skip_zero)> write;
+  unsigned applies = kEvery;  // the variants that read the key
+  unsigned required = 0;      // the variants that require it
+  bool skip_zero = false;     // 0 means "not set" (written only when set)
 
-struct MapView {
-  YAML::Node node;
-  std::vector<Field> fields;
-
-  [[nodiscard]] const Field* Find(std::string_view key) const {
-    for (const auto& f : fields) {
-      if (f.key == key) return &f;
-    }
-    return nullptr;
+  /// Read only by these variants (the others report it as not applying).
+  Row For(unsigned variants) && {
+    applies = variants;
+    return std::move(*this);
+  }
+  /// Required by these variants (all of them: Needed(kEvery)).
+  Row Needed(unsigned variants = kEvery) && {
+    required = variants;
+    return std::move(*this);
+  }
+  /// Not written while 0 (a member whose 0 means "derive it", which the bound rejects).
+  Row SkipZero() && {
+    skip_zero = true;
+    return std::move(*this);
   }
 };
 
-enum class Bound { kAny, kNonNegative, kPositive, kUnitClosed, kUnitOpen };
-
-/// Reads values out of a YAML tree and collects every problem instead of stopping at the first.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  void Add(int line, const std::string& path, std::string message) {
-    issues_.push_back(ProfileIssue{file_, path, line, std::move(message)});
-  }
-  void Add(const YAML::Node& at, const std::string& path, std::string message) {
-    Add(LineOf(at), path, std::move(message));
-  }
-  [[nodiscard]] const std::vector<ProfileIssue>& issues() const { return issues_; }
-  [[nodiscard]] const std::string& file() const { return file_; }
-
-  std::optional<MapView> Map(const YAML::Node& node, const std::string& path) {
-    if (!node.IsMap()) {
-      Add(node, path, "expected a map of keys, got " + Describe(node));
-      return std::nullopt;
-    }
-    MapView view{node, {}};
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const YAML::Node key = it->first;
-      if (!key.IsScalar()) {
-        Add(key, path, "keys must be plain names, got " + Describe(key));
-        continue;
-      }
-      if (view.Find(key.Scalar()) != nullptr) {
-        Add(key, Join(path, key.Scalar()), "duplicate key '" + key.Scalar() + "'");
-        continue;
-      }
-      view.fields.push_back(Field{key.Scalar(), key, it->second});
-    }
-    return view;
-  }
-
-  /// Unknown keys, each with the nearest allowed one (if a close one exists) and the list.
-  void AllowOnly(const MapView& m, const std::string& path,
-                 std::initializer_list<std::string_view> allowed) {
-    std::string list;
-    for (const auto a : allowed) {
-      if (!list.empty()) list += ", ";
-      list += a;
-    }
-    for (const auto& f : m.fields) {
-      if (std::find(allowed.begin(), allowed.end(), f.key) != allowed.end()) continue;
-      std::string_view best;
-      std::size_t best_d = 3;
-      for (const auto a : allowed) {
-        const std::size_t d = yaml::EditDistance(f.key, a);
-        if (d < best_d) {
-          best_d = d;
-          best = a;
-        }
-      }
-      const std::string hint = best.empty() ? "" : "did you mean '" + std::string(best) + "'? ";
-      Add(f.key_node, Join(path, f.key),
-          "unknown key '" + f.key + "' (" + hint + "allowed: " + list + ")");
-    }
-  }
-
-  /// Issues for keys that exist but do not apply, e.g. to the chosen model.
-  void NotApplicable(const MapView& m, const std::string& path,
-                     std::initializer_list<std::string_view> keys, const std::string& why) {
-    for (const auto k : keys) {
-      if (const Field* f = m.Find(k)) {
-        Add(f->key_node, Join(path, k), "key '" + f->key + "' does not apply to " + why);
-      }
-    }
-  }
-
-  bool Require(const MapView& m, std::string_view key, const std::string& path,
-               const std::string& why) {
-    if (m.Find(key) != nullptr) return true;
-    Add(m.node, Join(path, key), "missing key '" + std::string(key) + "'" + why);
-    return false;
-  }
-
-  bool Number(const MapView& m, std::string_view key, const std::string& path, double& out,
-              Bound bound = Bound::kAny) {
-    const Field* f = m.Find(key);
-    if (f == nullptr) return false;
-    return NumberAt(f->value, Join(path, key), out, bound);
-  }
-
-  /// Reads the number `v` whose full key path is `p`.
-  bool NumberAt(const YAML::Node& v, const std::string& p, double& out, Bound bound) {
+/// A number; the file holds member * scale (1000 for `_ms` keys of a member in seconds).
+template <class S>
+Row<S> Number(std::string key, double S::*member, Check<double> check = {}, double scale = 1.0) {
+  Row<S> r;
+  r.key = std::move(key);
+  r.read = [=](MapView& m, const std::string& k, bool req, const std::string& why, S& s) {
     double x = 0.0;
-    bool ok = v.IsScalar() && v.Tag() != "!";
-    if (ok) {
-      try {
-        x = v.as<double>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok) {
-      Add(v, p, "expected a number, got " + Describe(v));
-      return false;
-    }
-    if (!std::isfinite(x)) {
-      Add(v, p, "must be a finite number, got " + v.Scalar());
-      return false;
-    }
-    const char* rule = nullptr;
-    switch (bound) {
-      case Bound::kAny:
-        break;
-      case Bound::kNonNegative:
-        if (x < 0.0) rule = "must be >= 0";
-        break;
-      case Bound::kPositive:
-        if (x <= 0.0) rule = "must be > 0";
-        break;
-      case Bound::kUnitClosed:
-        if (x < 0.0 || x > 1.0) rule = "must be in [0, 1]";
-        break;
-      case Bound::kUnitOpen:
-        if (x < 0.0 || x >= 1.0) rule = "must be in [0, 1)";
-        break;
-    }
-    if (rule != nullptr) {
-      Add(v, p, std::string(rule) + ", got " + FormatDouble(x));
-      return false;
-    }
-    out = x;
+    if (!yaml::Field<double>(m, k, &x, req, check, why)) return false;
+    s.*member = scale == 1.0 ? x : x / scale;
     return true;
-  }
+  };
+  r.write = [=](YAML::Emitter& out, const std::string& k, const S& s, bool skip_zero) {
+    if (!skip_zero || s.*member != 0.0) yaml::EmitKeyNum(out, k.c_str(), s.*member * scale);
+  };
+  return r;
+}
 
-  bool Integer(const MapView& m, std::string_view key, const std::string& path, int& out,
-               int min_value) {
-    const Field* f = m.Find(key);
-    if (f == nullptr) return false;
-    const std::string p = Join(path, key);
-    const YAML::Node& v = f->value;
+/// A `_ms` key of a member in seconds.
+template <class S>
+Row<S> Millis(std::string key, double S::*member, Check<double> check = {}) {
+  return Number(std::move(key), member, std::move(check), 1000.0);
+}
+
+/// An integer; the file holds member / scale (8 for a `_bytes` key of a member in bits).
+template <class S>
+Row<S> Integer(std::string key, int S::*member, Check<int> check, int scale = 1) {
+  Row<S> r;
+  r.key = std::move(key);
+  r.read = [=](MapView& m, const std::string& k, bool req, const std::string& why, S& s) {
     int x = 0;
-    bool ok = v.IsScalar() && v.Tag() != "!";
-    if (ok) {
-      const std::string& s = v.Scalar();
-      const auto res = std::from_chars(s.data(), s.data() + s.size(), x);
-      ok = res.ec == std::errc() && res.ptr == s.data() + s.size();
-    }
-    if (!ok) {
-      Add(v, p, "expected an integer, got " + Describe(v));
-      return false;
-    }
-    if (x < min_value) {
-      Add(v, p, "must be >= " + std::to_string(min_value) + ", got " + std::to_string(x));
-      return false;
-    }
-    out = x;
+    if (!yaml::Field<int>(m, k, &x, req, check, why)) return false;
+    s.*member = x * scale;
     return true;
-  }
+  };
+  r.write = [=](YAML::Emitter& out, const std::string& k, const S& s, bool skip_zero) {
+    if (!skip_zero || s.*member != 0) out << YAML::Key << k << YAML::Value << s.*member / scale;
+  };
+  return r;
+}
 
-  bool Bool(const MapView& m, std::string_view key, const std::string& path, bool& out) {
-    const Field* f = m.Find(key);
-    if (f == nullptr) return false;
-    const YAML::Node& v = f->value;
-    bool ok = v.IsScalar() && v.Tag() != "!";
-    bool x = false;
-    if (ok) {
-      try {
-        x = v.as<bool>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok) {
-      Add(v, Join(path, key), "expected true or false, got " + Describe(v));
-      return false;
-    }
-    out = x;
-    return true;
-  }
+template <class S>
+Row<S> Flag(std::string key, bool S::*member) {
+  Row<S> r;
+  r.key = std::move(key);
+  r.read = [=](MapView& m, const std::string& k, bool req, const std::string& why, S& s) {
+    return yaml::Field<bool>(m, k, &(s.*member), req, {}, why);
+  };
+  r.write = [=](YAML::Emitter& out, const std::string& k, const S& s, bool) {
+    out << YAML::Key << k << YAML::Value << s.*member;
+  };
+  return r;
+}
 
-  bool String(const MapView& m, std::string_view key, const std::string& path, std::string& out) {
-    const Field* f = m.Find(key);
-    if (f == nullptr) return false;
-    if (!f->value.IsScalar()) {
-      Add(f->value, Join(path, key), "expected a text, got " + Describe(f->value));
-      return false;
-    }
-    out = f->value.Scalar();
-    return true;
-  }
+/// Free text, written double-quoted.
+template <class S>
+Row<S> Text(std::string key, std::string S::*member, Check<std::string> check = {}) {
+  Row<S> r;
+  r.key = std::move(key);
+  r.read = [=](MapView& m, const std::string& k, bool req, const std::string& why, S& s) {
+    return yaml::Field<std::string>(m, k, &(s.*member), req, check, why);
+  };
+  r.write = [=](YAML::Emitter& out, const std::string& k, const S& s, bool skip_zero) {
+    if (skip_zero && (s.*member).empty()) return;
+    out << YAML::Key << k << YAML::Value << YAML::DoubleQuoted << s.*member;
+  };
+  return r;
+}
 
-  template <class E, std::size_t N>
-  bool Enum(const MapView& m, std::string_view key, const std::string& path, E& out,
-            const std::array<std::pair<std::string_view, E>, N>& names, std::string_view what) {
-    std::string s;
-    if (!String(m, key, path, s)) return false;
-    for (const auto& [name, value] : names) {
-      if (name == s) {
-        out = value;
-        return true;
-      }
-    }
-    Add(m.Find(key)->value, Join(path, key),
-        "unknown " + std::string(what) + " '" + s + "' (expected one of: " + NameList(names) + ")");
-    return false;
-  }
+/// One of the names of `table`.
+template <class S, class E>
+Row<S> Choice(std::string key, E S::*member, const NameTable<E>& table) {
+  Row<S> r;
+  r.key = std::move(key);
+  r.read = [member, &table](MapView& m, const std::string& k, bool req, const std::string&, S& s) {
+    return yaml::EnumField(m, k, &(s.*member), req, table);
+  };
+  r.write = [member, &table](YAML::Emitter& out, const std::string& k, const S& s, bool) {
+    out << YAML::Key << k << YAML::Value << NameOf(table, s.*member);
+  };
+  return r;
+}
 
- private:
-  std::string file_;
-  std::vector<ProfileIssue> issues_;
+template <class S>
+using Rows = std::vector<Row<S>>;
+
+/// The keys of `rows` after `first` (the block's other keys): what a block accepts.
+template <class S>
+std::vector<std::string> KeysOf(const Rows<S>& rows, std::vector<std::string> first = {}) {
+  for (const auto& r : rows) first.push_back(r.key);
+  return first;
+}
+
+/// The keys a ReadRows read and found valid (for the checks that tie keys together).
+struct Got {
+  std::vector<std::string> keys;
+  [[nodiscard]] bool operator()(const std::string& key) const {
+    return std::find(keys.begin(), keys.end(), key) != keys.end();
+  }
 };
 
-/// Writes a profile's keys with yaml-cpp's emitter, in the units of the file (milliseconds for
-/// `_ms` keys), each number in the shortest text that reads back to the same double.
-struct ProfileWriter {
-  YAML::Emitter& out;
+/// Reads the rows that apply to `variant` (of the block `what`, e.g. "jitter model 'uniform'";
+/// empty: a block without variants) and reports present keys of the others as not applying.
+template <class S>
+Got ReadRows(MapView& m, const Rows<S>& rows, S& s, unsigned variant = 0,
+             const std::string& what = "") {
+  const unsigned bit = 1U << variant;
+  const std::string why = what.empty() ? "" : " for " + what;
+  Got got;
+  std::vector<std::string> others;
+  for (const auto& r : rows) {
+    if ((r.applies & bit) == 0) {
+      others.push_back(r.key);
+    } else if (r.read(m, r.key, (r.required & bit) != 0, why, s)) {
+      got.keys.push_back(r.key);
+    }
+  }
+  if (!others.empty()) m.NotApplicable(others, what);
+  return got;
+}
 
-  void Num(const char* key, double v) { out << YAML::Key << key << YAML::Value << FormatDouble(v); }
-  void Ms(const char* key, double seconds) { Num(key, seconds * 1000.0); }
-  void Flag(const char* key, bool v) { out << YAML::Key << key << YAML::Value << v; }
-  void Name(const char* key, std::string_view v) {
-    out << YAML::Key << key << YAML::Value << std::string(v);
+/// The key that chooses a block's variant (`model`, `type`, `mode`) and what messages call it.
+template <class S, class E>
+struct Variant {
+  const char* key;
+  E S::*member;
+  const NameTable<E>& names;
+  const char* kind;  // e.g. "jitter model": "... for jitter model 'uniform'"
+
+  [[nodiscard]] std::string What(const S& s) const {
+    return std::string(kind) + " '" + NameOf(names, s.*member) + "'";
   }
-  template <class I>
-  void Int(const char* key, I v) {
-    out << YAML::Key << key << YAML::Value << v;
-  }
-  void Begin(const char* key) { out << YAML::Key << key << YAML::Value << YAML::BeginMap; }
-  void End() { out << YAML::EndMap; }
 };
+
+/// Reads the variant (required), then the rows it reads. An unknown variant leaves the rows
+/// unjudged (only keys of no row are reported, by Finish): nullopt.
+template <class S, class E>
+std::optional<Got> ReadVariant(MapView& m, const Variant<S, E>& v, const Rows<S>& rows, S& s) {
+  if (!yaml::EnumField(m, v.key, &(s.*v.member), true, v.names)) {
+    m.Ignore(KeysOf(rows));
+    return std::nullopt;
+  }
+  return ReadRows(m, rows, s, static_cast<unsigned>(s.*v.member), v.What(s));
+}
+
+/// Writes the rows that apply to `variant`, in table order.
+template <class S>
+void WriteRows(YAML::Emitter& out, const Rows<S>& rows, const S& s, unsigned variant = 0) {
+  for (const auto& r : rows) {
+    if ((r.applies & (1U << variant)) != 0) r.write(out, r.key, s, r.skip_zero);
+  }
+}
+
+/// Writes `key:` and the rows of `s` as a block map.
+template <class S>
+void WriteBlock(YAML::Emitter& out, const char* key, const Rows<S>& rows, const S& s) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  WriteRows(out, rows, s);
+  out << YAML::EndMap;
+}
+
+/// Writes `key:` as a block map: the variant, then the rows it reads.
+template <class S, class E>
+void WriteVariantBlock(YAML::Emitter& out, const char* key, const Variant<S, E>& v,
+                       const Rows<S>& rows, const S& s) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << v.key << YAML::Value << NameOf(v.names, s.*v.member);
+  WriteRows(out, rows, s, static_cast<unsigned>(s.*v.member));
+  out << YAML::EndMap;
+}
+
+/// The mapping `key` of `parent` (absent, or not a mapping: nothing, the latter reported),
+/// accepting `keys`.
+inline std::optional<MapView> Block(MapView& parent, const char* key,
+                                    std::vector<std::string> keys) {
+  const auto node = parent.Get(key);
+  if (!node) return std::nullopt;
+  MapView m(parent.ctx(), *node, parent.Path(key), std::move(keys));
+  if (!m.valid()) return std::nullopt;
+  return m;
+}
 
 /// The `medium:` and `mac:` blocks of a profile root (medium_profile.cpp), with the checks that
 /// tie them to the modem and physics blocks.
-void ParseMediumBlocks(Reader& r, const MapView& root, const std::string& path, LinkProfile& p);
+void ReadMediumBlocks(MapView& root, LinkProfile& p);
 
-/// Emits the two blocks, as keys of the profile map being written, so that ParseMediumBlocks
+/// Emits the two blocks, as keys of the profile map being written, so that ReadMediumBlocks
 /// reads them back (nothing without a medium).
-void EmitMediumBlocks(ProfileWriter& w, const LinkProfile& p);
+void WriteMediumBlocks(YAML::Emitter& out, const LinkProfile& p);
 
 }  // namespace auvsim::channel::detail

@@ -81,7 +81,7 @@ TEST(MediumProfileErrors, UnknownMac) {
   EXPECT_EQ(i.file, "bad.yaml");
   EXPECT_EQ(i.line, 9);
   EXPECT_EQ(i.key_path, "mac.type");
-  EXPECT_NE(i.message.find("unknown MAC 'polling'"), std::string::npos) << i.message;
+  EXPECT_NE(i.message.find("unknown value 'polling'"), std::string::npos) << i.message;
   EXPECT_NE(i.message.find("tdma, aloha, slotted_aloha, csma"), std::string::npos);
 }
 
@@ -142,7 +142,7 @@ TEST(MediumProfileErrors, SlotOwnerThatIsNoVehicle) {
                        "owners.yaml");
   const std::vector<ProfileIssue> issues = CheckMediumVehicles(p, {1, 2, 3});
   ASSERT_EQ(issues.size(), 1U);
-  EXPECT_EQ(issues[0].ToString(),
+  EXPECT_EQ(ToString(issues[0]),
             "owners.yaml:12: mac.slots[1].owner: slot owner 9 is not a vehicle of the scenario");
   EXPECT_THROW(Medium(p, {1, 2, 3}, {}, 1), ProfileError);
   EXPECT_TRUE(CheckMediumVehicles(p, {1, 9}).empty());

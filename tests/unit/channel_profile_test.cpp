@@ -46,7 +46,7 @@ void ExpectIssue(const std::vector<ProfileIssue>& issues, const std::string& key
     return i.key_path == key_path && i.line == line && i.message.find(text) != std::string::npos;
   });
   std::string all;
-  for (const auto& i : issues) all += "  " + i.ToString() + "\n";
+  for (const auto& i : issues) all += "  " + ToString(i) + "\n";
   EXPECT_NE(it, issues.end()) << "no issue '" << text << "' at " << key_path << " line " << line
                               << "; got:\n"
                               << all;
@@ -150,7 +150,7 @@ TEST(ChannelProfile, ResolveProfileNamesAndPaths) {
 TEST(ChannelProfile, MissingFile) {
   const auto issues = IssuesOf(kFixtures / "does_not_exist.yaml");
   ASSERT_EQ(issues.size(), 1U);
-  EXPECT_NE(issues[0].message.find("cannot open"), std::string::npos);
+  EXPECT_NE(issues[0].message.find("cannot read"), std::string::npos);
   EXPECT_EQ(issues[0].line, 0);
 }
 
@@ -173,10 +173,10 @@ TEST(ChannelProfile, InlineNodeOfALargerDocumentKeepsItsLinesAndPrefix) {
 }
 
 TEST(ChannelProfile, IssueFormatting) {
-  EXPECT_EQ((ProfileIssue{"a.yaml", "loss.model", 4, "bad"}).ToString(),
+  EXPECT_EQ(ToString(ProfileIssue{"a.yaml", "loss.model", 4, 0, "bad"}),
             "a.yaml:4: loss.model: bad");
-  EXPECT_EQ((ProfileIssue{"a.yaml", "", 0, "bad"}).ToString(), "a.yaml: bad");
-  const ProfileError e({{"a.yaml", "x", 1, "one"}, {"a.yaml", "y", 2, "two"}});
+  EXPECT_EQ(ToString(ProfileIssue{"a.yaml", "", 0, 0, "bad"}), "a.yaml: bad");
+  const ProfileError e({{"a.yaml", "x", 1, 0, "one"}, {"a.yaml", "y", 2, 0, "two"}});
   EXPECT_STREQ(e.what(), "a.yaml:1: x: one\na.yaml:2: y: two");
 }
 
@@ -187,7 +187,7 @@ TEST(ChannelProfileErrors, UnknownModel) {
   const auto issues = IssuesOf(kFixtures / "bad_unknown_model.yaml");
   ASSERT_EQ(issues.size(), 1U);
   ExpectIssue(issues, "loss.model", 4,
-              "unknown loss model 'gilbert' (expected one of: none, bernoulli, gilbert_elliott)");
+              "unknown value 'gilbert'; expected one of: none, bernoulli, gilbert_elliott");
   EXPECT_NE(issues[0].file.find("bad_unknown_model.yaml"), std::string::npos);
 }
 
@@ -207,8 +207,8 @@ TEST(ChannelProfileErrors, UnknownKey) {
   const auto issues = IssuesOf(kFixtures / "bad_unknown_key.yaml");
   // The misspelt key, and the required key it was meant to be.
   ASSERT_EQ(issues.size(), 2U);
-  ExpectIssue(issues, "modem.bit_rate", 5, "unknown key 'bit_rate' (allowed: bit_rate_bps,");
-  ExpectIssue(issues, "modem.bit_rate_bps", 5, "missing key 'bit_rate_bps'");
+  ExpectIssue(issues, "modem.bit_rate", 5, "unknown key 'bit_rate'; accepted here: bit_rate_bps,");
+  ExpectIssue(issues, "modem.bit_rate_bps", 4, "missing required key 'bit_rate_bps'");
 }
 
 TEST(ChannelProfileErrors, WrongType) {
@@ -221,7 +221,7 @@ TEST(ChannelProfileErrors, UnknownModulation) {
   const auto issues = IssuesOf(kFixtures / "bad_unknown_modulation.yaml");
   ASSERT_EQ(issues.size(), 1U);
   ExpectIssue(issues, "physics.modulation", 9,
-              "unknown modulation 'ofdm' (expected one of: bpsk, qpsk, bfsk)");
+              "unknown value 'ofdm'; expected one of: bpsk, qpsk, bfsk");
 }
 
 TEST(ChannelProfileErrors, BlackoutEndsBeforeItStarts) {
@@ -236,7 +236,7 @@ TEST(ChannelProfileErrors, YamlSyntaxError) {
   EXPECT_EQ(issues[0].key_path, "");
   EXPECT_NE(issues[0].message.find("YAML syntax error"), std::string::npos);
   // yaml-cpp notices the unclosed flow map where the next block key begins.
-  EXPECT_EQ(issues[0].line, 4) << issues[0].ToString();
+  EXPECT_EQ(issues[0].line, 4) << ToString(issues[0]);
 }
 
 TEST(ChannelProfileErrors, AllIssuesAreReportedAtOnce) {
@@ -246,8 +246,8 @@ TEST(ChannelProfileErrors, AllIssuesAreReportedAtOnce) {
   ExpectIssue(issues, "jitter.min_ms", 7, "min_ms (80) must not exceed max_ms (20)");
   ExpectIssue(issues, "jitter.sd_ms", 9, "does not apply to jitter model 'uniform'");
   ExpectIssue(issues, "jitter.correlation", 10, "must be in [0, 1), got 1");
-  ExpectIssue(issues, "loss.p_good_to_bad", 12,
-              "missing key 'p_good_to_bad' required by loss model 'gilbert_elliott'");
+  ExpectIssue(issues, "loss.p_good_to_bad", 11,
+              "missing required key 'p_good_to_bad' for loss model 'gilbert_elliott'");
   ExpectIssue(issues, "loss.probability", 14, "does not apply to loss model 'gilbert_elliott'");
   ExpectIssue(issues, "range_loss[1]", 17, "ranges must increase strictly");
   ExpectIssue(issues, "range_loss[2][1]", 18, "must be in [0, 1], got 1.2");
@@ -263,27 +263,27 @@ TEST(ChannelProfileErrors, AllIssuesAreReportedAtOnce) {
 
 TEST(ChannelProfileErrors, QuotedNumberIsAString) {
   ExpectIssue(IssuesOfText("latency_ms: \"5\"\n"), "latency_ms", 1,
-              "expected a number, got the string \"5\"");
+              "expected a number, got the quoted string '5'");
 }
 
 TEST(ChannelProfileErrors, NumberExpectedNotAMap) {
   ExpectIssue(IssuesOfText("latency_ms: {a: 1}\n"), "latency_ms", 1,
-              "expected a number, got a map");
+              "expected a number, got a mapping");
 }
 
 TEST(ChannelProfileErrors, SectionMustBeAMap) {
-  ExpectIssue(IssuesOfText("jitter: uniform\n"), "jitter", 1, "expected a map of keys");
-  ExpectIssue(IssuesOfText("- 1\n- 2\n"), "", 1, "expected a map of keys, got a list");
+  ExpectIssue(IssuesOfText("jitter: uniform\n"), "jitter", 1, "expected a mapping");
+  ExpectIssue(IssuesOfText("- 1\n- 2\n"), "", 1, "expected a mapping, got a list");
 }
 
 TEST(ChannelProfileErrors, JitterModelNeedsItsParameters) {
   const auto issues = IssuesOfText("jitter:\n  model: pareto\n  scale_ms: 0\n");
   ExpectIssue(issues, "jitter.scale_ms", 3, "must be > 0, got 0");
-  ExpectIssue(issues, "jitter.shape", 2, "missing key 'shape' required by jitter model 'pareto'");
+  ExpectIssue(issues, "jitter.shape", 1, "missing required key 'shape' for jitter model 'pareto'");
   ExpectIssue(IssuesOfText("jitter: {model: none, max_ms: 3}\n"), "jitter.max_ms", 1,
               "does not apply to jitter model 'none'");
   ExpectIssue(IssuesOfText("jitter: {model: normal, mean_ms: 3}\n"), "jitter.sd_ms", 1,
-              "missing key 'sd_ms'");
+              "missing required key 'sd_ms'");
 }
 
 TEST(ChannelProfileErrors, GilbertElliottNeedsAWayOut) {
@@ -310,24 +310,26 @@ TEST(ChannelProfileErrors, PhysicsRanges) {
       "  shipping: 2\n"
       "  wind_mps: -1\n"
       "  modulation: bpsk\n");
-  ExpectIssue(issues, "physics.bandwidth_khz", 3, "missing key 'bandwidth_khz'");
+  ExpectIssue(issues, "physics.bandwidth_khz", 2, "missing required key 'bandwidth_khz'");
   ExpectIssue(issues, "physics.shipping", 5, "must be in [0, 1], got 2");
   ExpectIssue(issues, "physics.wind_mps", 6, "must be >= 0, got -1");
 }
 
 TEST(ChannelProfileErrors, DuplicateKey) {
   ExpectIssue(IssuesOfText("latency_ms: 1\nlatency_ms: 2\n"), "latency_ms", 2,
-              "duplicate key 'latency_ms'");
+              "duplicate key (first given on line 1)");
 }
 
 // A misspelt key is answered with the nearest allowed one (the scenario reader's suggestion),
 // then the whole list; one far from every allowed key only with the list.
 TEST(ChannelProfileErrors, UnknownKeySuggestsTheNearestAllowedOne) {
   ExpectIssue(IssuesOfText("latency_m: 5\n"), "latency_m", 1,
-              "unknown key 'latency_m' (did you mean 'latency_ms'? allowed: name, description,");
+              "unknown key 'latency_m' (did you mean 'latency_ms'?); accepted here: name, "
+              "description,");
   ExpectIssue(IssuesOfText("jitter: {model: uniform, min_ms: 1, max_m: 2}\n"), "jitter.max_m", 1,
-              "(did you mean 'max_ms'? allowed: model, min_ms,");
-  ExpectIssue(IssuesOfText("colour: red\n"), "colour", 1, "unknown key 'colour' (allowed: name,");
+              "(did you mean 'max_ms'?); accepted here: model, min_ms,");
+  ExpectIssue(IssuesOfText("colour: red\n"), "colour", 1,
+              "unknown key 'colour'; accepted here: name,");
 }
 
 TEST(ChannelProfileErrors, EmptyNameAndNonFiniteNumbers) {

@@ -50,8 +50,8 @@ TEST(ConfigSchedule, ShapesAndMissingKeys) {
 TEST(ConfigBadScenario, SeveralErrorsAreAllReportedAtOnce) {
   const auto issues = IssuesOf([] { LoadScenario(Bad("several_errors.yaml")); });
   EXPECT_EQ(issues.size(), 4U) << Describe(issues);
-  EXPECT_TRUE(HasIssue(issues, "duration_s", 3, "must be > 0 (got -1)"));
-  EXPECT_TRUE(HasIssue(issues, "controller.kappa", 7, "must be > 0 (got 0)"));
+  EXPECT_TRUE(HasIssue(issues, "duration_s", 3, "must be > 0, got -1"));
+  EXPECT_TRUE(HasIssue(issues, "controller.kappa", 7, "must be > 0, got 0"));
   EXPECT_TRUE(HasIssue(issues, "controller.colour", 8, "unknown key 'colour'"));
   EXPECT_TRUE(HasIssue(issues, "vehicles[1].leader", 13, "unknown leader id 7"));  // formation
   try {
@@ -148,9 +148,9 @@ TEST(ConfigBadScenario, TrajectoryRules) {
       {"{origin_m: [0, 0, 5]}", "leader_trajectory.type", "missing required key 'type'"},
       {"{type: line, origin_m: [0, 0, 5]}", "leader_trajectory.velocity_mps", "missing"},
       {"{type: line, origin_m: [0, 0, 5], velocity_mps: [1, 0, 0], radius_m: 3}",
-       "leader_trajectory.radius_m", "unknown key 'radius_m' for type line"},
+       "leader_trajectory.radius_m", "key 'radius_m' does not apply to type 'line'"},
       {"{type: circle, center_m: [0, 0, 5], radius_m: 5, speed_mps: 1, vertical_rate_mps: 1}",
-       "leader_trajectory.vertical_rate_mps", "for type circle"},
+       "leader_trajectory.vertical_rate_mps", "does not apply to type 'circle'"},
       {"{type: helix, center_m: [0, 0, 5], radius_m: -5, speed_mps: 1}",
        "leader_trajectory.radius_m", "must be > 0"},
       {"{type: polyline, waypoints_m: [[0, 0, 5], [0, 0, 5]], speed_mps: 1}",
@@ -178,7 +178,7 @@ void ExpectParsesOrConfigError(const std::string& text) {
   try {
     ParseScenario(text, "fuzz.yaml", ScenarioDir());
   } catch (const ConfigError& e) {
-    for (const auto& i : e.issues) {
+    for (const auto& i : e.issues()) {
       EXPECT_FALSE(i.message.empty());
       EXPECT_GE(i.line, 0);
     }

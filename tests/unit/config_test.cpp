@@ -364,7 +364,7 @@ TEST(ConfigIssueFormat, ToStringAndWhat) {
   EXPECT_EQ(ToString(ConfigIssue{"a.yaml", "k", 0, 0, "m"}), "a.yaml: k: m");
   const ConfigError e({ConfigIssue{"f", "a", 1, 2, "one"}, ConfigIssue{"f", "b", 3, 4, "two"}});
   EXPECT_STREQ(e.what(), "f:1:2: a: one\nf:3:4: b: two");
-  EXPECT_EQ(e.issues.size(), 2U);
+  EXPECT_EQ(e.issues().size(), 2U);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -412,19 +412,19 @@ const BadCase kBadCases[] = {
     {"syntax_error.yaml", false, "", 7, "YAML syntax error"},
     {"nan_value.yaml", false, "vehicles[1].offset_m[1]", 11, "must be a finite number"},
     {"inf_value.yaml", false, "controller.xi", 7, "must be a finite number, got '.inf'"},
-    {"negative_duration.yaml", false, "duration_s", 3, "must be > 0 (got -5)"},
-    {"step_20ms.yaml", false, "step_ms", 4, "<= 15 ms (got 20"},
-    {"kappa_zero.yaml", false, "controller.kappa", 7, "must be > 0 (got 0)"},
+    {"negative_duration.yaml", false, "duration_s", 3, "must be > 0, got -5"},
+    {"step_20ms.yaml", false, "step_ms", 4,
+     "<= 15 ms (RK4 with the Section IV gains diverges at 20 ms), got 20"},
+    {"kappa_zero.yaml", false, "controller.kappa", 7, "must be > 0, got 0"},
     {"record_rate_too_high.yaml", false, "record_hz", 6, "at most one per step: 200 Hz"},
-    {"direction_invalid.yaml", false, "leader_trajectory.direction", 11, "or -1 (got 2)"},
+    {"direction_invalid.yaml", false, "leader_trajectory.direction", 11, "or -1, got 2"},
     {"unknown_leader.yaml", false, "vehicles[1].leader", 10, "unknown leader id 9"},
     {"cycle.yaml", false, "vehicles[1].leader", 10, "cycle: 2 -> 3 -> 2"},
     {"two_global_leaders.yaml", false, "vehicles[2]", 12, "more than one global leader"},
     {"duplicate_id.yaml", false, "vehicles[2].id", 12, "duplicate id 2"},
     {"self_leader.yaml", false, "vehicles[1].leader", 10, "cannot be its own leader"},
-    {"id_out_of_range.yaml", false, "vehicles[1].id", 9, "id must be in 1..65535 (got 70000)"},
-    {"bad_trajectory_type.yaml", false, "leader_trajectory.type", 6,
-     "unknown trajectory type 'spiral'"},
+    {"id_out_of_range.yaml", false, "vehicles[1].id", 9, "id must be in 1..65535, got 70000"},
+    {"bad_trajectory_type.yaml", false, "leader_trajectory.type", 6, "unknown value 'spiral'"},
     {"polyline_one_waypoint.yaml", false, "leader_trajectory.waypoints_m", 8,
      "at least 2 waypoints, got 1"},
     {"vehicle_file_missing.yaml", false, "vehicle_file", 5, "cannot read vehicle file"},
@@ -433,13 +433,13 @@ const BadCase kBadCases[] = {
     {"vehicles_not_list.yaml", false, "vehicles", 7, "expected a list of vehicles, got a mapping"},
     {"both_vehicle_sources.yaml", false, "vehicle_file", 5, "not both"},
     {"lambda_nonpositive.yaml", false, "vehicles[1].controller.lambda", 13,
-     "every component must be > 0 (got [2, 0, 0.1])"},
+     "every component must be > 0, got [2, 0, 0.1]"},
     {"h_bad_shape.yaml", false, "controller.h[1]", 7, "expected 6 numbers, got 5"},
     {"rho_zero.yaml", false, "controller.rho_x_m", 6, "must not be 0"},
     {"quoted_number.yaml", false, "step_ms", 4, "got the quoted string '10'"},
     {"transient_too_long.yaml", false, "metrics.transient_s", 6, "shorter than duration_s"},
     {"bad_enum.yaml", false, "vehicles[1].leader_input", 12,
-     "unknown value 'guess'; expected one of: hold predict"},
+     "unknown value 'guess'; expected one of: hold, predict"},
     {"duplicate_key.yaml", false, "duration_s", 6, "duplicate key (first given on line 3)"},
     {"null_value.yaml", false, "duration_s", 3, "no value given"},
     {"negative_seed.yaml", false, "seed", 6, "non-negative integer"},
@@ -454,9 +454,8 @@ const BadCase kBadCases[] = {
      "bad selector 'everything'"},
     {"schedule_unknown_vehicle.yaml", false, "link_schedule[0].links", 11,
      "no link into or out of vehicle 7"},
-    {"schedule_negative_at.yaml", false, "link_schedule[0].at_s", 11, "must be >= 0 (got -5)"},
-    {"schedule_zero_duration.yaml", false, "link_schedule[0].duration_s", 11,
-     "must be > 0 (got 0)"},
+    {"schedule_negative_at.yaml", false, "link_schedule[0].at_s", 11, "must be >= 0, got -5"},
+    {"schedule_zero_duration.yaml", false, "link_schedule[0].duration_s", 11, "must be > 0, got 0"},
     {"schedule_unknown_profile.yaml", false, "link_schedule[0].profile", 11,
      "no profile named 'no_such_profile'"},
     {"schedule_bad_inline_profile.yaml", false, "link_schedule[0].profile.loss.probability", 15,
@@ -466,7 +465,7 @@ const BadCase kBadCases[] = {
      "vehicle_bad_coefficient.yaml"},
     {"vehicle_bad_coefficient.yaml", true, "drag.Xuu", 32, "expected a number, got 'minus'"},
     {"vehicle_unknown_key.yaml", true, "mass_kg", 14, "unknown key 'mass_kg'"},
-    {"vehicle_negative_weight.yaml", true, "weight_n", 12, "must be > 0 (got -299)"},
+    {"vehicle_negative_weight.yaml", true, "weight_n", 12, "must be > 0, got -299"},
     {"vehicle_missing_coefficient.yaml", true, "drag.Nrr", 31, "missing required key 'Nrr'"},
     {"vehicle_zero_inertia.yaml", true, "inertia_kgm2", 17, "every component must be > 0"},
 };

@@ -38,8 +38,8 @@ inline std::vector<ConfigIssue> IssuesOf(const std::function<void()>& fn) {
   try {
     fn();
   } catch (const ConfigError& e) {
-    EXPECT_FALSE(e.issues.empty());
-    return e.issues;
+    EXPECT_FALSE(e.issues().empty());
+    return e.issues();
   } catch (const std::exception& e) {
     ADD_FAILURE() << "threw something other than ConfigError: " << e.what();
     return {};

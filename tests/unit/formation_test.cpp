@@ -63,9 +63,9 @@ TEST(FormationValidate, EachRule) {
       {{V(1, 2), V(2, 1)}, "vehicles", "no global leader"},
       {{V(1), V(2, 1), V(3)}, "vehicles[2]", "more than one global leader"},
       {{V(1), V(2, 1), V(2, 1)}, "vehicles[2].id", "duplicate id 2 (already used by vehicles[1])"},
-      {{V(1), V(0, 1)}, "vehicles[1].id", "id must be in 1..65535 (got 0)"},
-      {{V(1), V(-3, 1)}, "vehicles[1].id", "(got -3)"},
-      {{V(65536), V(2, 65536)}, "vehicles[0].id", "(got 65536)"},
+      {{V(1), V(0, 1)}, "vehicles[1].id", "id must be in 1..65535, got 0"},
+      {{V(1), V(-3, 1)}, "vehicles[1].id", ", got -3"},
+      {{V(65536), V(2, 65536)}, "vehicles[0].id", ", got 65536"},
       {{V(1), V(2, 2)}, "vehicles[1].leader", "cannot be its own leader"},
       {{V(1), V(2, 7)}, "vehicles[1].leader", "unknown leader id 7"},
       {{V(1), V(2, 4), V(3, 2), V(4, 3)}, "vehicles[1].leader", "cycle: 2 -> 4 -> 3 -> 2"},
@@ -106,8 +106,8 @@ TEST(Formation, ThrowsConfigErrorWhenInvalid) {
     Formation f(Make({V(1), V(2, 2)}));
     FAIL() << "no throw";
   } catch (const ConfigError& e) {
-    ASSERT_EQ(e.issues.size(), 1U);
-    EXPECT_EQ(e.issues[0].key_path, "vehicles[1].leader");
+    ASSERT_EQ(e.issues().size(), 1U);
+    EXPECT_EQ(e.issues()[0].key_path, "vehicles[1].leader");
   }
 }
 

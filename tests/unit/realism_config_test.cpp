@@ -18,7 +18,7 @@ std::vector<ConfigIssue> IssuesOf(const std::function<void()>& fn) {
   try {
     fn();
   } catch (const ConfigError& e) {
-    return e.issues;
+    return e.issues();
   }
   ADD_FAILURE() << "did not throw ConfigError";
   return {};
@@ -68,21 +68,21 @@ TEST_P(RealismBad, RefusedWithFileLineAndKey) {
 
 const Case kCases[] = {
     {"helix_zero_radius.yaml", false, "helix_zero_radius.yaml", "leader_trajectory.radius_m", 9,
-     "must be > 0 (got 0)"},
+     "must be > 0, got 0"},
     {"polyline_one_waypoint.yaml", false, "polyline_one_waypoint.yaml",
      "leader_trajectory.waypoints_m", 8, "at least 2 waypoints, got 1"},
     {"unknown_actuator_model.yaml", false, "unknown_actuator_model.yaml", "actuators.model", 8,
-     "unknown value 'thrusters'; expected one of: ideal saturation propeller_fins off"},
+     "unknown value 'thrusters'; expected one of: ideal, saturation, propeller_fins, off"},
     {"actuators_without_vehicle_block.yaml", false, "actuators_without_vehicle_block.yaml",
      "actuators.model", 8, "needs the vehicle's 'actuators' block"},
     {"navigation_negative_noise.yaml", false, "navigation_negative_noise.yaml",
-     "navigation.noise_mps_rthz", 9, "must be >= 0 (got -0.01)"},
+     "navigation.noise_mps_rthz", 9, "must be >= 0, got -0.01"},
     {"current_unknown_key.yaml", false, "current_unknown_key.yaml", "current.velocity", 8,
      "unknown key 'velocity'; accepted here: velocity_mps"},
     {"vehicle_negative_fin_limit.yaml", true, "vehicle_negative_fin_limit.yaml",
      "actuators.fins.deflection_limit_deg", 67, "must be > 0 and < 90 deg, got -13.6"},
     {"vehicle_negative_axis_limit.yaml", true, "vehicle_negative_axis_limit.yaml",
-     "actuators.axis_limits.tauM_nm", 75, "must be > 0 (got -3.28)"},
+     "actuators.axis_limits.tauM_nm", 75, "must be > 0, got -3.28"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, RealismBad, ::testing::ValuesIn(kCases),

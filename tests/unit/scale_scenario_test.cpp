@@ -95,7 +95,7 @@ TEST(ScaleScenario, IdBoundIsSixteenBits) {
     ParseScenario(DumpScenario(sc), "ids.yaml", ".");
     FAIL() << "id 65536 accepted";
   } catch (const ConfigError& err) {
-    EXPECT_NE(std::string(err.what()).find("vehicles[2].id: id must be in 1..65535 (got 65536)"),
+    EXPECT_NE(std::string(err.what()).find("vehicles[2].id: id must be in 1..65535, got 65536"),
               std::string::npos)
         << err.what();
   }
