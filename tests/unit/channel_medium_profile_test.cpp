@@ -135,6 +135,17 @@ TEST(MediumProfileErrors, NoiseOffsetBeyondAHundredDb) {
       -100.0);
 }
 
+// A header beyond 1 MiB is refused with the bound (not silently cut to it).
+TEST(MediumProfileErrors, HeaderBeyondAMebibyte) {
+  const ProfileIssue i = OnlyIssue(kHead + "  header_bytes: 2000000\nmac:\n  type: aloha\n");
+  EXPECT_EQ(i.line, 8);
+  EXPECT_EQ(i.key_path, "medium.header_bytes");
+  EXPECT_NE(i.message.find("must be <= 1048576, got 2000000"), std::string::npos) << i.message;
+  EXPECT_EQ(ParseLinkProfile(kHead + "  header_bytes: 1048576\nmac:\n  type: aloha\n", "ok.yaml")
+                .medium.header_bits,
+            8 << 20);
+}
+
 TEST(MediumProfileErrors, SlotOwnerThatIsNoVehicle) {
   const LinkProfile p =
       ParseLinkProfile(kHead + "mac:\n  type: tdma\n  slots:\n" +
