@@ -28,36 +28,49 @@ constexpr double kRelayPerSampleCore = 4.1e-5;
 // deadlines: 24 agents at 100 Hz (about 1 core busy) missed 0.09 %, 48 agents (1.9 cores)
 // missed 3.6 % (README "Benchmarks").
 constexpr double kUsableShare = 0.75;
+// The shared medium's cost per emission grows with the nodes that hear it: 1.2 / 14.2 / 106 us
+// per emission at 6 / 50 / 250 nodes (bench/medium_bench, docs/medium/README.md), about
+// 0.42 us per node. Counted as if every position sample became a frame (an upper bound: a MAC
+// sends fewer).
+constexpr double kMediumPerEmissionNodeCore = 0.42e-6;
 
 }  // namespace
 
-CapacityEstimate EstimateCapacity(const Scenario& sc, double time_scale, unsigned cores) {
+CapacityEstimate EstimateCapacity(const Scenario& sc, double time_scale, unsigned cores,
+                                  bool shared_medium) {
   CapacityEstimate e;
   const double rate = sc.communication.rate_hz * time_scale;  // per wall second
   const double truth = sc.monitor_hz * time_scale;
   const double ticks = time_scale / sc.step_s;
-  double relayed = 0.0;  // samples the emulator receives (and sends again) per wall second
+  double relayed = 0.0;  // deliveries the emulator sends per wall second
+  double sent = 0.0;     // positions it takes in per wall second
   for (const VehicleSpec& v : sc.vehicles) {
     const bool leads = std::any_of(sc.vehicles.begin(), sc.vehicles.end(),
                                    [&](const VehicleSpec& f) { return f.leader == v.id; });
-    const double samples = truth + (leads ? rate : 0.0) + (v.leader ? rate : 0.0);
+    const bool sends = leads || shared_medium;
+    const double samples = truth + (sends ? rate : 0.0) + (v.leader ? rate : 0.0);
     e.agents_cores +=
         kAgentOverFloor * (kIdleCore + kPerWakeupCore * ticks + kPerSampleCore * samples);
     if (v.leader) relayed += rate;
+    if (sends) sent += rate;
     e.samples_per_s += samples;
     e.wakeups_per_s += ticks;
   }
   const double n = static_cast<double>(sc.vehicles.size());
-  // The emulator takes each position and truth sample and sends each delivery; the monitor
-  // takes every truth sample.
-  e.relay_cores = 2.0 * kIdleCore + kRelayPerSampleCore * (2.0 * relayed + 2.0 * n * truth);
+  // The emulator takes each position and truth sample and sends each delivery (over pipes as
+  // many in as out: counted as the deliveries twice, as calibrated); the monitor takes every
+  // truth sample. On a shared medium every position is a frame heard by every other node.
+  const double in = shared_medium ? sent : relayed;
+  e.relay_cores = 2.0 * kIdleCore + kRelayPerSampleCore * (relayed + in + 2.0 * n * truth);
+  if (shared_medium) e.relay_cores += kMediumPerEmissionNodeCore * sent * (n - 1.0);
   e.demand_cores = e.agents_cores + e.relay_cores;
   e.budget_cores = kUsableShare * static_cast<double>(std::max(1u, cores));
   return e;
 }
 
-std::string CapacityWarning(const Scenario& sc, double time_scale, unsigned cores) {
-  const CapacityEstimate e = EstimateCapacity(sc, time_scale, cores);
+std::string CapacityWarning(const Scenario& sc, double time_scale, unsigned cores,
+                            bool shared_medium) {
+  const CapacityEstimate e = EstimateCapacity(sc, time_scale, cores, shared_medium);
   if (e.demand_cores <= e.budget_cores) return "";
   char text[640];
   std::snprintf(text, sizeof text,

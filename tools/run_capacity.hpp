@@ -20,10 +20,15 @@ struct CapacityEstimate {
 };
 
 /// What the run needs by the cost model in run_capacity.cpp (its constants and their source).
-CapacityEstimate EstimateCapacity(const Scenario& sc, double time_scale, unsigned cores);
+/// On a shared medium (`shared_medium`: the scenario's link profile has a `medium:` block)
+/// every vehicle's modem transmits, also a vehicle that leads no one, and the emulator decides
+/// each frame's fate at every other node.
+CapacityEstimate EstimateCapacity(const Scenario& sc, double time_scale, unsigned cores,
+                                  bool shared_medium = false);
 
 /// The warning `auvsim run` prints before starting when the estimate exceeds the budget, or
 /// "" when the run fits.
-std::string CapacityWarning(const Scenario& sc, double time_scale, unsigned cores);
+std::string CapacityWarning(const Scenario& sc, double time_scale, unsigned cores,
+                            bool shared_medium = false);
 
 }  // namespace auvsim::cli

@@ -67,5 +67,24 @@ TEST(RunCapacity, TimeScaleCountsLikeMoreAgents) {
   EXPECT_EQ(CapacityWarning(sc, ts - 1.0, 2), "");
 }
 
+// On a shared medium every modem transmits: the leaf of the paper's chain also sends its 100
+// positions/s, the emulator takes six streams in instead of five, and it decides each frame's
+// fate at the five other nodes; nothing else changes.
+TEST(RunCapacity, OnASharedMediumEveryVehicleSends) {
+  const CapacityEstimate pipes = EstimateCapacity(Paper(), 1.0, 2);
+  const CapacityEstimate medium = EstimateCapacity(Paper(), 1.0, 2, true);
+  EXPECT_DOUBLE_EQ(medium.samples_per_s, pipes.samples_per_s + 100.0);
+  EXPECT_DOUBLE_EQ(medium.wakeups_per_s, pipes.wakeups_per_s);
+  EXPECT_GT(medium.agents_cores, pipes.agents_cores);
+  EXPECT_GT(medium.relay_cores, pipes.relay_cores);
+  // The 3-ary tree of 24, whose 16 leaves send nothing over pipes: on the medium they send
+  // 1600 positions/s more, and the emulator hears each at 23 nodes.
+  const Scenario sc = Scale(24, 100.0, 10.0);
+  const CapacityEstimate tree_pipes = EstimateCapacity(sc, 1.0, 2);
+  const CapacityEstimate tree_medium = EstimateCapacity(sc, 1.0, 2, true);
+  EXPECT_DOUBLE_EQ(tree_medium.samples_per_s, tree_pipes.samples_per_s + 1600.0);
+  EXPECT_GT(tree_medium.demand_cores, tree_pipes.demand_cores + 0.2);
+}
+
 }  // namespace
 }  // namespace auvsim::cli
