@@ -128,11 +128,11 @@ if [[ "$mode" == "hosts" ]]; then
   exit 0
 fi
 
-scale_case() {  # label scenario time-scale [duration]: auvsim sim, then auvsim run, compared
-  local label="$1" scen="$2" ts="$3" dur=("${@:4}")
-  "$bin/auvsim" sim "$scen" "${dur[@]}" --out "$out/${label}_sim" >/dev/null 2>&1
+scale_case() {  # label scenario time-scale: auvsim sim, then auvsim run, compared
+  local label="$1" scen="$2" ts="$3"
+  "$bin/auvsim" sim "$scen" --out "$out/${label}_sim" >/dev/null 2>&1
   echo "-- $label (load average before: $(cut -d' ' -f1-3 /proc/loadavg))" | tee -a "$out/scale.txt"
-  "$bin/auvsim" run "$scen" "${dur[@]}" --time-scale "$ts" --out "$out/$label" -q --insecure \
+  "$bin/auvsim" run "$scen" --time-scale "$ts" --out "$out/$label" -q --insecure \
     --startup-timeout 300 >"$out/$label.log" 2>&1 || echo "   (auvsim run exited $?)" | tee -a "$out/scale.txt"
   /usr/bin/python3 bench/scale_compare.py "$out/$label" "$out/${label}_sim" | tee -a "$out/scale.txt" ||
     true
@@ -145,8 +145,8 @@ scale_bench() {
       --out "$out/scale_$n.yaml" >/dev/null
     scale_case "agents_${n}_at_${rate}hz" "$out/scale_$n.yaml" 1
   done
-  scale_case prism_forward_x5_100hz deploy/scenarios/prism_forward.yaml 5 --duration 100
-  scale_case prism_forward_x10_20hz tests/data/prism_forward_20hz.yaml 10 --duration 100
+  scale_case prism_forward_x5_100hz deploy/scenarios/prism_forward.yaml 5  # 100 s each
+  scale_case prism_forward_x10_20hz tests/data/prism_forward_20hz.yaml 10
   echo "-- 1000 AUVs in-process, 100 s (load average $(cut -d' ' -f1-3 /proc/loadavg))" | tee -a "$out/scale.txt"
   "$bin/engine_bench" --benchmark_filter=BM_Scale1000 | tee -a "$out/scale.txt"
 }

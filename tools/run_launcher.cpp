@@ -446,7 +446,9 @@ bool RunLauncher::WaitReady() {
   // when the last few processes are still not ready this long after the others' last
   // progress, they are stuck (two start-up races of Fast DDS 2.9.1, docs/design.md
   // "Discovery"): restarted once, with a new participant.
-  constexpr double kStuckS = 5.0;
+  // Through the server, discovery of a large run (and of each wave) takes tens of seconds of
+  // steady progress: a pause of 5 s there is not stuck, and a restart mid-way harms it.
+  const double stuck_s = server_args_.empty() ? 5.0 : 20.0;
   const bool race_prone = !security_dir_.empty() || !server_args_.empty();
   std::error_code ec;
   bool all_ready = false;
@@ -465,7 +467,7 @@ bool RunLauncher::WaitReady() {
     }
     const std::size_t few = std::max<std::size_t>(2, ready_names_.size() / 10);
     if (race_prone && startup_restarts_.empty() && not_ready.size() <= few &&
-        MonotonicNow() - last_progress > kStuckS) {
+        MonotonicNow() - last_progress > stuck_s) {
       RestartStuck(not_ready);
       last_progress = MonotonicNow();
     }
