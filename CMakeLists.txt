@@ -15,6 +15,7 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG" CACHE STRING "" FORCE)
 option(AUVSIM_BUILD_DDS "Build the DDS processes (needs Fast DDS)" ON)
 
 include(cmake/Warnings.cmake)
+include(cmake/IncludeFolders.cmake)
 
 if(AUVSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -28,17 +29,21 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 
-# The layers, each a folder and a target (tests/unit/architecture_test.cpp checks who may
-# include whom): common (the pure core) <- runtime (DDS-free process glue) and recording <-
-# idl (messages and the DDS bridge) <- the run processes agents, link_emulator, monitor; the
-# command line (tools) on top.
+# The layers, each a folder and a target: common (the pure core) <- runtime (DDS-free process
+# glue) and recording <- idl (messages and the DDS bridge) <- the run processes agents,
+# link_emulator, monitor; the command line (tools) on top. Each target exports only its own
+# folder (cmake/IncludeFolders.cmake): a file reaches the headers of the targets it links and
+# no other, so including from a layer not linked fails to compile (tests/layering checks a
+# few); tests/unit/architecture_test.cpp checks the whole table of who may include whom.
 add_subdirectory(common)
 add_subdirectory(runtime)
 add_subdirectory(recording)
 if(AUVSIM_BUILD_DDS)
   find_package(fastcdr REQUIRED)
   find_package(fastrtps REQUIRED)
-  add_subdirectory(idl)
+endif()
+add_subdirectory(idl)  # the topic names always; the messages and the bridge with DDS
+if(AUVSIM_BUILD_DDS)
   add_subdirectory(agents)
   add_subdirectory(link_emulator)
   add_subdirectory(monitor)

@@ -4,7 +4,7 @@ file(GLOB AUVSIM_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
      ${CMAKE_CURRENT_SOURCE_DIR}/channel/*.cpp)
 add_library(auvsim_core STATIC ${AUVSIM_CORE_SOURCES})
 add_library(auvsim::core ALIAS auvsim_core)
-target_include_directories(auvsim_core PUBLIC ${PROJECT_SOURCE_DIR})
+auvsim_include_folders(auvsim_core PUBLIC common)
 target_link_libraries(auvsim_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(auvsim_core PUBLIC EIGEN_MPL2_ONLY)
 auvsim_warnings(auvsim_core)

@@ -1,3 +1,12 @@
+# auvsim::topics — the topic names alone (bridge/topics.hpp, no DDS in it), also in a build
+# without DDS: the security permissions that `auvsim security init` writes name the topics.
+add_library(auvsim_topics INTERFACE)
+add_library(auvsim::topics ALIAS auvsim_topics)
+auvsim_include_folders(auvsim_topics INTERFACE idl/bridge/topics.hpp)
+if(NOT AUVSIM_BUILD_DDS)
+  return()
+endif()
+
 # auvsim::msgs — types generated from the IDL at build time (nothing generated is committed),
 # and auvsim::dds — the small hand-written bridge around them (bridge/).
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)

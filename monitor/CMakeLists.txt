@@ -3,4 +3,5 @@
 add_executable(formation_monitor main.cpp monitor_node.cpp)
 target_link_libraries(formation_monitor PRIVATE auvsim::recording auvsim::runtime auvsim::dds
                       spdlog::spdlog CLI11::CLI11)
+auvsim_include_folders(formation_monitor PRIVATE monitor)
 auvsim_warnings(formation_monitor)

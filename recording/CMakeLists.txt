@@ -4,7 +4,7 @@ find_package(SQLite3 REQUIRED)
 
 add_library(auvsim_recording STATIC recording.cpp formation_status.cpp)
 add_library(auvsim::recording ALIAS auvsim_recording)
-target_include_directories(auvsim_recording PUBLIC ${PROJECT_SOURCE_DIR})
+auvsim_include_folders(auvsim_recording PUBLIC recording)
 target_link_libraries(auvsim_recording PUBLIC auvsim::core auvsim::runtime SQLite::SQLite3
                       PRIVATE nlohmann_json::nlohmann_json)
 auvsim_warnings(auvsim_recording)

@@ -3,5 +3,5 @@
 # the security file layout, the guard on live commands and the rejection counters.
 add_library(auvsim_runtime INTERFACE)
 add_library(auvsim::runtime ALIAS auvsim_runtime)
-target_include_directories(auvsim_runtime INTERFACE ${PROJECT_SOURCE_DIR})
+auvsim_include_folders(auvsim_runtime INTERFACE runtime)
 target_link_libraries(auvsim_runtime INTERFACE auvsim::core CLI11::CLI11 nlohmann_json::nlohmann_json)

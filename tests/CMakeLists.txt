@@ -14,13 +14,19 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   if(name MATCHES "^relay_")  # the link emulator's DDS-free core
     target_link_libraries(${name} PRIVATE link_emulator_core)
   endif()
-  if(name MATCHES "^run_capacity_")  # the launcher's capacity check (a pure function)
+  # The few tests of a part of the command line (an executable, no target to link) reach
+  # tools/ explicitly: the launcher's capacity check and domain locks (compiled in), the
+  # engine's stage pool and the sweep's job pool (headers).
+  set(folders tests/unit)
+  if(name MATCHES "^(run_capacity|run_domain|scale_scenario|sweep)_test$")
+    list(APPEND folders tools)
+  endif()
+  auvsim_include_folders(${name} PRIVATE ${folders})
+  if(name MATCHES "^run_capacity_")
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_capacity.cpp)
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   endif()
   if(name MATCHES "^run_domain_")  # the launcher's domain locks and size-dependent settings
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_domain.cpp)
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   endif()
   if(name MATCHES "^formation_status_")  # the monitor's DDS-free tracker
     target_link_libraries(${name} PRIVATE auvsim::recording)
@@ -28,6 +34,8 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   auvsim_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
 endforeach()
+
+add_subdirectory(layering)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)

@@ -10,6 +10,7 @@ foreach(src IN LISTS AUVSIM_DDS_TESTS)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE auvsim::dds auvsim::core GTest::gtest_main)
+  auvsim_include_folders(${name} PRIVATE tests/integration)
   target_compile_definitions(${name} PRIVATE
     AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVSIM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

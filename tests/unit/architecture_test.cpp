@@ -3,11 +3,15 @@
 //    Fast CDR or generated-message header, a clock, a thread or a logger;
 //  * each top-level folder includes only the folders of its own layer and below (the table in
 //    kAllowed, the same as the comment in the top-level CMakeLists.txt), and every folder with
-//    C++ in it is in that table, so a new one cannot slip past.
+//    C++ in it is in that table, so a new one cannot slip past;
+//  * no CMake target is given a folder of the source tree to include from: each exports only
+//    its own folder (cmake/IncludeFolders.cmake), which makes a file that includes from a
+//    target its target does not link fail to compile (tests/layering shows it does).
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <set>
@@ -38,6 +42,23 @@ const std::map<std::string, std::set<std::string>>& Allowed() {
       {"tests", {}},  // the tests may include anything
   };
   return kAllowed;
+}
+
+/// The build files of the source tree (CMakeLists.txt, *.cmake; build trees left out).
+std::vector<fs::path> BuildFiles() {
+  std::vector<fs::path> out;
+  for (auto it = fs::recursive_directory_iterator(AUVSIM_SOURCE_DIR);
+       it != fs::recursive_directory_iterator(); ++it) {
+    const std::string name = it->path().filename().string();
+    if (it->is_directory() && (name.rfind("build", 0) == 0 || name.front() == '.')) {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (it->is_regular_file() && (name == "CMakeLists.txt" || it->path().extension() == ".cmake")) {
+      out.push_back(it->path());
+    }
+  }
+  return out;
 }
 
 /// Top-level folders of the source tree that hold C++ files (build trees left out).
@@ -110,4 +131,22 @@ TEST(ArchitectureTest, EachFolderIncludesOnlyItsLayers) {
     }
   }
   EXPECT_GT(checked, 200);
+}
+
+TEST(ArchitectureTest, NoTargetIncludesFromTheSourceTree) {
+  // A target given the source tree (or a folder of it) as an include directory would reach
+  // every folder under it, whatever it links.
+  const std::regex call(R"(target_include_directories\s*\(([^)]*)\))");
+  const std::regex source_dir(R"(\$\{(PROJECT_|CMAKE_|CMAKE_CURRENT_|auvsim_)SOURCE_DIR\})");
+  const auto files = BuildFiles();
+  EXPECT_GE(files.size(), 12u);
+  for (const fs::path& file : files) {
+    std::ifstream f(file);
+    const std::string text{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+    for (std::sregex_iterator m(text.begin(), text.end(), call), end; m != end; ++m) {
+      EXPECT_FALSE(std::regex_search((*m)[1].str(), source_dir))
+          << fs::relative(file, AUVSIM_SOURCE_DIR).string() << ": " << (*m)[0].str()
+          << " (give the target its folders with auvsim_include_folders)";
+    }
+  }
 }
