@@ -310,7 +310,8 @@ const RunHost* RunLauncher::HostOf(const std::string& process) const {
 
 void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
                               const std::string& ready) {
-  if (const RunHost* h = HostOf(process)) {
+  const RunHost* h = HostOf(process);
+  if (h != nullptr) {
     spec.host = h->name;
     // Every process but the server discovers through the hosts' addresses (not multicast:
     // README "Several hosts").
@@ -322,7 +323,6 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
     }
     spec.program_arg = prefix.size();
     spec.argv.insert(spec.argv.begin(), prefix.begin(), prefix.end());
-    if (!ready.empty()) ready_host_[ready] = h->name;
   }
   // Each process of a host its own participant id, so that no two race for the same ports.
   if (process != "discovery_server") {
@@ -331,8 +331,7 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
   }
   group_.Spawn(spec);
   if (!ready.empty()) {
-    ready_names_.push_back(ready);
-    ready_child_[ready] = group_.children().size() - 1;
+    ready_.push_back({ready, h != nullptr ? h->name : "", group_.children().size() - 1});
   }
 }
 
@@ -428,10 +427,10 @@ void RunLauncher::AwaitWave() {
   std::error_code ec;
   while (MonotonicNow() < until && g_signal.load() == 0) {
     std::size_t ready = 0;
-    for (const std::string& n : ready_names_) {
-      if (fs::exists(ready_dir_ + "/" + n, ec)) ++ready;
+    for (const ReadyFile& r : ready_) {
+      if (fs::exists(ready_dir_ + "/" + r.name, ec)) ++ready;
     }
-    if (ready + kSlack >= ready_names_.size()) return;
+    if (ready + kSlack >= ready_.size()) return;
     group_.Poll();
     SleepSeconds(0.1);
   }
@@ -455,17 +454,17 @@ bool RunLauncher::WaitReady() {
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
   while (MonotonicNow() - t_launch_ < o_.startup_timeout_s && g_signal.load() == 0) {
-    std::vector<std::string> not_ready;
-    for (const std::string& n : ready_names_) {
-      if (!fs::exists(ready_dir_ + "/" + n, ec)) not_ready.push_back(n);
+    std::vector<const ReadyFile*> not_ready;
+    for (const ReadyFile& r : ready_) {
+      if (!fs::exists(ready_dir_ + "/" + r.name, ec)) not_ready.push_back(&r);
     }
     all_ready = not_ready.empty();
     if (all_ready) break;
-    if (ready_names_.size() - not_ready.size() > ready_before) {
-      ready_before = ready_names_.size() - not_ready.size();
+    if (ready_.size() - not_ready.size() > ready_before) {
+      ready_before = ready_.size() - not_ready.size();
       last_progress = MonotonicNow();
     }
-    const std::size_t few = std::max<std::size_t>(2, ready_names_.size() / 10);
+    const std::size_t few = std::max<std::size_t>(2, ready_.size() / 10);
     if (race_prone && startup_restarts_.empty() && not_ready.size() <= few &&
         MonotonicNow() - last_progress > stuck_s) {
       RestartStuck(not_ready);
@@ -481,11 +480,9 @@ bool RunLauncher::WaitReady() {
   return all_ready;
 }
 
-void RunLauncher::RestartStuck(const std::vector<std::string>& not_ready) {
-  for (const std::string& n : not_ready) {
-    const auto it = ready_child_.find(n);
-    if (it == ready_child_.end()) continue;
-    const std::size_t i = it->second;
+void RunLauncher::RestartStuck(const std::vector<const ReadyFile*>& not_ready) {
+  for (const ReadyFile* r : not_ready) {
+    const std::size_t i = r->child;
     std::fprintf(stderr,
                  "auvsim run: %s not ready %.0f s after launch, the others ready: restarting "
                  "it (a %s start-up race of Fast DDS 2.9.1, docs/design.md \"Discovery\")\n",
@@ -497,7 +494,7 @@ void RunLauncher::RestartStuck(const std::vector<std::string>& not_ready) {
       group_.WaitFor([&](const Child& c) { return &c == &group_.children()[i]; }, 2.0);
     }
     group_.Respawn(i);
-    startup_restarts_.push_back(n);
+    startup_restarts_.push_back(r->name);
   }
 }
 
@@ -508,14 +505,14 @@ std::string RunLauncher::NotReady() const {
   std::string out;
   std::size_t missing = 0;
   std::error_code ec;
-  for (const std::string& n : ready_names_) {
-    if (fs::exists(ready_dir_ + "/" + n, ec)) continue;
+  for (const ReadyFile& r : ready_) {
+    if (fs::exists(ready_dir_ + "/" + r.name, ec)) continue;
     if (++missing > kNamed) continue;
-    out += (out.empty() ? "" : ", ") + n;
-    if (const auto it = ready_host_.find(n); it != ready_host_.end()) out += " on " + it->second;
+    out += (out.empty() ? "" : ", ") + r.name;
+    if (!r.host.empty()) out += " on " + r.host;
   }
   if (missing > kNamed) out += ", ...";
-  return out + " (" + std::to_string(missing) + " of " + std::to_string(ready_names_.size()) + ")";
+  return out + " (" + std::to_string(missing) + " of " + std::to_string(ready_.size()) + ")";
 }
 
 void RunLauncher::StartupFailed() {

@@ -4,6 +4,7 @@
 // and add how each ended to summary.json.
 #pragma once
 
+#include <cstddef>
 #include <map>
 #include <string>
 #include <vector>
@@ -48,7 +49,8 @@ class RunLauncher {
   bool WaitReady();
   /// A secure start whose last few processes stay not ready while the others are: restarts
   /// them, once (Fast DDS 2.9.1's handshake race, docs/design.md "DDS-Security").
-  void RestartStuck(const std::vector<std::string>& not_ready);
+  struct ReadyFile;
+  void RestartStuck(const std::vector<const ReadyFile*>& not_ready);
   void StartupFailed();
   [[nodiscard]] std::string NotReady() const;
   // 4. The run itself, from the epoch until the agents finish or a stop.
@@ -73,11 +75,15 @@ class RunLauncher {
   std::vector<std::string> server_args_;        // --discovery-server ADDRESS, if any
   std::map<std::string, int> participant_ids_;  // host ("": this one) -> the next free id
   ProcessGroup group_;
-  std::vector<std::string> ready_names_;
-  std::map<std::string, std::string> ready_host_;   // ready file name -> host (with hosts)
-  std::map<std::string, std::size_t> ready_child_;  // ready file name -> index in group_
-  std::vector<std::string> startup_restarts_;       // restarted by RestartStuck
-  std::vector<std::string> reasons_;                // why the run failed
+  /// A process that says it is ready with a file in ready_dir_.
+  struct ReadyFile {
+    std::string name;       // of the file, in ready_dir_
+    std::string host;       // where it runs (with --hosts; empty: this machine)
+    std::size_t child = 0;  // its index in group_
+  };
+  std::vector<ReadyFile> ready_;               // in the order spawned
+  std::vector<std::string> startup_restarts_;  // ready file names restarted by RestartStuck
+  std::vector<std::string> reasons_;           // why the run failed
   int rc_ = 0;
   double t_launch_ = 0.0, t_ready_ = 0.0, miss_rate_ = 0.0;
 };
