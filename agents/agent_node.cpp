@@ -157,8 +157,7 @@ void AgentNode::PublishPosition(double t) {
 }
 
 void AgentNode::PublishTruth(double t) {
-  const Vec3 p_leader = input_.has_sample() ? input_.Estimate(t) : agent_->NoInformationLeader(x_);
-  const AgentEval e = agent_->Evaluate(t, x_, p_leader);
+  const AgentEval e = agent_->Evaluate(t, x_, LeaderAt(t));
   const PlantState p = UnpackPlant(x_);
   VehicleTruth v;
   v.id = options_.id;
@@ -191,10 +190,59 @@ void AgentNode::LogStatus(double t) const {
       spec_->leader ? input_.InformationAge(t) : 0.0);
 }
 
+Vec3 AgentNode::LeaderAt(double t) const {
+  return input_.has_sample() ? input_.Estimate(t) : agent_->NoInformationLeader(x_);
+}
+
+void AgentNode::PublishDue(double t) {
+  if (position_writer_ != nullptr && t + 1e-9 >= next_position_t_) {
+    PublishPosition(t);
+    next_position_t_ += 1.0 / scenario_.communication.rate_hz;
+  }
+  if (t + 1e-9 >= next_truth_t_) {
+    PublishTruth(t);
+    next_truth_t_ += 1.0 / scenario_.monitor_hz;
+  }
+}
+
+void AgentNode::Step(double t) {
+  // RK4, control evaluated at every stage. A follower uses its leader input by the scenario's
+  // policy; before any sample, it holds its virtual point.
+  Rk4Step(*agent_, t, scenario_.step_s, x_, [this](double ts) { return LeaderAt(ts); });
+}
+
+bool AgentNode::Diverged(double t) {
+  const bool diverged = !x_.allFinite() || x_.segment<3>(7).norm() > 100.0;
+  if (!diverged) return false;
+  spdlog::error("vehicle {} diverged at t = {:.3f} s: stopping", options_.id, t);
+  diverged_at_ = t;
+  return true;
+}
+
+long AgentNode::CatchUp(long k, long steps) {
+  // An overrun: the next deadline has already passed. Re-phase instead of waiting: the
+  // plant integrates the missed interval now (physics stays continuous in sim time), and
+  // each missed deadline is counted. The position samples due in it are still sent, late
+  // but stamped with their own measurement times, so every sample of the exchange exists
+  // however loaded the machine is (the shared medium takes, at each MAC event, the newest
+  // sample stamped before it: link_emulator/medium_relay.hpp); so are the truth reports due
+  // in it, each the true state at its own time, so that the recording has every one.
+  const double dt = scenario_.step_s;
+  const double now = clock_.Now();
+  if (now <= static_cast<double>(k) * dt + dt) return k;
+  const long target = std::min(steps, static_cast<long>(std::floor(now / dt)));
+  while (k < target) {
+    const double t_k = static_cast<double>(k) * dt;
+    PublishDue(t_k);
+    Step(t_k);
+    ++k;
+    ++counters_.overruns;
+  }
+  return k;
+}
+
 int AgentNode::Run() {
   const double dt = scenario_.step_s;
-  const double position_period = 1.0 / scenario_.communication.rate_hz;
-  const double truth_period = 1.0 / scenario_.monitor_hz;
   const long steps = std::lround(options_.duration_s / dt);
   long k = 0;  // the plant is at sim time k * dt
   long next_log = 0;
@@ -204,58 +252,18 @@ int AgentNode::Run() {
     const double t = static_cast<double>(k) * dt;
     // Wait for the tick's absolute deadline on the shared clock.
     if (!clock_.SleepUntil(t, stop_)) break;
-    const double late_real = (clock_.Now() - t) / options_.cli.time_scale;
-    wake_late_.Add(late_real);
+    wake_late_.Add((clock_.Now() - t) / options_.cli.time_scale);
     const double w0 = WallNow();
-
     DrainDeliveries(t);
-    if (position_writer_ != nullptr && t + 1e-9 >= next_position_t_) {
-      PublishPosition(t);
-      next_position_t_ += position_period;
-    }
-    if (t + 1e-9 >= next_truth_t_) {
-      PublishTruth(t);
-      next_truth_t_ += truth_period;
-    }
-    // Advance the plant by one step (RK4, control evaluated at every stage). A follower uses
-    // its leader input by the scenario's policy; before any sample, it holds its virtual point.
-    const auto leader_at = [this](double ts) {
-      return input_.has_sample() ? input_.Estimate(ts) : agent_->NoInformationLeader(x_);
-    };
-    Rk4Step(*agent_, t, dt, x_, leader_at);
+    PublishDue(t);
+    Step(t);  // the plant by one step
     ++k;
     ++counters_.ticks;
-    if (!x_.allFinite() || x_.segment<3>(7).norm() > 100.0) {
-      spdlog::error("vehicle {} diverged at t = {:.3f} s: stopping", options_.id, t + dt);
-      diverged_at_ = t + dt;
+    if (Diverged(t + dt)) {
       status = 1;
       break;
     }
-    // An overrun: the next deadline has already passed. Re-phase instead of waiting: the
-    // plant integrates the missed interval now (physics stays continuous in sim time), and
-    // each missed deadline is counted. The position samples due in it are still sent, late
-    // but stamped with their own measurement times, so every sample of the exchange exists
-    // however loaded the machine is (the shared medium takes, at each MAC event, the newest
-    // sample stamped before it: link_emulator/medium_relay.hpp); so are the truth reports due
-    // in it, each the true state at its own time, so that the recording has every one.
-    const double now = clock_.Now();
-    if (now > static_cast<double>(k) * dt + dt) {
-      const long target = std::min(steps, static_cast<long>(std::floor(now / dt)));
-      while (k < target) {
-        const double t_k = static_cast<double>(k) * dt;
-        if (position_writer_ != nullptr && t_k + 1e-9 >= next_position_t_) {
-          PublishPosition(t_k);
-          next_position_t_ += position_period;
-        }
-        if (t_k + 1e-9 >= next_truth_t_) {
-          PublishTruth(t_k);
-          next_truth_t_ += truth_period;
-        }
-        Rk4Step(*agent_, t_k, dt, x_, leader_at);
-        ++k;
-        ++counters_.overruns;
-      }
-    }
+    k = CatchUp(k, steps);
     const double busy = WallNow() - w0;
     tick_duration_.Add(busy);
     counters_.worst_tick_s = std::max(counters_.worst_tick_s, busy);

@@ -60,6 +60,18 @@ class AgentNode {
   void PublishTruth(double t);
   void LogStatus(double t) const;
   void WriteStats() const;
+  /// The leader position the controller follows at sim time t: the input's estimate, or the
+  /// vehicle's own virtual point before any sample.
+  [[nodiscard]] Vec3 LeaderAt(double t) const;
+  /// Publishes the position sample (a vehicle that leads another) and truth due at sim time t.
+  void PublishDue(double t);
+  /// Advances the plant by one step from sim time t.
+  void Step(double t);
+  /// True (and logged, diverged_at_ set) when the state at sim time t has diverged.
+  bool Diverged(double t);
+  /// After tick k - 1: when the deadline of tick k + 1 has passed, integrates (and publishes)
+  /// every tick up to now at once; returns the new k (at most `steps`).
+  long CatchUp(long k, long steps);
 
   AgentOptions options_;
   Scenario scenario_;
