@@ -38,18 +38,8 @@ class DdsEmulator : public ::testing::Test {
   }
 };
 
-TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
-  const double epoch = SimClock(0.0, 1.0).Now();
-  Child emulator({Emulator(), "--domain", std::to_string(test::PrivateDomain()), "--scenario",
-                  Scenario(), "--transport", "shm", "--epoch", std::to_string(epoch),
-                  "--time-scale", "1"});
-  ASSERT_GT(emulator.pid(), 0) << "cannot start " << Emulator();
-  const SimClock clock(epoch, 1.0);
-
-  dds::Participant p(test::TestParticipant("emulator_test"));
-  fdds::DataWriter* tx = p.CreateWriter(dds::TopicKind::kPositionTx);
-  fdds::DataReader* rx = p.CreatePositionRxReader(2);
-  fdds::DataReader* stats = p.CreateReader(dds::TopicKind::kLinkStats);
+/// Waits until the emulator matched the test's position_tx writer and position_rx reader.
+void ExpectMatched(fdds::DataWriter* tx, fdds::DataReader* rx) {
   ASSERT_TRUE(test::WaitFor(
       [&] {
         fdds::PublicationMatchedStatus pub;
@@ -60,14 +50,13 @@ TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
       },
       duration<double>(20.0)))
       << "the emulator never matched";
-  ASSERT_TRUE(emulator.running());
+}
 
-  // seq 1..40 from the leader, 20 deliberately skipped: 39 samples, one unintended gap.
-  constexpr std::uint32_t kLast = 40;
-  constexpr std::uint32_t kSkipped = 20;
-  std::vector<std::uint32_t> sent;
-  for (std::uint32_t seq = 1; seq <= kLast; ++seq) {
-    if (seq == kSkipped) continue;
+/// Sends seq 1..last from the leader, `skipped` deliberately left out; `sent` gets the seqs.
+void SendWithAGap(const SimClock& clock, fdds::DataWriter* tx, std::uint32_t last,
+                  std::uint32_t skipped, std::vector<std::uint32_t>& sent) {
+  for (std::uint32_t seq = 1; seq <= last; ++seq) {
+    if (seq == skipped) continue;
     // 1 cm per sample from the leader's start (0, 0, 0): a plausible 2 m/s at 5 ms.
     PositionSample s{1, seq, clock.Now(), Vec3(0.01 * seq, 0.005 * seq, 0.0)};
     msgs::PositionSample m = dds::ToMsg(s);
@@ -75,11 +64,10 @@ TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
     sent.push_back(seq);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  const std::set<std::string> emulator_shm = ShmFilesOf(std::to_string(emulator.pid()));
-  const std::set<std::string> emulator_segments =
-      test::OwnedShmSegmentsOf(std::to_string(emulator.pid()));
-  EXPECT_FALSE(emulator_segments.empty()) << "the emulator should use shared memory";
+}
 
+/// Every sample sent reaches vehicle 2, in order.
+void ExpectDeliveredInOrder(fdds::DataReader* rx, const std::vector<std::uint32_t>& sent) {
   std::vector<PositionDelivery> got;
   EXPECT_TRUE(test::WaitFor(
       [&] {
@@ -96,8 +84,11 @@ TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
     EXPECT_EQ(got[i].sample.p_N.x(), 0.01 * static_cast<double>(sent[i]));
     EXPECT_GE(got[i].t_rx, got[i].sample.t_tx) << "ideal channel: t_rx = arrival >= t_tx";
   }
+}
 
-  // link_stats at 1 Hz: wait for a report covering everything sent.
+/// link_stats at 1 Hz: a report of link 1 -> 2 covering all `sent` samples, one unintended
+/// gap (seq `skipped`); nothing on link 2 -> 3.
+void ExpectLinkStats(fdds::DataReader* stats, std::size_t sent, std::uint32_t skipped) {
   std::map<std::pair<int, int>, LinkStatsSample> latest;
   const bool counted = test::WaitFor(
       [&] {
@@ -107,21 +98,26 @@ TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
           latest[{s.src, s.dst}] = s;
         }
         const auto it = latest.find({1, 2});
-        return it != latest.end() && it->second.sent == sent.size() && it->second.in_flight == 0;
+        return it != latest.end() && it->second.sent == sent && it->second.in_flight == 0;
       },
       duration<double>(10.0));
   ASSERT_TRUE(counted) << "no link_stats report with every sample counted";
   const LinkStatsSample& l12 = latest.at({1, 2});
-  EXPECT_EQ(l12.sent, sent.size());
+  EXPECT_EQ(l12.sent, sent);
   EXPECT_EQ(l12.delivered, l12.sent);
   EXPECT_EQ(l12.dropped, 0u);
   EXPECT_EQ(l12.in_flight, 0u);
-  EXPECT_EQ(l12.unintended_gaps, 1u) << "seq " << kSkipped << " was skipped";
+  EXPECT_EQ(l12.unintended_gaps, 1u) << "seq " << skipped << " was skipped";
   EXPECT_GE(l12.delay_max, 0.0);
   if (const auto it = latest.find({2, 3}); it != latest.end()) {
     EXPECT_EQ(it->second.sent, 0u) << "nobody sent as vehicle 2";
   }
+}
 
+/// SIGTERM: the emulator exits 0 and leaves none of its shared-memory files (`segments`, and
+/// of `shm` the port files this test's participant does not share).
+void ExpectStopsCleanly(Child& emulator, const std::set<std::string>& segments,
+                        const std::set<std::string>& shm) {
   ASSERT_EQ(kill(emulator.pid(), SIGTERM), 0);
   const int status = emulator.Wait(duration<double>(15.0));
   ASSERT_NE(status, -1) << "the emulator did not stop within 15 s of SIGTERM";
@@ -130,14 +126,44 @@ TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
 
   // Its own segment must be gone, and its port files unless this test's participant (still
   // alive) shares them.
-  for (const auto& f : emulator_segments) {
+  for (const auto& f : segments) {
     EXPECT_FALSE(std::filesystem::exists(f)) << f << " left behind by the emulator";
   }
   const std::set<std::string> ours = ShmFilesOf("self");
-  for (const auto& f : emulator_shm) {
+  for (const auto& f : shm) {
     if (!test::IsShmPortFile(f) || ours.count(f) != 0) continue;
     EXPECT_FALSE(std::filesystem::exists(f)) << f << " left behind by the emulator";
   }
+}
+
+TEST_F(DdsEmulator, RelaysInOrderCountsAGapAndStopsCleanly) {
+  const double epoch = SimClock(0.0, 1.0).Now();
+  Child emulator({Emulator(), "--domain", std::to_string(test::PrivateDomain()), "--scenario",
+                  Scenario(), "--transport", "shm", "--epoch", std::to_string(epoch),
+                  "--time-scale", "1"});
+  ASSERT_GT(emulator.pid(), 0) << "cannot start " << Emulator();
+  const SimClock clock(epoch, 1.0);
+
+  dds::Participant p(test::TestParticipant("emulator_test"));
+  fdds::DataWriter* tx = p.CreateWriter(dds::TopicKind::kPositionTx);
+  fdds::DataReader* rx = p.CreatePositionRxReader(2);
+  fdds::DataReader* stats = p.CreateReader(dds::TopicKind::kLinkStats);
+  ASSERT_NO_FATAL_FAILURE(ExpectMatched(tx, rx));
+  ASSERT_TRUE(emulator.running());
+
+  // seq 1..40 from the leader, 20 deliberately skipped: 39 samples, one unintended gap.
+  constexpr std::uint32_t kLast = 40;
+  constexpr std::uint32_t kSkipped = 20;
+  std::vector<std::uint32_t> sent;
+  ASSERT_NO_FATAL_FAILURE(SendWithAGap(clock, tx, kLast, kSkipped, sent));
+  const std::set<std::string> emulator_shm = ShmFilesOf(std::to_string(emulator.pid()));
+  const std::set<std::string> emulator_segments =
+      test::OwnedShmSegmentsOf(std::to_string(emulator.pid()));
+  EXPECT_FALSE(emulator_segments.empty()) << "the emulator should use shared memory";
+
+  ASSERT_NO_FATAL_FAILURE(ExpectDeliveredInOrder(rx, sent));
+  ASSERT_NO_FATAL_FAILURE(ExpectLinkStats(stats, sent.size(), kSkipped));
+  ExpectStopsCleanly(emulator, emulator_segments, emulator_shm);
 }
 
 TEST_F(DdsEmulator, BadScenarioExitsWithConfigError) {

@@ -145,6 +145,95 @@ class DdsLinkCommand : public ::testing::Test {
     return it == latest_.end() ? "none" : it->second.profile;
   }
 
+  /// Takes deliveries from `rx` until there are `n` (or 10 s pass); how many it took.
+  std::size_t TakeAtLeast(fdds::DataReader* rx, std::size_t n) {
+    std::size_t got = 0;
+    EXPECT_TRUE(test::WaitFor(
+        [&] {
+          got += Take(rx);
+          return got >= n;
+        },
+        duration<double>(10.0)));
+    return got;
+  }
+
+  /// Before any command: both links deliver under the scenario's profile (ideal).
+  void ExpectBothLinksDeliver() {
+    SendSamples(10);
+    std::size_t to2 = 0, to3 = 0;
+    EXPECT_TRUE(test::WaitFor(
+        [&] {
+          to2 += Take(rx2_);
+          to3 += Take(rx3_);
+          return to2 >= 10 && to3 >= 10;
+        },
+        duration<double>(10.0)));
+    EXPECT_EQ(to2, 10U);
+    EXPECT_EQ(to3, 10U);
+    ASSERT_TRUE(WaitProfile(1, 2, "ideal")) << Stat(1, 2);
+  }
+
+  /// Blackout on 1 -> 2 only: every sample dropped there (counted as random loss), 2 -> 3
+  /// still delivers.
+  void ExpectBlackoutOfOneLink() {
+    Command("1-2", "name: blackout\nloss: {model: bernoulli, probability: 1}\n");
+    ASSERT_TRUE(WaitProfile(1, 2, "blackout")) << "link_stats never showed the new profile";
+    EXPECT_EQ(Stat(2, 3), "ideal") << "the other link keeps its profile";
+    const std::uint64_t dropped_before = latest_.at({1, 2}).dropped;
+    SendSamples(20);
+    EXPECT_EQ(TakeAtLeast(rx3_, 20), 20U) << "2 -> 3 still delivers";
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    EXPECT_EQ(Take(rx2_), 0U) << "nothing through the blackout";
+    ASSERT_TRUE(test::WaitFor(
+        [&] {
+          PollStats();
+          return latest_.at({1, 2}).dropped >= dropped_before + 20;
+        },
+        duration<double>(10.0)));
+    EXPECT_EQ(latest_.at({1, 2}).dropped_by_reason.at("loss_random"), dropped_before + 20);
+  }
+
+  /// Malformed commands are refused: the blackout stays.
+  void ExpectMalformedCommandsRefused() {
+    Command("1-2", "loss: {model: bernoulli, probability: 1.5}");  // probability above 1
+    Command("1-2", "loss: {model: magic}");                        // unknown model
+    Command("1-2", "latency_ms: -5");                              // negative delay
+    Command("3-4", "name: fine\n");                                // unknown link
+    Command("every", "name: fine\n");                              // bad selector
+    Command("1-2", "no_such_profile");                             // unknown profile name
+    Command("2-3", "name: marker\nlatency_ms: 1\n");  // valid: once applied, the above were seen
+    ASSERT_TRUE(WaitProfile(2, 3, "marker"));
+    EXPECT_EQ(Stat(1, 2), "blackout") << "a refused command must not change the profile";
+    SendSamples(5);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_EQ(Take(rx2_), 0U) << "still blacked out";
+  }
+
+  /// Clear every link: the scenario's profile again, deliveries resume.
+  void ExpectClearedLinksDeliver() {
+    Command("all", "");
+    ASSERT_TRUE(WaitProfile(1, 2, "ideal"));
+    ASSERT_TRUE(WaitProfile(2, 3, "ideal"));
+    Take(rx3_);
+    SendSamples(10);
+    EXPECT_EQ(TakeAtLeast(rx2_, 10), 10U) << "1 -> 2 delivers again";
+  }
+
+  /// Counters stay consistent and no local sample was lost.
+  void ExpectCountersConsistent() {
+    ASSERT_TRUE(test::WaitFor(
+        [&] {
+          PollStats();
+          const auto& l = latest_.at({1, 2});
+          return l.sent == seq_[1] && l.in_flight == 0;
+        },
+        duration<double>(10.0)));
+    for (const auto& [key, l] : latest_) {
+      EXPECT_EQ(l.sent, l.delivered + l.dropped + l.in_flight) << key.first << "-" << key.second;
+      EXPECT_EQ(l.unintended_gaps, 0U);
+    }
+  }
+
   double epoch_ = 0.0;
   std::unique_ptr<Child> emulator_;
   std::unique_ptr<SimClock> clock_;
@@ -160,85 +249,11 @@ class DdsLinkCommand : public ::testing::Test {
 };
 
 TEST_F(DdsLinkCommand, BlackoutOneLinkRefuseMalformedThenClear) {
-  // Before: both links deliver under the scenario's profile (ideal).
-  SendSamples(10);
-  std::size_t to2 = 0, to3 = 0;
-  EXPECT_TRUE(test::WaitFor(
-      [&] {
-        to2 += Take(rx2_);
-        to3 += Take(rx3_);
-        return to2 >= 10 && to3 >= 10;
-      },
-      duration<double>(10.0)));
-  EXPECT_EQ(to2, 10U);
-  EXPECT_EQ(to3, 10U);
-  ASSERT_TRUE(WaitProfile(1, 2, "ideal")) << Stat(1, 2);
-
-  // Blackout on 1 -> 2 only.
-  Command("1-2", "name: blackout\nloss: {model: bernoulli, probability: 1}\n");
-  ASSERT_TRUE(WaitProfile(1, 2, "blackout")) << "link_stats never showed the new profile";
-  EXPECT_EQ(Stat(2, 3), "ideal") << "the other link keeps its profile";
-  const std::uint64_t dropped_before = latest_.at({1, 2}).dropped;
-  SendSamples(20);
-  to3 = 0;
-  EXPECT_TRUE(test::WaitFor(
-      [&] {
-        to3 += Take(rx3_);
-        return to3 >= 20;
-      },
-      duration<double>(10.0)));
-  EXPECT_EQ(to3, 20U) << "2 -> 3 still delivers";
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_EQ(Take(rx2_), 0U) << "nothing through the blackout";
-  ASSERT_TRUE(test::WaitFor(
-      [&] {
-        PollStats();
-        return latest_.at({1, 2}).dropped >= dropped_before + 20;
-      },
-      duration<double>(10.0)));
-  EXPECT_EQ(latest_.at({1, 2}).dropped_by_reason.at("loss_random"), dropped_before + 20);
-
-  // Malformed commands are refused: the blackout stays.
-  Command("1-2", "loss: {model: bernoulli, probability: 1.5}");  // probability above 1
-  Command("1-2", "loss: {model: magic}");                        // unknown model
-  Command("1-2", "latency_ms: -5");                              // negative delay
-  Command("3-4", "name: fine\n");                                // unknown link
-  Command("every", "name: fine\n");                              // bad selector
-  Command("1-2", "no_such_profile");                             // unknown profile name
-  Command("2-3", "name: marker\nlatency_ms: 1\n");  // valid: once applied, the above were seen
-  ASSERT_TRUE(WaitProfile(2, 3, "marker"));
-  EXPECT_EQ(Stat(1, 2), "blackout") << "a refused command must not change the profile";
-  SendSamples(5);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_EQ(Take(rx2_), 0U) << "still blacked out";
-
-  // Clear every link: the scenario's profile again, deliveries resume.
-  Command("all", "");
-  ASSERT_TRUE(WaitProfile(1, 2, "ideal"));
-  ASSERT_TRUE(WaitProfile(2, 3, "ideal"));
-  Take(rx3_);
-  SendSamples(10);
-  to2 = 0;
-  EXPECT_TRUE(test::WaitFor(
-      [&] {
-        to2 += Take(rx2_);
-        return to2 >= 10;
-      },
-      duration<double>(10.0)));
-  EXPECT_EQ(to2, 10U) << "1 -> 2 delivers again";
-
-  // Counters stay consistent and no local sample was lost.
-  ASSERT_TRUE(test::WaitFor(
-      [&] {
-        PollStats();
-        const auto& l = latest_.at({1, 2});
-        return l.sent == seq_[1] && l.in_flight == 0;
-      },
-      duration<double>(10.0)));
-  for (const auto& [key, l] : latest_) {
-    EXPECT_EQ(l.sent, l.delivered + l.dropped + l.in_flight) << key.first << "-" << key.second;
-    EXPECT_EQ(l.unintended_gaps, 0U);
-  }
+  ASSERT_NO_FATAL_FAILURE(ExpectBothLinksDeliver());
+  ASSERT_NO_FATAL_FAILURE(ExpectBlackoutOfOneLink());
+  ASSERT_NO_FATAL_FAILURE(ExpectMalformedCommandsRefused());
+  ASSERT_NO_FATAL_FAILURE(ExpectClearedLinksDeliver());
+  ExpectCountersConsistent();
 }
 
 TEST_F(DdsLinkCommand, TimedCommandRevertsAfterItsDuration) {

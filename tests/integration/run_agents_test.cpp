@@ -82,6 +82,79 @@ class Discovery : public fdds::DomainParticipantListener {
 
 using auvsim::test::Slurp;
 
+/// A hostile publisher writing straight onto position_rx for follower 2 (its leader is 1),
+/// in 2's partition (the hostile test writes through the wildcard one): five rounds of six
+/// bad samples.
+void SendHostileDeliveries(int domain, const auvsim::SimClock& clock) {
+  auvsim::dds::ParticipantOptions po;
+  po.domain = domain;
+  po.name = "hostile";
+  po.transport = auvsim::dds::Transport::kSharedMemory;
+  auvsim::dds::Participant hostile(po);
+  fdds::DataWriter* w = hostile.CreatePositionRxWriter(2);  // into 2's partition
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  constexpr int kRounds = 5;
+  for (int k = 0; k < kRounds; ++k) {
+    const double now = clock.Now();
+    const std::vector<auvsim::PositionSample> bad = {
+        {1, 1000000u + static_cast<std::uint32_t>(k), now, auvsim::Vec3(nan, 0, 5)},  // NaN
+        {1, 1000100u + static_cast<std::uint32_t>(k), now, auvsim::Vec3(0, inf, 5)},  // Inf
+        {99, 1u, now, auvsim::Vec3(1, 1, 5)},             // an unknown source
+        {3, 1u, now, auvsim::Vec3(1, 1, 5)},              // a vehicle that is not 2's leader
+        {1, 2000000u, now - 0.5, auvsim::Vec3(0, 0, 5)},  // an old time stamp
+        {1, 1u, now + 0.001, auvsim::Vec3(0, 0, 5)},      // a replayed sequence number
+    };
+    for (const auvsim::PositionSample& s : bad) {
+      auvsim::msgs::PositionDelivery m = auvsim::dds::ToMsg(auvsim::PositionDelivery{2, s, now});
+      w->write(&m);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
+}
+
+/// Every agent's readers: a follower reads position_rx in its own partition only (no content
+/// filter); the global leader reads nothing; no agent reads truth.
+void ExpectAgentReaders(const std::map<std::string, std::vector<DiscoveredReader>>& readers) {
+  int agents = 0;
+  for (const auto& [name, rs] : readers) {
+    if (name.rfind("auv_agent[", 0) != 0) continue;
+    ++agents;
+    const std::string id = name.substr(10, name.size() - 11);
+    for (const DiscoveredReader& r : rs) {
+      EXPECT_EQ(r.topic, "position_rx") << name << " reads " << r.topic;
+      EXPECT_NE(r.topic, "truth") << name;
+      EXPECT_EQ(r.filter, "") << name;
+      ASSERT_EQ(r.partitions.size(), 1u) << name;
+      EXPECT_EQ(r.partitions[0], "dst_" + id) << name;
+    }
+    EXPECT_EQ(rs.size(), id == "1" ? 0u : 1u) << name;
+  }
+  EXPECT_EQ(agents, 6);
+}
+
+/// The agent rejected and counted every hostile sample and kept flying (the run in `dir`).
+void ExpectHostileSamplesRejected(const std::string& dir) {
+  const auvsim::Recording rec = auvsim::ReadRecording(dir + "/recording.sqlite");
+  const auvsim::VehicleTruth* last = nullptr;
+  for (const auvsim::VehicleTruth& v : rec.truth) {
+    if (v.id == 2) last = &v;
+  }
+  ASSERT_NE(last, nullptr);
+  // NaN, Inf, unknown and non-leader sources are rejected; an old stamp or a replayed sequence
+  // number is stale, or rejected as unreachable when the leader is more than 10 m/s x the
+  // time difference away from the forged position by then.
+  EXPECT_GE(last->rejected, 4u * 5u) << "NaN, Inf, unknown and non-leader sources";
+  EXPECT_GE(last->rejected + last->stale, 6u * 5u) << "and old stamps, replayed sequences";
+  EXPECT_TRUE(std::isfinite(last->eta(0)));
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  const double rms2 = summary["vehicles"][1]["pair_error"]["rms_m"].get<double>();
+  const double rms3 = summary["vehicles"][2]["pair_error"]["rms_m"].get<double>();
+  // after the transient (t >= 30 s), follower 2 flew like its peers
+  EXPECT_NEAR(rms2, rms3, 0.05);
+}
+
 TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
   const std::string dir =
       (fs::temp_directory_path() / ("auvsim_agents_test_" + std::to_string(getpid()))).string();
@@ -109,77 +182,14 @@ TEST(RunAgentsTest, OnlyPositionsReachAgentsAndHostileSamplesAreRejected) {
       static_cast<fdds::DomainId_t>(domain), qos, &discovery, fdds::StatusMask::none());
   ASSERT_NE(watcher, nullptr);
 
-  // A hostile publisher writing straight onto position_rx for follower 2 (its leader is 1),
-  // in 2's partition (the hostile test writes through the wildcard one).
-  auvsim::dds::ParticipantOptions po;
-  po.domain = domain;
-  po.name = "hostile";
-  po.transport = auvsim::dds::Transport::kSharedMemory;
-  {
-    auvsim::dds::Participant hostile(po);
-    fdds::DataWriter* w = hostile.CreatePositionRxWriter(2);  // into 2's partition
-    std::this_thread::sleep_for(std::chrono::seconds(2));
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    const double inf = std::numeric_limits<double>::infinity();
-    constexpr int kRounds = 5;
-    for (int k = 0; k < kRounds; ++k) {
-      const double now = clock.Now();
-      const std::vector<auvsim::PositionSample> bad = {
-          {1, 1000000u + static_cast<std::uint32_t>(k), now, auvsim::Vec3(nan, 0, 5)},  // NaN
-          {1, 1000100u + static_cast<std::uint32_t>(k), now, auvsim::Vec3(0, inf, 5)},  // Inf
-          {99, 1u, now, auvsim::Vec3(1, 1, 5)},             // an unknown source
-          {3, 1u, now, auvsim::Vec3(1, 1, 5)},              // a vehicle that is not 2's leader
-          {1, 2000000u, now - 0.5, auvsim::Vec3(0, 0, 5)},  // an old time stamp
-          {1, 1u, now + 0.001, auvsim::Vec3(0, 0, 5)},      // a replayed sequence number
-      };
-      for (const auvsim::PositionSample& s : bad) {
-        auvsim::msgs::PositionDelivery m = auvsim::dds::ToMsg(auvsim::PositionDelivery{2, s, now});
-        w->write(&m);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    }
-  }
+  SendHostileDeliveries(domain, clock);
   const int exit_code = auvsim::test::WaitExit(run);
   const auto readers = discovery.ReadersByName();
   factory->delete_participant(watcher);
   EXPECT_EQ(exit_code, 0) << Slurp(dir + ".out");
 
-  // Every agent's readers: a follower reads position_rx in its own partition only (no content
-  // filter); the global leader reads nothing; no agent reads truth.
-  int agents = 0;
-  for (const auto& [name, rs] : readers) {
-    if (name.rfind("auv_agent[", 0) != 0) continue;
-    ++agents;
-    const std::string id = name.substr(10, name.size() - 11);
-    for (const DiscoveredReader& r : rs) {
-      EXPECT_EQ(r.topic, "position_rx") << name << " reads " << r.topic;
-      EXPECT_NE(r.topic, "truth") << name;
-      EXPECT_EQ(r.filter, "") << name;
-      ASSERT_EQ(r.partitions.size(), 1u) << name;
-      EXPECT_EQ(r.partitions[0], "dst_" + id) << name;
-    }
-    EXPECT_EQ(rs.size(), id == "1" ? 0u : 1u) << name;
-  }
-  EXPECT_EQ(agents, 6);
-
-  // The agent rejected and counted every hostile sample and kept flying.
-  const auvsim::Recording rec = auvsim::ReadRecording(dir + "/recording.sqlite");
-  const auvsim::VehicleTruth* last = nullptr;
-  for (const auvsim::VehicleTruth& v : rec.truth) {
-    if (v.id == 2) last = &v;
-  }
-  ASSERT_NE(last, nullptr);
-  // NaN, Inf, unknown and non-leader sources are rejected; an old stamp or a replayed sequence
-  // number is stale, or rejected as unreachable when the leader is more than 10 m/s x the
-  // time difference away from the forged position by then.
-  EXPECT_GE(last->rejected, 4u * 5u) << "NaN, Inf, unknown and non-leader sources";
-  EXPECT_GE(last->rejected + last->stale, 6u * 5u) << "and old stamps, replayed sequences";
-  EXPECT_TRUE(std::isfinite(last->eta(0)));
-  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
-  const double rms2 = summary["vehicles"][1]["pair_error"]["rms_m"].get<double>();
-  const double rms3 = summary["vehicles"][2]["pair_error"]["rms_m"].get<double>();
-  // after the transient (t >= 30 s), follower 2 flew like its peers
-  EXPECT_NEAR(rms2, rms3, 0.05);
+  ASSERT_NO_FATAL_FAILURE(ExpectAgentReaders(readers));
+  ASSERT_NO_FATAL_FAILURE(ExpectHostileSamplesRejected(dir));
   if (!HasFailure()) fs::remove_all(dir);  // kept for a look when the test fails
 }
 

@@ -183,6 +183,65 @@ void CheckRangesAreTrue(const fs::path& dir, const std::vector<auvsim::LinkEvent
   EXPECT_GT(drift, 4.0 * kRangeTolerance) << "the estimates drift enough to tell";
 }
 
+/// The fates of the in-process medium's emissions before kCompareUntil (`engine` has run).
+void InProcessFates(auvsim::Engine& engine, std::map<Key, Fate>& want) {
+  for (const auvsim::channel::ArrivalRecord& r : engine.medium()->TakeRecords()) {
+    if (r.t_emit >= kCompareUntil) continue;
+    std::string reason;
+    if (r.outcome != auvsim::channel::Outcome::kDelivered) {
+      reason = std::string(auvsim::channel::OutcomeName(r.outcome));
+    } else if (!r.wanted) {
+      reason = "overheard";
+    }
+    ASSERT_TRUE(want.emplace(Key{r.src, r.dst, r.sample.seq}, Fate{reason, r.sample.t_tx, r.t_emit})
+                    .second);
+  }
+}
+
+/// The fates in the distributed run's event log before kCompareUntil, each logged once.
+void LoggedFates(const fs::path& dir, std::map<Key, Fate>& got) {
+  for (const auvsim::LinkEvent& e : auvsim::ReadLinkEvents((dir / "recording.sqlite").string())) {
+    if (e.t_in >= kCompareUntil) continue;
+    ASSERT_NE(e.fate, auvsim::LinkEvent::Fate::kDuplicate);
+    ASSERT_TRUE(got.emplace(Key{e.src, e.dst, e.seq}, Fate{e.reason, e.t_tx, e.t_in}).second)
+        << e.src << "->" << e.dst << " seq " << e.seq << " logged twice";
+  }
+}
+
+/// Every in-process emission has the same fate, sample and slot in the event log; counts
+/// (and prints) them by fate into `by_reason`.
+void CompareFates(const std::map<Key, Fate>& want, const std::map<Key, Fate>& got,
+                  std::map<std::string, int>& by_reason) {
+  // 6 vehicles x one 0.83 s slot each per 5 s cycle, 5 receivers per emission.
+  const std::size_t emissions = 6 * static_cast<std::size_t>(std::ceil(kCompareUntil / 5.0));
+  EXPECT_NEAR(static_cast<double>(want.size()), 5.0 * emissions, 30.0);
+  ASSERT_EQ(got.size(), want.size());
+  for (const auto& [key, w] : want) {
+    const auto [src, dst, seq] = key;
+    SCOPED_TRACE(std::to_string(src) + "->" + std::to_string(dst) + " seq " + std::to_string(seq));
+    const auto it = got.find(key);
+    ASSERT_NE(it, got.end()) << "emitted at " << w.t_emit << " in-process, not in the event log";
+    EXPECT_EQ(it->second.reason, w.reason);
+    EXPECT_EQ(it->second.t_tx, w.t_tx);
+    EXPECT_NEAR(it->second.t_emit, w.t_emit, 1e-9) << "the same slot";
+    ++by_reason[w.reason];
+  }
+  for (const auto& [reason, n] : by_reason) {
+    std::printf("fate %-10s %d\n", reason.empty() ? "delivered" : reason.c_str(), n);
+  }
+}
+
+/// How loaded the machine was: agents' missed deadlines (their samples then go out late,
+/// stamped with their own times, and the emulator waits for them).
+void PrintOverruns(const fs::path& dir, const auvsim::Scenario& sc) {
+  long overruns = 0;
+  for (const auto& v : sc.vehicles) {
+    const fs::path stats = dir / "logs" / ("agent_" + std::to_string(v.id) + "_stats.json");
+    overruns += nlohmann::json::parse(auvsim::test::Slurp(stats.string())).value("overruns", 0L);
+  }
+  std::printf("agents' overruns (missed 10 ms wall deadlines): %ld\n", overruns);
+}
+
 TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   const fs::path dir = auvsim::test::FreshRunDir("medium_agreement_test");
   // Dead reckoning without fixes: the estimates drift by metres over the run.
@@ -207,52 +266,13 @@ TEST(RunMediumAgreement, TdmaSameSeedSameFatesInProcessAndDistributed) {
   engine.medium()->EnableRecords();
   engine.Run();
   std::map<Key, Fate> want;
-  for (const auvsim::channel::ArrivalRecord& r : engine.medium()->TakeRecords()) {
-    if (r.t_emit >= kCompareUntil) continue;
-    std::string reason;
-    if (r.outcome != auvsim::channel::Outcome::kDelivered) {
-      reason = std::string(auvsim::channel::OutcomeName(r.outcome));
-    } else if (!r.wanted) {
-      reason = "overheard";
-    }
-    ASSERT_TRUE(want.emplace(Key{r.src, r.dst, r.sample.seq}, Fate{reason, r.sample.t_tx, r.t_emit})
-                    .second);
-  }
-
+  ASSERT_NO_FATAL_FAILURE(InProcessFates(engine, want));
   std::map<Key, Fate> got;
-  for (const auvsim::LinkEvent& e : auvsim::ReadLinkEvents((dir / "recording.sqlite").string())) {
-    if (e.t_in >= kCompareUntil) continue;
-    ASSERT_NE(e.fate, auvsim::LinkEvent::Fate::kDuplicate);
-    ASSERT_TRUE(got.emplace(Key{e.src, e.dst, e.seq}, Fate{e.reason, e.t_tx, e.t_in}).second)
-        << e.src << "->" << e.dst << " seq " << e.seq << " logged twice";
-  }
+  ASSERT_NO_FATAL_FAILURE(LoggedFates(dir, got));
 
-  // 6 vehicles x one 0.83 s slot each per 5 s cycle, 5 receivers per emission.
-  const std::size_t emissions = 6 * static_cast<std::size_t>(std::ceil(kCompareUntil / 5.0));
-  EXPECT_NEAR(static_cast<double>(want.size()), 5.0 * emissions, 30.0);
-  ASSERT_EQ(got.size(), want.size());
   std::map<std::string, int> by_reason;
-  for (const auto& [key, w] : want) {
-    const auto [src, dst, seq] = key;
-    SCOPED_TRACE(std::to_string(src) + "->" + std::to_string(dst) + " seq " + std::to_string(seq));
-    const auto it = got.find(key);
-    ASSERT_NE(it, got.end()) << "emitted at " << w.t_emit << " in-process, not in the event log";
-    EXPECT_EQ(it->second.reason, w.reason);
-    EXPECT_EQ(it->second.t_tx, w.t_tx);
-    EXPECT_NEAR(it->second.t_emit, w.t_emit, 1e-9) << "the same slot";
-    ++by_reason[w.reason];
-  }
-  for (const auto& [reason, n] : by_reason) {
-    std::printf("fate %-10s %d\n", reason.empty() ? "delivered" : reason.c_str(), n);
-  }
-  // How loaded the machine was: agents' missed deadlines (their samples then go out late,
-  // stamped with their own times, and the emulator waits for them).
-  long overruns = 0;
-  for (const auto& v : sc.vehicles) {
-    const fs::path stats = dir / "logs" / ("agent_" + std::to_string(v.id) + "_stats.json");
-    overruns += nlohmann::json::parse(auvsim::test::Slurp(stats.string())).value("overruns", 0L);
-  }
-  std::printf("agents' overruns (missed 10 ms wall deadlines): %ld\n", overruns);
+  ASSERT_NO_FATAL_FAILURE(CompareFates(want, got, by_reason));
+  PrintOverruns(dir, sc);
   // Every kind of fate this profile gives happened: deliveries, losses on top, overhearing.
   EXPECT_GT(by_reason[""], 40);
   EXPECT_GT(by_reason["link_loss"], 40);
