@@ -13,69 +13,79 @@ std::string VehiclePath(const std::vector<std::size_t>& file_index, std::size_t 
   return "vehicles[" + std::to_string(index) + "]";
 }
 
-}  // namespace
-
-std::vector<ConfigIssue> ValidateFormation(const std::vector<VehicleSpec>& vehicles,
-                                           const std::vector<std::size_t>& file_index,
-                                           const std::string& file) {
+/// The issues found so far, each naming the file and a vehicle's path in it.
+struct FormationIssues {
+  const std::vector<VehicleSpec>& vehicles;
+  const std::vector<std::size_t>& file_index;
+  const std::string& file;
   std::vector<ConfigIssue> issues;
-  auto add = [&](std::string path, std::string message) {
-    issues.push_back(ConfigIssue{file, std::move(path), 0, 0, std::move(message)});
-  };
-  if (vehicles.empty()) {
-    add("vehicles", "at least one vehicle is required");
-    return issues;
-  }
 
-  // Ids: in range and unique. `index_of` keeps the first vehicle with each id.
+  void Add(std::string path, std::string message) {
+    issues.push_back(ConfigIssue{file, std::move(path), 0, 0, std::move(message)});
+  }
+  [[nodiscard]] std::string Path(std::size_t i) const { return VehiclePath(file_index, i); }
+};
+
+/// Ids: in range and unique. Returns id -> index of the first vehicle with that id.
+std::map<int, std::size_t> CheckIds(FormationIssues& f) {
   std::map<int, std::size_t> index_of;
-  for (std::size_t i = 0; i < vehicles.size(); ++i) {
-    const int id = vehicles[i].id;
+  for (std::size_t i = 0; i < f.vehicles.size(); ++i) {
+    const int id = f.vehicles[i].id;
     if (id < 1 || id > kMaxVehicleId) {
-      add(VehiclePath(file_index, i) + ".id",
-          "id must be in 1.." + std::to_string(kMaxVehicleId) + ", got " + std::to_string(id));
+      f.Add(f.Path(i) + ".id",
+            "id must be in 1.." + std::to_string(kMaxVehicleId) + ", got " + std::to_string(id));
       continue;
     }
     const auto [it, inserted] = index_of.emplace(id, i);
     if (!inserted) {
-      add(VehiclePath(file_index, i) + ".id", "duplicate id " + std::to_string(id) +
-                                                  " (already used by " +
-                                                  VehiclePath(file_index, it->second) + ")");
+      f.Add(f.Path(i) + ".id",
+            "duplicate id " + std::to_string(id) + " (already used by " + f.Path(it->second) + ")");
     }
   }
+  return index_of;
+}
 
-  // Exactly one global leader.
+/// Exactly one global leader.
+void CheckOneGlobalLeader(FormationIssues& f) {
   std::vector<std::size_t> roots;
-  for (std::size_t i = 0; i < vehicles.size(); ++i) {
-    if (!vehicles[i].leader) roots.push_back(i);
+  for (std::size_t i = 0; i < f.vehicles.size(); ++i) {
+    if (!f.vehicles[i].leader) roots.push_back(i);
   }
   if (roots.empty()) {
-    add("vehicles", "no global leader: exactly one vehicle must have no `leader`");
+    f.Add("vehicles", "no global leader: exactly one vehicle must have no `leader`");
   }
   for (std::size_t r = 1; r < roots.size(); ++r) {
-    add(VehiclePath(file_index, roots[r]),
-        "more than one global leader: vehicle " + std::to_string(vehicles[roots[r]].id) +
-            " has no `leader`, and neither has " + VehiclePath(file_index, roots[0]) +
-            " (exactly one vehicle may omit `leader`)");
+    f.Add(f.Path(roots[r]), "more than one global leader: vehicle " +
+                                std::to_string(f.vehicles[roots[r]].id) +
+                                " has no `leader`, and neither has " + f.Path(roots[0]) +
+                                " (exactly one vehicle may omit `leader`)");
   }
+}
 
-  // Leader references.
-  std::vector<bool> leader_ok(vehicles.size(), false);
-  for (std::size_t i = 0; i < vehicles.size(); ++i) {
-    if (!vehicles[i].leader) continue;
-    const int leader = *vehicles[i].leader;
-    const std::string path = VehiclePath(file_index, i) + ".leader";
-    if (leader == vehicles[i].id) {
-      add(path, "vehicle " + std::to_string(leader) + " cannot be its own leader");
+/// Leader references: another vehicle's id. Returns, per vehicle, whether it has a valid one.
+std::vector<bool> CheckLeaderReferences(FormationIssues& f,
+                                        const std::map<int, std::size_t>& index_of) {
+  std::vector<bool> leader_ok(f.vehicles.size(), false);
+  for (std::size_t i = 0; i < f.vehicles.size(); ++i) {
+    if (!f.vehicles[i].leader) continue;
+    const int leader = *f.vehicles[i].leader;
+    const std::string path = f.Path(i) + ".leader";
+    if (leader == f.vehicles[i].id) {
+      f.Add(path, "vehicle " + std::to_string(leader) + " cannot be its own leader");
     } else if (index_of.count(leader) == 0) {
-      add(path, "unknown leader id " + std::to_string(leader) + " (no vehicle has this id)");
+      f.Add(path, "unknown leader id " + std::to_string(leader) + " (no vehicle has this id)");
     } else {
       leader_ok[i] = true;
     }
   }
+  return leader_ok;
+}
 
-  // Cycles: follow each chain of valid references; a chain that comes back to a vehicle
-  // already on it is a cycle. Each cycle is reported once, at its first vehicle in the file.
+/// Cycles: follow each chain of valid references; a chain that comes back to a vehicle
+/// already on it is a cycle. Each cycle is reported once, at its first vehicle in the file.
+void CheckCycles(FormationIssues& f, const std::map<int, std::size_t>& index_of,
+                 const std::vector<bool>& leader_ok) {
+  const std::vector<VehicleSpec>& vehicles = f.vehicles;
   std::set<std::size_t> reported;
   for (std::size_t start = 0; start < vehicles.size(); ++start) {
     std::vector<std::size_t> chain;
@@ -100,10 +110,26 @@ std::vector<ConfigIssue> ValidateFormation(const std::vector<VehicleSpec>& vehic
       if (k == first) break;
       k = index_of.at(*vehicles[k].leader);
     }
-    add(VehiclePath(file_index, first) + ".leader",
-        "leader chain forms a cycle: " + text + " (it never reaches the global leader)");
+    f.Add(f.Path(first) + ".leader",
+          "leader chain forms a cycle: " + text + " (it never reaches the global leader)");
   }
-  return issues;
+}
+
+}  // namespace
+
+std::vector<ConfigIssue> ValidateFormation(const std::vector<VehicleSpec>& vehicles,
+                                           const std::vector<std::size_t>& file_index,
+                                           const std::string& file) {
+  FormationIssues f{vehicles, file_index, file, {}};
+  if (vehicles.empty()) {
+    f.Add("vehicles", "at least one vehicle is required");
+    return f.issues;
+  }
+  const std::map<int, std::size_t> index_of = CheckIds(f);
+  CheckOneGlobalLeader(f);
+  const std::vector<bool> leader_ok = CheckLeaderReferences(f, index_of);
+  CheckCycles(f, index_of, leader_ok);
+  return f.issues;
 }
 
 std::vector<ConfigIssue> ValidateFormation(const Scenario& scenario) {

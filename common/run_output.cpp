@@ -157,26 +157,11 @@ void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRe
   CloseOrThrow(f, path);
 }
 
-std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const RunRecord& rec,
-                             const RunMetrics& m) {
-  json j;
-  j["scenario"] = sc.name;
-  j["mode"] = rec.mode;
-  j["complete"] = rec.complete;
-  j["diverged"] = rec.diverged;
-  j["failure"] = rec.failure.empty() ? json(nullptr) : json(rec.failure);
-  j["seed"] = sc.seed;
-  j["duration_s"] = sc.duration_s;
-  j["simulated_s"] = rec.t.empty() ? 0.0 : rec.t.back();
-  j["step_s"] = sc.step_s;
-  j["communication"] = {
-      {"mode",
-       sc.communication.mode == CommunicationSpec::Mode::kContinuous ? "continuous" : "sampled"},
-      {"rate_hz", sc.communication.rate_hz},
-      {"link_profile", sc.communication.link_profile}};
-  j["metrics_window"] = {{"transient_s", sc.metrics.transient_s},
-                         {"settle_threshold_m", sc.metrics.settle_threshold_m},
-                         {"tolerance_m", sc.metrics.tolerance_m}};
+namespace {
+
+/// summary.json "vehicles": each vehicle's role and errors (a follower's to its leader and the
+/// shape, the global leader's to its trajectory).
+json VehiclesJson(const RunMetrics& m) {
   json vehicles = json::array();
   for (const VehicleMetrics& v : m.vehicles) {
     json jv{{"id", v.id},
@@ -195,12 +180,11 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
     }
     vehicles.push_back(jv);
   }
-  j["vehicles"] = vehicles;
-  j["formation"] = {
-      {"leader_rms_m", Num(m.leader_rms)}, {"worst_pair_rms_m", Num(m.worst_pair_rms)},
-      {"worst_pair_id", m.worst_pair_id},  {"worst_pair_max_m", Num(m.worst_pair_max)},
-      {"shape_rms_m", Num(m.shape_rms)},   {"shape_max_m", Num(m.shape_max)},
-      {"converged", m.converged}};
+  return vehicles;
+}
+
+/// summary.json "links": each link's counters, delivery ratio and delays.
+json LinksJson(const RunRecord& rec) {
   json links = json::array();
   for (const LinkRecord& l : rec.links) {
     json reasons = json::object();
@@ -224,7 +208,38 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
                        {"max", Num(l.delay_max_s)}}},
                      {"dropped_by_reason", reasons}});
   }
-  j["links"] = links;
+  return links;
+}
+
+}  // namespace
+
+std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const RunRecord& rec,
+                             const RunMetrics& m) {
+  json j;
+  j["scenario"] = sc.name;
+  j["mode"] = rec.mode;
+  j["complete"] = rec.complete;
+  j["diverged"] = rec.diverged;
+  j["failure"] = rec.failure.empty() ? json(nullptr) : json(rec.failure);
+  j["seed"] = sc.seed;
+  j["duration_s"] = sc.duration_s;
+  j["simulated_s"] = rec.t.empty() ? 0.0 : rec.t.back();
+  j["step_s"] = sc.step_s;
+  j["communication"] = {
+      {"mode",
+       sc.communication.mode == CommunicationSpec::Mode::kContinuous ? "continuous" : "sampled"},
+      {"rate_hz", sc.communication.rate_hz},
+      {"link_profile", sc.communication.link_profile}};
+  j["metrics_window"] = {{"transient_s", sc.metrics.transient_s},
+                         {"settle_threshold_m", sc.metrics.settle_threshold_m},
+                         {"tolerance_m", sc.metrics.tolerance_m}};
+  j["vehicles"] = VehiclesJson(m);
+  j["formation"] = {
+      {"leader_rms_m", Num(m.leader_rms)}, {"worst_pair_rms_m", Num(m.worst_pair_rms)},
+      {"worst_pair_id", m.worst_pair_id},  {"worst_pair_max_m", Num(m.worst_pair_max)},
+      {"shape_rms_m", Num(m.shape_rms)},   {"shape_max_m", Num(m.shape_max)},
+      {"converged", m.converged}};
+  j["links"] = LinksJson(rec);
   j["medium"] = Medium(rec.medium, rec);
   json events = json::array();
   for (const RunEvent& e : rec.events) events.push_back(EventJson(e));

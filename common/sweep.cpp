@@ -590,6 +590,73 @@ json StatsJson(const std::vector<SeedStats>& stats) {
           {"diverged", diverged}};
 }
 
+/// The baseline every axis departs from.
+json BaselineJson(const Baseline& base, const SweepSpec& spec) {
+  const Scenario& sc = base.scenario;
+  json b = {{"loss", 0.0},
+            {"delay_ms", 0.0},
+            {"period_s", base.period_s},
+            {"burst", nullptr},
+            {"channel", spec.link_profile.empty() ? "ideal" : spec.link_profile},
+            {"rate_hz", sc.communication.rate_hz},
+            {"scenario_was_continuous", base.was_continuous}};
+  if (base.was_continuous) {
+    b["note"] = "the scenario is continuous; the sweep samples it, baseline " +
+                FormatValue(kContinuousBaselineRateHz) + " Hz";
+  }
+  if (!base.ignored_link_profile.empty()) b["ignored_link_profile"] = base.ignored_link_profile;
+  return b;
+}
+
+/// One curve per axis and policy: values, statistics over the seeds, frontier.
+json AxesJson(const SweepSpec& spec, const std::vector<SweepPoint>& points,
+              const std::vector<RunResult>& results) {
+  json axes = json::object();
+  const std::vector<Curve> curves = MakeCurves(spec, points, results);
+  for (const Curve& c : curves) {
+    json& a = axes[std::string(AxisName(c.axis))];
+    a["unit"] = AxisUnit(c.axis);
+    a["label"] = AxisLabel(c.axis);
+    a["values"] = c.values;
+    json pol = StatsJson(c.stats);
+    pol["frontier"] = Opt(c.frontier);
+    a["policies"][std::string(PolicyName(c.policy))] = pol;
+  }
+  return axes;
+}
+
+/// A grid sweep's every point: its parameters and, per policy, the statistics over the seeds.
+json PointsJson(const SweepSpec& spec, const std::vector<SweepPoint>& points,
+                const std::vector<RunResult>& results) {
+  json pts = json::array();
+  const std::size_t np = spec.policies.size();
+  const auto seeds = static_cast<std::size_t>(spec.seeds);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    json pt;
+    const PointParams& pp = points[i].params;
+    pt["params"] = {{"loss", pp.loss},
+                    {"delay_ms", pp.delay_ms},
+                    {"period_s", pp.period_s},
+                    {"burst", Opt(pp.burst)},
+                    {"current_mps", Opt(pp.current_mps)},
+                    {"nav_drift_mps", Opt(pp.nav_drift_mps)},
+                    {"actuator_scale", Opt(pp.actuator_scale)},
+                    {"turn_rate_dps", Opt(pp.turn_rate_dps)}};
+    for (std::size_t p = 0; p < np; ++p) {
+      const std::size_t first = (i * np + p) * seeds;
+      const std::vector<RunResult> rs(results.begin() + static_cast<std::ptrdiff_t>(first),
+                                      results.begin() + static_cast<std::ptrdiff_t>(first + seeds));
+      const SeedStats s = Aggregate(rs);
+      pt["policies"][std::string(PolicyName(spec.policies[p]))] = {
+          {"mean_rms", Opt(s.mean_rms)},   {"worst_rms", Opt(s.worst_rms)},
+          {"worst_max", Opt(s.worst_max)}, {"converged", s.converged},
+          {"diverged", s.diverged},        {"runs", s.runs}};
+    }
+    pts.push_back(pt);
+  }
+  return pts;
+}
+
 }  // namespace
 
 std::string ToJson(const Baseline& base, const SweepSpec& spec,
@@ -608,20 +675,7 @@ std::string ToJson(const Baseline& base, const SweepSpec& spec,
   j["runs"] = results.size();
   j["wall_time_s"] = wall_time_s;
   j["burst_loss"] = spec.burst_loss;
-  j["baseline"] = {{"loss", 0.0},
-                   {"delay_ms", 0.0},
-                   {"period_s", base.period_s},
-                   {"burst", nullptr},
-                   {"channel", spec.link_profile.empty() ? "ideal" : spec.link_profile},
-                   {"rate_hz", sc.communication.rate_hz},
-                   {"scenario_was_continuous", base.was_continuous}};
-  if (base.was_continuous) {
-    j["baseline"]["note"] = "the scenario is continuous; the sweep samples it, baseline " +
-                            FormatValue(kContinuousBaselineRateHz) + " Hz";
-  }
-  if (!base.ignored_link_profile.empty()) {
-    j["baseline"]["ignored_link_profile"] = base.ignored_link_profile;
-  }
+  j["baseline"] = BaselineJson(base, spec);
   j["criterion"] = {
       {"converged",
        "not diverged, every metric finite, and worst pair error max over the "
@@ -635,48 +689,8 @@ std::string ToJson(const Baseline& base, const SweepSpec& spec,
         "grid sweep: each axis curve is the slice where the other axes sit at "
         "their first value";
   }
-  json axes = json::object();
-  const std::vector<Curve> curves = MakeCurves(spec, points, results);
-  for (const Curve& c : curves) {
-    json& a = axes[std::string(AxisName(c.axis))];
-    a["unit"] = AxisUnit(c.axis);
-    a["label"] = AxisLabel(c.axis);
-    a["values"] = c.values;
-    json pol = StatsJson(c.stats);
-    pol["frontier"] = Opt(c.frontier);
-    a["policies"][std::string(PolicyName(c.policy))] = pol;
-  }
-  j["axes"] = axes;
-  if (spec.grid) {
-    json pts = json::array();
-    const std::size_t np = spec.policies.size();
-    const auto seeds = static_cast<std::size_t>(spec.seeds);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      json pt;
-      const PointParams& pp = points[i].params;
-      pt["params"] = {{"loss", pp.loss},
-                      {"delay_ms", pp.delay_ms},
-                      {"period_s", pp.period_s},
-                      {"burst", Opt(pp.burst)},
-                      {"current_mps", Opt(pp.current_mps)},
-                      {"nav_drift_mps", Opt(pp.nav_drift_mps)},
-                      {"actuator_scale", Opt(pp.actuator_scale)},
-                      {"turn_rate_dps", Opt(pp.turn_rate_dps)}};
-      for (std::size_t p = 0; p < np; ++p) {
-        const std::size_t first = (i * np + p) * seeds;
-        const std::vector<RunResult> rs(
-            results.begin() + static_cast<std::ptrdiff_t>(first),
-            results.begin() + static_cast<std::ptrdiff_t>(first + seeds));
-        const SeedStats s = Aggregate(rs);
-        pt["policies"][std::string(PolicyName(spec.policies[p]))] = {
-            {"mean_rms", Opt(s.mean_rms)},   {"worst_rms", Opt(s.worst_rms)},
-            {"worst_max", Opt(s.worst_max)}, {"converged", s.converged},
-            {"diverged", s.diverged},        {"runs", s.runs}};
-      }
-      pts.push_back(pt);
-    }
-    j["points"] = pts;
-  }
+  j["axes"] = AxesJson(spec, points, results);
+  if (spec.grid) j["points"] = PointsJson(spec, points, results);
   return j.dump(2) + "\n";
 }
 
