@@ -417,9 +417,7 @@ void RunLauncher::SpawnAll() {
 }
 
 /// Waits until all but a few of the processes started so far are ready (or kWaveS passed): a
-/// large run starts its agents in waves. 250 agents started at once never finished discovery
-/// on 2 cores: each one is sent the emulator's 250 position_rx writers through the one
-/// discovery server, all at the same time (docs/design.md "Discovery").
+/// large run starts its agents in waves (docs/design.md "Discovery").
 void RunLauncher::AwaitWave() {
   constexpr double kWaveS = 30.0;
   constexpr std::size_t kSlack = 2;
@@ -445,8 +443,7 @@ bool RunLauncher::WaitReady() {
   // when the last few processes are still not ready this long after the others' last
   // progress, they are stuck (two start-up races of Fast DDS 2.9.1, docs/design.md
   // "Discovery"): restarted once, with a new participant.
-  // Through the server, discovery of a large run (and of each wave) takes tens of seconds of
-  // steady progress: a pause of 5 s there is not stuck, and a restart mid-way harms it.
+  // Through the server a large start progresses in steps; a restart mid-way harms it.
   const double stuck_s = server_args_.empty() ? 5.0 : 20.0;
   const bool race_prone = !security_dir_.empty() || !server_args_.empty();
   std::error_code ec;
