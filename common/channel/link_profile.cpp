@@ -6,11 +6,6 @@ namespace auvsim::channel {
 namespace {
 
 using namespace detail;  // NOLINT(google-build-using-namespace): the profile vocabulary
-using yaml::IntRange;
-using yaml::kNonNegative;
-using yaml::kPositive;
-using yaml::kUnitClosed;
-using yaml::kUnitOpen;
 using JM = JitterModel;
 using LM = RandomLossModel;
 

@@ -8,9 +8,6 @@ namespace auvsim::channel {
 namespace {
 
 using namespace detail;  // NOLINT(google-build-using-namespace): the profile vocabulary
-using yaml::IntRange;
-using yaml::kNonNegative;
-using yaml::kPositive;
 using MM = MediumMode;
 using MT = MacType;
 

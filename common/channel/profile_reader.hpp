@@ -25,6 +25,11 @@ namespace auvsim::channel::detail {
 
 using yaml::Check;
 using yaml::Ctx;
+using yaml::IntRange;
+using yaml::kNonNegative;
+using yaml::kPositive;
+using yaml::kUnitClosed;
+using yaml::kUnitOpen;
 using yaml::MapView;
 using yaml::NameOf;
 using yaml::NameTable;
