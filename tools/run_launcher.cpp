@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -422,12 +423,9 @@ void RunLauncher::AwaitWave() {
   constexpr double kWaveS = 30.0;
   constexpr std::size_t kSlack = 2;
   const double until = MonotonicNow() + kWaveS;
-  std::error_code ec;
   while (MonotonicNow() < until && g_signal.load() == 0) {
-    std::size_t ready = 0;
-    for (const ReadyFile& r : ready_) {
-      if (fs::exists(ready_dir_ + "/" + r.name, ec)) ++ready;
-    }
+    const auto ready = static_cast<std::size_t>(std::count_if(
+        ready_.begin(), ready_.end(), [&](const ReadyFile& r) { return IsReady(r); }));
     if (ready + kSlack >= ready_.size()) return;
     group_.Poll();
     SleepSeconds(0.1);
@@ -439,21 +437,18 @@ void RunLauncher::AwaitWave() {
 // its writers and readers have matched their peers.
 
 bool RunLauncher::WaitReady() {
-  // A secure start, or one through the discovery server, normally completes within seconds;
-  // when the last few processes are still not ready this long after the others' last
-  // progress, they are stuck (two start-up races of Fast DDS 2.9.1, docs/design.md
-  // "Discovery"): restarted once, with a new participant.
-  // Through the server a large start progresses in steps; a restart mid-way harms it.
+  // When the last few processes are still not ready this long after the others' last
+  // progress (through the server, which progresses in steps, 20 s), they are stuck (two
+  // start-up races of Fast DDS 2.9.1, docs/design.md "Discovery"): restarted once.
   const double stuck_s = server_args_.empty() ? 5.0 : 20.0;
   const bool race_prone = !security_dir_.empty() || !server_args_.empty();
-  std::error_code ec;
   bool all_ready = false;
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
   while (MonotonicNow() - t_launch_ < o_.startup_timeout_s && g_signal.load() == 0) {
     std::vector<const ReadyFile*> not_ready;
     for (const ReadyFile& r : ready_) {
-      if (!fs::exists(ready_dir_ + "/" + r.name, ec)) not_ready.push_back(&r);
+      if (!IsReady(r)) not_ready.push_back(&r);
     }
     all_ready = not_ready.empty();
     if (all_ready) break;
@@ -495,15 +490,19 @@ void RunLauncher::RestartStuck(const std::vector<const ReadyFile*>& not_ready) {
   }
 }
 
+bool RunLauncher::IsReady(const ReadyFile& r) const {
+  std::error_code ec;
+  return fs::exists(ready_dir_ + "/" + r.name, ec);
+}
+
 /// The processes without a ready file: the first few by name (with their hosts) and how many
 /// in all ("agent_7, agent_9 (2 of 63)", "agent_5 on h3 (1 of 8)").
 std::string RunLauncher::NotReady() const {
   constexpr std::size_t kNamed = 8;
   std::string out;
   std::size_t missing = 0;
-  std::error_code ec;
   for (const ReadyFile& r : ready_) {
-    if (fs::exists(ready_dir_ + "/" + r.name, ec)) continue;
+    if (IsReady(r)) continue;
     if (++missing > kNamed) continue;
     out += (out.empty() ? "" : ", ") + r.name;
     if (!r.host.empty()) out += " on " + r.host;

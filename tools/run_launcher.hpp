@@ -53,6 +53,7 @@ class RunLauncher {
   void RestartStuck(const std::vector<const ReadyFile*>& not_ready);
   void StartupFailed();
   [[nodiscard]] std::string NotReady() const;
+  [[nodiscard]] bool IsReady(const ReadyFile& r) const;
   // 4. The run itself, from the epoch until the agents finish or a stop.
   void Supervise(double epoch);
   void SampleResources(double epoch);
