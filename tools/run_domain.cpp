@@ -22,12 +22,9 @@ std::string DomainLockPath(int d) {
   const std::string dir = (tmp != nullptr && *tmp != '\0') ? tmp : "/tmp";
   return dir + "/auvsim-domain-" + std::to_string(d) + ".lock";
 }
-// Lock fd of a run -> the domains whose lock files it holds, and the fds of the others.
-struct HeldDomains {
-  std::vector<int> domains;
-  std::vector<int> extra_fds;
-};
-std::map<int, HeldDomains> g_held;
+// Lock fd of a run (its first domain's) -> every domain it holds, with that domain's lock fd.
+using Held = std::vector<std::pair<int, int>>;
+std::map<int, Held> g_held;
 
 /// Locks domain `d`'s file; returns its fd, or -1 when another run holds it.
 int LockDomain(int d) {
@@ -47,9 +44,11 @@ int LockDomain(int d) {
   return fd;
 }
 
-void Unlock(int d, int fd) {
-  unlink(DomainLockPath(d).c_str());  // while still locked: no one else holds it
-  close(fd);
+void Unlock(const Held& held) {
+  for (const auto& [d, fd] : held) {
+    unlink(DomainLockPath(d).c_str());  // while still locked: no one else holds it
+    close(fd);
+  }
 }
 
 /// The lowest port the kernel hands out to sockets bound to port 0 (ip_local_port_range): a
@@ -69,27 +68,18 @@ int DomainSpan(std::size_t participants_per_host) {
 
 int AcquireDomain(int requested, int& lock_fd, int span) {
   const auto try_lock = [&](int d) {
-    if (d < 0 || d + span - 1 > 232) return false;
-    HeldDomains held;
-    int first = -1;
+    if (d < 0 || span < 1 || d + span - 1 > 232) return false;
+    Held held;
     for (int k = 0; k < span; ++k) {
       const int fd = LockDomain(d + k);
-      if (fd < 0) break;
-      if (k == 0) {
-        first = fd;
-      } else {
-        held.extra_fds.push_back(fd);
+      if (fd < 0) {
+        Unlock(held);  // what it had taken is given back
+        return false;
       }
-      held.domains.push_back(d + k);
+      held.emplace_back(d + k, fd);
     }
-    if (static_cast<int>(held.domains.size()) < span) {
-      for (std::size_t k = 0; k < held.domains.size(); ++k) {
-        Unlock(held.domains[k], k == 0 ? first : held.extra_fds[k - 1]);
-      }
-      return false;
-    }
-    lock_fd = first;
-    g_held[first] = std::move(held);
+    lock_fd = held.front().second;
+    g_held[lock_fd] = std::move(held);
     return true;
   };
   if (requested >= 0) return try_lock(requested) ? requested : -1;
@@ -108,10 +98,9 @@ int AcquireDomain(int requested, int& lock_fd, int span) {
 void ReleaseDomain(int lock_fd) {
   if (lock_fd < 0) return;
   if (const auto it = g_held.find(lock_fd); it != g_held.end()) {
-    const HeldDomains& h = it->second;
-    for (std::size_t k = 1; k < h.domains.size(); ++k) Unlock(h.domains[k], h.extra_fds[k - 1]);
-    unlink(DomainLockPath(h.domains.front()).c_str());
+    Unlock(it->second);  // lock_fd among them
     g_held.erase(it);
+    return;
   }
   close(lock_fd);
 }
