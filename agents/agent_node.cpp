@@ -25,16 +25,6 @@ double WallNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-/// Whether the scenario's link profile is a shared medium (a profile that does not load counts
-/// as not: the link emulator reports it and the run stops).
-bool OnSharedMedium(const Scenario& sc) {
-  try {
-    return LoadScenarioProfile(sc).medium.present;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
 }  // namespace
 
 AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)

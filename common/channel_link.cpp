@@ -222,6 +222,14 @@ channel::LinkProfile LoadScenarioProfile(const Scenario& sc) {
   return LoadProfileRef(sc.communication.link_profile, ProfileSearchDirs(sc.source_file), base_dir);
 }
 
+bool OnSharedMedium(const Scenario& sc) {
+  try {
+    return LoadScenarioProfile(sc).medium.present;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 std::optional<channel::LinkProfile> ResolveScenarioChannel(const Scenario& sc) {
   if (sc.communication.mode == CommunicationSpec::Mode::kContinuous ||
       sc.communication.link_profile == "ideal") {

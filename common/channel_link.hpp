@@ -87,6 +87,10 @@ LinkCounters ToLinkCounters(const channel::LinkCounters& c);
 /// common/link_schedule.hpp). Throws channel::ProfileError (a bad file, or none found).
 channel::LinkProfile LoadScenarioProfile(const Scenario& sc);
 
+/// Whether the scenario's link profile is a shared medium (has a `medium:` block). A profile
+/// that does not load counts as not: the link emulator reports it and the run stops.
+bool OnSharedMedium(const Scenario& sc);
+
 /// The scenario's channel resolved for the in-process engine (EngineOptions::profile, which
 /// reads no files): LoadScenarioProfile, or nothing for "ideal" and the continuous mode (no
 /// channel). Throws channel::ProfileError.

@@ -144,14 +144,8 @@ int RunLauncher::LoadRunScenario() {
                 sc_.metrics.transient_s, duration_, t);
     sc_.metrics.transient_s = t;
   }
-  bool shared_medium = false;
-  try {
-    shared_medium = LoadScenarioProfile(sc_).medium.present;
-  } catch (const std::exception&) {
-    // not counted: the link emulator reports a profile that does not load, and the run stops
-  }
-  if (const std::string w =
-          CapacityWarning(sc_, o_.time_scale, std::thread::hardware_concurrency(), shared_medium);
+  if (const std::string w = CapacityWarning(sc_, o_.time_scale, std::thread::hardware_concurrency(),
+                                            OnSharedMedium(sc_));
       !w.empty()) {
     std::printf("%s\n", w.c_str());
   }
