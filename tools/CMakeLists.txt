@@ -6,11 +6,18 @@ target_link_libraries(auvsim PRIVATE auvsim::core auvsim::runtime auvsim::record
                       CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 auvsim_include_folders(auvsim PRIVATE tools)
 auvsim_warnings(auvsim)
-# `auvsim link set|clear|show` talks DDS: only with the DDS build.
+# `auvsim link set|clear|show` talks DDS: only with the DDS build. The front end links no
+# middleware (the in-process commands start without loading Fast DDS or OpenSSL): it parses
+# `link` and execs auvsim-dds, built next to it, which runs the command.
 if(AUVSIM_BUILD_DDS)
-  target_sources(auvsim PRIVATE link_command.cpp)
-  target_link_libraries(auvsim PRIVATE auvsim::dds)
+  target_sources(auvsim PRIVATE link_options.cpp)
   target_compile_definitions(auvsim PRIVATE AUVSIM_HAVE_DDS=1)
+  add_executable(auvsim-dds auvsim_dds.cpp cli_common.cpp link_options.cpp link_command.cpp)
+  target_link_libraries(auvsim-dds PRIVATE auvsim::core auvsim::runtime auvsim::dds CLI11::CLI11
+                        yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+  auvsim_include_folders(auvsim-dds PRIVATE tools)
+  auvsim_warnings(auvsim-dds)
+  add_dependencies(auvsim auvsim-dds)
 endif()
 
 # Data the executables find next to themselves: build/share/auvsim/...

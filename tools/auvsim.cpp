@@ -1,4 +1,8 @@
-// auvsim: the front end. One subcommand per job; see `auvsim --help`.
+// auvsim: the front end. One subcommand per job; see `auvsim --help`. It links no middleware:
+// the in-process commands (sim, sweep, report, scenario, soak --in-process) start without
+// loading Fast DDS, and `auvsim link`, the one command that talks DDS itself, is parsed here
+// (same help, same errors) and then run by the auvsim-dds executable next to this one
+// (tools/auvsim_dds.cpp). `run` and the distributed `soak` start the DDS processes as before.
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -52,7 +56,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("scenario")) return RunScenarioCommand(scenario);
   if (app.got_subcommand("security")) return RunSecurityCommand(security);
 #ifdef AUVSIM_HAVE_DDS
-  if (app.got_subcommand("link")) return RunLinkCommand(link);
+  if (app.got_subcommand("link")) return ExecSibling(kDdsExecutable, argc, argv);
 #endif
   return kExitBadInput;
 }

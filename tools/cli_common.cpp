@@ -29,6 +29,18 @@ std::string FindShared(const std::string& relative) {
   return {};
 }
 
+int ExecSibling(const std::string& name, int argc, char** argv) {
+  std::string path = ExecutableDir() + "/" + name;
+  std::vector<char*> args(argv, argv + argc);
+  args.push_back(nullptr);
+  args[0] = path.data();
+  std::cout.flush();
+  std::cerr.flush();
+  execv(path.c_str(), args.data());
+  std::cerr << "auvsim: cannot run " << path << ": " << std::strerror(errno) << '\n';
+  return kExitMiddleware;
+}
+
 int RunProgram(const std::vector<std::string>& args, const std::string& output, bool quiet) {
   std::vector<std::string> argv_s = args;
   std::vector<char*> argv;

@@ -22,6 +22,14 @@ std::string ExecutableDir();
 /// share/auvsim/), or empty if not found.
 std::string FindShared(const std::string& relative);
 
+/// The executable next to `auvsim` that runs the commands talking DDS (`auvsim link`).
+inline constexpr const char* kDdsExecutable = "auvsim-dds";
+
+/// Replaces this process by the executable `name` in ExecutableDir() with this process's
+/// arguments (argv[1..]): its exit status is the command's. Returns only if it could not be
+/// started (kExitMiddleware, with a message).
+int ExecSibling(const std::string& name, int argc, char** argv);
+
 /// Runs `args` (args[0] a path, or a name looked up on the PATH) with stdin from /dev/null and
 /// waits for it. stdout and stderr are appended to `output` (created 0600) unless it is empty;
 /// otherwise stdout goes to /dev/null when `quiet`. Returns the exit status, or -1 (with a
