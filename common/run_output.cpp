@@ -1,5 +1,9 @@
 #include "common/run_output.hpp"
 
+#include <fmt/compile.h>
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -8,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "common/config.hpp"
 #include "common/soak.hpp"
@@ -20,7 +25,6 @@ using nlohmann::json;
 std::ofstream OpenOrThrow(const std::string& path) {
   std::ofstream f(path, std::ios::out | std::ios::trunc);
   if (!f) throw std::runtime_error(path + ": cannot open for writing");
-  f.precision(10);
   return f;
 }
 
@@ -105,19 +109,62 @@ json PhasesJson(const Scenario& sc, const RunRecord& rec) {
   return out;
 }
 
+/// trajectory.csv's text, built in memory and written at once: every number in its shortest
+/// form that reads back to the same double (fmt's "{}", Dragonbox: about a third of the
+/// instructions of std::to_chars here), an empty cell for "not reported". Numbers are written
+/// straight into the buffer; Reserve makes room for the next row first.
+class CsvText {
+ public:
+  /// Room for `cells` more cells of any double (kCell characters each, with the comma).
+  void Reserve(std::size_t cells) {
+    const std::size_t need = used_ + kCell * cells + 2;
+    if (text_.size() < need) text_.resize(std::max(need, 2 * text_.size()));
+  }
+  void Num(double x) {
+    used_ = static_cast<std::size_t>(fmt::format_to(text_.data() + used_, FMT_COMPILE("{}"), x) -
+                                     text_.data());
+  }
+  void Char(char c) { text_[used_++] = c; }
+  void Cell(double x) {
+    Char(',');
+    Num(x);
+  }
+  void Cells(const Vec3& v) {
+    for (int j = 0; j < 3; ++j) Cell(v(j));
+  }
+  /// A cell left empty where the value is not finite (not reported).
+  void OptionalCells(const Vec3& v) {
+    for (int j = 0; j < 3; ++j) {
+      Char(',');
+      if (std::isfinite(v(j))) Num(v(j));
+    }
+  }
+  void Text(const std::string& s) {
+    Reserve(s.size());
+    std::copy(s.begin(), s.end(), text_.begin() + static_cast<std::ptrdiff_t>(used_));
+    used_ += s.size();
+  }
+  [[nodiscard]] std::string_view view() const { return {text_.data(), used_}; }
+
+ private:
+  static constexpr std::size_t kCell = 32;  // a comma and a number ("-2.2250738585072014e-308")
+  std::string text_;
+  std::size_t used_ = 0;
+};
+
 }  // namespace
 
 void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec) {
-  std::ofstream f = OpenOrThrow(path);
   static const char* kCols[] = {"x",    "y",    "z",    "phi",      "theta",    "psi",
                                 "u",    "v",    "w",    "p",        "q",        "r",
                                 "tauX", "tauM", "tauN", "xd",       "yd",       "zd",
                                 "xe",   "ye",   "ze",   "tauX_dlv", "tauM_dlv", "tauN_dlv"};
-  f << "t";
+  CsvText out;
+  std::string header = "t";
   for (int id : rec.ids) {
-    for (const char* c : kCols) f << ',' << id << '.' << c;
+    for (const char* c : kCols) header.append(",").append(std::to_string(id)).append(".").append(c);
   }
-  f << '\n';
+  out.Text(header + "\n");
   std::vector<int> leader_idx(rec.ids.size(), -1);
   std::vector<Vec3> offset(rec.ids.size(), Vec3::Zero());
   for (std::size_t i = 0; i < rec.ids.size(); ++i) {
@@ -127,11 +174,12 @@ void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRe
     }
   }
   for (std::size_t k = 0; k < rec.t.size(); ++k) {
-    f << rec.t[k];
+    out.Reserve(1 + rec.ids.size() * std::size(kCols));
+    out.Num(rec.t[k]);
     for (std::size_t i = 0; i < rec.ids.size(); ++i) {
       const TruthRow& r = rec.rows[k][i];
       if (!r.valid) {
-        for (std::size_t c = 0; c < std::size(kCols); ++c) f << ",";
+        for (std::size_t c = 0; c < std::size(kCols); ++c) out.Char(',');
         continue;
       }
       Vec3 pd = r.p_desired;
@@ -139,21 +187,20 @@ void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRe
         const TruthRow& l = rec.rows[k][static_cast<std::size_t>(leader_idx[i])];
         pd = l.valid ? Vec3(l.p_N + offset[i]) : Vec3::Constant(std::nan(""));
       }
-      f << ',' << r.p_N.x() << ',' << r.p_N.y() << ',' << r.p_N.z() << ',' << r.euler.x() << ','
-        << r.euler.y() << ',' << r.euler.z();
-      for (int j = 0; j < 6; ++j) f << ',' << r.nu(j);
-      f << ',' << r.u.x() << ',' << r.u.y() << ',' << r.u.z();
-      f << ',' << pd.x() << ',' << pd.y() << ',' << pd.z();
+      out.Cells(r.p_N);
+      out.Cells(r.euler);
+      for (int j = 0; j < 6; ++j) out.Cell(r.nu(j));
+      out.Cells(r.u);
+      out.Cells(pd);
       // Empty cells where the source did not report the estimate / delivered tau.
-      for (const Vec3* v : {&r.p_estimate, &r.u_delivered}) {
-        for (int j = 0; j < 3; ++j) {
-          f << ',';
-          if (std::isfinite((*v)(j))) f << (*v)(j);
-        }
-      }
+      out.OptionalCells(r.p_estimate);
+      out.OptionalCells(r.u_delivered);
     }
-    f << '\n';
+    out.Char('\n');
   }
+  std::ofstream f = OpenOrThrow(path);
+  const std::string_view text = out.view();
+  f.write(text.data(), static_cast<std::streamsize>(text.size()));
   CloseOrThrow(f, path);
 }
 
