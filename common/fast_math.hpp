@@ -15,8 +15,14 @@ namespace auvsim {
 /// added to O(1) terms. Relative accuracy near 0 is worse than std::tanh's (for |x| < 1e-3
 /// the result carries the same absolute, not relative, error). Exactly odd; +-1 beyond
 /// |x| ~ 19; NaN stays NaN.
+///
+/// exp only where it can change the result: from |x| > 20 on, exp(2|x|) > exp(40) > 2^55, so
+/// 2 / (e + 1) < 2^-54 (half an ulp below 1) and 1 - 2 / (e + 1) rounds to 1 exactly; the
+/// saturated sliding-mode term of a transient skips the exp and returns the same +-1.
 inline double FastTanh(double x) {
-  const double e = std::exp(2.0 * std::fabs(x));
+  const double a = std::fabs(x);
+  if (a > 20.0) return std::copysign(1.0, x);
+  const double e = std::exp(2.0 * a);
   return std::copysign(1.0 - 2.0 / (e + 1.0), x);
 }
 

@@ -92,8 +92,10 @@ Vec6 VehicleModel::DampingForce(const Vec6& nu) const {
 }
 
 Vec6 VehicleModel::RestoringForce(const Mat3& R_NB) const {
-  const Vec3 f_g = R_NB.transpose() * Vec3(0.0, 0.0, params_.weight_n);
-  const Vec3 f_b = -(R_NB.transpose() * Vec3(0.0, 0.0, params_.buoyancy_n));
+  // R^T [0 0 W]: W times the NED down axis in body, the third row of R (no 3x3 product).
+  const Vec3 down = R_NB.row(2).transpose();
+  const Vec3 f_g = params_.weight_n * down;
+  const Vec3 f_b = -(params_.buoyancy_n * down);
   Vec6 g;
   g.head<3>() = -(f_g + f_b);
   g.tail<3>() = -(params_.r_g_m.cross(f_g) + params_.r_b_m.cross(f_b));

@@ -24,6 +24,16 @@ TEST(FastTanh, AbsoluteErrorBelowTwoUlpOfOneEverywhere) {
   EXPECT_LE(worst, 4.5e-16) << "at x = " << at;
 }
 
+// Beyond |x| = 20 FastTanh returns +-1 without calling exp: the same bits as the formula.
+TEST(FastTanh, SaturatedShortcutGivesTheFormulasBits) {
+  for (double x = 19.0; x <= 60.0; x += 1.0 / 1024.0) {
+    for (double y : {x, -x}) {
+      const double formula = std::copysign(1.0 - 2.0 / (std::exp(2.0 * std::fabs(y)) + 1.0), y);
+      EXPECT_EQ(FastTanh(y), formula) << y;
+    }
+  }
+}
+
 TEST(FastTanh, OddLimitsAndNan) {
   for (double x : {1e-300, 1e-8, 0.3, 1.0, 7.5, 18.0, 40.0, 1e300}) {
     EXPECT_EQ(FastTanh(-x), -FastTanh(x)) << x;
