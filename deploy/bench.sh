@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
-#   deploy/bench.sh [quick|full|medium|floor|security|hosts]
+#   deploy/bench.sh [quick|full|medium|floor|security|hosts|scale|sim]
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
@@ -32,9 +32,24 @@
 #        of the emulator, monitor and discovery server, rows of trajectory.csv with an empty
 #        cell, and every pair's RMS error against `auvsim sim` of the same scenario (about
 #        15 minutes; run it on an otherwise idle machine: the load average is printed).
+# sim:   `auvsim sim` on the paper scenario as a whole process (start-up, the run and its
+#        output files) against bench/numpy_reference.py, an independent numpy implementation of
+#        the same equations, side by side: the median wall and CPU time of each (SIM_RUNS runs
+#        of auvsim, default 9; NUMPY_RUNS of numpy, default 3), the ratio, the load average, and
+#        auvsim's trajectory checked against the reference's (positions within 1e-6 m).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-quick}"
+if [[ "$mode" == "sim" ]]; then
+  [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
+  cmake --build build --target auvsim >/dev/null
+  out="runs/bench-$(date -u +%Y%m%dT%H%M%SZ)"
+  mkdir -p "$out"
+  echo "== auvsim sim against the numpy reference, paper_prism, whole process ($(nproc) cores)"
+  /usr/bin/python3 bench/sim_vs_numpy.py build/bin/auvsim deploy/scenarios/paper_prism.yaml \
+    "$out" --runs "${SIM_RUNS:-9}" --numpy-runs "${NUMPY_RUNS:-3}" | tee "$out/sim.txt"
+  exit "${PIPESTATUS[0]}"
+fi
 if [[ "$mode" == "floor" || "$mode" == "security" || "$mode" == "hosts" || "$mode" == "scale" ]]; then  # only what these benches run
   ./deploy/setup.sh --no-build >/dev/null
   [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
