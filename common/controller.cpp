@@ -56,10 +56,29 @@ TrackingController::TrackingController(const VehicleModel& model, const Tracking
   ABt_inv_ = invert(ABt, "h M^-1 B^T");
 }
 
+namespace {
+
+// P, P^-1 and E have a fixed pattern (the constructor sets them): their products written out.
+// Each keeps the one multiplication by a non-zero entry that the dense product makes, so the
+// results are the same doubles (the dense product only adds exact zeros to it).
+
+/// P [u q r] = [u, -delta r, delta q], eq. (10).
+Vec3 MulP(const Mat3& P, const Vec3& v) { return {v(0), P(1, 2) * v(2), P(2, 1) * v(1)}; }
+
+/// P^-1 [x y z] = [x, z / delta, -y / delta] (docs/paper.md item 4), with P^-1's entries.
+Vec3 MulPinv(const Mat3& Pinv, const Vec3& v) {
+  return {v(0), Pinv(1, 2) * v(2), Pinv(2, 1) * v(1)};
+}
+
+/// E nu = [0, v, w].
+Vec3 MulE(const Vec6& nu) { return {0.0, nu(1), nu(2)}; }
+
+}  // namespace
+
 Vec3 TrackingController::DesiredRates(const PlantState& x, const Mat3& R_NB,
                                       const TrajectoryPoint& d) const {
   const Vec3 sigma = R_NB.transpose() * (x.p_N - d.p) - rho_;  // eqs. (6)-(7), J1^-1 = J1^T
-  return Pinv_ * (-gains_.k * sigma - E_ * x.nu + R_NB.transpose() * d.v);  // eq. (9)
+  return MulPinv(Pinv_, -gains_.k * sigma - MulE(x.nu) + R_NB.transpose() * d.v);  // eq. (9)
 }
 
 TrackingOutput TrackingController::Control(double t, const PlantState& x, const Mat3& R_NB,
@@ -69,11 +88,11 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
   const Mat3 Rt = R_NB.transpose();
   const Vec3 w = x.nu.tail<3>();
   const Vec3 uqr(x.nu(0), x.nu(4), x.nu(5));
-  const Vec3 Enu = E_ * x.nu;
+  const Vec3 Enu = MulE(x.nu);
   const Vec3 v_d_B = Rt * d.v;  // J1^T eta1d_dot
 
-  out.sigma = Rt * (x.p_N - d.p) - rho_;                    // eqs. (6)-(7)
-  out.y_d = Pinv_ * (-gains_.k * out.sigma - Enu + v_d_B);  // eq. (9)
+  out.sigma = Rt * (x.p_N - d.p) - rho_;                          // eqs. (6)-(7)
+  out.y_d = MulPinv(Pinv_, -gains_.k * out.sigma - Enu + v_d_B);  // eq. (9)
   Vec6 nu_e = x.nu;  // nu - nu_d, nu_d = B^T y_d = [u_d 0 0 0 q_d r_d], eq. (12)
   nu_e(0) -= out.y_d(0);
   nu_e(4) -= out.y_d(1);
@@ -85,10 +104,10 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
   switch (gains_.nu_dot_d) {
     case NuDotDMode::kExact: {
       // sigma_dot of eq. (8), final form (docs/paper.md item 3).
-      const Vec3 sigma_dot = -w.cross(out.sigma) + P_ * uqr + Enu - v_d_B;
+      const Vec3 sigma_dot = -w.cross(out.sigma) + MulP(P_, uqr) + Enu - v_d_B;
       // d/dt (J1^T eta1d_dot) = -w x (J1^T eta1d_dot) + J1^T eta1d_ddot (Property 1).
       const Vec3 c0 = -gains_.k * sigma_dot - w.cross(v_d_B) + Rt * d.a;
-      out.u = G_exact_inv_ * (-F + H_Minv_ * out.N + hBt_ * (Pinv_ * c0));
+      out.u = G_exact_inv_ * (-F + H_Minv_ * out.N + hBt_ * MulPinv(Pinv_, c0));
       break;
     }
     case NuDotDMode::kBackwardDifference: {

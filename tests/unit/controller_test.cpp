@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "common/config.hpp"
 #include "common/engine.hpp"
@@ -95,6 +96,46 @@ TEST(TrackingControllerTest, ExactNuDotDGivesReachingLaw) {
   const Vec3 F = 50.0 * (e0.control.s / 0.5).array().tanh().matrix();
   EXPECT_LT((s_dot + F).norm(), 1e-3 * (1.0 + F.norm()))
       << s_dot.transpose() << " / " << F.transpose();
+}
+
+// The desired rates of eq. (9) as the dense products P^-1 (-k sigma - E nu + J1^T eta1d_dot)
+// would give them: the controller writes the products with P^-1 and E out (their fixed
+// pattern), and must give the same doubles, bit for bit, for either sign of delta.
+TEST(TrackingControllerTest, DesiredRatesEqualTheDenseProductsBitForBit) {
+  const VehicleModel m(Paper().vehicle);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (double delta : {0.1, -0.1, 0.37}) {
+    TrackingGains g;
+    g.rho_x_m = delta;
+    const TrackingController c(m, g);
+    Mat3 Pinv;
+    Pinv << 1.0, 0.0, 0.0, 0.0, 0.0, 1.0 / delta, 0.0, -1.0 / delta, 0.0;
+    Mat36 E = Mat36::Zero();
+    E(1, 1) = E(2, 2) = 1.0;
+    for (int k = 0; k < 200; ++k) {
+      PlantState x;
+      x.p_N = Vec3(u(rng), u(rng), u(rng));
+      x.q_NB = Quat(u(rng), u(rng), u(rng), u(rng)).normalized();
+      for (int i = 0; i < 6; ++i) x.nu(i) = u(rng);
+      TrajectoryPoint d{Vec3(u(rng), u(rng), u(rng)), Vec3(u(rng), u(rng), u(rng)),
+                        Vec3(u(rng), u(rng), u(rng))};
+      const Mat3 R = x.q_NB.toRotationMatrix();
+      const Vec3 rho(delta, 0.0, 0.0);
+      // As Control evaluates it (J1^T materialised) and as DesiredRates does (an expression).
+      const Mat3 Rt = R.transpose();
+      const Vec3 sigma = Rt * (x.p_N - d.p) - rho;
+      const Vec3 dense = Pinv * (-g.k * sigma - E * x.nu + Rt * d.v);
+      const Vec3 sigma_expr = R.transpose() * (x.p_N - d.p) - rho;
+      const Vec3 dense_expr = Pinv * (-g.k * sigma_expr - E * x.nu + R.transpose() * d.v);
+      const Vec3 y_d = c.Control(0.0, x, R, d, DesiredRateMemory{}).y_d;
+      const Vec3 rates = c.DesiredRates(x, R, d);
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(y_d(i), dense(i)) << "delta " << delta << " sample " << k << " row " << i;
+        EXPECT_EQ(rates(i), dense_expr(i)) << "delta " << delta << " sample " << k << " row " << i;
+      }
+    }
+  }
 }
 
 // Section IV, Fig. 4: the leader's error falls below 0.5 m in about 5 s and below 0.2 m within
