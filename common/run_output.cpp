@@ -3,7 +3,6 @@
 #include <fmt/compile.h>
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -12,7 +11,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <string_view>
 
 #include "common/config.hpp"
 #include "common/soak.hpp"
@@ -109,22 +107,33 @@ json PhasesJson(const Scenario& sc, const RunRecord& rec) {
   return out;
 }
 
-/// trajectory.csv's text, built in memory and written at once: every number in its shortest
-/// form that reads back to the same double (fmt's "{}", Dragonbox: about a third of the
-/// instructions of std::to_chars here), an empty cell for "not reported". Numbers are written
-/// straight into the buffer; Reserve makes room for the next row first.
-class CsvText {
+/// trajectory.csv's text: every number in its shortest form that reads back to the same
+/// double (fmt's "{}", Dragonbox: about a third of the instructions of std::to_chars here), an
+/// empty cell for "not reported". Numbers are written straight into a buffer of about 64 KiB
+/// that goes to the file whenever the next row might not fit (Reserve), so the buffer stays
+/// small and hot instead of holding the whole file.
+class CsvWriter {
  public:
+  explicit CsvWriter(std::ofstream& f) : f_(f), buf_(kChunk, '\0') {}
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+
   /// Room for `cells` more cells of any double (kCell characters each, with the comma).
   void Reserve(std::size_t cells) {
-    const std::size_t need = used_ + kCell * cells + 2;
-    if (text_.size() < need) text_.resize(std::max(need, 2 * text_.size()));
+    const std::size_t need = kCell * cells + 2;
+    if (used_ + need <= buf_.size()) return;
+    Flush();
+    if (need > buf_.size()) buf_.resize(need);
+  }
+  void Flush() {
+    f_.write(buf_.data(), static_cast<std::streamsize>(used_));
+    used_ = 0;
   }
   void Num(double x) {
-    used_ = static_cast<std::size_t>(fmt::format_to(text_.data() + used_, FMT_COMPILE("{}"), x) -
-                                     text_.data());
+    used_ = static_cast<std::size_t>(fmt::format_to(buf_.data() + used_, FMT_COMPILE("{}"), x) -
+                                     buf_.data());
   }
-  void Char(char c) { text_[used_++] = c; }
+  void Char(char c) { buf_[used_++] = c; }
   void Cell(double x) {
     Char(',');
     Num(x);
@@ -139,16 +148,12 @@ class CsvText {
       if (std::isfinite(v(j))) Num(v(j));
     }
   }
-  void Text(const std::string& s) {
-    Reserve(s.size());
-    std::copy(s.begin(), s.end(), text_.begin() + static_cast<std::ptrdiff_t>(used_));
-    used_ += s.size();
-  }
-  [[nodiscard]] std::string_view view() const { return {text_.data(), used_}; }
 
  private:
+  static constexpr std::size_t kChunk = 64 * 1024;
   static constexpr std::size_t kCell = 32;  // a comma and a number ("-2.2250738585072014e-308")
-  std::string text_;
+  std::ofstream& f_;
+  std::string buf_;
   std::size_t used_ = 0;
 };
 
@@ -159,12 +164,13 @@ void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRe
                                 "u",    "v",    "w",    "p",        "q",        "r",
                                 "tauX", "tauM", "tauN", "xd",       "yd",       "zd",
                                 "xe",   "ye",   "ze",   "tauX_dlv", "tauM_dlv", "tauN_dlv"};
-  CsvText out;
-  std::string header = "t";
+  std::ofstream f = OpenOrThrow(path);
+  f << 't';
   for (int id : rec.ids) {
-    for (const char* c : kCols) header.append(",").append(std::to_string(id)).append(".").append(c);
+    for (const char* c : kCols) f << ',' << id << '.' << c;
   }
-  out.Text(header + "\n");
+  f << '\n';
+  CsvWriter out(f);
   std::vector<int> leader_idx(rec.ids.size(), -1);
   std::vector<Vec3> offset(rec.ids.size(), Vec3::Zero());
   for (std::size_t i = 0; i < rec.ids.size(); ++i) {
@@ -198,9 +204,7 @@ void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRe
     }
     out.Char('\n');
   }
-  std::ofstream f = OpenOrThrow(path);
-  const std::string_view text = out.view();
-  f.write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.Flush();
   CloseOrThrow(f, path);
 }
 
