@@ -207,53 +207,47 @@ void Engine::ForEachVehicle(const VehicleRange& body) {
   }
 }
 
-namespace {
-
-/// One RK4 pass over all vehicles: body(0, n) called directly (inlined, no std::function),
-/// or through the parallel split, as a VehicleRange holding only a reference to `body` (a
-/// std::function keeps a reference_wrapper in place: no allocation per stage).
-template <class Body>
-void ForEach(const EngineOptions& o, std::size_t n, const Body& body) {
-  if (o.parallel_for && n >= o.parallel_min_vehicles) {
-    o.parallel_for(n, VehicleRange(std::cref(body)));
-  } else {
-    body(std::size_t{0}, n);
-  }
-}
-
-}  // namespace
-
 void Engine::Step() {
   const double dt = scenario_.step_s;
   const std::size_t n = agents_.size();
   Exchange();
   const double t = t_;
   const double t_half = t + 0.5 * dt;
+  // One pass over all vehicles: called directly on this thread (inlined, no std::function),
+  // or split by ForEachVehicle as a VehicleRange holding only a reference to the pass (kept
+  // in place by std::function: no allocation per stage).
+  const auto pass = [this, n](const auto& body) {
+    if (options_.parallel_for && n >= options_.parallel_min_vehicles) {
+      ForEachVehicle(VehicleRange(std::cref(body)));
+    } else {
+      body(std::size_t{0}, n);
+    }
+  };
   // Classical RK4 over all vehicles at once, the control law evaluated at every stage
   // (docs/paper.md item 7); in continuous mode the followers see their leaders' stage states.
   // Each pass evaluates one stage for its vehicles and writes the next stage's state; a pass
   // reads only the buffer the previous one wrote.
-  ForEach(options_, n, [&](std::size_t begin, std::size_t end) {
+  pass([&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       k1_[i] = agents_[i]->Evaluate(t, x_[i], LeaderPositionAt(i, t, x_)).x_dot;
       stage_a_[i] = x_[i] + 0.5 * dt * k1_[i];
     }
   });
-  ForEach(options_, n, [&](std::size_t begin, std::size_t end) {
+  pass([&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       k2_[i] =
           agents_[i]->Evaluate(t_half, stage_a_[i], LeaderPositionAt(i, t_half, stage_a_)).x_dot;
       stage_b_[i] = x_[i] + 0.5 * dt * k2_[i];
     }
   });
-  ForEach(options_, n, [&](std::size_t begin, std::size_t end) {
+  pass([&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       k3_[i] =
           agents_[i]->Evaluate(t_half, stage_b_[i], LeaderPositionAt(i, t_half, stage_b_)).x_dot;
       stage_a_[i] = x_[i] + dt * k3_[i];
     }
   });
-  ForEach(options_, n, [&](std::size_t begin, std::size_t end) {
+  pass([&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       k4_[i] =
           agents_[i]->Evaluate(t + dt, stage_a_[i], LeaderPositionAt(i, t + dt, stage_a_)).x_dot;
