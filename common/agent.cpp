@@ -23,6 +23,9 @@ VehicleAgent::VehicleAgent(const Scenario& scenario, const VehicleSpec& spec,
       model_(scenario.vehicle),
       controller_(model_, spec.tracking),
       trajectory_(std::move(leader_trajectory)),
+      autopilot_(spec.law == ControlLaw::kAutopilot
+                     ? std::make_unique<const Autopilot>(model_, spec.autopilot)
+                     : nullptr),
       step_s_(scenario.step_s),
       actuators_(scenario.actuators, scenario.vehicle.actuators),
       current_(scenario.current, scenario.seed, scenario.step_s),
@@ -77,7 +80,11 @@ AgentEval VehicleAgent::Evaluate(double t, const AgentVector& x, const Vec3& p_l
     e.x_dot.segment<3>(13) = r.eps_dot;
     e.x_dot.segment<3>(16) = r.v_v;  // eq. (19)
   }
-  if (!effects_) {  // the paper's path
+  if (autopilot_) {
+    e.control = autopilot_->Track(Sensed(plant, nav_), R_NB, e.desired, autopilot_memory_);
+    e.tau_delivered =
+        actuators_.ideal() ? e.control.tau : actuators_.Delivered(e.control.u, plant.nu(0));
+  } else if (!effects_) {  // the paper's path
     e.control = controller_.Control(t, plant, R_NB, e.desired, memory_);
     e.tau_delivered = e.control.tau;
   } else {
@@ -93,29 +100,38 @@ AgentEval VehicleAgent::Evaluate(double t, const AgentVector& x, const Vec3& p_l
   return e;
 }
 
+TrajectoryPoint VehicleAgent::DesiredAt(double t, const AgentVector& x,
+                                        const Vec3& p_leader) const {
+  if (is_global_leader()) return trajectory_->Eval(t);
+  const VirtualTrajectoryState vt = UnpackVirtual(x);
+  const VirtualTrajectoryRates r =
+      VirtualTrajectoryDot(spec_.virtual_gains, vt, p_leader, spec_.offset_m);
+  return {vt.p_NV, r.v_v, r.v_v_dot};
+}
+
 void VehicleAgent::CommitStep(double t_new, AgentVector& x, const Vec3& p_leader) {
   x.segment<4>(3).normalize();
-  if (spec_.tracking.nu_dot_d == NuDotDMode::kBackwardDifference) {
-    const PlantState plant = UnpackPlant(x);
-    const Mat3 R_NB = plant.q_NB.toRotationMatrix();
-    TrajectoryPoint d;
-    if (is_global_leader()) {
-      d = trajectory_->Eval(t_new);
-    } else {
-      const VirtualTrajectoryState vt = UnpackVirtual(x);
-      const VirtualTrajectoryRates r =
-          VirtualTrajectoryDot(spec_.virtual_gains, vt, p_leader, spec_.offset_m);
-      d.p = vt.p_NV;
-      d.v = r.v_v;
-      d.a = r.v_v_dot;
-    }
-    memory_.Push(controller_.DesiredRates(Sensed(plant, nav_), R_NB, d), t_new);
-  }
-  if (!effects_) return;
+  const bool backward = spec_.tracking.nu_dot_d == NuDotDMode::kBackwardDifference && !autopilot_;
+  if (!backward && !effects_ && !autopilot_) return;  // the paper's path: nothing to advance
   const PlantState plant = UnpackPlant(x);
-  nav_.Advance(step_s_, plant.q_NB.toRotationMatrix());
-  current_.Advance();
-  if (!actuators_.ideal()) {
+  const Mat3 R_NB = plant.q_NB.toRotationMatrix();
+  if (backward) {
+    memory_.Push(controller_.DesiredRates(Sensed(plant, nav_), R_NB, DesiredAt(t_new, x, p_leader)),
+                 t_new);
+  }
+  if (!effects_ && !autopilot_) return;
+  if (effects_) {
+    nav_.Advance(step_s_, R_NB);
+    current_.Advance();
+  }
+  if (autopilot_) {
+    // The command at the step's end drives the actuators over the next step; then the
+    // integrators take the step's errors.
+    const AutopilotOutput o = autopilot_->Control(Sensed(plant, nav_), R_NB,
+                                                  DesiredAt(t_new, x, p_leader), autopilot_memory_);
+    if (!actuators_.ideal()) actuators_.Update(o.u, plant.nu(0), step_s_);
+    autopilot_->Update(o, step_s_, &autopilot_memory_);
+  } else if (!actuators_.ideal()) {
     actuators_.Update(Evaluate(t_new, x, p_leader).control.u, plant.nu(0), step_s_);
   }
 }

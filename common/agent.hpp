@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "common/actuators.hpp"
+#include "common/autopilot.hpp"
 #include "common/controller.hpp"
 #include "common/navigation.hpp"
 #include "common/ocean_current.hpp"
@@ -67,16 +68,26 @@ class VehicleAgent {
   }
 
   [[nodiscard]] const DesiredRateMemory& memory() const { return memory_; }
+  /// The autopilot's integrators (all zero under the paper's law).
+  [[nodiscard]] const AutopilotMemory& autopilot_memory() const { return autopilot_memory_; }
+  /// The autopilot of a vehicle flying ControlLaw::kAutopilot (null under the paper's law).
+  [[nodiscard]] const Autopilot* autopilot() const { return autopilot_.get(); }
   [[nodiscard]] const ActuatorModel& actuators() const { return actuators_; }
   [[nodiscard]] const OceanCurrent& current() const { return current_; }
   [[nodiscard]] const DeadReckoning& navigation() const { return nav_; }
 
  private:
+  /// The point the tracker follows at (t, x): eta1_gld(t), or the virtual trajectory.
+  [[nodiscard]] TrajectoryPoint DesiredAt(double t, const AgentVector& x,
+                                          const Vec3& p_leader) const;
+
   VehicleSpec spec_;
   VehicleModel model_;
   TrackingController controller_;
   std::shared_ptr<const DesiredTrajectory> trajectory_;
   DesiredRateMemory memory_;
+  std::unique_ptr<const Autopilot> autopilot_;  // ControlLaw::kAutopilot only
+  AutopilotMemory autopilot_memory_;
   double step_s_;
   ActuatorModel actuators_;
   OceanCurrent current_;

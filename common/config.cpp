@@ -6,7 +6,8 @@
 //   vehicle_file | vehicle  (exactly one: a path relative to the scenario, or an inline
 //                            mapping with the keys of a vehicle file)
 //   controller: {rho_x_m, k, h (3x6), xi, kappa, nu_dot_d: exact|backward_difference|zero,
-//                lambda, mu, K}                -- defaults for every vehicle (Section IV)
+//                lambda, mu, K,                -- defaults for every vehicle (Section IV)
+//                law: paper|autopilot (paper), autopilot: {the keys of kAutopilotKeys}}
 //   leader_trajectory*: {type*: line|polyline|helix|circle|lawnmower, ...}
 //       line:      origin_m*, velocity_mps*
 //       polyline:  waypoints_m* (>= 2), speed_mps*, turn_radius_m (5)
@@ -42,6 +43,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -52,6 +54,7 @@
 #include <string_view>
 #include <utility>
 
+#include "common/autopilot.hpp"
 #include "common/channel/link_profile.hpp"
 #include "common/config_detail.hpp"
 #include "common/formation.hpp"
@@ -71,10 +74,29 @@ constexpr double kMaxStepMs = 15.0;  // RK4 with the Section IV gains diverges a
 struct ControllerGains {
   TrackingGains tracking;
   VirtualTrajectoryGains virtual_gains;
+  ControlLaw law = ControlLaw::kPaper;
+  AutopilotGains autopilot;
 };
 
-const std::vector<std::string> kControllerKeys = {"rho_x_m",  "k",      "h",  "xi", "kappa",
-                                                  "nu_dot_d", "lambda", "mu", "K"};
+const std::vector<std::string> kControllerKeys = {
+    "law", "rho_x_m", "k", "h", "xi", "kappa", "nu_dot_d", "lambda", "mu", "K", "autopilot"};
+
+/// Reads a `controller.autopilot:` block over `a` (only the keys present change).
+void ReadAutopilot(MapView& parent, AutopilotGains* a) {
+  const auto node = parent.Get("autopilot");
+  if (!node) return;
+  std::vector<std::string> keys;
+  for (const auto& k : kAutopilotKeys) keys.emplace_back(k.key);
+  MapView m(parent.ctx(), *node, parent.Path("autopilot"), keys);
+  if (!m.valid()) return;
+  for (const auto& k : kAutopilotKeys) {
+    double file = 0.0;
+    if (Field<double>(m, k.key, &file, false, k.check)) {
+      a->*k.member = file * k.unit;
+    }
+  }
+  m.Finish();
+}
 
 /// Reads a `controller:` block over `g` (only the keys present change).
 void ReadController(MapView& parent, ControllerGains* g) {
@@ -96,6 +118,8 @@ void ReadController(MapView& parent, ControllerGains* g) {
   Field<Vec3>(m, "lambda", &g->virtual_gains.lambda, false, kAllPositive);
   Field<Vec3>(m, "mu", &g->virtual_gains.mu, false, kAllPositive);
   Field<Vec3>(m, "K", &g->virtual_gains.K, false, kAllPositive);
+  EnumField(m, "law", &g->law, false, kControlLawNames);
+  ReadAutopilot(m, &g->autopilot);
   m.Finish();
 }
 
@@ -327,6 +351,8 @@ void ReadVehicleSpec(Ctx& ctx, const YAML::Node& node, const std::string& path,
   ReadController(m, &g);
   v->tracking = g.tracking;
   v->virtual_gains = g.virtual_gains;
+  v->law = g.law;
+  v->autopilot = g.autopilot;
   m.Finish();
 }
 
@@ -461,6 +487,8 @@ VehicleList ReadVehicleList(MapView& m, const ControllerGains& defaults, Scenari
     VehicleSpec v;
     v.tracking = defaults.tracking;
     v.virtual_gains = defaults.virtual_gains;
+    v.law = defaults.law;
+    v.autopilot = defaults.autopilot;
     bool refs_ok = false;
     ReadVehicleSpec(m.ctx(), list_node[i], Index("vehicles", i), defaults, &v, &refs_ok);
     if (refs_ok) {
@@ -502,6 +530,68 @@ void CheckCrossKeys(const Ctx& ctx, const MapView& m, const ReadOk& ok, const Sc
                                          (ctx.marks.count("metrics.transient_s") != 0
                                               ? ""
                                               : " (this is the default; set it explicitly)"));
+  }
+}
+
+/// The fastest the leader's mission asks for (m/s).
+double MissionSpeed(const TrajectorySpec& t) {
+  switch (t.type) {
+    case TrajectorySpec::Type::kLine:
+      return t.velocity_mps.norm();
+    case TrajectorySpec::Type::kHelix:
+      return std::hypot(t.speed_mps, t.vertical_rate_mps);
+    case TrajectorySpec::Type::kPolyline:
+    case TrajectorySpec::Type::kLawnmower:
+      break;
+  }
+  return t.speed_mps;
+}
+
+/// The autopilot's vehicle and mission: a vehicle it can steer (propeller and fins), a
+/// commanded-speed range that is not empty, and a mission the global leader can fly: not
+/// faster than the autopilot commands (the margin is kept for catching up), not slower than
+/// the vehicle can keep its depth on its stern planes. Each issue at the key that chose it.
+/// A speed in a message: two decimals are what a user compares.
+std::string Mps(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f m/s", v);
+  return buf;
+}
+
+void CheckControlLaws(const Ctx& ctx, const Scenario& s) {
+  if (s.vehicle.weight_n <= 0.0) return;  // the vehicle's own errors say why
+  const std::string unsupported = AutopilotUnsupported(s.vehicle);
+  const VehicleModel model(s.vehicle);
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    const VehicleSpec& v = s.vehicles[i];
+    if (v.law != ControlLaw::kAutopilot) continue;
+    const std::string own = Index("vehicles", i) + ".controller";
+    const std::string at = ctx.marks.count(own + ".law") != 0 ? own : "controller";
+    if (!unsupported.empty()) {
+      ctx.AddAt(at + ".law", "law 'autopilot' needs a propeller and fins: " + unsupported);
+      return;
+    }
+    const Autopilot ap(model, v.autopilot);
+    const double u_max = ap.max_command_speed(), mission = MissionSpeed(s.leader_trajectory);
+    const std::string range = " (top speed " + Mps(ap.top_speed()) + " at full thrust)";
+    if (v.autopilot.min_speed_mps >= u_max) {
+      ctx.AddAt(at + ".autopilot.min_speed_mps",
+                "must be below the fastest commanded speed, (1 - speed_margin) x top speed = " +
+                    Mps(u_max) + range + ", got " + Num(v.autopilot.min_speed_mps));
+    } else if (!v.leader && mission > u_max) {
+      ctx.AddAt("leader_trajectory",
+                "the mission asks for " + Mps(mission) +
+                    ", more than the autopilot commands, (1 - speed_margin) x top speed = " +
+                    Mps(u_max) + range + "; slow the mission or lower speed_margin");
+    } else if (!v.leader && mission < ap.min_level_speed()) {
+      ctx.AddAt("leader_trajectory",
+                "the mission asks for " + Mps(mission) + ", slower than the " +
+                    Mps(ap.min_level_speed()) +
+                    " below which the vehicle cannot keep its depth: its level trim (net "
+                    "buoyancy " +
+                    Num(s.vehicle.buoyancy_n - s.vehicle.weight_n) +
+                    " N) needs more stern plane than its limit");
+    }
   }
 }
 
@@ -548,6 +638,7 @@ void ReadScenario(Ctx& ctx, const YAML::Node& root, const std::string& base_dir,
   ReadLinkSchedule(m, base_dir, all_checkable, s);
   m.Finish();
   CheckCrossKeys(ctx, m, ok, *s);
+  CheckControlLaws(ctx, *s);
 
   // The formation, when every vehicle's id and leader could be read (otherwise a vehicle with
   // an unreadable id would show up as spurious "unknown leader" errors in its followers). The

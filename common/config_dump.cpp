@@ -152,6 +152,15 @@ void EmitController(YAML::Emitter& out, const VehicleSpec& g, const VehicleSpec*
   if (base == nullptr || g.virtual_gains.K != base->virtual_gains.K) {
     EmitKeyList(out, "K", g.virtual_gains.K);
   }
+  if (differs([](const VehicleSpec& v) { return v.law; })) {
+    out << YAML::Key << "law" << YAML::Value << NameOf(kControlLawNames, g.law);
+  }
+  if (base == nullptr || !(g.autopilot == base->autopilot)) {
+    out << YAML::Key << "autopilot" << YAML::Value << YAML::BeginMap;
+    for (const auto& k : kAutopilotKeys)
+      EmitKeyNum(out, k.key, ToFileUnit(g.autopilot.*k.member, k.unit));
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
 }
 
@@ -160,7 +169,8 @@ bool SameController(const VehicleSpec& a, const VehicleSpec& b) {
          a.tracking.h == b.tracking.h && a.tracking.xi == b.tracking.xi &&
          a.tracking.kappa == b.tracking.kappa && a.tracking.nu_dot_d == b.tracking.nu_dot_d &&
          a.virtual_gains.lambda == b.virtual_gains.lambda &&
-         a.virtual_gains.mu == b.virtual_gains.mu && a.virtual_gains.K == b.virtual_gains.K;
+         a.virtual_gains.mu == b.virtual_gains.mu && a.virtual_gains.K == b.virtual_gains.K &&
+         a.law == b.law && a.autopilot == b.autopilot;
 }
 
 void EmitTrajectory(YAML::Emitter& out, const TrajectorySpec& t) {

@@ -34,6 +34,36 @@ struct TrackingGains {
   NuDotDMode nu_dot_d = NuDotDMode::kExact;
 };
 
+/// Which law turns the desired point into [tauX, tauM, tauN] (common/autopilot.hpp).
+enum class ControlLaw {
+  kPaper,      // the paper's backstepping + sliding-mode tracker, eqs. (6)-(18), (31)
+  kAutopilot,  // pursuit guidance over speed, heading and pitch loops within the actuators
+};
+
+/// Gains and limits of the autopilot (scenario: controller.autopilot). Defaults tuned for the
+/// REMUS 100 of deploy/vehicles/remus100.yaml (docs/realism/README.md).
+struct AutopilotGains {
+  // Guidance.
+  double closing_time_s = 5.0;  // T_c: a position error is closed at |e| / T_c
+  double catch_up_mps = 0.6;    // v_catch: the most the correction adds to the desired speed
+  double speed_margin = 0.2;    // fraction of the top speed kept in reserve (0 <= x < 1)
+  double min_speed_mps = 0.5;   // u_min: never commanded slower (the fins need flow)
+  double max_pitch = 0.349066;  // |theta_d| limit (rad; file: max_pitch_deg, 20 deg)
+  // Surge: thrust (N) from the speed error.
+  double speed_kp = 20.0;  // N per m/s
+  double speed_ki = 2.0;   // N per m
+  // Heading: rudder angle from the heading error (rad per rad, rad per rad/s, rad per rad s).
+  double heading_kp = 1.0;
+  double heading_kd = 1.5;
+  double heading_ki = 0.05;
+  // Pitch: stern-plane angle from the pitch error; depth error into the pitch command.
+  double pitch_kp = 1.5;
+  double pitch_kd = 1.5;
+  double depth_ki = 0.002;  // rad of pitch per m s
+
+  bool operator==(const AutopilotGains&) const = default;
+};
+
 /// Gains of the follower's virtual trajectory (19)-(22).
 struct VirtualTrajectoryGains {
   Vec3 lambda = Vec3(2.0, 1.0, 0.1);  // (21)
@@ -62,6 +92,8 @@ struct VehicleSpec {
   Vec3 offset_m = Vec3::Zero();  // d_eta: desired position w.r.t. its leader, NED (m)
   InitialState initial;
   TrackingGains tracking;  // per-vehicle copy of the scenario's gains (overridable)
+  ControlLaw law = ControlLaw::kPaper;
+  AutopilotGains autopilot;  // used when law is kAutopilot
   VirtualTrajectoryGains virtual_gains;
   VirtualInit virtual_init = VirtualInit::kFollowerPosition;
   LeaderInputPolicy leader_input = LeaderInputPolicy::kHold;

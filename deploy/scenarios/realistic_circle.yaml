@@ -1,8 +1,9 @@
-# A circle of 30 m radius at 1 m/s (turn rate 1.9 deg/s), the prism formation (NED-fixed
+# A circle of 30 m radius at 1.5 m/s (turn rate 2.9 deg/s), the prism formation (NED-fixed
 # offsets, so every follower flies the same circle shifted by its offset), on the REMUS 100's
-# real actuators, in a 0.1 m/s current with a Gauss-Markov part, with dead-reckoning
-# navigation, over the `nominal` acoustic link at 1 Hz. docs/realism/ runs it with hold and
-# predict and other channels.
+# real actuators flown by the autopilot, in a 0.1 m/s current with a Gauss-Markov part, with
+# dead-reckoning navigation, over the `nominal` acoustic link at 1 Hz. 1.5 m/s is the REMUS
+# 100's cruise speed; below 1.35 m/s it cannot keep its depth (docs/realism/). docs/realism/
+# runs it with hold and predict and other channels.
 name: realistic_circle
 seed: 1
 duration_s: 200
@@ -20,12 +21,14 @@ controller:                 # Section IV gains, shared by every vehicle
   lambda: [2, 1, 0.1]
   mu: [2, 1, 0.1]
   K: [50, 45, 40]
+  law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
+                            # propeller's and fins' reach (common/autopilot.hpp)
 
 leader_trajectory:          # starts at [0, 0, 5] heading north, turning to starboard
   type: circle
   center_m: [0, 30, 5]
   radius_m: 30
-  speed_mps: 1
+  speed_mps: 1.5
   start_angle_deg: -90
   direction: 1
 
@@ -50,7 +53,7 @@ navigation:
   fix_sigma_m: 1.0
 
 metrics:
-  transient_s: 60
+  transient_s: 90            # the formation assembles at the catch-up margin (0.5 m/s)
   settle_threshold_m: 1.0
   tolerance_m: 2.0
 

@@ -1,4 +1,4 @@
-# A descending helix (radius 30 m, 1 m/s, 0.05 m/s down), otherwise as realistic_circle.
+# A descending helix (radius 30 m, 1.5 m/s, 0.05 m/s down), otherwise as realistic_circle.
 name: realistic_helix
 seed: 1
 duration_s: 200
@@ -16,12 +16,14 @@ controller:                 # Section IV gains, shared by every vehicle
   lambda: [2, 1, 0.1]
   mu: [2, 1, 0.1]
   K: [50, 45, 40]
+  law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
+                            # propeller's and fins' reach (common/autopilot.hpp)
 
 leader_trajectory:          # starts at [0, 0, 5] heading north, descending 0.05 m/s
   type: helix
   center_m: [0, 30, 5]
   radius_m: 30
-  speed_mps: 1
+  speed_mps: 1.5
   start_angle_deg: -90
   direction: 1
   vertical_rate_mps: 0.05
@@ -47,7 +49,7 @@ navigation:
   fix_sigma_m: 1.0
 
 metrics:
-  transient_s: 60
+  transient_s: 90            # the formation assembles at the catch-up margin (0.5 m/s)
   settle_threshold_m: 1.0
   tolerance_m: 2.0
 

@@ -1,5 +1,5 @@
 # A lawnmower survey: 100 m legs, 40 m apart, joined by semicircles of 20 m radius (turn rate
-# 2.9 deg/s at 1 m/s), otherwise as realistic_circle.
+# 4.3 deg/s at 1.5 m/s), otherwise as realistic_circle.
 name: realistic_lawnmower
 seed: 1
 duration_s: 400
@@ -17,6 +17,8 @@ controller:                 # Section IV gains, shared by every vehicle
   lambda: [2, 1, 0.1]
   mu: [2, 1, 0.1]
   K: [50, 45, 40]
+  law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
+                            # propeller's and fins' reach (common/autopilot.hpp)
 
 leader_trajectory:          # legs along north, stepping east
   type: lawnmower
@@ -24,7 +26,7 @@ leader_trajectory:          # legs along north, stepping east
   leg_length_m: 100
   spacing_m: 40
   legs: 4
-  speed_mps: 1
+  speed_mps: 1.5
   heading_deg: 0
 
 communication:
@@ -48,7 +50,7 @@ navigation:
   fix_sigma_m: 1.0
 
 metrics:
-  transient_s: 60
+  transient_s: 90            # the formation assembles at the catch-up margin (0.5 m/s)
   settle_threshold_m: 1.0
   tolerance_m: 2.0
 

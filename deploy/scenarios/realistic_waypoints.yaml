@@ -1,4 +1,4 @@
-# Waypoints at 1 m/s with corners rounded at 15 m radius, otherwise as realistic_circle.
+# Waypoints at 1.5 m/s with corners rounded at 15 m radius, otherwise as realistic_circle.
 name: realistic_waypoints
 seed: 1
 duration_s: 300
@@ -16,11 +16,13 @@ controller:                 # Section IV gains, shared by every vehicle
   lambda: [2, 1, 0.1]
   mu: [2, 1, 0.1]
   K: [50, 45, 40]
+  law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
+                            # propeller's and fins' reach (common/autopilot.hpp)
 
 leader_trajectory:          # a zig-zag of 60 m legs
   type: polyline
   waypoints_m: [[0, 0, 5], [60, 0, 5], [90, 50, 5], [150, 50, 8], [180, 0, 8], [240, 0, 8]]
-  speed_mps: 1
+  speed_mps: 1.5
   turn_radius_m: 15
 
 communication:
@@ -44,7 +46,7 @@ navigation:
   fix_sigma_m: 1.0
 
 metrics:
-  transient_s: 60
+  transient_s: 90            # the formation assembles at the catch-up margin (0.5 m/s)
   settle_threshold_m: 1.0
   tolerance_m: 2.0
 

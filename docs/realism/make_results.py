@@ -37,10 +37,14 @@ def run(cmd):
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
 
 
-def variant(work, base, name, extra, duration=None):
-    """A copy of deploy/scenarios/<base>.yaml with `extra` YAML appended (new top-level keys)."""
+def variant(work, base, name, extra, duration=None, subs=()):
+    """A copy of deploy/scenarios/<base>.yaml with `extra` YAML appended (new top-level keys)
+    and each (old, new) of `subs` replaced."""
     with open(os.path.join(SCEN, base + ".yaml"), encoding="utf-8") as f:
         text = f.read()
+    for old, new in subs:
+        assert old in text, (base, old)
+        text = text.replace(old, new)
     text = text.replace("vehicle_file: ../vehicles/", "vehicle_file: " +
                         os.path.join(ROOT, "deploy", "vehicles") + "/")
     text = text.replace("name: " + base, "name: " + name)
@@ -88,9 +92,14 @@ def formed_time(t, worst, limit):
 
 def actuators(auvsim, work, results):
     """The paper scenario (both rho signs) on ideal and on the REMUS 100's actuators."""
+    paper_law = (("law: autopilot", "law: paper"),)
     cases = {
         "prism_forward ideal": variant(work, "prism_forward", "fwd_ideal", "", 300),
-        "prism_forward propeller_fins": variant(work, "realistic_prism", "fwd_real", "", 300),
+        "prism_forward propeller_fins": variant(
+            work, "prism_forward", "fwd_real", "\nactuators:\n  model: propeller_fins\n", 300),
+        "realistic_prism paper law": variant(work, "realistic_prism", "real_paper", "", 300,
+                                             paper_law),
+        "realistic_prism autopilot": variant(work, "realistic_prism", "real_autopilot", "", 300),
         "paper_prism ideal": variant(work, "paper_prism", "paper_ideal", "", 300),
         "paper_prism propeller_fins": variant(
             work, "paper_prism", "paper_real", "\nactuators:\n  model: propeller_fins\n", 300),
@@ -117,6 +126,7 @@ def actuators(auvsim, work, results):
             "worst_pair_max_m": s["formation"]["worst_pair_max_m"],
             "leader_rms_m": s["formation"]["leader_rms_m"],
             "shape_rms_m": s["formation"]["shape_rms_m"],
+            "worst_pair_max_after_90s_m": float(np.nanmax(worst[t >= 90.0])),
             "formed_2m_s": formed_time(t, worst, 2.0),
             "formed_1m_s": formed_time(t, worst, 1.0),
             "travel": sorted({v["travel"] for v in s["vehicles"]}),
@@ -132,7 +142,7 @@ def actuators(auvsim, work, results):
 def plot_actuators(series):
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.8))
     for label in ("prism_forward ideal", "prism_forward propeller_fins",
-                  "prism_forward saturation", "paper_prism propeller_fins"):
+                  "realistic_prism paper law", "realistic_prism autopilot"):
         t, worst, _, _ = series[label]
         ax[0].semilogy(t, np.maximum(worst, 1e-3), label=label)
     ax[0].axhline(2.0, color="k", ls="--", lw=1, label="2 m")
@@ -141,7 +151,8 @@ def plot_actuators(series):
     ax[0].set_title("formation: worst pair error")
     ax[0].legend(fontsize=8)
     ax[0].grid(True, which="both", alpha=0.3)
-    for panel, label in ((ax[1], "prism_forward ideal"), (ax[2], "prism_forward propeller_fins")):
+    for panel, label in ((ax[1], "realistic_prism paper law"),
+                         (ax[2], "realistic_prism autopilot")):
         _, _, traj, s = series[label]
         for v in s["vehicles"]:
             panel.plot(traj[f"{v['id']}.y"], traj[f"{v['id']}.x"], lw=1, label=f"{v['id']}")
@@ -155,7 +166,7 @@ def plot_actuators(series):
     fig.savefig(os.path.join(HERE, "actuators_formation.png"), dpi=100)
     plt.close(fig)
     # Asked vs delivered, the leader and follower 1 of the real-actuator run.
-    _, _, traj, s = series["prism_forward propeller_fins"]
+    _, _, traj, s = series["realistic_prism autopilot"]
     fig, ax = plt.subplots(2, 3, figsize=(15, 6), sharex=True)
     for row, vid in enumerate((s["vehicles"][0]["id"], s["vehicles"][1]["id"])):
         for col, (a, unit) in enumerate((("X", "N"), ("M", "N m"), ("N", "N m"))):
@@ -199,6 +210,7 @@ def idealised(work, m):
     with open(path, encoding="utf-8") as f:
         text = f.read()
     for old, new in (("model: propeller_fins", "model: ideal"),
+                     ("law: autopilot", "law: paper"),
                      ("model: dead_reckoning", "model: truth"),
                      ("velocity_mps: [0, 0.1, 0]", "velocity_mps: [0, 0, 0]"),
                      ("gm_sigma_mps: 0.03", "gm_sigma_mps: 0")):
@@ -259,12 +271,58 @@ def effects(auvsim, work, results, seeds):
     results["effects"] = out
 
 
+def frontier(auvsim, work, results, seeds):
+    """The update period and loss at which the prism stops holding: on real actuators with the
+    autopilot (realistic_prism) next to the paper's law on ideal actuators at the same 1.5 m/s
+    (the idealised copy), both sampled at 10 Hz where not swept."""
+    out = {}
+    for key, path in (("real", os.path.join(SCEN, "realistic_prism.yaml")),
+                      ("idealised", idealised_prism(work))):
+        entry = {}
+        for name, arg in (("period_s", ["--period-s", "0.25:6:0.25"]),
+                          ("loss", ["--loss", "0:0.95:0.05"])):
+            d = os.path.join(work, f"frontier_{key}_{name}")
+            entry[name] = curves(sweep(auvsim, path, d, arg, seeds))[name]
+            if key == "real":
+                os.replace(os.path.join(d, "sweep.csv"),
+                           os.path.join(HERE, f"frontier_{name}.csv"))
+        out[key] = entry
+    results["frontier"] = out
+    plot_frontier(out)
+
+
+def idealised_prism(work):
+    return variant(work, "realistic_prism", "ideal_prism", "", None,
+                   (("law: autopilot", "law: paper"), ("model: propeller_fins", "model: ideal")))
+
+
+def plot_frontier(out):
+    fig, ax = plt.subplots(1, 2, figsize=(13, 4.6))
+    for k, name in enumerate(("period_s", "loss")):
+        for j, key in enumerate(("real", "idealised")):
+            c = out[key][name]
+            for pol, style in (("hold", "-o"), ("predict", "--s")):
+                y = [v if v is not None else np.nan for v in c[pol]["worst_max"]]
+                label = ("autopilot, propeller and fins" if key == "real"
+                         else "paper's law, ideal actuators") + f", {pol}"
+                ax[k].semilogy(c["values"], y, style, color=f"C{j}", ms=4, label=label)
+        ax[k].axhline(2.0, color="k", ls=":", lw=1)
+        ax[k].set_xlabel({"period_s": "leader update period (s)", "loss": "loss probability"}[name])
+        ax[k].set_ylabel("worst pair error max after the transient (m)")
+        ax[k].grid(True, which="both", alpha=0.3)
+    ax[0].legend(fontsize=8)
+    fig.suptitle("realistic_prism at 1.5 m/s: where the formation stops holding (2 m)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "frontier_real_vs_idealised.png"), dpi=100)
+    plt.close(fig)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--auvsim", default=os.path.join(ROOT, "build", "bin", "auvsim"))
     p.add_argument("--work", default=os.path.join(ROOT, "runs", "realism"))
     p.add_argument("--seeds", type=int, default=1)
-    p.add_argument("--only", choices=("actuators", "missions", "effects"))
+    p.add_argument("--only", choices=("actuators", "missions", "effects", "frontier"))
     a = p.parse_args()
     os.makedirs(a.work, exist_ok=True)
     path = os.path.join(HERE, "results.json")
@@ -278,6 +336,8 @@ def main():
         missions(a.auvsim, a.work, results, a.seeds)
     if a.only in (None, "effects"):
         effects(a.auvsim, a.work, results, a.seeds)
+    if a.only in (None, "frontier"):
+        frontier(a.auvsim, a.work, results, max(a.seeds, 3))
     with open(path, "w", encoding="utf-8") as f:
         json.dump(results, f, indent=1)
     print(path)

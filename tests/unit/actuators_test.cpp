@@ -127,12 +127,13 @@ TEST(Actuators, PerAxisSaturation) {
   EXPECT_EQ(tau(3), 0.0);
 }
 
-// A whole run of the paper's formation on the REMUS 100's actuators: what is delivered never
-// exceeds what the fins can give at the vehicle's speed, nor the thrust range, while what was
-// asked does (the paper's start-up forces of 1e4 N).
+// A whole run of the paper's formation and law on the REMUS 100's actuators: what is delivered
+// never exceeds what the fins can give at the vehicle's speed, nor the thrust range, while
+// what was asked does (the paper's start-up forces of 1e4 N).
 TEST(Actuators, RealisticRunNeverExceedsTheLimits) {
   Scenario sc = LoadScenario(AUVSIM_SOURCE_DIR "/deploy/scenarios/realistic_prism.yaml");
   ASSERT_EQ(sc.actuators.model, ActuatorSpec::Model::kPropellerFins);
+  for (VehicleSpec& v : sc.vehicles) v.law = ControlLaw::kPaper;  // the law that asks too much
   sc.duration_s = 60.0;
   const ActuatorParams& a = sc.vehicle.actuators;
   const Eigen::Vector2d range = ThrustRange(a.propeller);

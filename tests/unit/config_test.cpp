@@ -103,6 +103,8 @@ void ExpectScenarioEq(const Scenario& a, const Scenario& b) {
     EXPECT_EQ(va.virtual_gains.K, vb.virtual_gains.K) << w;
     EXPECT_EQ(va.virtual_init, vb.virtual_init) << w;
     EXPECT_EQ(va.leader_input, vb.leader_input) << w;
+    EXPECT_EQ(va.law, vb.law) << w;
+    EXPECT_TRUE(va.autopilot == vb.autopilot) << w;
   }
 }
 
