@@ -149,9 +149,13 @@ AutopilotOutput Autopilot::Control(const PlantState& x, const Mat3& R_NB, const 
   const Vec3 euler = EulerFromRotation(R_NB);
   const double u = x.nu(0), q = x.nu(4), r = x.nu(5);
 
-  // Guidance: pursue the desired point, its own velocity fed forward.
+  // Guidance: pursue the desired point, its own velocity (filtered) fed forward.
+  o.v_desired = d.v;
+  const bool filtered = g.velocity_filter_s > 0.0 && memory.filter_started;
+  const Vec3 v_ff = filtered ? memory.v_filtered : d.v;
+  const Vec3 a_ff = filtered ? Vec3((d.v - memory.v_filtered) / g.velocity_filter_s) : d.a;
   const Vec3 e = d.p - x.p_N;
-  const Vec3 v_ref = d.v + Correction(e, g.closing_time_s, g.catch_up_mps);
+  const Vec3 v_ref = v_ff + Correction(e, g.closing_time_s, g.catch_up_mps);
   o.psi_d = std::atan2(v_ref.y(), v_ref.x());
   o.heading_error = WrapAngle(o.psi_d - euler.z());
   const double u_max = std::max(max_command_speed_, g.min_speed_mps);
@@ -171,7 +175,7 @@ AutopilotOutput Autopilot::Control(const PlantState& x, const Mat3& R_NB, const 
 
   // Fins: PD (+ I on heading) on the deflection, within the deflection limit.
   const double limit = act_.fins.deflection_limit;
-  const double r_ff = TurnRate(d.v, d.a);
+  const double r_ff = TurnRate(v_ff, a_ff);
   const double yaw_cmd =
       g.heading_kp * o.heading_error + g.heading_kd * (r_ff - r) + memory.heading_i;
   // The trim's plane angle fed forward, in the command's sign (a positive command raises the bow).
@@ -188,6 +192,13 @@ AutopilotOutput Autopilot::Control(const PlantState& x, const Mat3& R_NB, const 
 
 void Autopilot::Update(const AutopilotOutput& out, double dt, AutopilotMemory* memory) const {
   const AutopilotGains& g = gains_;
+  if (g.velocity_filter_s > 0.0) {  // exact for an input held over the step
+    memory->v_filtered = memory->filter_started
+                             ? Vec3(memory->v_filtered + (out.v_desired - memory->v_filtered) *
+                                                             -std::expm1(-dt / g.velocity_filter_s))
+                             : out.v_desired;
+    memory->filter_started = true;
+  }
   // Conditional integration: no growth in the direction of a saturated actuator.
   const double ds = g.speed_ki * out.speed_error * dt;
   if (!(ds > 0.0 && out.thrust_saturated_high) && !(ds < 0.0 && out.thrust_saturated_low)) {

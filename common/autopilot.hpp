@@ -20,7 +20,9 @@
 // The thrust is clamped to the propeller's range. The integrators (speed, heading, depth) are
 // advanced once per step by Update, with conditional integration as anti-windup: an
 // integrator stops growing in the direction its actuator is saturated (Astrom & Murray 2008,
-// sec. 10.4).
+// sec. 10.4). The velocity fed forward may pass a first-order filter (velocity_filter_s): a
+// follower's virtual trajectory (eqs. 19-22) runs at up to lambda + mu after each leader
+// sample and stops until the next, which a propeller with a 0.5 s response cannot follow.
 //
 // Pure: the only memory is AutopilotMemory, which the caller owns and advances.
 #pragma once
@@ -41,6 +43,10 @@ struct AutopilotMemory {
   double speed_i = 0.0;    // N
   double heading_i = 0.0;  // rad of rudder
   double pitch_i = 0.0;    // rad of pitch command
+  // The desired velocity through a first-order filter (velocity_filter_s > 0): a follower's
+  // virtual point moves in bursts after each sample of a sampled leader.
+  Vec3 v_filtered = Vec3::Zero();
+  bool filter_started = false;
 };
 
 /// What the autopilot computes at one state, for the integrators and for tests.
@@ -51,6 +57,7 @@ struct AutopilotOutput {
   double theta_d = 0.0;   // commanded pitch (rad)
   double speed_error = 0.0, heading_error = 0.0, depth_error = 0.0;  // m/s, rad, m (down +)
   double delta_r = 0.0, delta_s = 0.0;  // the fin angles the ask corresponds to (rad)
+  Vec3 v_desired = Vec3::Zero();        // the desired point's velocity (the filter's input)
   bool thrust_saturated_high = false, thrust_saturated_low = false;
   int rudder_saturated = 0;  // +1 / -1: at the + / - limit of its command, 0: within
 };

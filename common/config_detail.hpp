@@ -139,7 +139,8 @@ inline const std::vector<AutopilotKey> kAutopilotKeys = {
     {"heading_ki", &AutopilotGains::heading_ki, 1.0, kNonNegative},
     {"pitch_kp", &AutopilotGains::pitch_kp, 1.0, kPositive},
     {"pitch_kd", &AutopilotGains::pitch_kd, 1.0, kNonNegative},
-    {"depth_ki", &AutopilotGains::depth_ki, 1.0, kNonNegative}};
+    {"depth_ki", &AutopilotGains::depth_ki, 1.0, kNonNegative},
+    {"velocity_filter_s", &AutopilotGains::velocity_filter_s, 1.0, kNonNegative}};
 
 inline const NameTable<ActuatorSpec::Model> kActuatorModelNames = {
     {"ideal", ActuatorSpec::Model::kIdeal},

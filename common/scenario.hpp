@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,18 +49,21 @@ struct AutopilotGains {
   double catch_up_mps = 0.6;    // v_catch: the most the correction adds to the desired speed
   double speed_margin = 0.2;    // fraction of the top speed kept in reserve (0 <= x < 1)
   double min_speed_mps = 0.5;   // u_min: never commanded slower (the fins need flow)
-  double max_pitch = 0.349066;  // |theta_d| limit (rad; file: max_pitch_deg, 20 deg)
+  double max_pitch = 20.0 * std::numbers::pi / 180.0;  // |theta_d| limit (file: max_pitch_deg)
   // Surge: thrust (N) from the speed error.
   double speed_kp = 20.0;  // N per m/s
   double speed_ki = 2.0;   // N per m
   // Heading: rudder angle from the heading error (rad per rad, rad per rad/s, rad per rad s).
-  double heading_kp = 1.0;
+  double heading_kp = 2.0;
   double heading_kd = 1.5;
   double heading_ki = 0.05;
   // Pitch: stern-plane angle from the pitch error; depth error into the pitch command.
   double pitch_kp = 1.5;
   double pitch_kd = 1.5;
   double depth_ki = 0.002;  // rad of pitch per m s
+  // The desired velocity fed forward through a first-order filter of this time constant (s;
+  // 0: unfiltered). Smooths a follower's virtual point under a sampled leader.
+  double velocity_filter_s = 0.5;
 
   bool operator==(const AutopilotGains&) const = default;
 };

@@ -291,6 +291,46 @@ def frontier(auvsim, work, results, seeds):
     plot_frontier(out)
 
 
+def control_vs_navigation(auvsim, work, results):
+    """realistic_circle and _lawnmower on an ideal link (continuous exchange, as the Show of
+    the prism): the pair error of the truth, of the vehicles' own estimates (what the control
+    sees: control error) and the relative navigation error between a pair, each the worst max
+    after the transient; once with every effect on, once without current and navigation error."""
+    ideal = (("mode: sampled", "mode: continuous"), ("link_profile: nominal", "link_profile: ideal"))
+    clean = ideal + (("model: dead_reckoning", "model: truth"),
+                     ("velocity_mps: [0, 0.1, 0]", "velocity_mps: [0, 0, 0]"),
+                     ("gm_sigma_mps: 0.03", "gm_sigma_mps: 0"))
+    out = {}
+    for m in ("circle", "lawnmower"):
+        for label, subs in (("every effect", ideal), ("no current, exact navigation", clean)):
+            name = f"cvn_{m}_{'all' if subs is ideal else 'clean'}"
+            path = variant(work, f"realistic_{m}", name, "", None, subs)
+            d = os.path.join(work, name)
+            run([auvsim, "sim", path, "--out", d, "-q"])
+            with open(os.path.join(d, "summary.json"), encoding="utf-8") as f:
+                s = json.load(f)
+            traj = load_csv(os.path.join(d, "trajectory.csv"))
+            t = traj["t"]
+            after = t >= s["metrics_window"]["transient_s"]
+            est = {k: traj[k] for k in traj}
+            for v in s["vehicles"]:
+                for c in "xyz":
+                    est[f"{v['id']}.{c}"] = traj[f"{v['id']}.{c}e"]
+            truth_pe = pair_errors(s, traj)
+            est_pe = pair_errors(s, est)
+            nav = {f: np.abs(truth_pe[f] - est_pe[f]) for f in truth_pe}
+            out[f"{m}, {label}"] = {
+                "truth_worst_max_m": float(max(np.nanmax(e[after]) for e in truth_pe.values())),
+                "truth_worst_rms_m": float(max(np.sqrt(np.nanmean(e[after] ** 2))
+                                               for e in truth_pe.values())),
+                "control_worst_max_m": float(max(np.nanmax(e[after]) for e in est_pe.values())),
+                "control_worst_rms_m": float(max(np.sqrt(np.nanmean(e[after] ** 2))
+                                                 for e in est_pe.values())),
+                "nav_effect_max_m": float(max(np.nanmax(e[after]) for e in nav.values())),
+            }
+    results["control_vs_navigation"] = out
+
+
 def idealised_prism(work):
     return variant(work, "realistic_prism", "ideal_prism", "", None,
                    (("law: autopilot", "law: paper"), ("model: propeller_fins", "model: ideal")))
@@ -322,7 +362,7 @@ def main():
     p.add_argument("--auvsim", default=os.path.join(ROOT, "build", "bin", "auvsim"))
     p.add_argument("--work", default=os.path.join(ROOT, "runs", "realism"))
     p.add_argument("--seeds", type=int, default=1)
-    p.add_argument("--only", choices=("actuators", "missions", "effects", "frontier"))
+    p.add_argument("--only", choices=("actuators", "missions", "effects", "frontier", "cvn"))
     a = p.parse_args()
     os.makedirs(a.work, exist_ok=True)
     path = os.path.join(HERE, "results.json")
@@ -336,6 +376,8 @@ def main():
         missions(a.auvsim, a.work, results, a.seeds)
     if a.only in (None, "effects"):
         effects(a.auvsim, a.work, results, a.seeds)
+    if a.only in (None, "cvn"):
+        control_vs_navigation(a.auvsim, a.work, results)
     if a.only in (None, "frontier"):
         frontier(a.auvsim, a.work, results, max(a.seeds, 3))
     with open(path, "w", encoding="utf-8") as f:
