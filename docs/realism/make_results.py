@@ -300,10 +300,15 @@ def control_vs_navigation(auvsim, work, results):
     clean = ideal + (("model: dead_reckoning", "model: truth"),
                      ("velocity_mps: [0, 0.1, 0]", "velocity_mps: [0, 0, 0]"),
                      ("gm_sigma_mps: 0.03", "gm_sigma_mps: 0"))
+    current_only = ideal + (("model: dead_reckoning", "model: truth"),)
+    no_fixes = ideal + (("  fix_period_s: 100", "  #"), ("  fix_sigma_m: 1.0", "  #"))
+    cases = (("every effect", "all", ideal), ("no current, exact navigation", "clean", clean),
+             ("current, exact navigation", "current", current_only),
+             ("every effect but the position fixes", "nofix", no_fixes))
     out = {}
     for m in ("circle", "lawnmower"):
-        for label, subs in (("every effect", ideal), ("no current, exact navigation", clean)):
-            name = f"cvn_{m}_{'all' if subs is ideal else 'clean'}"
+        for label, tag, subs in cases:
+            name = f"cvn_{m}_{tag}"
             path = variant(work, f"realistic_{m}", name, "", None, subs)
             d = os.path.join(work, name)
             run([auvsim, "sim", path, "--out", d, "-q"])
