@@ -13,6 +13,9 @@ option(AUVSIM_BUILD_TESTS "Build the test suite" ON)
 option(AUVSIM_BUILD_BENCHMARKS "Build the benchmarks" ON)
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG" CACHE STRING "" FORCE)
 option(AUVSIM_BUILD_DDS "Build the DDS processes (needs Fast DDS)" ON)
+option(AUVSIM_TEST_LINE_TABLES_ONLY
+       "Compile the tests' own objects with -g1 (line tables) instead of -g: a faster clean build"
+       OFF)
 
 include(cmake/Warnings.cmake)
 include(cmake/IncludeFolders.cmake)

@@ -1,3 +1,26 @@
+# The tiers (README "Tests"): label `fast` (unit, golden and bad-input tests, Python, layering,
+# the quick dds_* tests: `deploy/test.sh --fast`) and label `realtime` (the run_* tests, whole
+# distributed runs). `unit` and `integration` say what a test is, as before.
+#
+# gtest_discover_tests hands a list-valued property on as separate words (CMake 3.25), so its
+# PROPERTIES cannot give a test two labels: auvsim_discovered_labels sets the labels of the tests
+# discovered in `target` from a file ctest reads after theirs (TEST_INCLUDE_FILES keep order).
+function(auvsim_discovered_labels target)
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
+  file(WRITE ${file} "if(${target}_TESTS)\n  set_tests_properties(\${${target}_TESTS} PROPERTIES "
+                     "LABELS \"${ARGN}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
+endfunction()
+
+# Test objects get line tables only (-g1: backtraces keep file and line, no locals): full debug
+# information made a test object a third slower to compile, and test objects are most of a
+# clean build. The code under test keeps the build type's -g; -g levels change no generated code.
+function(auvsim_test_debug_info target)
+  if(CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo" AND AUVSIM_TEST_LINE_TABLES_ONLY)
+    target_compile_options(${target} PRIVATE -g1)
+  endif()
+endfunction()
+
 # One test executable per test file (tests/unit/<unit>_test.cpp).
 file(GLOB AUVSIM_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 foreach(src IN LISTS AUVSIM_UNIT_TESTS)
@@ -32,7 +55,9 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
     target_link_libraries(${name} PRIVATE auvsim::recording)
   endif()
   auvsim_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
+  auvsim_test_debug_info(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
+  auvsim_discovered_labels(${name} unit fast)
 endforeach()
 
 add_subdirectory(layering)
@@ -41,11 +66,21 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
 
-# The plotting script's own tests (Debian's Python: it carries python3-matplotlib).
+# The Python tools' own tests (Debian's Python: it carries python3-matplotlib), a ctest test per
+# file so that they overlap under -j2 (one after another they took 54 s, test_report.py 33 s).
 find_program(AUVSIM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(AUVSIM_PYTHON3 AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  add_test(NAME python_tools COMMAND ${AUVSIM_PYTHON3} -m unittest discover -s
-           ${CMAKE_CURRENT_SOURCE_DIR}/python -p "test_*.py")
-  set_tests_properties(python_tools PROPERTIES LABELS unit TIMEOUT 300
-                       ENVIRONMENT "AUVSIM_BIN=${CMAKE_BINARY_DIR}/bin/auvsim")
+file(GLOB AUVSIM_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+if(AUVSIM_PYTHON3)
+  foreach(py IN LISTS AUVSIM_PYTHON_TESTS)
+    get_filename_component(file ${py} NAME)
+    string(REGEX REPLACE "^test_(.*)\\.py$" "python_\\1" name ${file})
+    add_test(NAME ${name} COMMAND ${AUVSIM_PYTHON3} -m unittest discover -s
+             ${CMAKE_CURRENT_SOURCE_DIR}/python -p ${file})
+    set_tests_properties(${name} PROPERTIES LABELS "unit;fast" TIMEOUT 300
+                         ENVIRONMENT "AUVSIM_BIN=${CMAKE_BINARY_DIR}/bin/auvsim")
+  endforeach()
+  # The longest of the fast tier: started first (a fresh build has no timings of earlier runs).
+  if(TEST python_report)
+    set_tests_properties(python_report PROPERTIES COST 1000)
+  endif()
 endif()

@@ -4,6 +4,35 @@ if(NOT AUVSIM_BUILD_DDS)
   return()
 endif()
 
+# A suite whose SetUpTestSuite is a whole run is one ctest test per suite, its TESTs in one
+# process, so the fixture runs once (gtest_discover_tests would run it once per TEST, in a
+# process each): run_hostile_test's 45 s run ran six times. gtest still prints each TEST's result.
+set(AUVSIM_SUITE_TESTS run_hostile_test)
+
+# Registers one ctest test per gtest suite of `src` (its TEST / TEST_F lines), named after the
+# suite and running `target --gtest_filter=SUITE.*`. A filter that matches no TEST fails.
+function(auvsim_add_suite_tests target src)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "TIMEOUT;RUN_SERIAL" "LABELS")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+  file(STRINGS ${src} lines REGEX "^(TEST|TEST_F|TEST_P|TYPED_TEST)\\(")
+  set(suites "")
+  foreach(line IN LISTS lines)
+    string(REGEX REPLACE "^[A-Z_]+\\(([A-Za-z0-9_]+),.*" "\\1" suite "${line}")
+    list(APPEND suites ${suite})
+  endforeach()
+  list(REMOVE_DUPLICATES suites)
+  if(NOT suites)
+    message(FATAL_ERROR "${src}: no TEST or TEST_F found")
+  endif()
+  foreach(suite IN LISTS suites)
+    add_test(NAME ${suite} COMMAND ${target} --gtest_filter=${suite}.*)
+    set_tests_properties(${suite} PROPERTIES TIMEOUT ${arg_TIMEOUT} RUN_SERIAL ${arg_RUN_SERIAL}
+                         FAIL_REGULAR_EXPRESSION "Running 0 tests"
+                         ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
+    set_property(TEST ${suite} PROPERTY LABELS ${arg_LABELS})
+  endforeach()
+endfunction()
+
 file(GLOB AUVSIM_DDS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds_*_test.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/run_*_test.cpp)
 foreach(src IN LISTS AUVSIM_DDS_TESTS)
@@ -18,17 +47,28 @@ foreach(src IN LISTS AUVSIM_DDS_TESTS)
     target_link_libraries(${name} PRIVATE auvsim_recording)
   endif()
   auvsim_warnings(${name})
+  auvsim_test_debug_info(${name})
+  # dds_*: participants of the test's own, or one process it starts, for seconds (33 s for all
+  # 21 one after another): the fast tier.
   set(timeout 60)
   set(serial FALSE)
+  set(labels integration fast)
   if(name MATCHES "^run_")
     set(timeout 300)  # whole distributed runs, some in real time
     # Their formation figures depend on meeting 100 Hz deadlines: never share the 2 cores with
     # another distributed run of the suite.
     set(serial TRUE)
+    set(labels integration realtime)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
-    PROPERTIES LABELS integration TIMEOUT ${timeout} RUN_SERIAL ${serial}
-    ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
+  if(name IN_LIST AUVSIM_SUITE_TESTS)
+    auvsim_add_suite_tests(${name} ${src} TIMEOUT ${timeout} RUN_SERIAL ${serial}
+                           LABELS ${labels})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
+      PROPERTIES TIMEOUT ${timeout} RUN_SERIAL ${serial}
+      ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
+    auvsim_discovered_labels(${name} ${labels})
+  endif()
 endforeach()
 
 # Tests that start the processes need them built.

@@ -39,5 +39,5 @@ add_test(NAME layering_forbidden_includes
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} "-DPROBES=${checks}" -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/check_probes.cmake)
 # It runs the build tool in the build tree: never alongside another build of it.
-set_tests_properties(layering_forbidden_includes PROPERTIES LABELS unit TIMEOUT 300
+set_tests_properties(layering_forbidden_includes PROPERTIES LABELS "unit;fast" TIMEOUT 300
                      RESOURCE_LOCK build_tree)
