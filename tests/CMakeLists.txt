@@ -3,12 +3,13 @@
 # distributed runs). `unit` and `integration` say what a test is, as before.
 #
 # gtest_discover_tests hands a list-valued property on as separate words (CMake 3.25), so its
-# PROPERTIES cannot give a test two labels: auvsim_discovered_labels sets the labels of the tests
-# discovered in `target` from a file ctest reads after theirs (TEST_INCLUDE_FILES keep order).
-function(auvsim_discovered_labels target)
-  set(file ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
+# PROPERTIES cannot give a test two labels: auvsim_discovered_list(target PROPERTY values...) sets
+# a list property of the tests discovered in `target` from a file ctest reads after theirs
+# (TEST_INCLUDE_FILES keep their order).
+function(auvsim_discovered_list target property)
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/${target}_${property}.cmake)
   file(WRITE ${file} "if(${target}_TESTS)\n  set_tests_properties(\${${target}_TESTS} PROPERTIES "
-                     "LABELS \"${ARGN}\")\nendif()\n")
+                     "${property} \"${ARGN}\")\nendif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
 endfunction()
 
@@ -57,7 +58,7 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   auvsim_warnings(${name})
   auvsim_test_debug_info(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
-  auvsim_discovered_labels(${name} unit fast)
+  auvsim_discovered_list(${name} LABELS unit fast)
 endforeach()
 
 add_subdirectory(layering)

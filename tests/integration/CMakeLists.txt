@@ -9,10 +9,21 @@ endif()
 # process each): run_hostile_test's 45 s run ran six times. gtest still prints each TEST's result.
 set(AUVSIM_SUITE_TESTS run_hostile_test)
 
+# Of the run_* tests these are light (0.07-0.08 of a core over their run, measured), insecure,
+# and judged on counts, on two followers alike, or on values equal to the run's own files, never
+# against the in-process engine's figures: they may overlap each other and the fast tier, longest
+# first (COST). Every other run_* test keeps the 2 cores to itself (RUN_SERIAL).
+set(AUVSIM_LIGHT_RUN_TESTS run_agents_test run_hostile_test run_cyclone_test)
+# A dds_* test takes its domain from its pid (dds_test_support.hpp), not through the launcher's
+# domain locks, and its readers match any writer of that domain: it must not run beside a run of
+# this suite. Each light run_* test holds a lock of its own; every dds_* test holds them all.
+set(AUVSIM_RUN_LOCKS ${AUVSIM_LIGHT_RUN_TESTS})
+list(TRANSFORM AUVSIM_RUN_LOCKS APPEND _domain)
+
 # Registers one ctest test per gtest suite of `src` (its TEST / TEST_F lines), named after the
 # suite and running `target --gtest_filter=SUITE.*`. A filter that matches no TEST fails.
 function(auvsim_add_suite_tests target src)
-  cmake_parse_arguments(PARSE_ARGV 2 arg "" "TIMEOUT;RUN_SERIAL" "LABELS")
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "TIMEOUT;RUN_SERIAL;COST" "LABELS;RESOURCE_LOCK")
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
   file(STRINGS ${src} lines REGEX "^(TEST|TEST_F|TEST_P|TYPED_TEST)\\(")
   set(suites "")
@@ -27,9 +38,10 @@ function(auvsim_add_suite_tests target src)
   foreach(suite IN LISTS suites)
     add_test(NAME ${suite} COMMAND ${target} --gtest_filter=${suite}.*)
     set_tests_properties(${suite} PROPERTIES TIMEOUT ${arg_TIMEOUT} RUN_SERIAL ${arg_RUN_SERIAL}
-                         FAIL_REGULAR_EXPRESSION "Running 0 tests"
+                         COST ${arg_COST} FAIL_REGULAR_EXPRESSION "Running 0 tests"
                          ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
     set_property(TEST ${suite} PROPERTY LABELS ${arg_LABELS})
+    set_property(TEST ${suite} PROPERTY RESOURCE_LOCK ${arg_RESOURCE_LOCK})
   endforeach()
 endfunction()
 
@@ -52,22 +64,33 @@ foreach(src IN LISTS AUVSIM_DDS_TESTS)
   # 21 one after another): the fast tier.
   set(timeout 60)
   set(serial FALSE)
+  set(cost 0)
   set(labels integration fast)
+  set(locks ${AUVSIM_RUN_LOCKS})
   if(name MATCHES "^run_")
     set(timeout 300)  # whole distributed runs, some in real time
-    # Their formation figures depend on meeting 100 Hz deadlines: never share the 2 cores with
-    # another distributed run of the suite.
-    set(serial TRUE)
     set(labels integration realtime)
+    set(locks "")
+    if(name IN_LIST AUVSIM_LIGHT_RUN_TESTS)
+      set(cost 2000)
+      set(locks ${name}_domain)
+    else()
+      # Their formation figures depend on meeting 100 Hz deadlines: never share the 2 cores
+      # with another distributed run of the suite.
+      set(serial TRUE)
+    endif()
   endif()
   if(name IN_LIST AUVSIM_SUITE_TESTS)
-    auvsim_add_suite_tests(${name} ${src} TIMEOUT ${timeout} RUN_SERIAL ${serial}
-                           LABELS ${labels})
+    auvsim_add_suite_tests(${name} ${src} TIMEOUT ${timeout} RUN_SERIAL ${serial} COST ${cost}
+                           LABELS ${labels} RESOURCE_LOCK ${locks})
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
-      PROPERTIES TIMEOUT ${timeout} RUN_SERIAL ${serial}
+      PROPERTIES TIMEOUT ${timeout} RUN_SERIAL ${serial} COST ${cost}
       ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
-    auvsim_discovered_labels(${name} ${labels})
+    auvsim_discovered_list(${name} LABELS ${labels})
+    if(locks)
+      auvsim_discovered_list(${name} RESOURCE_LOCK ${locks})
+    endif()
   endif()
 endforeach()
 
