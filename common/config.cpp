@@ -15,7 +15,7 @@
 //       circle:    as helix without vertical_rate_mps (loaded as a helix with rate 0)
 //       lawnmower: origin_m*, leg_length_m*, spacing_m*, legs*, speed_mps*, heading_deg (0)
 //   communication: {mode: continuous|sampled, rate_hz, link_profile}
-//   metrics: {transient_s, settle_threshold_m, tolerance_m}
+//   metrics: {transient_s, settle_threshold_m, tolerance_m, hold_limit_m}
 //   actuators: {model*: ideal|saturation|propeller_fins|off}  (default ideal; the last three
 //              but off need the vehicle file's actuators block)
 //   current: {velocity_mps ([0,0,0], NED), gm_sigma_mps (0), gm_time_constant_s (60, > 0)}
@@ -223,11 +223,12 @@ void ReadMetrics(MapView& parent, MetricsSpec* s) {
   const auto node = parent.Get("metrics");
   if (!node) return;
   MapView m(parent.ctx(), *node, parent.Path("metrics"),
-            {"transient_s", "settle_threshold_m", "tolerance_m"});
+            {"transient_s", "settle_threshold_m", "tolerance_m", "hold_limit_m"});
   if (!m.valid()) return;
   Field<double>(m, "transient_s", &s->transient_s, false, kNonNegative);
   Field<double>(m, "settle_threshold_m", &s->settle_threshold_m, false, kPositive);
   Field<double>(m, "tolerance_m", &s->tolerance_m, false, kPositive);
+  Field<double>(m, "hold_limit_m", &s->hold_limit_m, false, kPositive);
   m.Finish();
 }
 

@@ -286,6 +286,7 @@ std::string DumpScenario(const Scenario& s) {
   EmitKeyNum(out, "transient_s", s.metrics.transient_s);
   EmitKeyNum(out, "settle_threshold_m", s.metrics.settle_threshold_m);
   EmitKeyNum(out, "tolerance_m", s.metrics.tolerance_m);
+  EmitKeyNum(out, "hold_limit_m", s.metrics.hold_limit_m);
   out << YAML::EndMap;
   EmitEffects(out, s);
 

@@ -126,7 +126,7 @@ Result RunCase(const Scenario& base, const Case& c, double duration_s) {
   r.worst_pair_max_m = m.worst_pair_max;
   r.shape_rms_m = m.shape_rms;
   r.diverged = rec.diverged || !std::isfinite(m.worst_pair_max);
-  r.converged = !r.diverged && m.worst_pair_max < sweep::kConvergenceLimitM;
+  r.converged = FormationHolds(r.diverged, m.worst_pair_max, sc.metrics);
   return r;
 }
 

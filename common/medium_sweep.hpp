@@ -45,7 +45,7 @@ struct Result {
   double worst_pair_max_m = 0.0;
   double shape_rms_m = 0.0;
   bool diverged = false;
-  bool converged = false;  // not diverged and worst pair max < sweep::kConvergenceLimitM
+  bool converged = false;  // FormationHolds (metrics.hpp)
 };
 
 /// The scenario with `n` vehicles: the first n of its chain, or the chain extended by followers

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <sstream>
 
 #include "common/formation.hpp"
 
@@ -99,7 +100,7 @@ ErrorStats Summarise(const std::vector<double>& t, const std::vector<Vec3>& e,
 RunMetrics ComputeMetrics(const Scenario& sc, const RunRecord& rec) {
   RunMetrics m;
   const Formation formation(sc);
-  m.converged = !rec.diverged;
+  m.settled = !rec.diverged;
   double shape_sq = 0.0;
   std::size_t shape_n = 0;
   for (std::size_t i = 0; i < rec.ids.size(); ++i) {
@@ -139,14 +140,26 @@ RunMetrics ComputeMetrics(const Scenario& sc, const RunRecord& rec) {
         m.worst_pair_id = vm.id;
       }
       m.worst_pair_max = std::max(m.worst_pair_max, vm.tracking.max);
-      if (!vm.tracking.settle_time_s) m.converged = false;
+      if (!vm.tracking.settle_time_s) m.settled = false;
     } else {
       m.leader_rms = vm.tracking.rms;
     }
     m.vehicles.push_back(vm);
   }
   if (shape_n > 0) m.shape_rms = std::sqrt(shape_sq / static_cast<double>(shape_n));
+  m.converged = FormationHolds(rec.diverged, m.worst_pair_max, sc.metrics);
   return m;
+}
+
+bool FormationHolds(bool diverged, double worst_pair_max_m, const MetricsSpec& spec) {
+  return !diverged && std::isfinite(worst_pair_max_m) && worst_pair_max_m < spec.hold_limit_m;
+}
+
+std::string HoldCriterionText(const MetricsSpec& spec) {
+  std::ostringstream o;
+  o << "the formation holds: not diverged and worst pair error max < " << spec.hold_limit_m
+    << " m over t >= " << spec.transient_s << " s";
+  return o.str();
 }
 
 }  // namespace auvsim

@@ -44,8 +44,18 @@ struct RunMetrics {
   double shape_rms = 0.0;  // RMS over followers and window of the shape error norm
   double shape_max = 0.0;
   double leader_rms = 0.0;
-  bool converged = false;  // every pair error settled below the threshold
+  // The one verdict (FormationHolds): no divergence, worst pair max after the transient below
+  // metrics.hold_limit_m. Written as `converged` everywhere (summary.json, sweeps, soak).
+  bool converged = false;
+  bool settled = false;  // every pair error settled below settle_threshold_m (a diagnostic)
 };
+
+/// "The formation holds": the run did not diverge, and the worst pair error max over
+/// t >= metrics.transient_s is finite and below metrics.hold_limit_m. The single criterion
+/// behind every `converged` of summary.json, sweeps, soak and the design search.
+bool FormationHolds(bool diverged, double worst_pair_max_m, const MetricsSpec& spec);
+/// The criterion in words, for command output and summary.json.
+std::string HoldCriterionText(const MetricsSpec& spec);
 
 /// Error vector series: for vehicle index i, the pair (or leader) error at every sample.
 std::vector<Vec3> PairErrorSeries(const Scenario& sc, const RunRecord& rec, std::size_t i);

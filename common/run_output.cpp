@@ -232,13 +232,18 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
       {"link_profile", sc.communication.link_profile}};
   j["metrics_window"] = {{"transient_s", sc.metrics.transient_s},
                          {"settle_threshold_m", sc.metrics.settle_threshold_m},
-                         {"tolerance_m", sc.metrics.tolerance_m}};
+                         {"tolerance_m", sc.metrics.tolerance_m},
+                         {"hold_limit_m", sc.metrics.hold_limit_m}};
   j["vehicles"] = VehiclesJson(m);
-  j["formation"] = {
-      {"leader_rms_m", Num(m.leader_rms)}, {"worst_pair_rms_m", Num(m.worst_pair_rms)},
-      {"worst_pair_id", m.worst_pair_id},  {"worst_pair_max_m", Num(m.worst_pair_max)},
-      {"shape_rms_m", Num(m.shape_rms)},   {"shape_max_m", Num(m.shape_max)},
-      {"converged", m.converged}};
+  j["formation"] = {{"leader_rms_m", Num(m.leader_rms)},
+                    {"worst_pair_rms_m", Num(m.worst_pair_rms)},
+                    {"worst_pair_id", m.worst_pair_id},
+                    {"worst_pair_max_m", Num(m.worst_pair_max)},
+                    {"shape_rms_m", Num(m.shape_rms)},
+                    {"shape_max_m", Num(m.shape_max)},
+                    {"converged", m.converged},
+                    {"settled", m.settled},
+                    {"criterion", HoldCriterionText(sc.metrics)}};
   j["links"] = LinksJson(rec);
   j["medium"] = Medium(rec.medium, rec);
   json events = json::array();

@@ -84,6 +84,9 @@ struct MetricsSpec {
   double transient_s = 30.0;        // summaries exclude t < transient_s
   double settle_threshold_m = 0.5;  // for settle time of each error norm
   double tolerance_m = 1.0;         // for "fraction of time within tolerance"
+  // The formation holds (metrics.hpp FormationHolds): no divergence and the worst pair error
+  // max over t >= transient_s below this.
+  double hold_limit_m = 2.0;
 };
 
 /// One entry of the scenario's `link_schedule:` (the same semantics as a link_command; see

@@ -231,7 +231,16 @@ SoakVerdict JudgeSoak(const Scenario& sc, const RunRecord& rec,
                       const SoakRunFacts& facts) {
   SoakVerdict v;
   v.phases = EvaluatePhases(sc, rec, phases);
-  for (const PhaseResult& r : v.phases) JudgePhase(r, thr, sc.duration_s, v.failures);
+  for (const PhaseResult& r : v.phases) {
+    JudgePhase(r, thr, sc.duration_s, v.failures);
+    // Outside degradations the formation must hold, by the criterion of every run.
+    if (!r.phase.degraded && r.samples > 0 &&
+        !FormationHolds(rec.diverged, r.worst_pair_max_m, sc.metrics)) {
+      v.failures.push_back(fmt::format("{} [{:.0f}, {:.0f}) s: the formation does not hold ({})",
+                                       r.phase.profile, r.phase.start_s, r.phase.end_s,
+                                       HoldCriterionText(sc.metrics)));
+    }
+  }
   if (facts.unintended_losses > thr.unintended_losses) {
     v.failures.push_back("unintended losses: " + std::to_string(facts.unintended_losses));
   }

@@ -99,9 +99,10 @@ struct SoakVerdict {
 };
 
 /// Judges a soak of sc.duration_s: every phase's worst pair RMS and max against the
-/// thresholds of its profile, every degraded phase's recovery time (unless it ends within
-/// recovery_time_s of the end of the run), unintended losses, processes that died, memory
-/// growth, the deadline-miss rate, and the run's own failure (divergence).
+/// thresholds of its profile, every phase outside degradations against FormationHolds, every
+/// degraded phase's recovery time (unless it ends within recovery_time_s of the end of the run),
+/// unintended losses, processes that died, memory growth, the deadline-miss rate, and the run's own
+/// failure (divergence).
 SoakVerdict JudgeSoak(const Scenario& sc, const RunRecord& rec,
                       const std::vector<SoakPhase>& phases, const SoakThresholds& thresholds,
                       const SoakRunFacts& facts);

@@ -436,7 +436,7 @@ RunResult RunOne(const Baseline& base, const SweepSpec& spec, const std::vector<
     r.error = e.what();
     r.diverged = true;
   }
-  r.converged = !r.diverged && r.worst_pair_max < kConvergenceLimitM;
+  r.converged = FormationHolds(r.diverged, r.worst_pair_max, sc.metrics);
   return r;
 }
 
@@ -678,9 +678,9 @@ std::string ToJson(const Baseline& base, const SweepSpec& spec,
   j["baseline"] = BaselineJson(base, spec);
   j["criterion"] = {
       {"converged",
-       "not diverged, every metric finite, and worst pair error max over the "
-       "metrics window < limit_m"},
-      {"limit_m", kConvergenceLimitM},
+       "the formation holds (FormationHolds): not diverged, every metric finite, and worst "
+       "pair error max over the metrics window < limit_m (the scenario's metrics.hold_limit_m)"},
+      {"limit_m", sc.metrics.hold_limit_m},
       {"window_start_s", sc.metrics.transient_s},
       {"frontier", "smallest swept value at which any seed fails to converge (null: none)"},
       {"statistics", "mean / worst / min over the seeds that did not diverge (null: none)"}};

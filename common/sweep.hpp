@@ -22,9 +22,10 @@
 // With a link_profile in the spec, the baseline channel is that profile (the channel axes
 // then change its loss, latency or burst model) instead of the ideal one.
 //
-// The sweep's convergence criterion (the issue: "pair error above 2 m, or diverging" is not
-// converging): a run converged when the engine did not diverge, every metric is finite, and
-// the worst pair error max over the metrics window is below kConvergenceLimitM.
+// The sweep's convergence criterion is the one of every run (metrics.hpp FormationHolds): a
+// run converged when the engine did not diverge, every metric is finite, and the worst pair
+// error max over the metrics window is below the scenario's metrics.hold_limit_m (2 m unless
+// the scenario says otherwise).
 #pragma once
 
 #include <cstdint>
@@ -41,7 +42,6 @@
 
 namespace auvsim::sweep {
 
-inline constexpr double kConvergenceLimitM = 2.0;  // worst pair error max (m), see above
 inline constexpr double kContinuousBaselineRateHz = 10.0;
 inline constexpr double kDefaultBurstLoss = 0.3;
 inline constexpr std::size_t kMaxRuns = 10000;            // more needs allow_many_runs

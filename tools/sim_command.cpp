@@ -89,6 +89,8 @@ int RunSim(const SimOptions& o) {
               rec.numbers["real_time_factor"]);
   std::printf("leader tracking RMS %.3f m; worst pair RMS %.3f m (vehicle %d); shape RMS %.3f m\n",
               m.leader_rms, m.worst_pair_rms, m.worst_pair_id, m.shape_rms);
+  std::printf("converged: %s (%s)\n", m.converged ? "yes" : "no",
+              HoldCriterionText(sc.metrics).c_str());
   for (const VehicleMetrics& v : m.vehicles) {
     std::printf("  vehicle %d: %s, mean u %+.3f m/s, %s error RMS %.3f m\n", v.id, v.travel.c_str(),
                 v.mean_u_mps, v.leader ? "pair" : "tracking", v.tracking.rms);

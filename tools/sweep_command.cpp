@@ -13,6 +13,7 @@
 #include <iostream>
 
 #include "common/config.hpp"
+#include "common/metrics.hpp"
 #include "common/run_output.hpp"
 #include "common/sweep.hpp"
 #include "tools/cli_common.hpp"
@@ -213,8 +214,7 @@ void PrintSweepSummary(const SweepOptions& o, const std::string& dir, const swee
     std::printf("note: the scenario's link_profile '%s' is not used (the baseline is ideal)\n",
                 base.ignored_link_profile.c_str());
   }
-  std::printf("converged: not diverged and worst pair error max < %.3g m over t >= %.3g s\n",
-              sweep::kConvergenceLimitM, base.scenario.metrics.transient_s);
+  std::printf("converged: %s\n", HoldCriterionText(base.scenario.metrics).c_str());
   std::printf("frontier: smallest swept value at which some seed fails to converge%s\n",
               spec.grid ? " (grid: slice at the other axes' first value)" : "");
   std::printf("  %-14s", "axis");

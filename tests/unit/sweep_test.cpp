@@ -229,7 +229,7 @@ TEST(SweepRunTest, LossZeroConvergesAndHeavyLossIsWorse) {
   for (const RunResult& x : r) EXPECT_TRUE(x.error.empty()) << x.error;
   EXPECT_FALSE(r[0].diverged);
   EXPECT_TRUE(r[0].converged) << "loss 0: worst pair max " << r[0].worst_pair_max << " m";
-  EXPECT_LT(r[0].worst_pair_rms, kConvergenceLimitM);
+  EXPECT_LT(r[0].worst_pair_rms, MetricsSpec{}.hold_limit_m);
   // 95 % loss: the leader information is seconds old; the error grows (or the run diverges).
   EXPECT_TRUE(r[2].diverged || r[2].worst_pair_rms > r[0].worst_pair_rms)
       << r[2].worst_pair_rms << " vs " << r[0].worst_pair_rms;
