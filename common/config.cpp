@@ -25,8 +25,9 @@
 //                  links* (all | S-D | vehicle:N, naming links of the formation),
 //                  profile* (a profile name or path, or an inline profile mapping)}
 //   vehicles*: list of {id*, leader (absent: the global leader), offset_m (* for followers),
-//               leader_input: hold|predict, virtual_init: follower_position|zero,
-//               initial: {position_m, euler_deg, nu (6)}, controller: {any controller key}}
+//               leader_input: hold|predict|alpha_beta|turn_rate,
+//               virtual_init: follower_position|zero, initial: {position_m, euler_deg, nu (6)},
+//               controller: {any controller key}}
 //
 // Vehicle file: name (default: file stem), weight_n*, buoyancy_n*, gravity_mps2 (9.81), r_g_m*,
 //   r_b_m ([0,0,0]), inertia_kgm2*, added_mass* {Xudot Yvdot Yrdot Zwdot Zqdot Kpdot Mwdot Mqdot

@@ -73,7 +73,10 @@ inline const NameTable<NuDotDMode> kNuDotDNames = {
     {"backward_difference", NuDotDMode::kBackwardDifference},
     {"zero", NuDotDMode::kZero}};
 inline const NameTable<LeaderInputPolicy> kLeaderInputNames = {
-    {"hold", LeaderInputPolicy::kHold}, {"predict", LeaderInputPolicy::kPredict}};
+    {"hold", LeaderInputPolicy::kHold},
+    {"predict", LeaderInputPolicy::kPredict},
+    {"alpha_beta", LeaderInputPolicy::kAlphaBeta},
+    {"turn_rate", LeaderInputPolicy::kTurnRate}};
 inline const NameTable<VirtualInit> kVirtualInitNames = {
     {"follower_position", VirtualInit::kFollowerPosition}, {"zero", VirtualInit::kZero}};
 inline const NameTable<CommunicationSpec::Mode> kModeNames = {

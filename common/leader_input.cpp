@@ -5,6 +5,28 @@
 
 namespace auvsim {
 
+const char* LeaderInputPolicyName(LeaderInputPolicy policy) {
+  switch (policy) {
+    case LeaderInputPolicy::kHold:
+      return "hold";
+    case LeaderInputPolicy::kPredict:
+      return "predict";
+    case LeaderInputPolicy::kAlphaBeta:
+      return "alpha_beta";
+    case LeaderInputPolicy::kTurnRate:
+      return "turn_rate";
+  }
+  return "?";
+}
+
+std::optional<LeaderInputPolicy> ParseLeaderInputPolicy(std::string_view name) {
+  for (const LeaderInputPolicy p : {LeaderInputPolicy::kHold, LeaderInputPolicy::kPredict,
+                                    LeaderInputPolicy::kAlphaBeta, LeaderInputPolicy::kTurnRate}) {
+    if (name == LeaderInputPolicyName(p)) return p;
+  }
+  return std::nullopt;
+}
+
 const char* RejectReasonName(RejectReason r) {
   switch (r) {
     case RejectReason::kWrongSource:
@@ -120,6 +142,8 @@ SampleVerdict LeaderInput::Offer(const PositionSample& s, double t_now) {
     case SampleVerdict::kAccepted:
       previous_ = newest_;
       newest_ = s;
+      if (policy_ == LeaderInputPolicy::kAlphaBeta) alpha_beta_.Update(s.p_N, s.t_tx);
+      if (policy_ == LeaderInputPolicy::kTurnRate) turn_rate_.Update(s.p_N, s.t_tx);
       ++count_;
       ++counters_.accepted;
       break;
@@ -128,6 +152,8 @@ SampleVerdict LeaderInput::Offer(const PositionSample& s, double t_now) {
 }
 
 Vec3 LeaderInput::Estimate(double t) const {
+  if (policy_ == LeaderInputPolicy::kAlphaBeta) return alpha_beta_.Estimate(t);
+  if (policy_ == LeaderInputPolicy::kTurnRate) return turn_rate_.Estimate(t);
   if (policy_ == LeaderInputPolicy::kPredict && count_ >= 2) {
     const double dt = newest_.t_tx - previous_.t_tx;
     if (dt > 0.0) {

@@ -1,17 +1,25 @@
 // What a position sample must satisfy before anything acts on it, wherever it enters (a
 // follower's leader input, the link emulator's position_tx), and a follower's view of its
 // leader: validated samples turned into the leader position the virtual trajectory needs at
-// any instant, by the scenario's policy (hold the newest, or predict it at constant velocity).
+// any instant, by the scenario's policy (hold the newest, predict it at constant velocity, or
+// one of the estimators of leader_estimator.hpp: alpha-beta tracker, turn-rate predictor).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string_view>
 
+#include "common/leader_estimator.hpp"
 #include "common/scenario.hpp"
 #include "common/types.hpp"
 
 namespace auvsim {
+
+/// "hold", "predict", "alpha_beta", "turn_rate" (the scenario's leader_input values).
+const char* LeaderInputPolicyName(LeaderInputPolicy policy);
+std::optional<LeaderInputPolicy> ParseLeaderInputPolicy(std::string_view name);
+inline constexpr std::string_view kLeaderInputPolicyList = "hold, predict, alpha_beta, turn_rate";
 
 enum class SampleVerdict {
   kAccepted,
@@ -143,6 +151,8 @@ class LeaderInput {
   int count_ = 0;
   PositionSample newest_;
   PositionSample previous_;
+  AlphaBetaTracker alpha_beta_;  // fed only under kAlphaBeta
+  TurnRatePredictor turn_rate_;  // fed only under kTurnRate
   LeaderInputCounters counters_;
 };
 

@@ -45,6 +45,9 @@ struct VirtualTrajectoryGains {
 enum class LeaderInputPolicy {
   kHold,     // use the newest received position (the paper's assumption)
   kPredict,  // constant-velocity extrapolation from the two newest samples to now
+  // Estimators (leader_estimator.hpp):
+  kAlphaBeta,  // alpha-beta tracker, gains from the update interval (Kalata's index)
+  kTurnRate,   // constant speed and turn rate from the three newest samples, along the arc
 };
 
 /// Where the virtual trajectory starts, eta1v(0) (docs/paper.md 5; the paper is silent).

@@ -130,9 +130,7 @@ std::string_view AxisOption(Axis axis) { return Info(axis).option; }
 std::string_view AxisUnit(Axis axis) { return Info(axis).unit; }
 std::string_view AxisLabel(Axis axis) { return Info(axis).label; }
 
-std::string_view PolicyName(LeaderInputPolicy policy) {
-  return policy == LeaderInputPolicy::kHold ? "hold" : "predict";
-}
+std::string_view PolicyName(LeaderInputPolicy policy) { return LeaderInputPolicyName(policy); }
 
 std::vector<LeaderInputPolicy> ParsePolicies(std::string_view text) {
   std::vector<LeaderInputPolicy> out;
@@ -141,15 +139,13 @@ std::vector<LeaderInputPolicy> ParsePolicies(std::string_view text) {
     if (i != text.size() && text[i] != ',') continue;
     const std::string name = Trim(text.substr(begin, i - begin));
     begin = i + 1;
-    LeaderInputPolicy p{};
-    if (name == "hold") {
-      p = LeaderInputPolicy::kHold;
-    } else if (name == "predict") {
-      p = LeaderInputPolicy::kPredict;
-    } else {
+    const std::optional<LeaderInputPolicy> parsed = ParseLeaderInputPolicy(name);
+    if (!parsed) {
       throw SweepError("--policy", "unknown policy '" + name +
-                                       "'; expected a comma-separated list of hold, predict");
+                                       "'; expected a comma-separated list of " +
+                                       std::string(kLeaderInputPolicyList));
     }
+    const LeaderInputPolicy p = *parsed;
     if (std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
   }
   return out;

@@ -95,7 +95,7 @@ std::string_view AxisLabel(Axis axis);   // for plots: "Bernoulli loss probabili
 
 /// Parses "hold,predict" (any order, duplicates ignored). Throws SweepError("--policy").
 std::vector<LeaderInputPolicy> ParsePolicies(std::string_view text);
-std::string_view PolicyName(LeaderInputPolicy policy);  // "hold" or "predict"
+std::string_view PolicyName(LeaderInputPolicy policy);  // LeaderInputPolicyName
 
 /// The channel and rate of one point.
 struct PointParams {
