@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/channel/rng.hpp"
+#include "common/formation_medium.hpp"
 #include "common/link_schedule.hpp"
 
 namespace auvsim {
@@ -64,10 +65,17 @@ std::map<std::string, std::uint64_t> ByOutcome(const channel::OutcomeCounts& c) 
 }  // namespace
 
 MediumChannel::MediumChannel(const channel::LinkProfile& profile, const Scenario& scenario)
-    : medium_(profile, VehicleIds(scenario), LeaderLinks(scenario), scenario.seed) {}
+    : scenario_(scenario),
+      medium_(ResolveFormationMedium(profile, scenario), VehicleIds(scenario),
+              LeaderLinks(scenario), scenario.seed) {}
 
 std::string MediumChannel::Apply(const LinkProfileChange& change) {
-  const channel::LinkProfile& p = *change.profile;
+  channel::LinkProfile p = *change.profile;
+  try {
+    p = ResolveFormationMedium(p, scenario_);
+  } catch (const channel::ProfileError& e) {
+    return e.what();
+  }
   if (p.medium.present && !(p == medium_.profile())) {
     const std::vector<channel::ProfileIssue> issues = medium_.SetProfile(p);
     if (!issues.empty()) return channel::ProfileError(issues).what();
@@ -108,6 +116,11 @@ MediumRecord MediumChannel::Record() const {
   r.airtime_s = medium_.airtime_s();
   r.cycle_s = medium_.mac().type() == channel::MacType::kTdma ? medium_.mac().cycle_s()
                                                               : medium_.mac().slot_s();
+  r.transmitters = channel::TransmittersName(p.mac.transmitters);
+  r.silent = static_cast<int>(p.mac.silent.size());
+  r.schedule = DescribeCycle(p, scenario_);
+  r.payload_bits = p.modem.packet_bits;
+  r.encoded = p.encoding.present;
   for (const int id : medium_.node_ids()) {
     const channel::NodeCounters& n = medium_.node(id);
     MediumNodeRecord nr;
@@ -119,6 +132,7 @@ MediumRecord MediumChannel::Record() const {
     nr.airtime_s = n.airtime_s;
     nr.received = ByOutcome(n.received);
     nr.overheard = n.overheard;
+    nr.transmits = medium_.transmits(id);
     r.nodes.push_back(std::move(nr));
     for (const int dst : medium_.node_ids()) {
       if (dst == id || medium_.pair(id, dst).Total() == 0) continue;

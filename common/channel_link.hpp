@@ -42,7 +42,9 @@ class ChannelLink final : public Link {
 /// can drive it the same way (Offer on each input sample, Advance with the true positions).
 class MediumChannel {
  public:
-  /// Throws channel::ProfileError when the profile does not fit the scenario's vehicles.
+  /// Throws channel::ProfileError when the profile does not fit the scenario's vehicles. The
+  /// profile runs resolved for the scenario (formation_medium.hpp: transmit set, formation
+  /// TDMA, encoding bounds), here and on every live change.
   MediumChannel(const channel::LinkProfile& profile, const Scenario& scenario);
 
   void Offer(const PositionSample& s, double t) { medium_.Offer(s.src, s, t); }
@@ -66,6 +68,7 @@ class MediumChannel {
   std::vector<channel::ArrivalRecord> TakeRecords() { return medium_.TakeRecords(); }
 
  private:
+  Scenario scenario_;
   channel::Medium medium_;
 };
 

@@ -42,8 +42,11 @@ json Medium(const MediumRecord& m, const RunRecord& rec) {
   for (const MediumNodeRecord& n : m.nodes) {
     json sender(n.sender);
     sender["airtime_s"] = n.airtime_s;
-    nodes.push_back(
-        {{"id", n.id}, {"sender", sender}, {"received", n.received}, {"overheard", n.overheard}});
+    nodes.push_back({{"id", n.id},
+                     {"sender", sender},
+                     {"received", n.received},
+                     {"overheard", n.overheard},
+                     {"transmits", n.transmits}});
   }
   const double simulated = rec.t.empty() ? 0.0 : rec.t.back();
   json pairs = json::array();
@@ -56,9 +59,15 @@ json Medium(const MediumRecord& m, const RunRecord& rec) {
     }
     pairs.push_back(jp);
   }
-  return json{
-      {"profile", m.profile}, {"mac", m.mac},   {"mode", m.mode}, {"airtime_s", m.airtime_s},
-      {"cycle_s", m.cycle_s}, {"nodes", nodes}, {"pairs", pairs}};
+  json out{{"profile", m.profile}, {"mac", m.mac},   {"mode", m.mode}, {"airtime_s", m.airtime_s},
+           {"cycle_s", m.cycle_s}, {"nodes", nodes}, {"pairs", pairs}};
+  // Communication design (formation_medium.hpp): who transmits, the cycle, the payload.
+  out["transmitters"] = m.transmitters;
+  out["silent"] = m.silent;
+  out["schedule"] = m.schedule;
+  out["payload_bits"] = m.payload_bits;
+  out["encoded"] = m.encoded;
+  return out;
 }
 
 json Stats(const ErrorStats& s) {

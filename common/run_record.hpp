@@ -46,6 +46,7 @@ struct MediumNodeRecord {
   double airtime_s = 0.0;                         // time on the air, each emission counted once
   std::map<std::string, std::uint64_t> received;  // outcome -> arrivals at this node
   std::uint64_t overheard = 0;  // decoded from a vehicle it does not listen to: discarded
+  bool transmits = true;        // false: silent (mac.transmitters: listened; no slot, no frame)
 };
 
 struct MediumPairRecord {
@@ -61,7 +62,12 @@ struct MediumRecord {
   std::string mac;      // tdma, aloha, slotted_aloha, csma
   std::string mode;     // physics, protocol
   double airtime_s = 0.0;
-  double cycle_s = 0.0;  // TDMA cycle / slot length; 0 for unslotted MACs
+  double cycle_s = 0.0;      // TDMA cycle / slot length; 0 for unslotted MACs
+  std::string transmitters;  // mac.transmitters: all, listened
+  int silent = 0;            // vehicles that never transmit
+  std::string schedule;      // TDMA: the slots in cycle order (formation_medium.hpp)
+  int payload_bits = 0;      // a frame's payload (the encoding's, or packet_bytes)
+  bool encoded = false;      // an encoding block: receivers get quantised positions
   std::vector<MediumNodeRecord> nodes;
   std::vector<MediumPairRecord> pairs;  // every directed pair that saw an emission
 };

@@ -89,6 +89,7 @@ int RunSim(const SimOptions& o) {
               rec.numbers["real_time_factor"]);
   std::printf("leader tracking RMS %.3f m; worst pair RMS %.3f m (vehicle %d); shape RMS %.3f m\n",
               m.leader_rms, m.worst_pair_rms, m.worst_pair_id, m.shape_rms);
+  if (!rec.medium.schedule.empty()) std::printf("%s\n", rec.medium.schedule.c_str());
   std::printf("converged: %s (%s)\n", m.converged ? "yes" : "no",
               HoldCriterionText(sc.metrics).c_str());
   for (const VehicleMetrics& v : m.vehicles) {

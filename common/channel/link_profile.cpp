@@ -36,8 +36,9 @@ const Rows<LinkProfile> kRootRows = {
     Number("corrupt_probability", &LinkProfile::corrupt_probability, kUnitClosed),
 };
 /// The root's blocks (read by their own functions below).
-const std::vector<std::string> kRootBlocks = {
-    "jitter", "modem", "loss", "range_loss", "blackouts", "duplicate", "physics", "medium", "mac"};
+const std::vector<std::string> kRootBlocks = {"jitter",    "modem",     "loss",    "range_loss",
+                                              "blackouts", "duplicate", "physics", "medium",
+                                              "mac",       "encoding"};
 
 const Variant<JitterSpec, JitterModel> kJitterModel{"model", &JitterSpec::model, kJitterNames,
                                                     "jitter model"};
@@ -70,6 +71,7 @@ const Rows<ModemSpec> kModemRows = {
     Integer("packet_bytes", &ModemSpec::packet_bits, IntRange(1, 1 << 24), 8),
     Flag("half_duplex", &ModemSpec::half_duplex),
     Integer("queue_limit", &ModemSpec::queue_limit, IntRange(0)),
+    Integer("max_payload_bytes", &ModemSpec::max_payload_bits, IntRange(1, 1 << 24), 8).SkipZero(),
 };
 
 const Rows<PhysicsSpec> kPhysicsRows = {

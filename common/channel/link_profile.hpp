@@ -81,6 +81,7 @@ struct ModemSpec {
   int packet_bits = 256;      // file: packet_bytes (32 bytes = one position frame)
   bool half_duplex = true;    // one packet on the air at a time
   int queue_limit = 0;        // packets that may wait for the modem; 0: drop when busy
+  int max_payload_bits = 0;   // file: max_payload_bytes; the largest frame (0: no limit)
 
   [[nodiscard]] double AirtimeS() const { return present ? packet_bits / bit_rate_bps : 0.0; }
   bool operator==(const ModemSpec&) const = default;
@@ -114,6 +115,7 @@ struct LinkProfile {
   // the loss / blackout / range-table keys above then apply on top, per directed link.
   MediumSpec medium;
   MacSpec mac;
+  EncodingSpec encoding;  // `encoding:` (shared medium only): the payload and its quantisation
 
   bool operator==(const LinkProfile&) const = default;
 };

@@ -32,6 +32,8 @@ MacSchedule::MacSchedule(const LinkProfile& profile, const std::vector<int>& nod
   double end = 0.0;
   if (spec_.slots.empty()) {
     for (std::size_t i = 0; i < node_ids.size(); ++i) {
+      const auto& q = spec_.silent;  // silent vehicles have no slot
+      if (std::find(q.begin(), q.end(), node_ids[i]) != q.end()) continue;
       slots_.push_back(Slot{i, end, default_slot});
       end += default_slot;
     }

@@ -6,6 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "common/channel/encoding.hpp"
 #include "common/channel/physics.hpp"
 #include "common/channel/rng.hpp"
 
@@ -92,6 +93,10 @@ std::size_t Medium::IndexOf(int id) const {
 
 void Medium::Apply(const LinkProfile& profile) {
   profile_ = profile;
+  silent_.assign(ids_.size(), 0);
+  for (const int id : profile_.mac.silent) {
+    if (const std::size_t i = IndexOf(id); i < ids_.size()) silent_[i] = 1;
+  }
   airtime_ = MediumAirtimeS(profile_);
   const PhysicsSpec& phy = profile_.physics;
   noise_ = Lin(AmbientNoiseDb(phy.frequency_khz, phy.shipping, phy.wind_mps) +
@@ -152,7 +157,7 @@ void Medium::Push(double t, int kind, std::size_t node, std::uint64_t emission) 
 
 bool Medium::Offer(int node_id, const PositionSample& sample, double t_in) {
   const std::size_t i = IndexOf(node_id);
-  if (i >= ids_.size() || !std::isfinite(t_in)) return false;
+  if (i >= ids_.size() || !std::isfinite(t_in) || silent_[i] != 0) return false;
   const double t = std::max(t_in, t_);
   NodeState& st = nodes_[i];
   ++st.counters.offered;
@@ -299,7 +304,7 @@ void Medium::Transmit(std::size_t i, double t) {
   Emission& em = emissions_[key];
   em.src = i;
   em.number = ++st.emissions;
-  em.sample = *st.pending;
+  em.sample = profile_.encoding.present ? Quantise(profile_.encoding, *st.pending) : *st.pending;
   st.pending.reset();
   em.t0 = t;
   em.airtime = airtime_;
@@ -545,6 +550,11 @@ bool Medium::listens(int src, int dst) const {
   const std::size_t s = IndexOf(src);
   const std::size_t d = IndexOf(dst);
   return s < ids_.size() && d < ids_.size() && listens_[s * ids_.size() + d] != 0;
+}
+
+bool Medium::transmits(int id) const {
+  const std::size_t i = IndexOf(id);
+  return i < ids_.size() && silent_[i] == 0;
 }
 
 }  // namespace auvsim::channel

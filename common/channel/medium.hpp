@@ -126,7 +126,8 @@ class Medium {
          const std::vector<std::pair<int, int>>& listens, std::uint64_t scenario_seed);
 
   /// Node `node_id` has a new sample at sim time t (t >= the last Advance): it replaces any
-  /// sample still waiting for that node's MAC. Unknown ids are ignored (returns false).
+  /// sample still waiting for that node's MAC. Unknown ids and silent nodes (mac.silent) are
+  /// ignored (returns false). With an encoding, the frame carries the quantised sample.
   bool Offer(int node_id, const PositionSample& sample, double t);
 
   /// Processes every MAC and medium event up to t, emissions taking their ranges from
@@ -165,6 +166,8 @@ class Medium {
   /// Delay t_rx - t_tx of the deliveries handed over on a listened pair.
   [[nodiscard]] const DelayHistogram& delay(int src, int dst) const;
   [[nodiscard]] bool listens(int src, int dst) const;
+  /// Whether the node may transmit (not in mac.silent).
+  [[nodiscard]] bool transmits(int id) const;
 
  private:
   struct Arrival {  // one emission at one receiver
@@ -244,6 +247,7 @@ class Medium {
   double airtime_ = 0.0;
   double noise_ = 1.0;         // linear noise power (physics)
   std::vector<char> listens_;  // [src * n + dst]
+  std::vector<char> silent_;   // [node]: mac.silent (no frames, Offer refused)
   std::vector<NodeState> nodes_;
   std::vector<PairCounters> pairs_;  // [src * n + dst]
   std::map<std::pair<std::size_t, std::size_t>, DelayHistogram> delay_;

@@ -1,6 +1,9 @@
 // The `medium:` and `mac:` blocks of a link profile: strict parsing, the checks that tie them to
 // the modem (airtime) and to the scenario's vehicles (slot owners), and their YAML text.
 
+#include <tuple>
+
+#include "common/channel/encoding.hpp"
 #include "common/channel/link_profile.hpp"
 #include "common/channel/profile_reader.hpp"
 
@@ -18,6 +21,11 @@ const NameTable<MacType> kMacNames = {{"tdma", MT::kTdma},
                                       {"aloha", MT::kAloha},
                                       {"slotted_aloha", MT::kSlottedAloha},
                                       {"csma", MT::kCsma}};
+
+const NameTable<Transmitters> kTransmitterNames = {{"all", Transmitters::kAll},
+                                                   {"listened", Transmitters::kListened}};
+const NameTable<TdmaSchedule> kScheduleNames = {{"vehicle_order", TdmaSchedule::kVehicleOrder},
+                                                {"formation", TdmaSchedule::kFormation}};
 
 const Check<double> kNoiseOffset = [](const double& v) -> std::optional<std::string> {
   if (std::abs(v) <= kMaxNoiseOffsetDb) return std::nullopt;
@@ -54,6 +62,23 @@ const Rows<MacSpec> kMacRows = {
     Number("mean_gap_s", &MacSpec::mean_gap_s, kNonNegative).For(Of(MT::kAloha, MT::kCsma)),
     Number("sense_threshold_db", &MacSpec::sense_threshold_db, kNonNegative).For(Of(MT::kCsma)),
     Number("backoff_max_s", &MacSpec::backoff_max_s, kPositive).For(Of(MT::kCsma)),
+    Choice("transmitters", &MacSpec::transmitters, kTransmitterNames),
+    Choice("schedule", &MacSpec::schedule, kScheduleNames).For(Of(MT::kTdma)),
+    Number("guard_margin_m", &MacSpec::guard_margin_m, kNonNegative).For(Of(MT::kTdma)),
+    Number("max_guard_s", &MacSpec::max_guard_s, kPositive).For(Of(MT::kTdma)),
+};
+
+const Rows<EncodingSpec> kEncodingRows = {
+    Integer("id_max", &EncodingSpec::id_max, IntRange(1, 65535)),
+    Millis("time_resolution_ms", &EncodingSpec::time_resolution_s, kPositive),
+    Number("time_max_s", &EncodingSpec::time_max_s, kPositive),
+    Number("north_min_m", &EncodingSpec::north_min_m),
+    Number("north_max_m", &EncodingSpec::north_max_m),
+    Number("east_min_m", &EncodingSpec::east_min_m),
+    Number("east_max_m", &EncodingSpec::east_max_m),
+    Number("down_min_m", &EncodingSpec::down_min_m),
+    Number("down_max_m", &EncodingSpec::down_max_m),
+    Number("position_resolution_m", &EncodingSpec::position_resolution_m, kPositive),
 };
 
 const Rows<TdmaSlot> kSlotRows = {
@@ -111,6 +136,7 @@ void ReadMac(MapView& root, MacSpec& mac) {
   auto m = Block(root, "mac", KeysOf(kMacRows, {"type", "slots"}));
   if (!m) return;
   mac.file = m->ctx().file;
+  mac.line = yaml::LineOf(m->mark());
   if (ReadVariant(*m, kMacType, kMacRows, mac)) {
     if (mac.type == MT::kTdma) {
       ReadSlots(*m, mac.slots);
@@ -148,13 +174,55 @@ void CheckSlots(const Ctx& ctx, const std::string& mac_path, const MacSpec& mac,
   }
 }
 
+/// The `encoding:` block: bounds that are a box, and a payload that the modem can carry (the
+/// payload then replaces packet_bytes; a packet_bytes written beside it must agree).
+void ReadEncoding(MapView& root, LinkProfile& p) {
+  auto m = Block(root, "encoding", KeysOf(kEncodingRows));
+  if (!m) return;
+  EncodingSpec& e = p.encoding;
+  e.present = true;
+  e.line = yaml::LineOf(m->mark());
+  const Got got = ReadRows(*m, kEncodingRows, e);
+  m->Finish();
+  Ctx& ctx = root.ctx();
+  bool box = true;
+  for (const auto& [axis, lo, hi] : {std::tuple{"north", e.north_min_m, e.north_max_m},
+                                     std::tuple{"east", e.east_min_m, e.east_max_m},
+                                     std::tuple{"down", e.down_min_m, e.down_max_m}}) {
+    if (lo < hi) continue;
+    box = false;
+    ctx.AddAt(
+        m->Path(std::string(axis) + "_max_m"),
+        std::string(axis) + "_max_m " + Num(hi) + " must exceed " + axis + "_min_m " + Num(lo));
+  }
+  if (!box || !(e.position_resolution_m > 0.0) || !(e.time_resolution_s > 0.0)) return;
+  const int bytes = EncodedBits(e).bytes();
+  if (p.modem.max_payload_bits > 0 && bytes * 8 > p.modem.max_payload_bits) {
+    ctx.AddAt(m->path(), "the encoded position takes " + std::to_string(bytes) +
+                             " bytes, over the modem's max_payload_bytes (" +
+                             std::to_string(p.modem.max_payload_bits / 8) + ")");
+  }
+  if (ctx.marks.count(root.Path("modem.packet_bytes")) != 0 && p.modem.packet_bits != bytes * 8) {
+    ctx.AddAt(root.Path("modem.packet_bytes"),
+              "packet_bytes " + std::to_string(p.modem.packet_bits / 8) +
+                  " disagrees with the encoding's payload (" + std::to_string(bytes) +
+                  " bytes); leave it out: the encoding gives the payload");
+  }
+  p.modem.packet_bits = bytes * 8;
+  (void)got;
+}
+
 }  // namespace
 
 void detail::ReadMediumBlocks(MapView& root, LinkProfile& p) {
   const bool has_medium = root.Has("medium");
   const bool has_mac = root.Has("mac");
-  if (!has_medium && !has_mac) return;
   Ctx& ctx = root.ctx();
+  if (!has_medium && root.Has("encoding")) {
+    root.Get("encoding");
+    ctx.AddAt(root.Path("encoding"), "an encoding needs a medium block (the shared channel)");
+  }
+  if (!has_medium && !has_mac) return;
   if (!has_medium) {
     root.Get("mac");
     ctx.AddAt(root.Path("mac"), "a MAC needs a medium block (the shared channel)");
@@ -171,6 +239,7 @@ void detail::ReadMediumBlocks(MapView& root, LinkProfile& p) {
               "the shared medium needs a modem block (bit_rate_bps, packet_bytes)");
     return;
   }
+  ReadEncoding(root, p);
   if (p.modem.queue_limit > 0) {
     ctx.AddAt(root.Path("modem.queue_limit"),
               "does not apply to the shared medium (a MAC sends the newest sample, never a queue)");
@@ -200,6 +269,7 @@ void detail::WriteMediumBlocks(YAML::Emitter& out, const LinkProfile& p) {
     out << YAML::EndSeq;
   }
   out << YAML::EndMap;
+  if (p.encoding.present) WriteBlock(out, "encoding", kEncodingRows, p.encoding);
 }
 
 double MediumAirtimeS(const LinkProfile& p) {
@@ -226,5 +296,7 @@ std::vector<ProfileIssue> CheckMediumVehicles(const LinkProfile& p,
 std::string_view MediumModeName(MediumMode mode) { return NameOf(kModeNames, mode); }
 std::string_view TransmitPolicyName(TransmitPolicy policy) { return NameOf(kPolicyNames, policy); }
 std::string_view MacTypeName(MacType type) { return NameOf(kMacNames, type); }
+std::string_view TransmittersName(Transmitters t) { return NameOf(kTransmitterNames, t); }
+std::string_view TdmaScheduleName(TdmaSchedule s) { return NameOf(kScheduleNames, s); }
 
 }  // namespace auvsim::channel

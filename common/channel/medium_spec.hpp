@@ -24,6 +24,19 @@ enum class TransmitPolicy {
 
 enum class MacType { kTdma, kAloha, kSlottedAloha, kCsma };
 
+/// Which vehicles put frames on the channel (`mac.transmitters`).
+enum class Transmitters {
+  kAll,       // every vehicle (a slot each under TDMA), listened to or not
+  kListened,  // only vehicles some follower listens to; the others stay silent
+};
+
+/// How TDMA slots are laid out when the profile lists none (`mac.schedule`).
+enum class TdmaSchedule {
+  kVehicleOrder,  // one slot per transmitter in scenario order, slot_s or airtime + guard_range_m
+  kFormation,     // from the scenario (formation_medium.hpp): transmitters along the formation
+                  // tree, each slot airtime + the guard of the formation's largest range
+};
+
 /// One TDMA slot: `owner` (a vehicle id) may start one packet in [start, start + length).
 struct TdmaSlot {
   int owner = 0;
@@ -53,13 +66,45 @@ struct MacSpec {
   // packet by a uniform backoff in (0, backoff_max_s].
   double sense_threshold_db = 10.0;
   double backoff_max_s = 1.0;
-  std::string file;  // the profile file the MAC came from (messages only)
+  Transmitters transmitters = Transmitters::kAll;
+  TdmaSchedule schedule = TdmaSchedule::kVehicleOrder;
+  double guard_margin_m = 10.0;  // formation schedule: added to the largest expected range
+  double max_guard_s = 0.34;     // formation schedule: a longer guard is refused (500 m / c)
+  std::vector<int> silent;       // resolved from the scenario (never in a file): no frames
+  std::string file;              // the profile file the MAC came from (messages only)
+  int line = 0;                  // where the mac block is (messages only; not part of equality)
 
   bool operator==(const MacSpec& o) const {
     return type == o.type && slots == o.slots && cycle_s == o.cycle_s && slot_s == o.slot_s &&
            guard_range_m == o.guard_range_m && probability == o.probability &&
            mean_gap_s == o.mean_gap_s && sense_threshold_db == o.sense_threshold_db &&
-           backoff_max_s == o.backoff_max_s;
+           backoff_max_s == o.backoff_max_s && transmitters == o.transmitters &&
+           schedule == o.schedule && guard_margin_m == o.guard_margin_m &&
+           max_guard_s == o.max_guard_s && silent == o.silent;
+  }
+};
+
+/// The position message (`encoding:` block), DCCL-style: every field has bounds and a
+/// resolution, and takes ceil(log2((max - min) / resolution + 1)) bits (encoding.hpp). Present:
+/// the payload of a frame is the encoded message rounded up to whole bytes (not packet_bytes),
+/// and receivers get the quantised values.
+struct EncodingSpec {
+  bool present = false;
+  int id_max = 31;                                     // vehicle id field: 0..id_max
+  double time_resolution_s = 0.01;                     // file: time_resolution_ms
+  double time_max_s = 3600.0;                          // stamps in [0, time_max_s]
+  double north_min_m = -1000.0, north_max_m = 1000.0;  // the box positions are encoded in
+  double east_min_m = -1000.0, east_max_m = 1000.0;
+  double down_min_m = -10.0, down_max_m = 200.0;
+  double position_resolution_m = 0.1;
+  int line = 0;  // where the block is (messages only; not part of equality)
+
+  bool operator==(const EncodingSpec& o) const {
+    return present == o.present && id_max == o.id_max && time_resolution_s == o.time_resolution_s &&
+           time_max_s == o.time_max_s && north_min_m == o.north_min_m &&
+           north_max_m == o.north_max_m && east_min_m == o.east_min_m &&
+           east_max_m == o.east_max_m && down_min_m == o.down_min_m && down_max_m == o.down_max_m &&
+           position_resolution_m == o.position_resolution_m;
   }
 };
 
@@ -91,5 +136,7 @@ struct MediumSpec {
 std::string_view MediumModeName(MediumMode mode);
 std::string_view TransmitPolicyName(TransmitPolicy policy);
 std::string_view MacTypeName(MacType type);
+std::string_view TransmittersName(Transmitters t);
+std::string_view TdmaScheduleName(TdmaSchedule s);
 
 }  // namespace auvsim::channel
