@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "tools/cli_common.hpp"
+#include "tools/design_command.hpp"
 #ifdef AUVSIM_HAVE_DDS
 #include "tools/link_command.hpp"
 #endif
@@ -34,6 +35,8 @@ int main(int argc, char** argv) {
   AddScenarioCommand(app, scenario);
   SecurityOptions security;
   AddSecurityCommand(app, security);
+  DesignOptions design;
+  AddDesignCommand(app, design);
 #ifdef AUVSIM_HAVE_DDS
   LinkOptions link;
   AddLinkCommand(app, link);
@@ -51,6 +54,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("soak")) return RunSoak(soak);
   if (app.got_subcommand("scenario")) return RunScenarioCommand(scenario);
   if (app.got_subcommand("security")) return RunSecurityCommand(security);
+  if (app.got_subcommand("design")) return RunDesignCommand(design);
 #ifdef AUVSIM_HAVE_DDS
   if (app.got_subcommand("link")) return RunLinkCommand(link);
 #endif
