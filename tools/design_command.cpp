@@ -144,8 +144,8 @@ Point RunPoint(const Search& s, std::size_t m, const Design& d, int n) {
     }
     p.held += r.holds ? 1 : 0;
     p.worst_pair_max_m = std::max(p.worst_pair_max_m, r.worst_pair_max_m);
-    p.update_interval_s += r.update_interval_s / s.seeds;
-    p.airtime_share += r.airtime_share / s.seeds;
+    p.update_interval_s += r.update_interval_s;  // summed here, a mean over the seeds run below
+    p.airtime_share += r.airtime_share;
     p.cycle_s = r.cycle_s;
     p.payload_bits = r.payload_bits;
     if (!r.error.empty()) {
@@ -158,6 +158,8 @@ Point RunPoint(const Search& s, std::size_t m, const Design& d, int n) {
       break;  // one seed that fails is enough
     }
   }
+  p.update_interval_s /= p.seeds;
+  p.airtime_share /= p.seeds;
   p.cpu_s = ThreadCpuS() - cpu0;
   return p;
 }

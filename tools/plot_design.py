@@ -37,7 +37,8 @@ def main(argv):
         for r in rows:
             if r["modem"] == modem and not r["error"]:
                 series[r["design"]].append((int(r["vehicles"]), float(r["worst_pair_max_m"])))
-        best = {p["design"] for p in frontier.get(modem, {}).get("designs", [])}
+        # The six frontier designs with the shortest update interval, drawn out; the rest faint.
+        best = {p["design"] for p in frontier.get(modem, {}).get("designs", [])[:6]}
         for name, pts in sorted(series.items()):
             pts.sort()
             xs, ys = zip(*pts)

@@ -22,7 +22,7 @@ EXTENSIONS = (".cpp", ".hpp", ".h", ".py", ".idl", ".yaml", ".yml", ".sh", ".txt
               ".cmake", ".json", ".html")
 SKIP_DIRS = {".git", "build", "runs", "__pycache__", ".cache"}
 # Names of files the code writes into a run directory: mentioned, but not documents.
-OUTPUT_FILES = {"soak_report.md"}
+OUTPUT_FILES = {"soak_report.md", "frontier.md"}
 
 DOC_RE = re.compile(r"[A-Za-z0-9_./-]*[A-Za-z0-9_-]\.md\b")
 DESIGN_SECTION_RE = re.compile(r'docs/design\.md,?\s*"([^"]+)"')
