@@ -336,7 +336,15 @@ std::string LinkProfileToYaml(const LinkProfile& p) {
   if (p.duplicate_probability > 0.0 || p.duplicate_delay_s > 0.0) {
     WriteBlock(out, "duplicate", kDuplicateRows, p);
   }
-  if (p.modem.present) WriteBlock(out, "modem", kModemRows, p.modem);
+  if (p.modem.present && p.encoding.present) {  // the encoding gives the payload: no packet_bytes
+    Rows<ModemSpec> rows;
+    for (const auto& r : kModemRows) {
+      if (r.key != "packet_bytes") rows.push_back(r);
+    }
+    WriteBlock(out, "modem", rows, p.modem);
+  } else if (p.modem.present) {
+    WriteBlock(out, "modem", kModemRows, p.modem);
+  }
   if (p.physics_enabled) WriteBlock(out, "physics", kPhysicsRows, p.physics);
   WriteMediumBlocks(out, p);
   out << YAML::EndMap;

@@ -144,8 +144,11 @@ TEST(Encoding, PayloadAndAirtimeFollowFromTheFields) {
   EXPECT_EQ(channel::EncodedBits(e.encoding).total(), 54);
   EXPECT_EQ(e.modem.packet_bits, 56);
   EXPECT_NEAR(channel::MediumAirtimeS(e), 0.3 + 56.0 / 5400.0, 1e-12);
-  // And it reads back equal from its own YAML.
-  EXPECT_EQ(channel::ParseLinkProfile(channel::LinkProfileToYaml(e), "again.yaml"), e);
+  // And it reads back equal from its own YAML, which leaves the payload to the encoding (an
+  // edited box then changes the payload instead of contradicting a written packet_bytes).
+  const std::string text = channel::LinkProfileToYaml(e);
+  EXPECT_EQ(text.find("packet_bytes"), std::string::npos) << text;
+  EXPECT_EQ(channel::ParseLinkProfile(text, "again.yaml"), e);
 }
 
 TEST(Encoding, QuantisationErrorIsAtMostHalfTheResolutionPerAxis) {
