@@ -48,38 +48,59 @@ void AlphaBetaTracker::Update(const Vec3& z, double t) {
 Vec3 AlphaBetaTracker::Estimate(double t) const { return x_ + v_ * (t - t_); }
 
 void TurnRatePredictor::Update(const Vec3& z, double t) {
-  if (frames_ > 0 && !(t > t_[2])) return;
-  p_[0] = p_[1];
-  p_[1] = p_[2];
-  p_[2] = z;
-  t_[0] = t_[1];
-  t_[1] = t_[2];
-  t_[2] = t;
-  if (frames_ < 3) ++frames_;
+  if (frames_ > 0 && !(t > t_[kFrames - 1])) return;
+  for (int k = 0; k + 1 < kFrames; ++k) {
+    p_[static_cast<std::size_t>(k)] = p_[static_cast<std::size_t>(k) + 1];
+    t_[static_cast<std::size_t>(k)] = t_[static_cast<std::size_t>(k) + 1];
+  }
+  p_.back() = z;
+  t_.back() = t;
+  if (frames_ < kFrames) ++frames_;
 }
 
-double TurnRatePredictor::turn_rate() const {
-  if (frames_ < 3) return 0.0;
-  const Vec3 c1 = p_[1] - p_[0];
-  const Vec3 c2 = p_[2] - p_[1];
-  if (c1.head<2>().norm() < kMinChordM || c2.head<2>().norm() < kMinChordM) return 0.0;
-  // Each chord's heading is the tangent's at the middle of its interval (exactly, on an arc
-  // flown at constant speed and rate).
-  const double dpsi = WrapPi(std::atan2(c2.y(), c2.x()) - std::atan2(c1.y(), c1.x()));
-  return dpsi / (0.5 * (t_[2] - t_[0]));
+TurnRatePredictor::HeadingFit TurnRatePredictor::Fit() const {
+  HeadingFit f;
+  const auto first = static_cast<std::size_t>(kFrames - frames_);
+  if (frames_ < 3) return f;
+  // Chord headings, unwrapped along the sequence, against their midpoint times.
+  std::array<double, kFrames> h{}, m{};
+  std::size_t n = 0;
+  for (std::size_t k = first; k + 1 < static_cast<std::size_t>(kFrames); ++k, ++n) {
+    const Vec3 c = p_[k + 1] - p_[k];
+    if (c.head<2>().norm() < kMinChordM) return f;
+    const double raw = std::atan2(c.y(), c.x());
+    h[n] = n == 0 ? raw : h[n - 1] + WrapPi(raw - h[n - 1]);
+    m[n] = 0.5 * (t_[k] + t_[k + 1]);
+  }
+  double hm = 0.0, mm = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    hm += h[k] / static_cast<double>(n);
+    mm += m[k] / static_cast<double>(n);
+  }
+  double sxy = 0.0, sxx = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    sxy += (m[k] - mm) * (h[k] - hm);
+    sxx += (m[k] - mm) * (m[k] - mm);
+  }
+  if (!(sxx > 0.0)) return f;
+  f.rate = sxy / sxx;
+  f.heading = hm + f.rate * (t_.back() - mm);
+  f.ok = true;
+  return f;
 }
 
 Vec3 TurnRatePredictor::Estimate(double t) const {
-  if (frames_ < 2) return p_[2];
-  const double dt = t_[2] - t_[1];
-  const double tau = t - t_[2];
-  const Vec3 chord = p_[2] - p_[1];
-  Vec3 out = p_[2];
+  if (frames_ < 2) return p_.back();
+  const Vec3& newest = p_[kFrames - 1];
+  const Vec3 chord = newest - p_[kFrames - 2];
+  const double dt = t_[kFrames - 1] - t_[kFrames - 2];
+  const double tau = t - t_[kFrames - 1];
+  Vec3 out = newest;
   out.z() += chord.z() / dt * tau;
   const double length = chord.head<2>().norm();
   if (length < kMinChordM) return out;
-  const double w = turn_rate();
-  const double psi_mid = std::atan2(chord.y(), chord.x());
+  const HeadingFit fit = Fit();
+  const double w = fit.ok ? fit.rate : 0.0;
   if (std::abs(w) < kStraightRads) {
     out.head<2>() += chord.head<2>() / dt * tau;
     return out;
@@ -87,7 +108,7 @@ Vec3 TurnRatePredictor::Estimate(double t) const {
   // The chord of an arc is shorter than the arc: speed = chord / dt * (h / sin h), h = w dt / 2.
   const double h = 0.5 * w * dt;
   const double speed = length / dt * h / std::sin(h);
-  const double psi = psi_mid + h;  // heading at the newest frame
+  const double psi = fit.heading;  // heading at the newest frame
   out.x() += speed / w * (std::sin(psi + w * tau) - std::sin(psi));
   out.y() += speed / w * (std::cos(psi) - std::cos(psi + w * tau));
   return out;

@@ -9,9 +9,12 @@
 //   position noise (below). Predict x_p = x + T v, residual r = z - x_p, update x = x_p + alpha
 //   r, v = v + (beta / T) r. A constant-velocity leader is tracked without error; a constant
 //   acceleration a leaves the smoothed estimate a T^2 (1 - alpha) / beta behind.
-// * TurnRatePredictor: constant speed and turn rate in the horizontal plane, from the three
-//   newest frames (the heading change of the two chords over the time between their midpoints
-//   is the turn rate), extrapolated along the arc from the newest frame; depth at constant rate.
+// * TurnRatePredictor: constant speed and turn rate in the horizontal plane, from the newest
+//   kFrames frames: each chord's heading is the tangent's at the middle of its interval (on an
+//   arc flown at constant speed and rate), so a least-squares line through the chord headings
+//   against their midpoint times gives the turn rate (its slope) and the heading at the newest
+//   frame; extrapolated along the arc from the newest frame, depth at constant rate. Fitting
+//   several chords instead of two averages out the heading noise of short, quantised chords.
 //   Exact on a leader turning at a constant rate and speed; a straight leg is the constant-
 //   velocity limit.
 #pragma once
@@ -56,19 +59,28 @@ class AlphaBetaTracker {
 
 class TurnRatePredictor {
  public:
+  static constexpr int kFrames = 6;  // frames kept: 5 chords for the fit
+
   /// A frame z stamped t (later than the previous one).
   void Update(const Vec3& z, double t);
   /// The leader position at t: along the arc of constant speed and turn rate from the newest
-  /// frame (three frames), at constant velocity (two), or the newest frame (one).
+  /// frame (three frames or more), at constant velocity (two), or the newest frame (one).
   [[nodiscard]] Vec3 Estimate(double t) const;
-  /// Turn rate (rad/s, about +z of NED: positive turns north towards east) of the newest three.
-  [[nodiscard]] double turn_rate() const;
+  /// Turn rate (rad/s, about +z of NED: positive turns north towards east) of the fit.
+  [[nodiscard]] double turn_rate() const { return Fit().rate; }
   [[nodiscard]] int frames() const { return frames_; }
 
  private:
+  struct HeadingFit {
+    double rate = 0.0;     // slope of the chord headings (rad/s)
+    double heading = 0.0;  // the line at the newest frame's time (rad)
+    bool ok = false;       // every chord long enough to have a heading, two chords or more
+  };
+  [[nodiscard]] HeadingFit Fit() const;
+
   int frames_ = 0;
-  std::array<Vec3, 3> p_{};  // newest last
-  std::array<double, 3> t_{};
+  std::array<Vec3, kFrames> p_{};  // newest last
+  std::array<double, kFrames> t_{};
 };
 
 }  // namespace auvsim

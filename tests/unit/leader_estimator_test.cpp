@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "common/leader_input.hpp"
 
@@ -79,6 +80,36 @@ TEST(TurnRatePredictor, ExactOnACircle) {
     const double t = 9 * T + age;
     EXPECT_LT((p.Estimate(t) - c.At(t)).norm(), 1e-9) << "age " << age;
   }
+}
+
+// Frames quantised to 0.1 m (a compact message), 1 s apart on a 30 m circle at 1 m/s: each 1 m
+// chord's heading is off by up to ~0.1 rad. The turn rate from the two newest chords alone
+// (their heading change over the 1 s between their midpoints) is computed here; the fit over
+// five chords must at least halve its worst error.
+TEST(TurnRatePredictor, FitOverFiveChordsToleratesQuantisedFrames) {
+  Circle c;
+  c.radius = 30.0;
+  const auto q = [](const Vec3& x) {
+    return Vec3(0.1 * std::round(x.x() / 0.1), 0.1 * std::round(x.y() / 0.1), x.z());
+  };
+  const auto heading = [](const Vec3& a, const Vec3& b) {
+    return std::atan2(b.y() - a.y(), b.x() - a.x());
+  };
+  TurnRatePredictor p;
+  double worst_fit = 0.0, worst_two = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    p.Update(q(c.At(k)), k);
+    if (k < TurnRatePredictor::kFrames) continue;
+    worst_fit = std::max(worst_fit, std::abs(p.turn_rate() - c.w()));
+    const double d = std::remainder(
+        heading(q(c.At(k - 1)), q(c.At(k))) - heading(q(c.At(k - 2)), q(c.At(k - 1))),
+        2.0 * std::numbers::pi);
+    worst_two = std::max(worst_two, std::abs(d / 1.0 - c.w()));
+  }
+  EXPECT_LT(worst_fit, 0.5 * worst_two) << "fit " << worst_fit << ", two chords " << worst_two;
+  RecordProperty("worst_fit_radps", std::to_string(worst_fit));
+  RecordProperty("worst_two_chords_radps", std::to_string(worst_two));
+  EXPECT_GT(worst_fit, 1e-4) << "quantisation must show, or the test proves nothing";
 }
 
 TEST(TurnRatePredictor, StraightLegIsConstantVelocity) {
