@@ -6,6 +6,7 @@
 
 #include "common/channel/encoding.hpp"
 #include "common/channel/mac.hpp"
+#include "common/channel_link.hpp"
 #include "common/formation.hpp"
 
 namespace auvsim {
@@ -164,6 +165,23 @@ std::string DescribeCycle(const channel::LinkProfile& resolved, const Scenario& 
   }
   if (!resolved.mac.silent.empty()) o << "; silent: " << resolved.mac.silent.size();
   return o.str();
+}
+
+void CompleteMediumRecord(const Scenario& sc, MediumRecord& record) {
+  if (!record.present || !record.transmitters.empty()) return;
+  channel::LinkProfile p;
+  try {
+    p = ResolveFormationMedium(LoadScenarioProfile(sc), sc);
+  } catch (const std::exception&) {
+    return;
+  }
+  if (!p.medium.present || p.name != record.profile) return;
+  record.transmitters = channel::TransmittersName(p.mac.transmitters);
+  record.silent = static_cast<int>(p.mac.silent.size());
+  record.schedule = DescribeCycle(p, sc);
+  record.payload_bits = p.modem.packet_bits;
+  record.encoded = p.encoding.present;
+  for (MediumNodeRecord& n : record.nodes) n.transmits = !Contains(p.mac.silent, n.id);
 }
 
 }  // namespace auvsim

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common/channel/link_profile.hpp"
+#include "common/run_record.hpp"
 #include "common/scenario.hpp"
 
 namespace auvsim {
@@ -34,6 +35,12 @@ double LargestExpectedRangeM(const Scenario& sc, const std::vector<int>& transmi
 /// serve this formation.
 channel::LinkProfile ResolveFormationMedium(const channel::LinkProfile& profile,
                                             const Scenario& sc);
+
+/// Fills the design fields of a medium record that lacks them (a distributed run's: the link
+/// emulator's statistics carry counters only) from the scenario's profile, resolved: the
+/// transmit set, silent nodes, schedule and payload. Nothing when the record has them, when the
+/// profile does not load or resolve, or when the medium ended on another profile.
+void CompleteMediumRecord(const Scenario& sc, MediumRecord& record);
 
 /// One line describing the TDMA cycle of a resolved profile ("" for other MACs), e.g.
 /// "TDMA cycle 1.23 s: 1 [0, 0.41) 2 [0.41, 0.82) ...".

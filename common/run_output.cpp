@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "common/config.hpp"
+#include "common/formation_medium.hpp"
 #include "common/soak.hpp"
 
 namespace auvsim {
@@ -254,7 +255,11 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
                     {"settled", m.settled},
                     {"criterion", HoldCriterionText(sc.metrics)}};
   j["links"] = LinksJson(rec);
-  j["medium"] = Medium(rec.medium, rec);
+  // A distributed run's record comes from the emulator's statistics, which do not carry the
+  // communication design: it is derived from the scenario's profile (formation_medium.hpp).
+  MediumRecord medium = rec.medium;
+  CompleteMediumRecord(sc, medium);
+  j["medium"] = Medium(medium, rec);
   json events = json::array();
   for (const RunEvent& e : rec.events) events.push_back(EventJson(e));
   j["events"] = events;

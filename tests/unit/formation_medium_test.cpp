@@ -4,8 +4,11 @@
 #include "common/formation_medium.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -234,6 +237,46 @@ TEST(Encoding, ABoxThatDoesNotContainTheFormationIsRefused) {
   }
   sc.duration_s = 60.0;
   EXPECT_NO_THROW((void)ResolveFormationMedium(p, sc));
+}
+
+// A distributed run's medium record has counters only; the summary completes it from the
+// scenario's profile, as the in-process record has it.
+TEST(TransmitSet, ADistributedRecordIsCompletedFromTheScenariosProfile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("auvsim_fm_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "p.yaml") << ProfileText("  transmitters: listened\n  schedule: formation\n",
+                                               "", kEncoding);
+  Scenario sc = Scale(12, 11);
+  sc.source_file = (dir / "s.yaml").string();
+  sc.communication.link_profile = "p.yaml";
+  EngineOptions eo;
+  eo.profile = LoadScenarioProfile(sc);
+  Engine engine(sc, eo);
+  const MediumRecord in_process = engine.Run().medium;
+  MediumRecord distributed = in_process;  // what the emulator's statistics leave
+  distributed.transmitters.clear();
+  distributed.silent = 0;
+  distributed.schedule.clear();
+  distributed.payload_bits = 0;
+  distributed.encoded = false;
+  for (MediumNodeRecord& n : distributed.nodes) n.transmits = true;
+  CompleteMediumRecord(sc, distributed);
+  EXPECT_EQ(distributed.transmitters, "listened");
+  EXPECT_EQ(distributed.silent, 11);
+  EXPECT_EQ(distributed.schedule, in_process.schedule);
+  EXPECT_EQ(distributed.payload_bits, in_process.payload_bits);
+  EXPECT_TRUE(distributed.encoded);
+  for (std::size_t i = 0; i < distributed.nodes.size(); ++i) {
+    EXPECT_EQ(distributed.nodes[i].transmits, in_process.nodes[i].transmits) << i;
+  }
+  // A record of another profile (a live change at the end) is left as it is.
+  MediumRecord other = distributed;
+  other.transmitters.clear();
+  other.profile = "something_else";
+  CompleteMediumRecord(sc, other);
+  EXPECT_TRUE(other.transmitters.empty());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
