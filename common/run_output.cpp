@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "common/config.hpp"
+#include "common/formation_medium.hpp"
 #include "common/soak.hpp"
 
 namespace auvsim {
@@ -44,8 +45,11 @@ json Medium(const MediumRecord& m, const RunRecord& rec) {
   for (const MediumNodeRecord& n : m.nodes) {
     json sender(n.sender);
     sender["airtime_s"] = n.airtime_s;
-    nodes.push_back(
-        {{"id", n.id}, {"sender", sender}, {"received", n.received}, {"overheard", n.overheard}});
+    nodes.push_back({{"id", n.id},
+                     {"sender", sender},
+                     {"received", n.received},
+                     {"overheard", n.overheard},
+                     {"transmits", n.transmits}});
   }
   const double simulated = rec.t.empty() ? 0.0 : rec.t.back();
   json pairs = json::array();
@@ -58,9 +62,15 @@ json Medium(const MediumRecord& m, const RunRecord& rec) {
     }
     pairs.push_back(jp);
   }
-  return json{
-      {"profile", m.profile}, {"mac", m.mac},   {"mode", m.mode}, {"airtime_s", m.airtime_s},
-      {"cycle_s", m.cycle_s}, {"nodes", nodes}, {"pairs", pairs}};
+  json out{{"profile", m.profile}, {"mac", m.mac},   {"mode", m.mode}, {"airtime_s", m.airtime_s},
+           {"cycle_s", m.cycle_s}, {"nodes", nodes}, {"pairs", pairs}};
+  // Communication design (formation_medium.hpp): who transmits, the cycle, the payload.
+  out["transmitters"] = m.transmitters;
+  out["silent"] = m.silent;
+  out["schedule"] = m.schedule;
+  out["payload_bits"] = m.payload_bits;
+  out["encoded"] = m.encoded;
+  return out;
 }
 
 json Stats(const ErrorStats& s) {
@@ -283,15 +293,24 @@ std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const 
       {"link_profile", sc.communication.link_profile}};
   j["metrics_window"] = {{"transient_s", sc.metrics.transient_s},
                          {"settle_threshold_m", sc.metrics.settle_threshold_m},
-                         {"tolerance_m", sc.metrics.tolerance_m}};
+                         {"tolerance_m", sc.metrics.tolerance_m},
+                         {"hold_limit_m", sc.metrics.hold_limit_m}};
   j["vehicles"] = VehiclesJson(m);
-  j["formation"] = {
-      {"leader_rms_m", Num(m.leader_rms)}, {"worst_pair_rms_m", Num(m.worst_pair_rms)},
-      {"worst_pair_id", m.worst_pair_id},  {"worst_pair_max_m", Num(m.worst_pair_max)},
-      {"shape_rms_m", Num(m.shape_rms)},   {"shape_max_m", Num(m.shape_max)},
-      {"converged", m.converged}};
+  j["formation"] = {{"leader_rms_m", Num(m.leader_rms)},
+                    {"worst_pair_rms_m", Num(m.worst_pair_rms)},
+                    {"worst_pair_id", m.worst_pair_id},
+                    {"worst_pair_max_m", Num(m.worst_pair_max)},
+                    {"shape_rms_m", Num(m.shape_rms)},
+                    {"shape_max_m", Num(m.shape_max)},
+                    {"converged", m.converged},
+                    {"settled", m.settled},
+                    {"criterion", HoldCriterionText(sc.metrics)}};
   j["links"] = LinksJson(rec);
-  j["medium"] = Medium(rec.medium, rec);
+  // A distributed run's record comes from the emulator's statistics, which do not carry the
+  // communication design: it is derived from the scenario's profile (formation_medium.hpp).
+  MediumRecord medium = rec.medium;
+  CompleteMediumRecord(sc, medium);
+  j["medium"] = Medium(medium, rec);
   json events = json::array();
   for (const RunEvent& e : rec.events) events.push_back(EventJson(e));
   j["events"] = events;

@@ -79,6 +79,9 @@ struct VirtualTrajectoryGains {
 enum class LeaderInputPolicy {
   kHold,     // use the newest received position (the paper's assumption)
   kPredict,  // constant-velocity extrapolation from the two newest samples to now
+  // Estimators (leader_estimator.hpp):
+  kAlphaBeta,  // alpha-beta tracker, gains from the update interval (Kalata's index)
+  kTurnRate,   // constant speed and turn rate from the three newest samples, along the arc
 };
 
 /// Where the virtual trajectory starts, eta1v(0) (docs/paper.md 5; the paper is silent).
@@ -120,6 +123,9 @@ struct MetricsSpec {
   double transient_s = 30.0;        // summaries exclude t < transient_s
   double settle_threshold_m = 0.5;  // for settle time of each error norm
   double tolerance_m = 1.0;         // for "fraction of time within tolerance"
+  // The formation holds (metrics.hpp FormationHolds): no divergence and the worst pair error
+  // max over t >= transient_s below this.
+  double hold_limit_m = 2.0;
 };
 
 /// One entry of the scenario's `link_schedule:` (the same semantics as a link_command; see

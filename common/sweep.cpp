@@ -130,9 +130,7 @@ std::string_view AxisOption(Axis axis) { return Info(axis).option; }
 std::string_view AxisUnit(Axis axis) { return Info(axis).unit; }
 std::string_view AxisLabel(Axis axis) { return Info(axis).label; }
 
-std::string_view PolicyName(LeaderInputPolicy policy) {
-  return policy == LeaderInputPolicy::kHold ? "hold" : "predict";
-}
+std::string_view PolicyName(LeaderInputPolicy policy) { return LeaderInputPolicyName(policy); }
 
 std::vector<LeaderInputPolicy> ParsePolicies(std::string_view text) {
   std::vector<LeaderInputPolicy> out;
@@ -141,15 +139,13 @@ std::vector<LeaderInputPolicy> ParsePolicies(std::string_view text) {
     if (i != text.size() && text[i] != ',') continue;
     const std::string name = Trim(text.substr(begin, i - begin));
     begin = i + 1;
-    LeaderInputPolicy p{};
-    if (name == "hold") {
-      p = LeaderInputPolicy::kHold;
-    } else if (name == "predict") {
-      p = LeaderInputPolicy::kPredict;
-    } else {
+    const std::optional<LeaderInputPolicy> parsed = ParseLeaderInputPolicy(name);
+    if (!parsed) {
       throw SweepError("--policy", "unknown policy '" + name +
-                                       "'; expected a comma-separated list of hold, predict");
+                                       "'; expected a comma-separated list of " +
+                                       std::string(kLeaderInputPolicyList));
     }
+    const LeaderInputPolicy p = *parsed;
     if (std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
   }
   return out;
@@ -436,7 +432,7 @@ RunResult RunOne(const Baseline& base, const SweepSpec& spec, const std::vector<
     r.error = e.what();
     r.diverged = true;
   }
-  r.converged = !r.diverged && r.worst_pair_max < kConvergenceLimitM;
+  r.converged = FormationHolds(r.diverged, r.worst_pair_max, sc.metrics);
   return r;
 }
 
@@ -678,9 +674,9 @@ std::string ToJson(const Baseline& base, const SweepSpec& spec,
   j["baseline"] = BaselineJson(base, spec);
   j["criterion"] = {
       {"converged",
-       "not diverged, every metric finite, and worst pair error max over the "
-       "metrics window < limit_m"},
-      {"limit_m", kConvergenceLimitM},
+       "the formation holds (FormationHolds): not diverged, every metric finite, and worst "
+       "pair error max over the metrics window < limit_m (the scenario's metrics.hold_limit_m)"},
+      {"limit_m", sc.metrics.hold_limit_m},
       {"window_start_s", sc.metrics.transient_s},
       {"frontier", "smallest swept value at which any seed fails to converge (null: none)"},
       {"statistics", "mean / worst / min over the seeds that did not diverge (null: none)"}};
