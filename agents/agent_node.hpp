@@ -1,6 +1,7 @@
 // auv_agent: one AUV as one process. The pure VehicleAgent (plant + controller) stepped by a
 // fixed-rate loop against absolute deadlines on the shared sim clock; DDS only at the edges:
-// position_tx out at the communication rate (only a vehicle that leads another), truth out at
+// position_tx out at the communication rate (a vehicle that leads another, and on a shared
+// medium every vehicle: its modem's frames take slots and collide as in-process), truth out at
 // the monitor rate, position_rx in (this vehicle's partition only) for a follower; nothing
 // else goes over DDS per tick. Agents never read truth.
 #pragma once
