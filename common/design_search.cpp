@@ -1,7 +1,6 @@
 #include "common/design_search.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <sstream>
