@@ -306,6 +306,13 @@ TEST_F(DdsBridge, PartitionDeliversOnlyItsDestination) {
         fdds::SubscriptionMatchedStatus st, st_all;
         reader->get_subscription_matched_status(st);
         all->get_subscription_matched_status(st_all);
+        // Both sides: a reader that has matched a writer may not yet be known to that writer,
+        // and a volatile sample written in between never reaches it.
+        for (const auto& [dst, w] : writers) {
+          fdds::PublicationMatchedStatus pub_st;
+          w->get_publication_matched_status(pub_st);
+          if (pub_st.current_count < (dst == 3 ? 2 : 1)) return false;
+        }
         return st.current_count >= 1 && st_all.current_count >= 5;
       },
       duration<double>(15.0)))

@@ -50,6 +50,11 @@ void ExpectMatched(fdds::DataWriter* tx, fdds::DataReader* rx) {
       },
       duration<double>(20.0)))
       << "the emulator never matched";
+  // This reader seeing the emulator's position_rx writer does not mean that writer has seen
+  // this reader yet: the two learn of each other in the same discovery exchange, not at the
+  // same instant, and a volatile sample written in between is not delivered here (38 of 39
+  // on a loaded machine). Give the exchange time to complete on both sides.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
 }
 
 /// Sends seq 1..last from the leader, `skipped` deliberately left out; `sent` gets the seqs.
