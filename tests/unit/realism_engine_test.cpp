@@ -63,6 +63,12 @@ TEST(RealismEngine, AgentProcessStepEqualsTheEngine) {
   EXPECT_EQ(agent.PositionEstimate(x), engine.agent(0).PositionEstimate(engine.states()[0]));
   EXPECT_NE(agent.PositionEstimate(x), Vec3(x.segment<3>(0)));  // navigation error is on
   EXPECT_EQ(agent.actuators().state().thrust, engine.agent(0).actuators().state().thrust);
+  // The scenario's leader flies the autopilot: its integrators are the engine's too.
+  ASSERT_NE(agent.autopilot(), nullptr);
+  EXPECT_EQ(agent.autopilot_memory().speed_i, engine.agent(0).autopilot_memory().speed_i);
+  EXPECT_EQ(agent.autopilot_memory().heading_i, engine.agent(0).autopilot_memory().heading_i);
+  EXPECT_EQ(agent.autopilot_memory().pitch_i, engine.agent(0).autopilot_memory().pitch_i);
+  EXPECT_EQ(agent.autopilot_memory().v_filtered, engine.agent(0).autopilot_memory().v_filtered);
 }
 
 // The effects are off in the paper's scenarios: the ideal path computes what it always did,
