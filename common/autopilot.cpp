@@ -109,19 +109,18 @@ Autopilot::Autopilot(const VehicleModel& model, const AutopilotGains& gains)
   for (int i = 0; i < n; ++i) trims_.push_back(SolveLevelTrim(model, kTrimLow + i * kTrimStep));
   // The slowest speed from which every faster one trims within the planes' limit (below about
   // 0.5 m/s the trim is a steep dive whose plane angle is not monotone in the speed).
-  const auto trims = [&](double u) {
-    const LevelTrim t = SolveLevelTrim(model, u);
+  const auto within = [&](const LevelTrim& t) {
     return t.converged && std::abs(t.delta_s) <= limit;
   };
   min_level_speed_ = HUGE_VAL;
   int i = n - 1;
-  while (i >= 0 && trims(trims_[static_cast<std::size_t>(i)].u)) --i;
+  while (i >= 0 && within(trims_[static_cast<std::size_t>(i)])) --i;  // the table's own trims
   if (i < n - 1) {  // bisect between the last speed that does not trim and the first that does
     double lo = i >= 0 ? trims_[static_cast<std::size_t>(i)].u : 0.0;
     double hi = trims_[static_cast<std::size_t>(i + 1)].u;
     for (int it = 0; it < 30 && i >= 0; ++it) {
       const double mid = 0.5 * (lo + hi);
-      (trims(mid) ? hi : lo) = mid;
+      (within(SolveLevelTrim(model, mid)) ? hi : lo) = mid;
     }
     min_level_speed_ = hi;
   }
