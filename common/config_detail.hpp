@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/config.hpp"
+#include "common/leader_input.hpp"
 #include "common/yaml_reader.hpp"
 
 namespace auvsim::config_detail {
@@ -72,11 +73,11 @@ inline const NameTable<NuDotDMode> kNuDotDNames = {
     {"exact", NuDotDMode::kExact},
     {"backward_difference", NuDotDMode::kBackwardDifference},
     {"zero", NuDotDMode::kZero}};
-inline const NameTable<LeaderInputPolicy> kLeaderInputNames = {
-    {"hold", LeaderInputPolicy::kHold},
-    {"predict", LeaderInputPolicy::kPredict},
-    {"alpha_beta", LeaderInputPolicy::kAlphaBeta},
-    {"turn_rate", LeaderInputPolicy::kTurnRate}};
+inline const NameTable<LeaderInputPolicy> kLeaderInputNames = [] {
+  NameTable<LeaderInputPolicy> t;
+  for (const auto& [name, p] : kLeaderInputPolicyNames) t.emplace_back(std::string(name), p);
+  return t;
+}();
 inline const NameTable<VirtualInit> kVirtualInitNames = {
     {"follower_position", VirtualInit::kFollowerPosition}, {"zero", VirtualInit::kZero}};
 inline const NameTable<CommunicationSpec::Mode> kModeNames = {

@@ -6,25 +6,26 @@
 namespace auvsim {
 
 const char* LeaderInputPolicyName(LeaderInputPolicy policy) {
-  switch (policy) {
-    case LeaderInputPolicy::kHold:
-      return "hold";
-    case LeaderInputPolicy::kPredict:
-      return "predict";
-    case LeaderInputPolicy::kAlphaBeta:
-      return "alpha_beta";
-    case LeaderInputPolicy::kTurnRate:
-      return "turn_rate";
+  for (const auto& [name, p] : kLeaderInputPolicyNames) {
+    if (p == policy) return name.data();  // literals: null-terminated
   }
   return "?";
 }
 
 std::optional<LeaderInputPolicy> ParseLeaderInputPolicy(std::string_view name) {
-  for (const LeaderInputPolicy p : {LeaderInputPolicy::kHold, LeaderInputPolicy::kPredict,
-                                    LeaderInputPolicy::kAlphaBeta, LeaderInputPolicy::kTurnRate}) {
-    if (name == LeaderInputPolicyName(p)) return p;
+  for (const auto& [n, p] : kLeaderInputPolicyNames) {
+    if (n == name) return p;
   }
   return std::nullopt;
+}
+
+std::string LeaderInputPolicyList() {
+  std::string out;
+  for (const auto& entry : kLeaderInputPolicyNames) {
+    if (!out.empty()) out += ", ";
+    out += entry.first;
+  }
+  return out;
 }
 
 const char* RejectReasonName(RejectReason r) {

@@ -8,7 +8,9 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
+#include <utility>
 
 #include "common/leader_estimator.hpp"
 #include "common/scenario.hpp"
@@ -16,10 +18,17 @@
 
 namespace auvsim {
 
-/// "hold", "predict", "alpha_beta", "turn_rate" (the scenario's leader_input values).
+/// Every policy with its name as the scenario's leader_input writes it, in the order messages
+/// list them: the one table the names come from (the loader's, the sweep's, the search's).
+inline constexpr std::array<std::pair<std::string_view, LeaderInputPolicy>, 4>
+    kLeaderInputPolicyNames = {{{"hold", LeaderInputPolicy::kHold},
+                                {"predict", LeaderInputPolicy::kPredict},
+                                {"alpha_beta", LeaderInputPolicy::kAlphaBeta},
+                                {"turn_rate", LeaderInputPolicy::kTurnRate}}};
 const char* LeaderInputPolicyName(LeaderInputPolicy policy);
 std::optional<LeaderInputPolicy> ParseLeaderInputPolicy(std::string_view name);
-inline constexpr std::string_view kLeaderInputPolicyList = "hold, predict, alpha_beta, turn_rate";
+/// "hold, predict, alpha_beta, turn_rate", for messages.
+std::string LeaderInputPolicyList();
 
 enum class SampleVerdict {
   kAccepted,

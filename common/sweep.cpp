@@ -143,7 +143,7 @@ std::vector<LeaderInputPolicy> ParsePolicies(std::string_view text) {
     if (!parsed) {
       throw SweepError("--policy", "unknown policy '" + name +
                                        "'; expected a comma-separated list of " +
-                                       std::string(kLeaderInputPolicyList));
+                                       LeaderInputPolicyList());
     }
     const LeaderInputPolicy p = *parsed;
     if (std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);

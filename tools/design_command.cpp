@@ -103,7 +103,7 @@ std::vector<Design> ParseDesigns(const DesignOptions& o) {
   std::vector<LeaderInputPolicy> estimators;
   for (const std::string& e : Split(o.estimators)) {
     const auto p = ParseLeaderInputPolicy(e);
-    if (!p) Bad("--estimators", "'" + e + "': expected " + std::string(kLeaderInputPolicyList));
+    if (!p) Bad("--estimators", "'" + e + "': expected " + LeaderInputPolicyList());
     estimators.push_back(*p);
   }
   if (branchings.empty() || estimators.empty()) Bad("--topologies/--estimators", "empty");
