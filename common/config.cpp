@@ -564,6 +564,7 @@ void CheckControlLaws(const Ctx& ctx, const Scenario& s) {
   if (s.vehicle.weight_n <= 0.0) return;  // the vehicle's own errors say why
   const std::string unsupported = AutopilotUnsupported(s.vehicle);
   const VehicleModel model(s.vehicle);
+  std::optional<Autopilot> ap;  // its trim table solved once for every vehicle of equal gains
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
     const VehicleSpec& v = s.vehicles[i];
     if (v.law != ControlLaw::kAutopilot) continue;
@@ -573,9 +574,9 @@ void CheckControlLaws(const Ctx& ctx, const Scenario& s) {
       ctx.AddAt(at + ".law", "law 'autopilot' needs a propeller and fins: " + unsupported);
       return;
     }
-    const Autopilot ap(model, v.autopilot);
-    const double u_max = ap.max_command_speed(), mission = MissionSpeed(s.leader_trajectory);
-    const std::string range = " (top speed " + Mps(ap.top_speed()) + " at full thrust)";
+    if (!ap || !(ap->gains() == v.autopilot)) ap.emplace(model, v.autopilot);
+    const double u_max = ap->max_command_speed(), mission = MissionSpeed(s.leader_trajectory);
+    const std::string range = " (top speed " + Mps(ap->top_speed()) + " at full thrust)";
     if (v.autopilot.min_speed_mps >= u_max) {
       ctx.AddAt(at + ".autopilot.min_speed_mps",
                 "must be below the fastest commanded speed, (1 - speed_margin) x top speed = " +
@@ -585,10 +586,10 @@ void CheckControlLaws(const Ctx& ctx, const Scenario& s) {
                 "the mission asks for " + Mps(mission) +
                     ", more than the autopilot commands, (1 - speed_margin) x top speed = " +
                     Mps(u_max) + range + "; slow the mission or lower speed_margin");
-    } else if (!v.leader && mission < ap.min_level_speed()) {
+    } else if (!v.leader && mission < ap->min_level_speed()) {
       ctx.AddAt("leader_trajectory",
                 "the mission asks for " + Mps(mission) + ", slower than the " +
-                    Mps(ap.min_level_speed()) +
+                    Mps(ap->min_level_speed()) +
                     " below which the vehicle cannot keep its depth: its level trim (net "
                     "buoyancy " +
                     Num(s.vehicle.buoyancy_n - s.vehicle.weight_n) +
