@@ -154,7 +154,8 @@ AutopilotOutput Autopilot::Control(const PlantState& x, const Mat3& R_NB, const 
   const Vec3 v_ff = filtered ? memory.v_filtered : d.v;
   const Vec3 a_ff = filtered ? Vec3((d.v - memory.v_filtered) / g.velocity_filter_s) : d.a;
   const Vec3 e = d.p - x.p_N;
-  const Vec3 v_ref = v_ff + Correction(e, g.closing_time_s, g.catch_up_mps);
+  o.position_error = e;
+  const Vec3 v_ref = v_ff + Correction(e, g.closing_time_s, g.catch_up_mps) + memory.drift_i;
   o.psi_d = std::atan2(v_ref.y(), v_ref.x());
   o.heading_error = WrapAngle(o.psi_d - euler.z());
   const double u_max = std::max(max_command_speed_, g.min_speed_mps);
@@ -207,6 +208,19 @@ void Autopilot::Update(const AutopilotOutput& out, double dt, AutopilotMemory* m
   const double dh = g.heading_ki * out.heading_error * dt;
   if (!(dh > 0.0 && out.rudder_saturated > 0) && !(dh < 0.0 && out.rudder_saturated < 0)) {
     memory->heading_i = Clamp(memory->heading_i + dh, -limit, limit);
+  }
+  // The drift integrator only where the guidance is linear (|e| below v_c T_c: not while a
+  // follower catches up), bounded by half the catch-up speed.
+  if (g.drift_ki > 0.0) {
+    Vec3 e_h = out.position_error;
+    e_h.z() = 0.0;
+    const double zone = g.catch_up_mps * g.closing_time_s;
+    if (e_h.norm() < zone) {
+      memory->drift_i += g.drift_ki * e_h * dt;
+      const double cap = 0.5 * g.catch_up_mps;
+      const double n = memory->drift_i.norm();
+      if (n > cap) memory->drift_i *= cap / n;
+    }
   }
   // Deeper than desired (depth_error < 0) asks for a higher pitch, and the other way round;
   // only near the desired depth (a dive or climb of several metres would wind it up).

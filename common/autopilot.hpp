@@ -4,6 +4,7 @@
 // with its source. In short:
 //
 //   guidance  v_ref = v_d + v_c e / sqrt(|e|^2 + (v_c T_c)^2)     e = p_d - p (NED): constant-
+//                   + k_drift int e_horizontal dt
 //             psi_d = atan2(v_ref_E, v_ref_N)                       bearing guidance towards the
 //             theta_d = asin(-v_ref_D / U_d) + pitch_i               desired point, its velocity
 //                                                                   fed forward (Breivik & Fossen
@@ -40,9 +41,10 @@ namespace auvsim {
 
 /// The autopilot's integrators, advanced once per completed step (not per stage).
 struct AutopilotMemory {
-  double speed_i = 0.0;    // N
-  double heading_i = 0.0;  // rad of rudder
-  double pitch_i = 0.0;    // rad of pitch command
+  double speed_i = 0.0;         // N
+  double heading_i = 0.0;       // rad of rudder
+  double pitch_i = 0.0;         // rad of pitch command
+  Vec3 drift_i = Vec3::Zero();  // m/s, NED horizontal: the guidance's estimate of -current
   // The desired velocity through a first-order filter (velocity_filter_s > 0): a follower's
   // virtual point moves in bursts after each sample of a sampled leader.
   Vec3 v_filtered = Vec3::Zero();
@@ -58,6 +60,7 @@ struct AutopilotOutput {
   double speed_error = 0.0, heading_error = 0.0, depth_error = 0.0;  // m/s, rad, m (down +)
   double delta_r = 0.0, delta_s = 0.0;  // the fin angles the ask corresponds to (rad)
   Vec3 v_desired = Vec3::Zero();        // the desired point's velocity (the filter's input)
+  Vec3 position_error = Vec3::Zero();   // p_d - p (NED, m)
   bool thrust_saturated_high = false, thrust_saturated_low = false;
   int rudder_saturated = 0;  // +1 / -1: at the + / - limit of its command, 0: within
 };

@@ -21,7 +21,7 @@
 //              but off need the vehicle file's actuators block)
 //   current: {velocity_mps ([0,0,0], NED), gm_sigma_mps (0), gm_time_constant_s (60, > 0)}
 //   navigation: {model*: truth|dead_reckoning, bias_sigma_mps (0), noise_mps_rthz (0),
-//                fix_period_s (> 0; absent: no fixes), fix_sigma_m (0)}
+//                fix_period_s (> 0; absent: no fixes), fix_sigma_m (0), fix_blend_s (0: jump)}
 //   link_schedule: list of {at_s* (>= 0), duration_s (> 0; absent: until the end),
 //                  links* (all | S-D | vehicle:N, naming links of the formation),
 //                  profile* (a profile name or path, or an inline profile mapping)}
@@ -293,14 +293,16 @@ void ReadCurrent(MapView& parent, CurrentSpec* c) {
 void ReadNavigation(MapView& parent, NavigationSpec* n) {
   const auto node = parent.Get("navigation");
   if (!node) return;
-  MapView m(parent.ctx(), *node, parent.Path("navigation"),
-            {"model", "bias_sigma_mps", "noise_mps_rthz", "fix_period_s", "fix_sigma_m"});
+  MapView m(
+      parent.ctx(), *node, parent.Path("navigation"),
+      {"model", "bias_sigma_mps", "noise_mps_rthz", "fix_period_s", "fix_sigma_m", "fix_blend_s"});
   if (!m.valid()) return;
   EnumField(m, "model", &n->model, true, kNavigationModelNames);
   Field<double>(m, "bias_sigma_mps", &n->bias_sigma_mps, false, kNonNegative);
   Field<double>(m, "noise_mps_rthz", &n->noise_mps_rthz, false, kNonNegative);
   Field<double>(m, "fix_period_s", &n->fix_period_s, false, kPositive);
   Field<double>(m, "fix_sigma_m", &n->fix_sigma_m, false, kNonNegative);
+  Field<double>(m, "fix_blend_s", &n->fix_blend_s, false, kNonNegative);
   m.Finish();
 }
 

@@ -136,6 +136,7 @@ inline const std::vector<AutopilotKey> kAutopilotKeys = {
     {"speed_margin", &AutopilotGains::speed_margin, 1.0, yaml::kUnitOpen},
     {"min_speed_mps", &AutopilotGains::min_speed_mps, 1.0, OpenRange(0.0, 10.0)},
     {"max_pitch_deg", &AutopilotGains::max_pitch, kDegToRad, OpenRange(0.0, 60.0)},
+    {"drift_ki", &AutopilotGains::drift_ki, 1.0, kNonNegative},
     {"speed_kp", &AutopilotGains::speed_kp, 1.0, kNonNegative},
     {"speed_ki", &AutopilotGains::speed_ki, 1.0, kNonNegative},
     {"heading_kp", &AutopilotGains::heading_kp, 1.0, kPositive},

@@ -88,13 +88,15 @@ void EmitEffects(YAML::Emitter& out, const Scenario& s) {
   }
   const NavigationSpec& n = s.navigation;
   if (n.model != NavigationSpec::Model::kTruth || n.bias_sigma_mps != 0.0 ||
-      n.noise_mps_rthz != 0.0 || n.fix_period_s != 0.0 || n.fix_sigma_m != 0.0) {
+      n.noise_mps_rthz != 0.0 || n.fix_period_s != 0.0 || n.fix_sigma_m != 0.0 ||
+      n.fix_blend_s != 0.0) {
     out << YAML::Key << "navigation" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "model" << YAML::Value << NameOf(kNavigationModelNames, n.model);
     EmitKeyNum(out, "bias_sigma_mps", n.bias_sigma_mps);
     EmitKeyNum(out, "noise_mps_rthz", n.noise_mps_rthz);
     if (n.fix_period_s > 0.0) EmitKeyNum(out, "fix_period_s", n.fix_period_s);
     EmitKeyNum(out, "fix_sigma_m", n.fix_sigma_m);
+    if (n.fix_blend_s > 0.0) EmitKeyNum(out, "fix_blend_s", n.fix_blend_s);
     out << YAML::EndMap;
   }
 }

@@ -60,6 +60,9 @@ class Engine {
   [[nodiscard]] double time() const { return t_; }
   [[nodiscard]] const std::vector<AgentVector>& states() const { return x_; }
   [[nodiscard]] const VehicleAgent& agent(std::size_t i) const { return *agents_[i]; }
+  /// What vehicle i has received of its leader (sampled exchange): the same LeaderInput an
+  /// agent process keeps from its deliveries.
+  [[nodiscard]] const LeaderInput& leader_input(std::size_t i) const { return inputs_[i]; }
   [[nodiscard]] std::size_t size() const { return agents_.size(); }
   [[nodiscard]] bool diverged() const { return !failure_.empty(); }
   [[nodiscard]] const std::string& failure() const { return failure_; }

@@ -28,12 +28,22 @@ void DeadReckoning::Advance(double dt, const Mat3& R_NB) {
   Vec3 de = R_NB * (b_ + n) * dt;
   de.z() = 0.0;  // depth is measured
   e_ += de;
+  if (spec_.fix_blend_s > 0.0) {  // exact for a correction held over the step
+    const Vec3 applied = pending_ * -std::expm1(-dt / spec_.fix_blend_s);
+    e_ += applied;
+    pending_ -= applied;
+  }
   if (spec_.fix_period_s > 0.0) {
     const auto due = static_cast<long>(std::floor(t_new / spec_.fix_period_s + 1e-9));
     if (due > fixes_) {
       fixes_ = due;
-      e_ = Vec3(channel::StandardNormal(rng_), channel::StandardNormal(rng_), 0.0) *
-           spec_.fix_sigma_m;
+      const Vec3 fix = Vec3(channel::StandardNormal(rng_), channel::StandardNormal(rng_), 0.0) *
+                       spec_.fix_sigma_m;
+      if (spec_.fix_blend_s > 0.0) {
+        pending_ = fix - e_;  // a newer fix replaces what is left of the older one
+      } else {
+        e_ = fix;
+      }
     }
   }
 }

@@ -5,7 +5,12 @@
 //   e_dot = [R_NB (b + n(t))]_horizontal,   p_hat = p + e,
 // so the error drifts at |b| and spreads as a random walk (var = q^2 t per axis). Depth comes
 // from a pressure sensor, so e has no vertical part. An optional fix every fix_period_s (a
-// USBL / GPS surfacing) resets e to a normal draw of sd fix_sigma_m per horizontal axis.
+// USBL / GPS surfacing) resets e to a normal draw of sd fix_sigma_m per horizontal axis. With
+// fix_blend_s > 0 the estimate is not reset at once: the correction c = f - e a fix asks for is
+// applied over the following steps as c (1 - exp(-t / fix_blend_s)), as a navigation filter's
+// complementary fusion of a position fix with the velocity solution does (Fossen 2011,
+// ch. 11; the drift goes on meanwhile), so a controller flying the estimate sees it slide to
+// the fix instead of a step of the fix's size. 0: the jump.
 //
 // The controller of a vehicle works on p_hat, and a leader broadcasts p_hat; the metrics stay
 // on the truth. The error is advanced once per integration step, seeded per vehicle from the
@@ -26,6 +31,7 @@ struct NavigationSpec {
   double noise_mps_rthz = 0.0;  // q (m/s/sqrt(Hz) = m/sqrt(s)): random-walk density
   double fix_period_s = 0.0;    // 0: no fixes
   double fix_sigma_m = 0.0;     // sd of a fix per horizontal axis (m)
+  double fix_blend_s = 0.0;     // time constant a fix is blended in over (s); 0: a jump
 };
 
 class DeadReckoning {
@@ -50,8 +56,9 @@ class DeadReckoning {
   channel::Rng rng_;
   Vec3 b_ = Vec3::Zero();
   Vec3 e_ = Vec3::Zero();
-  long steps_ = 0;  // steps integrated so far
-  long fixes_ = 0;  // fixes taken so far
+  Vec3 pending_ = Vec3::Zero();  // the part of the last fix's correction not yet applied
+  long steps_ = 0;               // steps integrated so far
+  long fixes_ = 0;               // fixes taken so far
 };
 
 }  // namespace auvsim

@@ -50,6 +50,10 @@ struct AutopilotGains {
   double speed_margin = 0.2;    // fraction of the top speed kept in reserve (0 <= x < 1)
   double min_speed_mps = 0.5;   // u_min: never commanded slower (the fins need flow)
   double max_pitch = 20.0 * std::numbers::pi / 180.0;  // |theta_d| limit (file: max_pitch_deg)
+  // Integral of the horizontal position error into the guidance's velocity (m/s per m s): an
+  // estimate of the velocity a current adds over the ground (integral line-of-sight guidance).
+  // 0: none.
+  double drift_ki = 0.0;
   // Surge: thrust (N) from the speed error.
   double speed_kp = 20.0;  // N per m/s
   double speed_ki = 2.0;   // N per m

@@ -23,6 +23,9 @@ controller:                 # Section IV gains, shared by every vehicle
   K: [50, 45, 40]
   law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
                             # propeller's and fins' reach (common/autopilot.hpp)
+  autopilot:
+    drift_ki: 0.005         # the guidance integrates the position error: on a circle the
+                            # current turns relative to the vehicle all the time
 
 leader_trajectory:          # starts at [0, 0, 5] heading north, turning to starboard
   type: circle
@@ -51,6 +54,7 @@ navigation:
   noise_mps_rthz: 0.01
   fix_period_s: 100         # a position fix every 100 s
   fix_sigma_m: 1.0
+  fix_blend_s: 100          # each fix slides into the estimate over 100 s, not a jump
 
 metrics:
   transient_s: 90            # the formation assembles at the catch-up margin (0.5 m/s)

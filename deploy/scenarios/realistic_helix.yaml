@@ -47,6 +47,7 @@ navigation:
   noise_mps_rthz: 0.01
   fix_period_s: 100         # a position fix every 100 s
   fix_sigma_m: 1.0
+  fix_blend_s: 100          # each fix slides into the estimate over 100 s, not a jump
 
 metrics:
   transient_s: 90            # the formation assembles at the catch-up margin (0.5 m/s)

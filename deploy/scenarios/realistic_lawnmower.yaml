@@ -19,6 +19,8 @@ controller:                 # Section IV gains, shared by every vehicle
   K: [50, 45, 40]
   law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
                             # propeller's and fins' reach (common/autopilot.hpp)
+  autopilot:
+    heading_kp: 3           # 20 m turns at 4.3 deg/s: a stiffer heading loop than the default
 
 leader_trajectory:          # legs along north, stepping east
   type: lawnmower
@@ -48,6 +50,7 @@ navigation:
   noise_mps_rthz: 0.01
   fix_period_s: 100         # a position fix every 100 s
   fix_sigma_m: 1.0
+  fix_blend_s: 100          # each fix slides into the estimate over 100 s, not a jump
 
 metrics:
   transient_s: 90            # the formation assembles at the catch-up margin (0.5 m/s)

@@ -301,8 +301,11 @@ def control_vs_navigation(auvsim, work, results):
                      ("velocity_mps: [0, 0.1, 0]", "velocity_mps: [0, 0, 0]"),
                      ("gm_sigma_mps: 0.03", "gm_sigma_mps: 0"))
     current_only = ideal + (("model: dead_reckoning", "model: truth"),)
-    no_fixes = ideal + (("  fix_period_s: 100", "  #"), ("  fix_sigma_m: 1.0", "  #"))
-    cases = (("every effect", "all", ideal), ("no current, exact navigation", "clean", clean),
+    no_fixes = ideal + (("  fix_period_s: 100", "  #"), ("  fix_sigma_m: 1.0", "  #"),
+                        ("  fix_blend_s: 100", "  #"))
+    jumps = ideal + (("  fix_blend_s: 100", "  #"),)
+    cases = (("every effect", "all", ideal), ("every effect, fixes as jumps", "jump", jumps),
+             ("no current, exact navigation", "clean", clean),
              ("current, exact navigation", "current", current_only),
              ("every effect but the position fixes", "nofix", no_fixes))
     out = {}

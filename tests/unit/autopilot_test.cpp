@@ -137,6 +137,43 @@ TEST(Autopilot, IntegratorsStopGrowingAtSaturation) {
   EXPECT_LT(grown.pitch_i, 0.0);  // shallower than desired: pitch down
 }
 
+// The guidance's drift integral (drift_ki): it adds k int e dt of the horizontal error to the
+// desired velocity, only where the guidance is linear (|e| below v_c T_c: not while a
+// follower catches up), at most half the catch-up speed; off (0) it stays zero.
+TEST(Autopilot, DriftIntegralOnlyNearThePointAndBounded) {
+  const VehicleModel model(Remus());
+  AutopilotGains g;
+  g.drift_ki = 0.01;
+  const Autopilot ap(model, g);
+  const PlantState x = At(Vec3::Zero(), 0.0, 1.5);
+  const Mat3 R = x.q_NB.toRotationMatrix();
+  const Vec3 v(1.5, 0, 0);
+  AutopilotMemory mem;
+  const AutopilotOutput near = ap.Control(x, R, Point(Vec3(0, 1, 0.5), v), mem);
+  ap.Update(near, 0.01, &mem);
+  EXPECT_NEAR(mem.drift_i.y(), 0.01 * 1.0 * 0.01, 1e-15);
+  EXPECT_EQ(mem.drift_i.x(), 0.0);
+  EXPECT_EQ(mem.drift_i.z(), 0.0);  // depth is the pitch loop's
+  // Its effect on the command: the integral turns the desired velocity towards +E.
+  AutopilotMemory pushed;
+  pushed.drift_i = Vec3(0, 0.2, 0);
+  EXPECT_GT(ap.Control(x, R, Point(Vec3::Zero(), v), pushed).psi_d, 0.0);
+  // Far from the point (a catch-up): no growth.
+  const double zone = g.catch_up_mps * g.closing_time_s;
+  const AutopilotMemory before = mem;
+  ap.Update(ap.Control(x, R, Point(Vec3(0, zone + 1.0, 0), v), mem), 0.01, &mem);
+  EXPECT_EQ(mem.drift_i, before.drift_i);
+  // Bounded by half the catch-up speed however long the error stays.
+  const AutopilotOutput steady = ap.Control(x, R, Point(Vec3(0, 2, 0), v), {});
+  for (int k = 0; k < 100000; ++k) ap.Update(steady, 0.01, &mem);
+  EXPECT_NEAR(mem.drift_i.norm(), 0.5 * g.catch_up_mps, 1e-12);
+  // Off by default.
+  const Autopilot off(model, AutopilotGains{});
+  AutopilotMemory none;
+  off.Update(steady, 0.01, &none);
+  EXPECT_EQ(none.drift_i, Vec3::Zero());
+}
+
 // The trim is a steady state of the model: with its thrust and plane angle delivered, the
 // surge, heave and pitch accelerations vanish (to the solver's tolerance), at every speed of
 // the table. The REMUS 100 with 9 N of net buoyancy needs more plane than its 13.6 deg below

@@ -77,6 +77,37 @@ TEST(Navigation, FixesResetTheError) {
   EXPECT_GT(unfixed.error().norm(), 2.0 * worst);
 }
 
+// A fix blended in over tau: with no drift and no noise, the error after a fix at t_f moves
+// from its value e0 towards the fix f as e0 + (f - e0)(1 - exp(-(t - t_f) / tau)), exact per
+// step; with tau = 0 the same draws give the jump (the same fix value).
+TEST(Navigation, BlendedFixSlidesInExponentially) {
+  NavigationSpec spec = Dr(0.1, 0.0);
+  spec.fix_period_s = 10.0;
+  spec.fix_sigma_m = 0.5;
+  NavigationSpec blended = spec;
+  blended.fix_blend_s = 4.0;
+  DeadReckoning jump(spec, 7, 2), blend(blended, 7, 2);
+  // Level, heading north: e grows at b_N per second until the fix at 10 s (1000 steps).
+  for (int k = 1; k <= 999; ++k) {
+    jump.Advance(kDt, Mat3::Identity());
+    blend.Advance(kDt, Mat3::Identity());
+  }
+  EXPECT_EQ(jump.error(), blend.error());                // no fix yet: the same drift
+  const Vec3 e0 = blend.error() + blend.bias_B() * kDt;  // the drift of the fix's own step
+  jump.Advance(kDt, Mat3::Identity());
+  blend.Advance(kDt, Mat3::Identity());
+  const Vec3 fix = jump.error();                         // the jump takes the fix at once
+  EXPECT_NEAR((blend.error() - e0).norm(), 0.0, 1e-12);  // applied from the next step on
+  for (int k = 1; k <= 400; ++k) {                       // 4 s = tau
+    jump.Advance(kDt, Mat3::Identity());
+    blend.Advance(kDt, Mat3::Identity());
+  }
+  // The drift since the fix is in both; what differs is the part of f - e0 still to come.
+  const Vec3 expected = fix + (e0 - fix) * std::exp(-1.0);
+  EXPECT_NEAR((blend.error() - jump.error() - (expected - fix)).norm(), 0.0, 1e-9);
+  EXPECT_GT((e0 - fix).norm(), 0.1);  // the check is not of a zero correction
+}
+
 TEST(Navigation, ControllerAndBroadcastUseTheEstimateMetricsTheTruth) {
   Scenario sc = LoadScenario(AUVSIM_SOURCE_DIR "/deploy/scenarios/prism_forward.yaml");
   sc.duration_s = 60.0;

@@ -68,7 +68,41 @@ TEST(RealismEngine, AgentProcessStepEqualsTheEngine) {
   EXPECT_EQ(agent.autopilot_memory().speed_i, engine.agent(0).autopilot_memory().speed_i);
   EXPECT_EQ(agent.autopilot_memory().heading_i, engine.agent(0).autopilot_memory().heading_i);
   EXPECT_EQ(agent.autopilot_memory().pitch_i, engine.agent(0).autopilot_memory().pitch_i);
+  EXPECT_EQ(agent.autopilot_memory().drift_i, engine.agent(0).autopilot_memory().drift_i);
   EXPECT_EQ(agent.autopilot_memory().v_filtered, engine.agent(0).autopilot_memory().v_filtered);
+}
+
+// A follower flies the autopilot on what it received of its leader: stepped alone the way
+// auv_agent steps it (Rk4Step, its leader from the LeaderInput, its virtual point held before
+// the first sample), on the engine's own deliveries, it gives the engine's states bit for bit,
+// with every effect on.
+TEST(RealismEngine, FollowerAgentStepEqualsTheEngine) {
+  const Scenario sc = AllEffects();
+  Engine engine(sc, Resolved(sc));
+  const std::size_t i = 1;
+  const VehicleSpec& spec = sc.vehicles[i];
+  ASSERT_TRUE(spec.leader.has_value());
+  VehicleAgent agent(sc, spec, nullptr);
+  ASSERT_NE(agent.autopilot(), nullptr);
+  AgentVector x = agent.InitialState();
+  const long steps = std::lround(sc.duration_s / sc.step_s);
+  bool sampled = false;
+  for (long k = 0; k < steps; ++k) {
+    engine.Step();  // its exchange first: what arrived by t_k is what step k flies on
+    const LeaderInput& in = engine.leader_input(i);
+    sampled = sampled || in.has_sample();
+    Rk4Step(agent, static_cast<double>(k) * sc.step_s, sc.step_s, x, [&](double t) {
+      return in.has_sample() ? in.Estimate(t) : agent.NoInformationLeader(x);
+    });
+    ASSERT_EQ(x, engine.states()[i]) << "step " << k;
+  }
+  EXPECT_TRUE(sampled);
+  EXPECT_EQ(agent.PositionEstimate(x), engine.agent(i).PositionEstimate(engine.states()[i]));
+  EXPECT_EQ(agent.autopilot_memory().speed_i, engine.agent(i).autopilot_memory().speed_i);
+  EXPECT_EQ(agent.autopilot_memory().heading_i, engine.agent(i).autopilot_memory().heading_i);
+  EXPECT_EQ(agent.autopilot_memory().drift_i, engine.agent(i).autopilot_memory().drift_i);
+  EXPECT_NE(agent.autopilot_memory().drift_i, Vec3::Zero());  // the circle's drift integral
+  EXPECT_EQ(agent.autopilot_memory().v_filtered, engine.agent(i).autopilot_memory().v_filtered);
 }
 
 // The effects are off in the paper's scenarios: the ideal path computes what it always did,
