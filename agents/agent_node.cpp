@@ -51,9 +51,10 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   }
   input_ = LeaderInput(spec_->leader.value_or(0), spec_->leader_input, limits);
 
-  participant_ = std::make_unique<dds::Participant>(
-      ParticipantFromCli(options.cli, "auv_agent[" + std::to_string(options.id) + "]",
-                         dds::AgentIdentity(options.id)));
+  dds::ParticipantOptions po = ParticipantFromCli(
+      options.cli, "auv_agent[" + std::to_string(options.id) + "]", dds::AgentIdentity(options.id));
+  po.listener = &discovery_;
+  participant_ = std::make_unique<dds::Participant>(po);
   // A vehicle that leads no one has no link out: it publishes no position at all, except on a
   // shared medium, where every vehicle's modem transmits as in-process (its frames take their
   // TDMA slot, collide, and are overheard).
@@ -287,6 +288,7 @@ void AgentNode::WriteStats() const {
                       {"stale", c.stale},
                       {"rejected", c.rejected},
                       {"truth_published", truth_published_},
+                      {"participants_discovered", discovery_.discovered()},
                       {"rejected_by", nlohmann::json::object()}};
   for (int r = 0; r < kRejectReasons; ++r) {
     const std::uint64_t n = c.rejected_by[static_cast<std::size_t>(r)];

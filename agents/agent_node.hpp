@@ -91,6 +91,8 @@ class AgentNode {
   std::uint64_t truth_published_ = 0;  // truth samples the writer accepted (stats: truth_published)
   std::optional<double> diverged_at_;  // sim time the vehicle diverged (it stops then)
 
+  // Before the participant, which it listens to: the participants it discovered (stats).
+  dds::DiscoveryCounter discovery_;
   std::unique_ptr<dds::Participant> participant_;
   eprosima::fastdds::dds::DataWriter* position_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* truth_writer_ = nullptr;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
-#   deploy/bench.sh [quick|full|medium|floor|security|hosts|scale|sim]
+#   deploy/bench.sh [quick|full|medium|floor|security|hosts|scale|sim|startup]
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
@@ -37,6 +37,12 @@
 #        the same equations, side by side: the median wall and CPU time of each (SIM_RUNS runs
 #        of auvsim, default 9; NUMPY_RUNS of numpy, default 3), the ratio, the load average, and
 #        auvsim's trajectory checked against the reference's (positions within 1e-6 m).
+# startup: `auvsim run` with its default options (DDS-Security on, the default start-up timeout)
+#        and with --insecure, at 6, 24, 48 agents (100 Hz exchange), 100 (10 Hz, 2 Hz truth) and
+#        250 (1 Hz): the time until every process is ready, restarts, how many participants an
+#        agent discovered (each a handshake with security), deadline misses and CPU per agent,
+#        as a Markdown table (STARTUP_SECONDS=N: N s each, default 20; STARTUP_SPECS="N:HZ:TRUTH
+#        ..."; STARTUP_REPEAT=K: K runs of each; about 15 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-quick}"
@@ -50,7 +56,8 @@ if [[ "$mode" == "sim" ]]; then
     "$out" --runs "${SIM_RUNS:-9}" --numpy-runs "${NUMPY_RUNS:-3}" | tee "$out/sim.txt"
   exit "${PIPESTATUS[0]}"
 fi
-if [[ "$mode" == "floor" || "$mode" == "security" || "$mode" == "hosts" || "$mode" == "scale" ]]; then  # only what these benches run
+if [[ "$mode" == "floor" || "$mode" == "security" || "$mode" == "hosts" || "$mode" == "scale" ||
+      "$mode" == "startup" ]]; then  # only what these benches run
   ./deploy/setup.sh --no-build >/dev/null
   [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
   cmake --build build --target auvsim auv_agent link_emulator formation_monitor dds_floor \
@@ -169,6 +176,14 @@ if [[ "$mode" == "scale" ]]; then
   echo "== the distributed runtime at scale against in-process ($(nproc) cores)"
   scale_bench
   exit 0
+fi
+if [[ "$mode" == "startup" ]]; then
+  echo "== start-up against the number of agents, secure and insecure, default options ($(nproc) cores)"
+  # shellcheck disable=SC2086
+  /usr/bin/python3 bench/startup_table.py "$bin/auvsim" "$out/startup" \
+    --seconds "${STARTUP_SECONDS:-20}" --repeat "${STARTUP_REPEAT:-1}" \
+    ${STARTUP_SPECS:+--specs $STARTUP_SPECS} | tee "$out/startup.txt"
+  exit "${PIPESTATUS[0]}"
 fi
 if [[ "$mode" == "floor" ]]; then
   echo "== middleware floor against a real agent (load average $(cut -d' ' -f1-3 /proc/loadavg))"

@@ -28,8 +28,41 @@ struct ProcessCli {
   std::string security_dir;        // DDS-Security files of the run (runtime/security.hpp)
   double lease_s = 3.0;            // participant liveliness lease (announced every lease / 3)
   int participant_id = -1;         // RTPS participant id (fixes the ports); -1: Fast DDS picks one
+  std::vector<int> announce_ids;   // secure shm: the ids it announces itself to; empty: all
   double epoch_timeout_s = 120.0;  // how long to wait for the epoch file once ready
 };
+
+/// "0,1" or "0-101" or "0,2-5" (participant ids 0..1000) -> the ids; throws
+/// CLI::ValidationError naming the item that is not one.
+inline std::vector<int> ParseIdList(const std::vector<std::string>& items) {
+  std::vector<int> ids;
+  const auto id = [](const std::string& text, const std::string& item) {
+    std::size_t used = 0;
+    int v = -1;
+    try {
+      v = std::stoi(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (text.empty() || used != text.size() || v < 0 || v > 1000) {
+      throw CLI::ValidationError("--announce-to", "'" + item +
+                                                      "' is not a participant id 0..1000 or "
+                                                      "a range A-B of them");
+    }
+    return v;
+  };
+  for (const std::string& item : items) {
+    const auto dash = item.find('-');
+    if (dash == std::string::npos) {
+      ids.push_back(id(item, item));
+      continue;
+    }
+    const int a = id(item.substr(0, dash), item), b = id(item.substr(dash + 1), item);
+    if (b < a) throw CLI::ValidationError("--announce-to", "'" + item + "' is an empty range");
+    for (int k = a; k <= b; ++k) ids.push_back(k);
+  }
+  return ids;
+}
 
 inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
   app.add_option("--domain", o.domain, "DDS domain id of this run")
@@ -68,6 +101,13 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
                  "RTPS participant id, unique on this host within the run (fixes the UDP and "
                  "shared-memory ports); -1: Fast DDS picks a free one")
       ->check(CLI::Range(-1, 1000));
+  app.add_option_function<std::vector<std::string>>(
+         "--announce-to",
+         [&o](const std::vector<std::string>& items) { o.announce_ids = ParseIdList(items); },
+         "secure shared memory: the participant ids (e.g. 0,1 or 0-101) this process announces "
+         "itself to, so that it discovers and authenticates only those and whoever announces "
+         "itself to it (default: ids 0..119)")
+      ->delimiter(',');
   app.add_option("--epoch-timeout", o.epoch_timeout_s,
                  "seconds to wait for the epoch file once ready (the launcher gives its "
                  "start-up timeout)")

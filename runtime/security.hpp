@@ -57,10 +57,14 @@ inline const std::vector<SecurityRole>& SecurityRoles() {
   return roles;
 }
 
-/// Participants per domain that a secure shared-memory participant announces itself to (its
-/// discovery goes over its unicast port only, participant.cpp): every id of the domain's block
-/// of 250 ports.
+/// Participants per domain that a secure shared-memory participant announces itself to when it
+/// is not told which (its discovery goes over its unicast port only, participant.cpp): every
+/// id of the domain's block of 250 ports.
 inline constexpr int kShmSecureMaxParticipants = 120;
+
+/// The participant ids of a one-host run's link emulator and monitor (the launcher starts them
+/// first): a secure shared-memory agent announces itself to these only.
+inline constexpr int kInfrastructureIds[2] = {0, 1};
 
 /// The security identity of vehicle `id`'s agent.
 inline std::string AgentIdentity(int id) { return "agent_" + std::to_string(id); }

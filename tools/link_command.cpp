@@ -57,9 +57,10 @@ struct Target {
   std::string scenario_file;
   Scenario scenario;
   std::vector<LinkKey> links;
-  std::string base_profile;  // the name of the scenario's profile (what `clear` returns to)
-  std::string not_running;   // why the run is known to be over (its launcher is gone)
-  std::string security_dir;  // the run's DDS-Security files (identity "operator"); empty: none
+  std::string base_profile;       // the name of the scenario's profile (what `clear` returns to)
+  std::string not_running;        // why the run is known to be over (its launcher is gone)
+  std::string security_dir;       // the run's DDS-Security files (identity "operator"); empty: none
+  std::vector<int> announce_ids;  // the run's link emulator and monitor (run.json); empty: all
 };
 
 void Fail(const std::string& msg) { std::cerr << "auvsim link: " << msg << '\n'; }
@@ -81,6 +82,9 @@ int FindTarget(const LinkOptions& o, Target& t) {
       t.time_scale = j.value("time_scale", 1.0);
       if (j.contains("security") && j.at("security").is_string()) {
         t.security_dir = j.at("security").get<std::string>();
+      }
+      if (j.contains("infrastructure_participant_ids")) {
+        t.announce_ids = j.at("infrastructure_participant_ids").get<std::vector<int>>();
       }
       if (j.contains("pid")) {
         const auto pid = static_cast<pid_t>(j.at("pid").get<long>());
@@ -239,6 +243,7 @@ dds::ParticipantOptions ParticipantFor(const Target& t, const std::string& what)
   p.transport = dds::ParseTransport(t.transport);
   p.security_dir = t.security_dir;
   p.security_identity = "operator";
+  p.announce_ids = t.announce_ids;
   return p;
 }
 

@@ -3,9 +3,11 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -233,20 +235,32 @@ void ProcessGroup::NoteShmSegments() {
   }
 }
 
-std::size_t ProcessGroup::CleanShm(int domain) {
+std::size_t ProcessGroup::CleanShm(int domain, int span, std::time_t since) {
   std::size_t removed = 0;
+  // Segments of this run's children that died before they were noted: made since the run
+  // began, their owner's lock free.
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(kShmDir, ec)) {
+    const std::string path = e.path().string();
+    const std::string name = e.path().filename().string();
+    if (name.rfind("fastrtps_", 0) != 0 || name.rfind("fastrtps_port", 0) == 0) continue;
+    if (name.size() < 3 || name.compare(name.size() - 3, 3, "_el") != 0) continue;
+    struct stat st {};
+    if (stat(path.c_str(), &st) == 0 && st.st_mtime >= since) shm_segment_locks_.insert(path);
+  }
   for (const std::string& lock : shm_segment_locks_) {
     if (LockHeld(lock)) continue;
     removed += RemoveFiles({lock, lock.substr(0, lock.size() - 3)});
   }
   shm_segment_locks_.clear();
   // The ports of domain d are 7400 + 250 d + [0, 250) (RTPS well-known ports), each a segment
-  // fastrtps_port<P>, its lock (_el or _sl) and its semaphore sem.fastrtps_port<P>_mutex.
+  // fastrtps_port<P>, its lock (_el or _sl) and its semaphore sem.fastrtps_port<P>_mutex; a run
+  // of more than 120 participants on a host uses the next domains' blocks too.
   const int first = 7400 + 250 * domain;
-  for (int port = first; port < first + 250; ++port) {
+  for (int port = first; port < first + 250 * std::max(span, 1); ++port) {
     const std::string base = std::string(kShmDir) + "fastrtps_port" + std::to_string(port);
-    std::error_code ec;
-    if (!std::filesystem::exists(base, ec)) continue;
+    std::error_code ec2;
+    if (!std::filesystem::exists(base, ec2)) continue;
     if (LockHeld(base + "_el") || LockHeld(base + "_sl")) continue;
     removed +=
         RemoveFiles({base, base + "_el", base + "_sl",

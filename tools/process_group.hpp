@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <ctime>
 #include <optional>
 #include <set>
 #include <string>
@@ -97,9 +98,11 @@ class ProcessGroup {
   /// a killed child's files can only be told apart by what it held open).
   void NoteShmSegments();
   /// Once no child runs: removes what killed children left in /dev/shm, i.e. the noted
-  /// segments and the ports of DDS domain `domain` whose owners' locks are free (the
-  /// `fastdds shm clean` rule, limited to this run's files). Returns the files removed.
-  std::size_t CleanShm(int domain);
+  /// segments, the segments made since `since` (UNIX time; a child that crashed before it
+  /// was noted) and the ports of DDS domains domain..domain+span-1, whose owners' locks are
+  /// free (the `fastdds shm clean` rule, limited to this run's files). Returns the files
+  /// removed.
+  std::size_t CleanShm(int domain, int span, std::time_t since);
 
  private:
   std::vector<Child> children_;

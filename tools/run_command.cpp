@@ -29,7 +29,8 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
                   "restart it")
       ->check(CLI::IsMember({"continue", "stop", "restart"}));
   run->add_option("--startup-timeout", o.startup_timeout_s,
-                  "Seconds to wait for every process to discover its peers")
+                  "Seconds to wait for every process to discover its peers (default: 30, and "
+                  "more for a large or secure run: README \"Scale\")")
       ->check(CLI::PositiveNumber);
   run->add_option("--profile", o.link_profile,
                   "Link profile (name in deploy/profiles or a file), overriding the scenario's");

@@ -17,8 +17,8 @@ struct RunOptions {
   int domain = -1;         // < 0: allocate a free one
   std::string transport = "shm";
   std::string on_death = "continue";  // continue | stop | restart
-  double startup_timeout_s = 30.0;
-  std::string link_profile;  // overrides the scenario's communication.link_profile
+  double startup_timeout_s = -1.0;    // < 0: StartupTimeoutS of the run's size and security
+  std::string link_profile;           // overrides the scenario's communication.link_profile
   bool plot = false;
   bool event_log = false;  // the emulator's per-sample event log, recorded by the monitor
   bool quiet = false;

@@ -16,6 +16,17 @@ inline double LeaseS(std::size_t vehicles) {
   return vehicles <= 30 ? 3.0 : 3.0 + static_cast<double>(vehicles - 30) / 10.0;
 }
 
+/// The default start-up timeout of a run of `vehicles` agents (s): 30 s, and beyond 24 agents
+/// kSecureStartupPerAgentS more per agent with DDS-Security on (each agent's two
+/// authentications, signatures and a key agreement each, share the machine's cores with every
+/// other start), kStartupPerAgentS without.
+inline constexpr double kSecureStartupPerAgentS = 1.0;
+inline constexpr double kStartupPerAgentS = 0.5;
+inline double StartupTimeoutS(std::size_t vehicles, bool secure) {
+  const double beyond = vehicles > 24 ? static_cast<double>(vehicles - 24) : 0.0;
+  return 30.0 + beyond * (secure ? kSecureStartupPerAgentS : kStartupPerAgentS);
+}
+
 /// Takes a DDS domain for this run: `requested` if >= 0, else the first free one in a
 /// pid-dependent order over 1..199, those whose ports lie below the kernel's ephemeral range
 /// first. With `span` > 1 (more than 120 participants on a host: their ports run into the

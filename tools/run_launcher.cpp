@@ -89,6 +89,7 @@ int RunLauncher::Run() {
   }
   WriteRunInfo();
   t_launch_ = MonotonicNow();
+  launch_unix_ = std::time(nullptr);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   try {
@@ -189,16 +190,6 @@ int RunLauncher::CheckRefusals() {
                  "server does not work with DDS-Security (it came with Fast DDS 2.10)\n";
     return kExitBadInput;
   }
-  // A secure shared-memory run discovers without a server and over unicast ports only: the
-  // processes plus a few tools (auvsim link, observers) must fit in the ids it announces to.
-  if (!o_.insecure && o_.transport == "shm" &&
-      static_cast<int>(sc_.vehicles.size()) + 8 > dds::kShmSecureMaxParticipants) {
-    std::cerr << "auvsim run: " << sc_.vehicles.size()
-              << " vehicles: a secure run over shared memory takes at most "
-              << dds::kShmSecureMaxParticipants - 8
-              << " (Fast DDS 2.9.1 has no discovery server with DDS-Security); use --insecure\n";
-    return kExitBadInput;
-  }
   if (!o_.hosts_file.empty() && o_.transport != "udp") {
     std::cerr << "auvsim run: --hosts needs --transport udp (the hosts reach each other over "
                  "the network; --transport "
@@ -222,7 +213,11 @@ int RunLauncher::LoadRunHosts() {
 int RunLauncher::TakeDomainAndSecurity() {
   // Every process of a host has its own participant id (SpawnOnHost): the emulator, the
   // monitor and the agents, at most all on one host.
-  domain_ = AcquireDomain(o_.domain, lock_fd_, DomainSpan(sc_.vehicles.size() + 2));
+  span_ = DomainSpan(sc_.vehicles.size() + 2);
+  startup_timeout_s_ = o_.startup_timeout_s > 0.0
+                           ? o_.startup_timeout_s
+                           : StartupTimeoutS(sc_.vehicles.size(), !o_.insecure);
+  domain_ = AcquireDomain(o_.domain, lock_fd_, span_);
   if (domain_ < 0) {
     std::cerr << "auvsim run: no free DDS domain"
               << (o_.domain >= 0 ? " (domain " + std::to_string(o_.domain) + " is in use)" : "")
@@ -250,6 +245,12 @@ void RunLauncher::WriteRunInfo() const {
       {"time_scale", o_.time_scale},
       {"scenario", scenario_file_},
       {"security", security_dir_.empty() ? nlohmann::json() : nlohmann::json(security_dir_)}};
+  // A tool joining the run (auvsim link) announces itself to these only: it talks to the link
+  // emulator and the monitor, and so never authenticates with every agent.
+  if (AnnouncesToChosenIds()) {
+    run_info["infrastructure_participant_ids"] = {dds::kInfrastructureIds[0],
+                                                  dds::kInfrastructureIds[1]};
+  }
   if (!hosts_.empty()) {
     nlohmann::json hosts = nlohmann::json::array();
     for (const RunHost& h : hosts_) {
@@ -285,7 +286,7 @@ std::vector<std::string> RunLauncher::CommonArgs(const std::string& exe) const {
   args.insert(args.end(), server_args_.begin(), server_args_.end());
   if (!security_dir_.empty()) args.insert(args.end(), {"--security", security_dir_});
   args.insert(args.end(), {"--lease", fmt::format("{:.1f}", LeaseS(sc_.vehicles.size())),
-                           "--epoch-timeout", fmt::format("{:.1f}", o_.startup_timeout_s + 10.0)});
+                           "--epoch-timeout", fmt::format("{:.1f}", startup_timeout_s_ + 10.0)});
   return args;
 }
 
@@ -321,13 +322,33 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
   }
   // Each process of a host its own participant id, so that no two race for the same ports.
   if (process != "discovery_server") {
-    spec.argv.insert(spec.argv.end(),
-                     {"--participant-id", std::to_string(participant_ids_[spec.host]++)});
+    const int id = participant_ids_[spec.host]++;
+    spec.argv.insert(spec.argv.end(), {"--participant-id", std::to_string(id)});
+    if (AnnouncesToChosenIds()) {
+      const bool infrastructure = process == "link_emulator" || process == "formation_monitor";
+      if (infrastructure && id != dds::kInfrastructureIds[process == "link_emulator" ? 0 : 1]) {
+        throw std::runtime_error(process + " would get participant id " + std::to_string(id) +
+                                 ", not its own");
+      }
+      // Every process of the run (emulator, monitor, agents), and the ids a tool joining it
+      // (auvsim link, an observer) gets, as every participant did before.
+      const int last =
+          std::max(static_cast<int>(sc_.vehicles.size()) + 1, dds::kShmSecureMaxParticipants - 1);
+      spec.argv.insert(
+          spec.argv.end(),
+          {"--announce-to", infrastructure ? "0-" + std::to_string(last)
+                                           : fmt::format("{},{}", dds::kInfrastructureIds[0],
+                                                         dds::kInfrastructureIds[1])});
+    }
   }
   group_.Spawn(spec);
   if (!ready.empty()) {
     ready_.push_back({ready, h != nullptr ? h->name : "", group_.children().size() - 1});
   }
+}
+
+bool RunLauncher::AnnouncesToChosenIds() const {
+  return !security_dir_.empty() && o_.transport == "shm" && hosts_.empty();
 }
 
 /// Starts the run's Fast DDS discovery server (fast-discovery-server, server id 0, on a port
@@ -394,34 +415,61 @@ void RunLauncher::SpawnAll() {
                                    ready_dir_ + "/formation_monitor", "--linger", "20",
                                    "--stats-out", stats("formation_monitor")});
   SpawnOnHost("formation_monitor", mon, "formation_monitor");
+  // Waves: through the discovery server beyond kWaveFromVehicles (the server's N x N
+  // endpoint announcements); with DDS-Security beyond kSecureWaveFromVehicles, so that only a
+  // wave's handshakes are under way at once (each a few signatures and a key agreement on a
+  // shared core; Fast DDS 2.9.1 loses some when many run at once: docs/design.md "DDS-Security").
+  const bool secure = !security_dir_.empty();
+  const std::size_t n = sc_.vehicles.size();
+  const std::size_t wave = secure ? kSecureWave : kWave;
+  const bool waves = secure ? n > kSecureWaveFromVehicles : n > kWaveFromVehicles;
   std::size_t spawned = 0;
   for (const VehicleSpec& v : sc_.vehicles) {
-    if (sc_.vehicles.size() > kWaveFromVehicles && spawned > 0 && spawned % kWave == 0) {
-      AwaitWave();
-    }
+    if (waves && spawned > 0 && spawned % wave == 0) AwaitWave();
     ++spawned;
     const std::string id = std::to_string(v.id);
     ChildSpec a{"auv_agent[" + id + "]", CommonArgs("auv_agent"),
                 dir_ + "/logs/auv_agent_" + id + ".log"};
-    a.argv.insert(a.argv.end(), {"--id", id, "--duration", fmt::format("{:.3f}", duration_),
-                                 "--discovery-timeout", fmt::format("{:.3f}", o_.startup_timeout_s),
-                                 "--ready-file", ready_dir_ + "/agent_" + id, "--stats-out",
-                                 stats("agent_" + id)});
+    a.argv.insert(a.argv.end(),
+                  {"--id", id, "--duration", fmt::format("{:.3f}", duration_),
+                   "--discovery-timeout", fmt::format("{:.3f}", startup_timeout_s_), "--ready-file",
+                   ready_dir_ + "/agent_" + id, "--stats-out", stats("agent_" + id)});
     SpawnOnHost(a.name, a, "agent_" + id);
   }
 }
 
 /// Waits until all but a few of the processes started so far are ready (or kWaveS passed): a
-/// large run starts its agents in waves (docs/design.md "Discovery").
+/// large run starts its agents in waves (docs/design.md "Discovery"). A secure wave waits for
+/// all of them: when the last few made no progress for kStuckS while the rest got ready, it
+/// restarts them (RestartStuck: each at most kMaxStartRestarts times).
 void RunLauncher::AwaitWave() {
   constexpr double kWaveS = 30.0;
-  constexpr std::size_t kSlack = 2;
+  constexpr double kStuckS = 5.0;
+  const bool secure = !security_dir_.empty();
+  const std::size_t slack = secure ? 0 : 2;
   const double until = MonotonicNow() + kWaveS;
+  std::size_t ready_before = 0;
+  double last_progress = MonotonicNow();
   while (MonotonicNow() < until && g_signal.load() == 0) {
-    const auto ready = static_cast<std::size_t>(std::count_if(
-        ready_.begin(), ready_.end(), [&](const ReadyFile& r) { return IsReady(r); }));
-    if (ready + kSlack >= ready_.size()) return;
+    std::vector<const ReadyFile*> not_ready;
+    for (const ReadyFile& r : ready_) {
+      if (!IsReady(r)) not_ready.push_back(&r);
+    }
+    const std::size_t ready = ready_.size() - not_ready.size();
+    if (ready + slack >= ready_.size()) return;
+    if (ready > ready_before) {
+      ready_before = ready;
+      last_progress = MonotonicNow();
+    }
+    const std::size_t few = std::max<std::size_t>(2, kSecureWave / 4);
+    if (secure && not_ready.size() <= few && MonotonicNow() - last_progress > kStuckS) {
+      RestartStuck(not_ready);
+      last_progress = MonotonicNow();
+    }
     group_.Poll();
+    for (std::size_t i = 0; i < group_.children().size(); ++i) {
+      if (!group_.children()[i].running && !RetryCrashedStart(i)) return;  // WaitReady fails it
+    }
     SleepSeconds(0.1);
   }
 }
@@ -439,7 +487,12 @@ bool RunLauncher::WaitReady() {
   bool all_ready = false;
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
-  while (MonotonicNow() - t_launch_ < o_.startup_timeout_s && g_signal.load() == 0) {
+  double next_note = MonotonicNow();
+  while (MonotonicNow() - t_launch_ < startup_timeout_s_ && g_signal.load() == 0) {
+    if (MonotonicNow() >= next_note) {  // a start that fails leaves nothing in /dev/shm
+      group_.NoteShmSegments();
+      next_note = MonotonicNow() + 1.0;
+    }
     std::vector<const ReadyFile*> not_ready;
     for (const ReadyFile& r : ready_) {
       if (!IsReady(r)) not_ready.push_back(&r);
@@ -451,14 +504,16 @@ bool RunLauncher::WaitReady() {
       last_progress = MonotonicNow();
     }
     const std::size_t few = std::max<std::size_t>(2, ready_.size() / 10);
-    if (race_prone && startup_restarts_.empty() && not_ready.size() <= few &&
-        MonotonicNow() - last_progress > stuck_s) {
+    if (race_prone && not_ready.size() <= few && MonotonicNow() - last_progress > stuck_s) {
       RestartStuck(not_ready);
       last_progress = MonotonicNow();
     }
     group_.Poll();
     bool died = false;
-    for (const Child& c : group_.children()) died = died || !c.running;
+    for (std::size_t i = 0; i < group_.children().size(); ++i) {
+      if (group_.children()[i].running) continue;
+      if (!RetryCrashedStart(i)) died = true;
+    }
     if (died) break;
     SleepSeconds(0.05);
   }
@@ -466,9 +521,53 @@ bool RunLauncher::WaitReady() {
   return all_ready;
 }
 
+/// The last line of `path` that says why a process ended: Fast DDS's assertion or an error
+/// line if there is one, else the last non-empty line ("" when there is none).
+std::string WhyInLog(const std::string& path) {
+  std::ifstream f(path);
+  std::string line, last, why;
+  while (std::getline(f, line)) {
+    if (line.empty()) continue;
+    last = line;
+    if (line.find("Assertion") != std::string::npos || line.find("error") != std::string::npos ||
+        line.find("terminate") != std::string::npos) {
+      why = line;
+    }
+  }
+  const std::string& out = why.empty() ? last : why;
+  return out.size() > 300 ? out.substr(0, 300) + "..." : out;
+}
+
+bool RunLauncher::RetryCrashedStart(std::size_t i) {
+  const Child& c = group_.children()[i];
+  // A bad scenario or argument fails the same way again; a stop was asked for; an agent
+  // that crashed once already, or more than a few of the run's, point at more than a race.
+  const bool crashed = c.signal.has_value() ||
+                       (c.exit_code && *c.exit_code != kExitOk && *c.exit_code != kExitBadInput);
+  const std::size_t most = std::max<std::size_t>(3, ready_.size() / 20);
+  const std::string why = WhyInLog(c.spec.log_path);
+  if (!crashed || c.restarts > 0 || g_signal.load() != 0 || crash_restarts_.size() >= most) {
+    if (!why.empty()) reasons_.push_back(c.spec.name + ": " + why);
+    return false;
+  }
+  std::fprintf(stderr, "auvsim run: %s %s during start-up (%s): restarting it\n",
+               c.spec.name.c_str(), c.Describe().c_str(),
+               why.empty() ? "nothing in its log" : why.c_str());
+  for (const ReadyFile& r : ready_) {  // what it said before it crashed does not count
+    std::error_code ec;
+    if (r.child == i) fs::remove(ready_dir_ + "/" + r.name, ec);
+  }
+  crash_restarts_.push_back(c.spec.name);
+  group_.Respawn(i);
+  return true;
+}
+
 void RunLauncher::RestartStuck(const std::vector<const ReadyFile*>& not_ready) {
   for (const ReadyFile* r : not_ready) {
     const std::size_t i = r->child;
+    if (group_.children()[i].restarts >= kMaxStartRestarts || !group_.children()[i].running) {
+      continue;
+    }
     std::fprintf(stderr,
                  "auvsim run: %s not ready %.0f s after launch, the others ready: restarting "
                  "it (a %s start-up race of Fast DDS 2.9.1, docs/design.md \"Discovery\")\n",
@@ -511,7 +610,7 @@ void RunLauncher::StartupFailed() {
   }
   if (reasons_.empty() && g_signal.load() == 0) {
     reasons_.push_back(fmt::format("discovery did not complete within {:.0f} s; not ready: {}",
-                                   o_.startup_timeout_s, NotReady()));
+                                   startup_timeout_s_, NotReady()));
   }
   if (g_signal.load() != 0) reasons_.push_back("interrupted during start-up");
   rc_ = kExitMiddleware;
@@ -620,12 +719,14 @@ void RunLauncher::OrderlyStop() {
 }
 
 void RunLauncher::StopEverything() {
+  group_.NoteShmSegments();  // while they still run: what each has open
   // The discovery server last; SIGINT is its orderly stop (it removes its shared memory).
   const auto is_server = [](const Child& c) { return c.spec.name == "discovery_server"; };
   group_.SignalIf(SIGINT, is_server);
   group_.WaitFor(is_server, 5.0);
   group_.SignalIf(SIGTERM, Any);
   if (!group_.WaitFor(Any, 10.0)) {
+    group_.NoteShmSegments();
     group_.SignalIf(SIGKILL, Any);
     group_.WaitFor(Any, 5.0);
   }
@@ -633,7 +734,7 @@ void RunLauncher::StopEverything() {
     if (c.Failed() && rc_ == kExitOk) rc_ = kExitRunFailed;
   }
   // What killed children left in /dev/shm (a clean exit leaves nothing).
-  if (const std::size_t n = group_.CleanShm(domain_); n > 0) {
+  if (const std::size_t n = group_.CleanShm(domain_, span_, launch_unix_); n > 0) {
     std::printf("removed %zu shared-memory file(s) left by killed processes\n", n);
   }
   if (!reasons_.empty() && rc_ == kExitOk) rc_ = kExitRunFailed;
@@ -670,7 +771,8 @@ void RunLauncher::WriteSummary() {
                          {"on_death", o_.on_death},
                          {"secure", !security_dir_.empty()},
                          {"problems", reasons_},
-                         {"startup_restarts", startup_restarts_}};
+                         {"startup_restarts", startup_restarts_},
+                         {"startup_crash_restarts", crash_restarts_}};
   if (!hosts_.empty()) summary["launcher"]["hosts"] = fs::absolute(o_.hosts_file).string();
   WriteAtomically(summary_path, summary.dump(2) + "\n");
   std::error_code ec;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <ctime>
 #include <map>
 #include <string>
 #include <vector>
@@ -37,20 +38,32 @@ class RunLauncher {
   // 2. Spawn everything (throws std::runtime_error when a process cannot be started).
   void SpawnAll();
   void AwaitWave();
-  static constexpr std::size_t kWaveFromVehicles = 100;  // larger runs start in waves
-  static constexpr std::size_t kWave = 25;               // agents per wave
+  static constexpr std::size_t kWaveFromVehicles = 100;       // larger runs start in waves
+  static constexpr std::size_t kWave = 25;                    // agents per wave
+  static constexpr std::size_t kSecureWaveFromVehicles = 16;  // secure: waves from here
+  static constexpr std::size_t kSecureWave = 12;              // agents per secure wave
+  static constexpr int kMaxStartRestarts = 2;  // restarts of one process while starting
   void StartDiscoveryServer();
   /// Spawns `spec` on the host that runs `process` (its command prefix first); `ready` is
   /// the name of its ready file.
   void SpawnOnHost(const std::string& process, ChildSpec spec, const std::string& ready);
   [[nodiscard]] std::vector<std::string> CommonArgs(const std::string& exe) const;
   [[nodiscard]] const RunHost* HostOf(const std::string& process) const;
+  /// Secure, shared memory, one host: discovery goes to chosen participant ids only
+  /// (ParticipantOptions::announce_ids): each agent announces itself to the link emulator
+  /// and the monitor (kInfrastructureIds), they to every process of the run.
+  [[nodiscard]] bool AnnouncesToChosenIds() const;
   // 3. Until every process is ready, one dies, the start-up timeout or a signal.
   bool WaitReady();
   /// A secure start whose last few processes stay not ready while the others are: restarts
-  /// them, once (Fast DDS 2.9.1's handshake race, docs/design.md "DDS-Security").
+  /// them, each at most kMaxStartRestarts times (Fast DDS 2.9.1's handshake race,
+  /// docs/design.md "DDS-Security").
   struct ReadyFile;
   void RestartStuck(const std::vector<const ReadyFile*>& not_ready);
+  /// A process that ended during start-up: restarted once when it crashed (a Fast DDS
+  /// assertion or signal, not bad input), saying which and why (its log's last words); false
+  /// when it is not (then the start fails).
+  bool RetryCrashedStart(std::size_t child);
   void StartupFailed();
   [[nodiscard]] std::string NotReady() const;
   [[nodiscard]] bool IsReady(const ReadyFile& r) const;
@@ -71,6 +84,9 @@ class RunLauncher {
   double duration_ = 0.0;
   std::string bin_, dir_, scenario_file_, security_dir_, epoch_file_, ready_dir_;
   int domain_ = -1;
+  double startup_timeout_s_ = 30.0;  // --startup-timeout, or the default for the run's size
+  int span_ = 1;                     // consecutive domains whose port blocks the run uses
+  std::time_t launch_unix_ = 0;      // when the launcher began (what /dev/shm files are new)
   int lock_fd_ = -1;
   std::vector<RunHost> hosts_;                  // empty: everything on this machine
   std::vector<std::string> server_args_;        // --discovery-server ADDRESS, if any
@@ -84,6 +100,7 @@ class RunLauncher {
   };
   std::vector<ReadyFile> ready_;               // in the order spawned
   std::vector<std::string> startup_restarts_;  // ready file names restarted by RestartStuck
+  std::vector<std::string> crash_restarts_;    // processes restarted after a start-up crash
   std::vector<std::string> reasons_;           // why the run failed
   int rc_ = 0;
   double t_launch_ = 0.0, t_ready_ = 0.0, miss_rate_ = 0.0;

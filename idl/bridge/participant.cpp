@@ -55,10 +55,11 @@ fdds::TypeSupport MakeType(TopicKind kind) {
 /// participant, and two concurrent discoveries can match a peer's authentication reader with the
 /// other's locators, so that handshake never completes (fixed upstream in 2.9.2, "Replaced
 /// SecurityManager temporary ProxyDatas with ProxyPools"; docs/design.md "DDS-Security"). The
-/// participant announces itself to the metatraffic unicast ports of participant ids
-/// 0..kShmSecureMaxParticipants-1 instead (the ports Fast DDS hands out in turn on one host;
-/// a run needs no more: auvsim run refuses a bigger secure one).
-void UnicastOnlyDiscovery(int domain, fdds::DomainParticipantQos& qos) {
+/// participant announces itself to the metatraffic unicast ports of the participant ids
+/// `announce` (ParticipantOptions::announce_ids), or of ids 0..kShmSecureMaxParticipants-1 (the
+/// ports Fast DDS hands out in turn on one host) where it names none.
+void UnicastOnlyDiscovery(int domain, const std::vector<int>& announce,
+                          fdds::DomainParticipantQos& qos) {
   using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
   // The transport only makes the locators here (this host's shared-memory address); it is
   // never initialised, opens nothing.
@@ -66,13 +67,17 @@ void UnicastOnlyDiscovery(int domain, fdds::DomainParticipantQos& qos) {
       SharedMemTransportDescriptor().create_transport());
   eprosima::fastdds::rtps::LocatorList unicast;
   shm->getDefaultMetatrafficUnicastLocators(unicast, 0);  // port 0: given at creation
+  std::vector<int> ids = announce;
+  if (ids.empty()) {
+    for (int id = 0; id < kShmSecureMaxParticipants; ++id) ids.push_back(id);
+  }
   auto& builtin = qos.wire_protocol().builtin;
   builtin.metatrafficMulticastLocatorList.clear();
   builtin.metatrafficUnicastLocatorList.clear();
   builtin.initialPeersList.clear();
   for (const auto& loc : unicast) {
     builtin.metatrafficUnicastLocatorList.push_back(loc);
-    for (int id = 0; id < kShmSecureMaxParticipants; ++id) {
+    for (const int id : ids) {
       auto peer = loc;
       peer.port = static_cast<std::uint32_t>(7400 + 250 * domain + 10 + 2 * id);
       builtin.initialPeersList.push_back(peer);
@@ -105,7 +110,8 @@ void PeersOnlyDiscovery(int domain, const std::vector<std::string>& peers,
   }
 }
 
-void ApplyTransport(Transport transport, int domain, bool secure, fdds::DomainParticipantQos& qos) {
+void ApplyTransport(Transport transport, int domain, bool secure, const std::vector<int>& announce,
+                    fdds::DomainParticipantQos& qos) {
   using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
   using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
   switch (transport) {
@@ -115,7 +121,7 @@ void ApplyTransport(Transport transport, int domain, bool secure, fdds::DomainPa
       qos.transport().use_builtin_transports = false;
       qos.transport().user_transports.clear();
       qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
-      if (secure) UnicastOnlyDiscovery(domain, qos);
+      if (secure) UnicastOnlyDiscovery(domain, announce, qos);
       return;
     case Transport::kLoopback: {
       qos.transport().use_builtin_transports = false;
@@ -241,6 +247,14 @@ const char* TransportName(Transport t) {
   return "?";
 }
 
+void DiscoveryCounter::on_participant_discovery(
+    fdds::DomainParticipant* /*participant*/,
+    eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+  if (info.status == eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
+    discovered_.fetch_add(1);
+  }
+}
+
 void LoadProfilesOnce() {
   static std::once_flag once;
   std::call_once(once, [] {
@@ -267,7 +281,14 @@ Participant::Participant(const ParticipantOptions& options)
   }
   qos.name(options.name);
   if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
-  ApplyTransport(options.transport, options.domain, !options.security_dir.empty(), qos);
+  for (const int id : options.announce_ids) {
+    if (id < 0 || id > 1000) {
+      throw MiddlewareError("participant id " + std::to_string(id) +
+                            " to announce to out of range 0..1000");
+    }
+  }
+  ApplyTransport(options.transport, options.domain, !options.security_dir.empty(),
+                 options.announce_ids, qos);
   if (options.transport == Transport::kUdp && !options.peers.empty()) {
     for (const std::string& a : options.peers) {
       if (!eprosima::fastrtps::rtps::IPLocator::isIPv4(a)) {

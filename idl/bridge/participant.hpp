@@ -2,6 +2,7 @@
 // it creates and deleting them in one place (its destructor).
 #pragma once
 
+#include <atomic>
 #include <fastdds/dds/core/status/StatusMask.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -61,6 +62,13 @@ struct ParticipantOptions {
   // UDP only: the IPv4 addresses of the hosts of the run (--peers, runtime/process_cli.hpp);
   // discovery then goes to their unicast ports only, no multicast. Empty: multicast discovery.
   std::vector<std::string> peers;
+  // Secure shared memory (unicast discovery): the participant ids whose discovery ports this
+  // participant announces itself to. Simple discovery then pairs it only with them and with
+  // whoever announces itself to it: a run's agent announces itself to the link emulator and
+  // the monitor only, so it never discovers (and authenticates) another agent, and a run of N
+  // agents makes about 2 N handshakes instead of N^2 / 2. Empty: every id 0..
+  // kShmSecureMaxParticipants-1 (a tool joining a run, an observer).
+  std::vector<int> announce_ids;
   // DDS-Security (runtime/security.hpp): the run's security directory and the identity
   // whose certificate and permissions this participant uses; empty dir: no security.
   std::string security_dir;
@@ -68,6 +76,19 @@ struct ParticipantOptions {
   // Told of discovered participants (and, with security, of their authentication); must
   // outlive the Participant. Its status mask is none: writers and readers keep their own.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+};
+
+/// Counts the other participants a participant discovered: with DDS-Security, each one it
+/// authenticates with (a handshake). A run process's statistics; pass it as the listener.
+class DiscoveryCounter : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+  /// Participants discovered so far (a participant that left and came back counts twice).
+  [[nodiscard]] int discovered() const { return discovered_.load(); }
+
+ private:
+  std::atomic<int> discovered_{0};
 };
 
 /// "IPv4:port" -> (address, port); throws std::invalid_argument naming the text.
@@ -169,6 +190,7 @@ inline dds::ParticipantOptions ParticipantFromCli(const ProcessCli& o, const std
   p.peers = o.peers;
   p.lease_s = o.lease_s;
   p.participant_id = o.participant_id;
+  p.announce_ids = o.announce_ids;
   return p;
 }
 

@@ -123,6 +123,17 @@ void RunSecurityTest::TearDownTestSuite() {
     EXPECT_TRUE(summary["launcher"]["secure"].get<bool>());
     EXPECT_EQ(Slurp((dir_ / "logs/link_emulator.log").string()).find("stop requested"),
               std::string::npos);
+    // Each agent discovered, and so authenticated with, the link emulator and the monitor, and
+    // the participants this test made with an identity that may talk to it (the agent_2
+    // certificate, the observer): never another agent (2 N handshakes, not N^2 / 2).
+    for (int id = 1; id <= 6; ++id) {
+      const json stats =
+          json::parse(Slurp((dir_ / ("logs/agent_" + std::to_string(id) + "_stats.json")).string()),
+                      nullptr, false);
+      ASSERT_TRUE(stats.is_object()) << "agent " << id;
+      EXPECT_GE(stats["participants_discovered"].get<int>(), 2) << "agent " << id;
+      EXPECT_LE(stats["participants_discovered"].get<int>(), 5) << "agent " << id;
+    }
   }
 }
 
@@ -158,10 +169,12 @@ void RunSecurityTest::StrangerReceivesNothingAndReachesNoOne() {
     std::vector<fdds::DataReader*> readers;
     for (const bridge::TopicKind k : kAllTopics) readers.push_back(p.CreateReader(k));
     std::this_thread::sleep_for(std::chrono::seconds(3));  // a certified peer matches in ~1 s
-    // It sees the run's participants (their announcements are not secret), so what follows is
-    // access control refusing it, not a stranger that found no one.
+    // It sees the run's link emulator and monitor (their announcements are not secret), so
+    // what follows is access control refusing it, not a stranger that found no one. The agents
+    // announce themselves to those two only, so it never learns of them.
     EXPECT_TRUE(seen.Saw("link_emulator"));
-    EXPECT_TRUE(seen.Saw("auv_agent[1]"));
+    EXPECT_TRUE(seen.Saw("formation_monitor"));
+    EXPECT_FALSE(seen.Saw("auv_agent[1]"));
     EXPECT_EQ(CountSamples(readers), 0);
     for (fdds::DataReader* r : readers) {
       fdds::SubscriptionMatchedStatus st;
