@@ -425,7 +425,8 @@ void RunLauncher::SpawnAll() {
   const bool waves = secure ? n > kSecureWaveFromVehicles : n > kWaveFromVehicles;
   std::size_t spawned = 0;
   for (const VehicleSpec& v : sc_.vehicles) {
-    if (waves && spawned > 0 && spawned % wave == 0) AwaitWave();
+    // A start that has already failed (timeout, a signal, a death) spawns no more.
+    if (waves && spawned > 0 && spawned % wave == 0 && !AwaitWave()) return;
     ++spawned;
     const std::string id = std::to_string(v.id);
     ChildSpec a{"auv_agent[" + id + "]", CommonArgs("auv_agent"),
@@ -442,12 +443,12 @@ void RunLauncher::SpawnAll() {
 /// large run starts its agents in waves (docs/design.md "Discovery"). A secure wave waits for
 /// all of them: when the last few made no progress for kStuckS while the rest got ready, it
 /// restarts them (RestartStuck: each at most kMaxStartRestarts times).
-void RunLauncher::AwaitWave() {
+bool RunLauncher::AwaitWave() {
   constexpr double kWaveS = 30.0;
   constexpr double kStuckS = 5.0;
   const bool secure = !security_dir_.empty();
   const std::size_t slack = secure ? 0 : 2;
-  const double until = MonotonicNow() + kWaveS;
+  const double until = std::min(MonotonicNow() + kWaveS, t_launch_ + startup_timeout_s_);
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
   while (MonotonicNow() < until && g_signal.load() == 0) {
@@ -456,7 +457,7 @@ void RunLauncher::AwaitWave() {
       if (!IsReady(r)) not_ready.push_back(&r);
     }
     const std::size_t ready = ready_.size() - not_ready.size();
-    if (ready + slack >= ready_.size()) return;
+    if (ready + slack >= ready_.size()) return true;
     if (ready > ready_before) {
       ready_before = ready;
       last_progress = MonotonicNow();
@@ -468,10 +469,11 @@ void RunLauncher::AwaitWave() {
     }
     group_.Poll();
     for (std::size_t i = 0; i < group_.children().size(); ++i) {
-      if (!group_.children()[i].running && !RetryCrashedStart(i)) return;  // WaitReady fails it
+      if (!group_.children()[i].running && !RetryCrashedStart(i)) return false;  // it failed
     }
     SleepSeconds(0.1);
   }
+  return g_signal.load() == 0 && MonotonicNow() - t_launch_ < startup_timeout_s_;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -547,7 +549,10 @@ bool RunLauncher::RetryCrashedStart(std::size_t i) {
   const std::size_t most = std::max<std::size_t>(3, ready_.size() / 20);
   const std::string why = WhyInLog(c.spec.log_path);
   if (!crashed || c.restarts > 0 || g_signal.load() != 0 || crash_restarts_.size() >= most) {
-    if (!why.empty()) reasons_.push_back(c.spec.name + ": " + why);
+    const std::string reason = c.spec.name + ": " + why;
+    if (!why.empty() && std::find(reasons_.begin(), reasons_.end(), reason) == reasons_.end()) {
+      reasons_.push_back(reason);
+    }
     return false;
   }
   std::fprintf(stderr, "auvsim run: %s %s during start-up (%s): restarting it\n",

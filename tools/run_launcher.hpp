@@ -37,7 +37,8 @@ class RunLauncher {
   void WriteRunInfo() const;
   // 2. Spawn everything (throws std::runtime_error when a process cannot be started).
   void SpawnAll();
-  void AwaitWave();
+  /// false: the start failed meanwhile (its timeout, a signal, a death): spawn no more.
+  bool AwaitWave();
   static constexpr std::size_t kWaveFromVehicles = 100;       // larger runs start in waves
   static constexpr std::size_t kWave = 25;                    // agents per wave
   static constexpr std::size_t kSecureWaveFromVehicles = 16;  // secure: waves from here
