@@ -17,6 +17,7 @@ using auvsim::cli::AcquireDomain;
 using auvsim::cli::DomainSpan;
 using auvsim::cli::LeaseS;
 using auvsim::cli::ReleaseDomain;
+using auvsim::cli::StartupTimeoutS;
 
 // Lock files in a folder of this test's own, so that runs on the machine do not interfere.
 class RunDomain : public testing::Test {
@@ -50,6 +51,18 @@ TEST(RunDomainSpan, GrowsWhenTheParticipantIdsLeaveTheBlock) {
   EXPECT_EQ(DomainSpan(120), 1);  // ids 0..119: up to base + 249
   EXPECT_EQ(DomainSpan(121), 2);
   EXPECT_EQ(DomainSpan(252), 3);  // 250 agents, the emulator and the monitor
+}
+
+// The default start-up timeout: 30 s up to 24 agents, then a share per agent, twice as much
+// with DDS-Security (each agent's two handshakes).
+TEST(RunDomainStartup, ThirtySecondsForSmallRunsMoreForLargeAndSecureOnes) {
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(6, true), 30.0);
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(24, false), 30.0);
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(100, false),
+                   30.0 + 76.0 * auvsim::cli::kStartupPerAgentS);
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(100, true),
+                   30.0 + 76.0 * auvsim::cli::kSecureStartupPerAgentS);
+  EXPECT_GT(StartupTimeoutS(250, true), StartupTimeoutS(250, false));
 }
 
 TEST(RunDomainLease, ThreeSecondsForSmallRunsLongerForLargeOnes) {
