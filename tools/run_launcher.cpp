@@ -440,14 +440,14 @@ void RunLauncher::SpawnAll() {
 }
 
 /// Waits until all but a few of the processes started so far are ready (or kWaveS passed): a
-/// large run starts its agents in waves (docs/design.md "Discovery"). A secure wave waits for
-/// all of them: when the last few made no progress for kStuckS while the rest got ready, it
-/// restarts them (RestartStuck: each at most kMaxStartRestarts times).
+/// large run starts its agents in waves (docs/design.md "Discovery"). In a secure start, when
+/// the last few made no progress for kStuckS while the rest got ready, it restarts them
+/// (RestartStuck: each at most kMaxStartRestarts times).
 bool RunLauncher::AwaitWave() {
   constexpr double kWaveS = 30.0;
   constexpr double kStuckS = 5.0;
   const bool secure = !security_dir_.empty();
-  const std::size_t slack = secure ? 0 : 2;
+  constexpr std::size_t slack = 2;  // the next wave need not wait for a slow last one
   const double until = std::min(MonotonicNow() + kWaveS, t_launch_ + startup_timeout_s_);
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
