@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
-#   deploy/bench.sh [quick|full|medium|floor|security|hosts|scale|sim]
+#   deploy/bench.sh [quick|full|medium|floor|security|hosts|scale|sim|cluster]
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
@@ -37,9 +37,26 @@
 #        the same equations, side by side: the median wall and CPU time of each (SIM_RUNS runs
 #        of auvsim, default 9; NUMPY_RUNS of numpy, default 3), the ratio, the load average, and
 #        auvsim's trajectory checked against the reference's (positions within 1e-6 m).
+# cluster: one sweep of 1064 runs (prism_forward, 100 s each) locally on 2 jobs and on Dask
+#        clusters of 2 workers (deploy/cluster.sh): on this machine, with worker 1 SIGKILLed
+#        halfway, and (root) with the scheduler and each worker in a network namespace of its
+#        own (deploy/netns.sh); wall times, overhead per task, and whether every result file
+#        is identical to the local sweep's (bench/cluster_bench.py; about 5 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-quick}"
+if [[ "$mode" == "cluster" ]]; then
+  ./deploy/setup.sh --no-build >/dev/null
+  [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
+  cmake --build build --target auvsim >/dev/null
+  out="runs/bench-$(date -u +%Y%m%dT%H%M%SZ)"
+  mkdir -p "$out"
+  echo "== the same sweep locally and on Dask clusters ($(nproc) cores)"
+  netns=()
+  [[ $EUID -eq 0 ]] || netns=(--no-netns)
+  /usr/bin/python3 bench/cluster_bench.py build/bin "$out" "${netns[@]}"
+  exit 0
+fi
 if [[ "$mode" == "sim" ]]; then
   [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
   cmake --build build --target auvsim >/dev/null

@@ -12,6 +12,7 @@ PACKAGES=(
   libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy python3-yaml python3-jinja2
+  python3-distributed
   procps
   cyclonedds-dev cyclonedds-tools openssl
 )

@@ -42,12 +42,16 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   # tools/ explicitly: the launcher's capacity check and domain locks (compiled in), the
   # engine's stage pool and the sweep's job pool (headers).
   set(folders tests/unit)
-  if(name MATCHES "^(run_capacity|run_domain|scale_scenario|sweep)_test$")
+  if(name MATCHES "^(run_capacity|run_domain|scale_scenario|sweep|sweep_tasks)_test$")
     list(APPEND folders tools)
   endif()
   auvsim_include_folders(${name} PRIVATE ${folders})
   if(name MATCHES "^run_capacity_")
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_capacity.cpp)
+  endif()
+  if(name MATCHES "^sweep_tasks_")  # the sweeps' tasks, records and run store
+    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/sweep_tasks.cpp
+                   ${PROJECT_SOURCE_DIR}/tools/run_store.cpp)
   endif()
   if(name MATCHES "^run_domain_")  # the launcher's domain locks and size-dependent settings
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_domain.cpp)

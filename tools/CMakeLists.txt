@@ -2,11 +2,13 @@ add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp run_command.cpp 
                sweep_command.cpp medium_sweep_command.cpp report_command.cpp
                scenario_command.cpp run_security.cpp security_command.cpp run_truth.cpp
                run_capacity.cpp run_domain.cpp run_launcher.cpp run_hosts.cpp run_summary.cpp
-               design_command.cpp)
+               design_command.cpp sweep_tasks.cpp run_store.cpp task_runner.cpp)
 target_link_libraries(auvsim PRIVATE auvsim::core auvsim::runtime auvsim::recording auvsim::topics
                       CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 auvsim_include_folders(auvsim PRIVATE tools)
 auvsim_warnings(auvsim)
+# `auvsim --version`: the project version; the build id is the executable's GNU build ID.
+target_compile_definitions(auvsim PRIVATE AUVSIM_VERSION="${PROJECT_VERSION}")
 # `auvsim link set|clear|show` talks DDS: only with the DDS build. The front end links no
 # middleware (the in-process commands start without loading Fast DDS or OpenSSL): it parses
 # `link` and execs auvsim-dds, built next to it, which runs the command.

@@ -18,6 +18,7 @@
 #include "tools/sim_command.hpp"
 #include "tools/soak_command.hpp"
 #include "tools/sweep_command.hpp"
+#include "tools/task_runner.hpp"
 
 int main(int argc, char** argv) {
   using namespace auvsim::cli;
@@ -25,6 +26,9 @@ int main(int argc, char** argv) {
       "auvsim: multi-AUV formation control (Bian & Xiang 2019) under emulated "
       "acoustic communication"};
   app.require_subcommand(1);
+  app.set_version_flag(
+      "--version", [] { return VersionString(); },
+      "Print the version and build id (what the cluster's workers must match)");
   SimOptions sim;
   AddSimCommand(app, sim);
   SweepOptions sweep;
@@ -41,6 +45,8 @@ int main(int argc, char** argv) {
   AddSecurityCommand(app, security);
   DesignOptions design;
   AddDesignCommand(app, design);
+  TaskOptions task;
+  AddTaskCommand(app, task);
 #ifdef AUVSIM_HAVE_DDS
   LinkOptions link;
   AddLinkCommand(app, link);
@@ -59,6 +65,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("scenario")) return RunScenarioCommand(scenario);
   if (app.got_subcommand("security")) return RunSecurityCommand(security);
   if (app.got_subcommand("design")) return RunDesignCommand(design);
+  if (app.got_subcommand("task")) return RunTaskCommand(task);
 #ifdef AUVSIM_HAVE_DDS
   if (app.got_subcommand("link")) return ExecSibling(kDdsExecutable, argc, argv);
 #endif

@@ -1,8 +1,6 @@
 // `auvsim design`: see design_command.hpp and common/design_search.hpp.
 #include "tools/design_command.hpp"
 
-#include <time.h>
-
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -23,7 +21,10 @@
 #include "common/leader_input.hpp"
 #include "common/link_schedule.hpp"
 #include "tools/cli_common.hpp"
+#include "tools/run_store.hpp"
 #include "tools/sweep_command.hpp"
+#include "tools/sweep_tasks.hpp"
+#include "tools/task_runner.hpp"
 
 namespace auvsim::cli {
 namespace {
@@ -112,12 +113,6 @@ std::vector<Design> ParseDesigns(const DesignOptions& o) {
                          ParseBoth(o.encodings, "--encodings", "fixed", "compact"), estimators);
 }
 
-double ThreadCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 struct Search {
   Scenario base;
   std::vector<std::string> modem_names;
@@ -128,40 +123,7 @@ struct Search {
 };
 
 Point RunPoint(const Search& s, std::size_t m, const Design& d, int n) {
-  Point p;
-  p.modem = s.modem_names[m];
-  p.design = d.Name();
-  p.vehicles = n;
-  p.seeds = s.seeds;
-  const double cpu0 = ThreadCpuS();
-  for (int k = 0; k < s.seeds; ++k) {
-    const Scenario sc = design::MakeDesignScenario(s.base, n, d, k);
-    design::CaseResult r;
-    try {
-      r = design::RunCase(sc, design::MakeDesignProfile(s.modems[m], sc, d));
-    } catch (const std::exception& e) {
-      r.error = e.what();
-    }
-    p.held += r.holds ? 1 : 0;
-    p.worst_pair_max_m = std::max(p.worst_pair_max_m, r.worst_pair_max_m);
-    p.update_interval_s += r.update_interval_s;  // summed here, a mean over the seeds run below
-    p.airtime_share += r.airtime_share;
-    p.cycle_s = r.cycle_s;
-    p.payload_bits = r.payload_bits;
-    if (!r.error.empty()) {
-      p.error = r.error;
-      p.seeds = k + 1;
-      break;  // refused designs fail the same way on every seed
-    }
-    if (!r.holds) {
-      p.seeds = k + 1;
-      break;  // one seed that fails is enough
-    }
-  }
-  p.update_interval_s /= p.seeds;
-  p.airtime_share /= p.seeds;
-  p.cpu_s = ThreadCpuS() - cpu0;
-  return p;
+  return tasks::RunDesignPoint(s.base, s.modem_names[m], s.modems[m], d, n, s.seeds);
 }
 
 std::vector<Point> LoadDone(const fs::path& csv) {
@@ -197,6 +159,7 @@ void AddDesignCommand(CLI::App& app, DesignOptions& o) {
   c->add_option("--seeds", o.seeds, "Seeds per point; a point holds when every seed does")
       ->check(CLI::Range(1, 100));
   c->add_option("--jobs", o.jobs, "Worker threads (default 2)")->check(CLI::Range(1, 64));
+  AddClusterOptions(*c, o.runner);
   c->add_option("--out", o.out,
                 "Output directory (default runs/design_<scenario>); kept "
                 "points there are not run again");
@@ -342,6 +305,104 @@ Search LoadSearch(const DesignOptions& o) {
   return s;
 }
 
+/// The cluster: the walks in rounds, each round the next size of every walk still going (a
+/// walk stops at its first failure, as in WalkUnit). Throws ClusterError.
+void RunOnCluster(const DesignOptions& o, const Search& s, const fs::path& dir,
+                  const std::map<std::string, Point>& done, std::ofstream& csv,
+                  Progress& progress) {
+  struct Walk {
+    std::size_t m = 0;
+    const Design* d = nullptr;
+    std::size_t k = 0;  // the next size
+    bool going = true;
+  };
+  std::vector<Walk> walks;
+  for (std::size_t u = 0; u < s.designs.size() * s.modems.size(); ++u) {
+    walks.push_back({u / s.designs.size(), &s.designs[u % s.designs.size()]});
+  }
+  // A point of a walk, run or kept: the walk goes on or stops there.
+  const auto take = [&](Walk& w, const Point& p, bool ran) {
+    progress.Add(Work(s, p.vehicles), ran,
+                 p.modem + " " + p.design + " N=" + std::to_string(p.vehicles));
+    ++w.k;
+    if (p.holds()) return;
+    w.going = false;
+    for (std::size_t j = w.k; j < s.sizes.size(); ++j) progress.Add(Work(s, s.sizes[j]), false, "");
+  };
+  tasks::TaskSet set;
+  set.kind = tasks::Kind::kDesign;
+  set.common = tasks::DesignCommon(s.base, s.seeds, s.modem_names, s.modems);
+  RunnerOptions r = o.runner;
+  r.jobs = o.jobs;
+  r.quiet = true;  // the search's own progress line (Progress)
+  for (;;) {
+    std::vector<Walk*> round;
+    set.runs.clear();
+    for (Walk& w : walks) {
+      while (w.going && w.k < s.sizes.size()) {
+        const auto it =
+            done.find(s.modem_names[w.m] + "," + w.d->Name() + "," + std::to_string(s.sizes[w.k]));
+        if (it == done.end()) break;
+        take(w, it->second, false);
+      }
+      if (!w.going || w.k >= s.sizes.size()) continue;
+      round.push_back(&w);
+      set.runs.push_back(tasks::DesignRun(s.modem_names[w.m], *w.d, s.sizes[w.k]));
+    }
+    if (round.empty() || g_interrupted.load()) return;
+    std::vector<std::size_t> indices(round.size());
+    for (std::size_t i = 0; i < indices.size(); ++i) indices[i] = i;
+    RunTasks(
+        set, indices, r, {},
+        [&](std::size_t i, const tasks::json& record) {
+          const Point p = tasks::DesignResult(record);
+          const std::lock_guard<std::mutex> lock(progress.mutex);
+          csv << record["point"].get<std::string>() << '\n';
+          csv.flush();
+          take(*round[i], p, true);
+        },
+        dir, indices.size(), 0);
+  }
+}
+
+/// DIR/search.json: the build, the scenario and seeds, and each modem's profile the points of
+/// DIR/points.csv are of. Another search's directory is refused (StoreError); a new modem is
+/// added. A directory of points without it (an earlier version) is taken as it is.
+void CheckSearchDirectory(const Search& s, const fs::path& dir) {
+  nlohmann::json mine = {
+      {"version", VersionString()},
+      {"scenario_seeds", HashText(tasks::DesignCommon(s.base, s.seeds, {}, {}).dump())},
+      {"modems", nlohmann::json::object()}};
+  for (std::size_t m = 0; m < s.modems.size(); ++m) {
+    mine["modems"][s.modem_names[m]] = HashText(channel::LinkProfileToYaml(s.modems[m]));
+  }
+  const fs::path path = dir / "search.json";
+  std::ifstream in(path);
+  if (in) {
+    const nlohmann::json file = nlohmann::json::parse(in, nullptr, false);
+    std::string why;
+    if (file.is_discarded() || !file.is_object()) {
+      why = "it is not a search's description";
+    } else if (file.value("version", "") != mine["version"]) {
+      why = "its points were made by '" + file.value("version", "") + "', this is '" +
+            VersionString() + "'";
+    } else if (file.value("scenario_seeds", "") != mine["scenario_seeds"]) {
+      why = "its points are of another base scenario or another --seeds";
+    } else {
+      for (auto& [name, hash] : mine["modems"].items()) {
+        if (file["modems"].contains(name) && file["modems"][name] != hash) {
+          why = "its modem '" + name + "' is another profile";
+        }
+      }
+      for (auto& [name, hash] : file["modems"].items()) mine["modems"][name] = hash;
+    }
+    if (!why.empty()) {
+      throw StoreError(path.string() + ": " + why + "; use another --out");
+    }
+  }
+  std::ofstream(path) << mine.dump(2) << '\n';
+}
+
 }  // namespace
 
 int RunDesignCommand(const DesignOptions& o) {
@@ -355,6 +416,13 @@ int RunDesignCommand(const DesignOptions& o) {
   const fs::path dir =
       o.out.empty() ? fs::path("runs") / ("design_" + s.base.name) : fs::path(o.out);
   fs::create_directories(dir);
+  try {
+    if (!o.runner.cluster.empty()) CheckSchedulerAddress(o.runner.cluster);
+    CheckSearchDirectory(s, dir);
+  } catch (const std::exception& e) {  // ClusterError, StoreError
+    std::cerr << "auvsim design: " << e.what() << '\n';
+    return kExitBadInput;
+  }
   const fs::path csv_path = dir / "points.csv";
   std::map<std::string, Point> done;
   for (const Point& p : LoadDone(csv_path)) {
@@ -371,15 +439,29 @@ int RunDesignCommand(const DesignOptions& o) {
   g_interrupted.store(false);
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);
-  ParallelFor(out.size(), o.jobs, [&](std::size_t u) {
-    WalkUnit(s, u / s.designs.size(), s.designs[u % s.designs.size()], done, csv, progress, out[u]);
-  });
+  int cluster_status = kExitOk;
+  if (o.runner.cluster.empty()) {
+    ParallelFor(out.size(), o.jobs, [&](std::size_t u) {
+      WalkUnit(s, u / s.designs.size(), s.designs[u % s.designs.size()], done, csv, progress,
+               out[u]);
+    });
+  } else {
+    try {
+      RunOnCluster(o, s, dir, done, csv, progress);
+    } catch (const ClusterError& e) {
+      std::cerr << "\nauvsim design: cluster: " << e.what()
+                << "\nauvsim design: what is done is in " << csv_path.string()
+                << " (run the same command again to go on)\n";
+      cluster_status = e.bad_input() ? kExitBadInput : kExitRunFailed;
+    }
+  }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   csv.close();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - progress.t0).count();
   if (!o.quiet) std::fprintf(stderr, "\n");
+  if (cluster_status != kExitOk) return cluster_status;
   WriteResults(s, dir, wall, o.plot, o.quiet);
   if (g_interrupted.load()) {
     std::cerr << "auvsim design: interrupted; what is done is in " << csv_path.string()

@@ -15,6 +15,8 @@
 #include "common/sweep.hpp"
 #include "tools/cli_common.hpp"
 #include "tools/sweep_command.hpp"
+#include "tools/sweep_tasks.hpp"
+#include "tools/task_runner.hpp"
 
 namespace auvsim::cli {
 namespace {
@@ -77,11 +79,11 @@ int RunMediumSweepCommand(const SweepOptions& o) {
   Scenario base;
   medium_sweep::Spec spec;
   std::vector<medium_sweep::Case> cases;
+  std::vector<channel::LinkProfile> profiles;
   try {
     base = LoadScenario(o.scenario);
     spec = MakeMediumSpec(o);
     const auto dirs = ProfileSearchDirs(o.scenario);
-    std::vector<channel::LinkProfile> profiles;
     for (const std::string& ref : spec.profiles) {
       profiles.push_back(LoadProfileRef(ref, dirs));
       if (!profiles.back().medium.present) {
@@ -93,35 +95,39 @@ int RunMediumSweepCommand(const SweepOptions& o) {
     std::cerr << "auvsim sweep: " << e.what() << '\n';
     return kExitBadInput;
   }
-  std::vector<medium_sweep::Result> results(cases.size());
-  std::vector<std::string> errors(cases.size());
-  if (!o.quiet) std::fprintf(stderr, "medium sweep: %zu runs on %d jobs\n", cases.size(), o.jobs);
-  const auto t0 = std::chrono::steady_clock::now();
-  ParallelFor(
-      cases.size(), o.jobs,
-      [&](std::size_t i) {
-        try {
-          results[i] = medium_sweep::RunCase(base, cases[i], spec.duration_s);
-        } catch (const std::exception& e) {
-          errors[i] = e.what();
-        }
-      },
-      [&](std::size_t done) {
-        if (!o.quiet) std::fprintf(stderr, "\rmedium sweep: %zu/%zu runs", done, cases.size());
-      });
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!o.quiet) std::fprintf(stderr, "\n");
-  for (std::size_t i = 0; i < errors.size(); ++i) {
-    if (errors[i].empty()) continue;
-    std::cerr << "auvsim sweep: " << cases[i].profile_name << ", " << cases[i].vehicles
-              << " vehicles: " << errors[i] << '\n';
-    return kExitBadInput;
-  }
   std::string dir = o.out;
   if (dir.empty()) {
     Scenario named = base;
     named.name = "sweep-medium-" + base.name;
     dir = DefaultRunDirectory(named);
+  }
+  const tasks::TaskSet set = tasks::MediumTasks(base, spec, profiles, cases);
+  std::vector<medium_sweep::Result> results(cases.size());
+  std::vector<std::string> errors(cases.size());
+  double wall = 0.0;
+  {
+    std::unique_ptr<RunStore> store;
+    const int rc = OpenRunStore("auvsim sweep", o, dir, set, store);
+    if (rc >= 0) return rc;
+    if (!o.quiet) {
+      std::fprintf(stderr, "medium sweep: %zu runs %s\n", cases.size(), RunnerText(o).c_str());
+    }
+    try {
+      wall = RunPending(set, *store, Runner(o, "medium sweep"), [&](std::size_t i) {
+        return tasks::MediumRecord(base, cases[i], spec.duration_s);
+      });
+    } catch (const ClusterError& e) {
+      return ReportClusterError("auvsim sweep", e, *store);
+    }
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      results[i] = tasks::MediumResult(store->Record(i), cases[i], &errors[i]);
+    }
+  }
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    if (errors[i].empty()) continue;
+    std::cerr << "auvsim sweep: " << cases[i].profile_name << ", " << cases[i].vehicles
+              << " vehicles: " << errors[i] << '\n';
+    return kExitBadInput;
   }
   const std::string table = medium_sweep::MarkdownTable(results);
   try {

@@ -17,6 +17,9 @@
 #include "common/run_output.hpp"
 #include "common/sweep.hpp"
 #include "tools/cli_common.hpp"
+#include "tools/run_store.hpp"
+#include "tools/sweep_tasks.hpp"
+#include "tools/task_runner.hpp"
 
 namespace auvsim::cli {
 
@@ -55,20 +58,6 @@ bool MakeSweepPlots(const std::string& dir, bool quiet) {
   return true;
 }
 
-std::string FormatDuration(double s) {
-  char buf[32];
-  if (s < 60.0) {
-    std::snprintf(buf, sizeof buf, "%.0fs", s);
-  } else if (s < 3600.0) {
-    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s / 60.0),
-                  static_cast<int>(s) % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s / 3600.0),
-                  (static_cast<int>(s) / 60) % 60);
-  }
-  return buf;
-}
-
 void WriteFile(const fs::path& path, const std::string& text) {
   std::ofstream f(path);
   f << text;
@@ -96,11 +85,76 @@ sweep::SweepSpec MakeSpec(const SweepOptions& o) {
   if (o.duration_given) spec.duration_s = o.duration_s;
   spec.allow_many_runs = o.grid_limit_free;
   spec.link_profile = o.link_profile;
-  if (o.jobs < 1) throw sweep::SweepError("--jobs", "must be >= 1");
   return spec;
 }
 
 }  // namespace
+
+void AddClusterOptions(CLI::App& command, RunnerOptions& r) {
+  command.add_option("--cluster", r.cluster,
+                     "Run on the Dask cluster of this scheduler, tcp://HOST:PORT "
+                     "(docs/cluster/README.md)");
+  command.add_option("--worker-auvsim", r.worker_auvsim,
+                     "With --cluster: the auvsim the workers run (default: auvsim on their PATH)");
+  command.add_option("--cluster-timeout", r.cluster_timeout_s,
+                     "With --cluster: seconds to wait for the scheduler (default 10)");
+}
+
+RunnerOptions Runner(const SweepOptions& o, const std::string& label) {
+  RunnerOptions r = o.runner;
+  r.jobs = o.jobs;
+  r.quiet = o.quiet;
+  r.label = label;
+  return r;
+}
+
+std::string RunnerText(const SweepOptions& o) {
+  return o.runner.cluster.empty() ? "on " + std::to_string(o.jobs) + " jobs"
+                                  : "on the cluster " + o.runner.cluster;
+}
+
+int OpenRunStore(const std::string& command, const SweepOptions& o, const std::string& dir,
+                 const tasks::TaskSet& set, std::unique_ptr<RunStore>& store) {
+  if (o.resume && o.out.empty()) {
+    std::cerr << command
+              << ": --resume needs --out DIR, the directory of the sweep to go on with\n";
+    return kExitBadInput;
+  }
+  if (o.jobs < 1) {
+    std::cerr << command << ": --jobs: must be >= 1\n";
+    return kExitBadInput;
+  }
+  try {
+    if (!o.runner.cluster.empty()) CheckSchedulerAddress(o.runner.cluster);
+    store = std::make_unique<RunStore>(dir, set, VersionString(), o.resume);
+    if (o.export_tasks) {
+      const fs::path file = fs::path(dir) / "tasks.jsonl";
+      WriteTaskFile(file, set, VersionString(), store->Pending());
+      std::printf("%zu tasks in %s, %zu runs done in %s\n", store->Pending().size(), file.c_str(),
+                  store->done(), store->path().c_str());
+      return kExitOk;
+    }
+  } catch (const ClusterError& e) {
+    std::cerr << command << ": " << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const StoreError& e) {
+    std::cerr << command << ": " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  if (o.resume) {  // also with -q: what this run will not redo
+    std::fprintf(stderr, "%s: %zu of %zu runs already done (%s)\n", command.c_str(),
+                 store->resumed(), store->size(), store->path().c_str());
+  }
+  return -1;
+}
+
+int ReportClusterError(const std::string& command, const ClusterError& e, const RunStore& store) {
+  std::cerr << command << ": cluster: " << e.what() << "\n"
+            << command << ": " << store.done() << " of " << store.size()
+            << " runs are done and kept in " << store.path().string()
+            << "; run the same command with --resume to finish the others\n";
+  return e.bad_input() ? kExitBadInput : kExitRunFailed;
+}
 
 void AddSweepCommand(CLI::App& app, SweepOptions& o) {
   CLI::App* s = app.add_subcommand(
@@ -142,45 +196,18 @@ void AddSweepCommand(CLI::App& app, SweepOptions& o) {
   s->add_option("--slot-s", o.slot_s,
                 "With --medium: TDMA / slotted-ALOHA slot lengths (s), S1,...");
   s->add_option("--jobs", o.jobs, "Worker threads (default 2)");
+  AddClusterOptions(*s, o.runner);
   s->add_option("--out", o.out, "Output directory (default runs/<timestamp>-sweep-<scenario>)");
+  s->add_flag("--resume", o.resume,
+              "Go on with the interrupted sweep in --out: its finished runs (runs.jsonl) are kept");
+  s->add_flag("--export-tasks", o.export_tasks,
+              "Write the runs as tasks to --out (tasks.jsonl, for deploy/slurm/sweep_array.sh) "
+              "and run none");
   s->add_flag("--plot", o.plot, "Also write plots/sweep_<axis>.png (Python 3 + matplotlib)");
   s->add_flag("-q,--quiet", o.quiet, "No progress line");
 }
 
 namespace {
-
-/// Runs every job on o.jobs threads with a progress line; returns the wall time (s).
-double RunJobs(const SweepOptions& o, const sweep::Baseline& base, const sweep::SweepSpec& spec,
-               const std::vector<sweep::SweepPoint>& points, const std::vector<sweep::Job>& jobs,
-               std::vector<sweep::RunResult>& results) {
-  if (!o.quiet) {
-    std::fprintf(stderr,
-                 "sweep %s: %zu runs (%zu points x %zu policies x %d seeds), %.0f s "
-                 "each, on %d jobs\n",
-                 base.scenario.name.c_str(), jobs.size(), points.size(), spec.policies.size(),
-                 spec.seeds, base.scenario.duration_s, o.jobs);
-  }
-  const auto t0 = Clock::now();
-  double last_print = -1.0;  // on_done calls are serialised: no lock needed
-  const auto progress = [&](std::size_t done) {
-    if (o.quiet) return;
-    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (done < jobs.size() && elapsed - last_print < 0.5) return;  // at most 2 lines a second
-    last_print = elapsed;
-    const double eta =
-        elapsed / static_cast<double>(done) * static_cast<double>(jobs.size() - done);
-    std::fprintf(stderr, "\rsweep: %zu/%zu runs (%3.0f%%), %s elapsed, ETA %s   ", done,
-                 jobs.size(), 100.0 * static_cast<double>(done) / static_cast<double>(jobs.size()),
-                 FormatDuration(elapsed).c_str(), FormatDuration(eta).c_str());
-    std::fflush(stderr);
-  };
-  ParallelFor(
-      jobs.size(), o.jobs,
-      [&](std::size_t i) { results[i] = sweep::RunOne(base, spec, points, jobs[i]); }, progress);
-  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  if (!o.quiet) std::fprintf(stderr, "\n");
-  return wall;
-}
 
 /// sweep.csv, sweep.json and the base scenario.yaml into `dir`. Throws on failure.
 void WriteSweepDirectory(const std::string& dir, const sweep::Baseline& base,
@@ -204,8 +231,8 @@ void PrintSweepSummary(const SweepOptions& o, const std::string& dir, const swee
                        const sweep::SweepSpec& spec, const std::vector<sweep::SweepPoint>& points,
                        const std::vector<sweep::RunResult>& results, double wall) {
   std::printf("sweep directory: %s\n", dir.c_str());
-  std::printf("%zu runs of %.0f s in %.1f s wall on %d jobs\n", results.size(),
-              base.scenario.duration_s, wall, o.jobs);
+  std::printf("%zu runs of %.0f s in %.1f s wall %s\n", results.size(), base.scenario.duration_s,
+              wall, RunnerText(o).c_str());
   std::printf("baseline: %s channel, leader update period %.6g s (%.6g Hz)%s\n",
               spec.link_profile.empty() ? "ideal" : spec.link_profile.c_str(), base.period_s,
               base.scenario.communication.rate_hz,
@@ -257,14 +284,34 @@ int RunSweepCommand(const SweepOptions& o) {
   }
   const std::vector<sweep::Job> jobs =
       sweep::MakeJobs(points.size(), spec.policies.size(), spec.seeds);
-  std::vector<sweep::RunResult> results(jobs.size());
-  const double wall = RunJobs(o, base, spec, points, jobs, results);
-
   std::string dir = o.out;
   if (dir.empty()) {
     Scenario named = base.scenario;
     named.name = "sweep-" + named.name;
     dir = DefaultRunDirectory(named);
+  }
+  const tasks::TaskSet set = tasks::SweepTasks(base, spec, points, jobs);
+  std::vector<sweep::RunResult> results(jobs.size());
+  double wall = 0.0;
+  {
+    std::unique_ptr<RunStore> store;
+    const int rc = OpenRunStore("auvsim sweep", o, dir, set, store);
+    if (rc >= 0) return rc;
+    if (!o.quiet) {
+      std::fprintf(stderr,
+                   "sweep %s: %zu runs (%zu points x %zu policies x %d seeds), %.0f s "
+                   "each, %s\n",
+                   base.scenario.name.c_str(), jobs.size(), points.size(), spec.policies.size(),
+                   spec.seeds, base.scenario.duration_s, RunnerText(o).c_str());
+    }
+    try {
+      wall = RunPending(set, *store, Runner(o, "sweep"), [&](std::size_t i) {
+        return tasks::SweepRecord(sweep::RunOne(base, spec, points, jobs[i]));
+      });
+    } catch (const ClusterError& e) {
+      return ReportClusterError("auvsim sweep", e, *store);
+    }
+    for (std::size_t i = 0; i < jobs.size(); ++i) results[i] = tasks::SweepResult(store->Record(i));
   }
   try {
     WriteSweepDirectory(dir, base, spec, points, results, wall);

@@ -9,10 +9,13 @@
 #include <cstddef>
 #include <exception>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "tools/task_runner.hpp"
 
 namespace CLI {
 class App;
@@ -33,7 +36,10 @@ struct SweepOptions {
   bool grid = false;
   bool grid_limit_free = false;
   int jobs = 2;
+  RunnerOptions runner;  // --cluster ADDR (docs/cluster/README.md); jobs and quiet from here
   std::string out;
+  bool resume = false;        // keep the finished runs of --out (its runs.jsonl)
+  bool export_tasks = false;  // write --out/tasks.jsonl and run nothing (Slurm)
   bool plot = false;
   bool quiet = false;
   // The shared-medium sweep (tools/medium_sweep_command.cpp): comma lists; --medium selects it.
@@ -47,6 +53,19 @@ int RunSweepCommand(const SweepOptions& options);
 /// `auvsim sweep SCENARIO --medium P1,P2 [--vehicles N,..] [--slot-s S,..]`
 /// (common/medium_sweep.hpp).
 int RunMediumSweepCommand(const SweepOptions& options);
+
+// The pieces the sweeps share (tools/sweep_command.cpp): --cluster, --worker-auvsim and
+// --cluster-timeout on a command; the runner of the options; "on 2 jobs" / "on the cluster A".
+void AddClusterOptions(CLI::App& command, RunnerOptions& runner);
+RunnerOptions Runner(const SweepOptions& options, const std::string& label);
+std::string RunnerText(const SweepOptions& options);
+/// Opens the run store of `dir` (with --resume: the interrupted sweep's), or with --export-tasks
+/// writes the tasks. Returns -1 to go on, or the exit status (a message printed).
+int OpenRunStore(const std::string& command, const SweepOptions& options, const std::string& dir,
+                 const tasks::TaskSet& set, std::unique_ptr<RunStore>& store);
+/// Prints a cluster failure and what is kept; returns the exit status.
+int ReportClusterError(const std::string& command, const ClusterError& error,
+                       const RunStore& store);
 
 /// Runs body(i) for i in [0, n) on `jobs` worker threads (at least one, at most n). Each index
 /// runs exactly once; the caller writes results by index, so the outcome does not depend on
