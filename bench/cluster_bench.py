@@ -10,9 +10,11 @@ The namespaces (deploy/netns.sh, prefix auvsimcl) need root; they are removed at
 """
 
 import argparse
+import glob
 import json
 import os
 import re
+import resource
 import socket
 import subprocess
 import sys
@@ -50,8 +52,29 @@ def same_as(local, other):
             read(os.path.join(other, "scenario.yaml")) and doc(local) == doc(other))
 
 
+def children_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def cluster_cpu(state):
+    """User + system CPU (s) of the scheduler and the workers themselves (not their children)."""
+    total = 0.0
+    for f in glob.glob(os.path.join(state, "*.pid")):
+        try:
+            with open(f"/proc/{read(f).strip()}/stat", encoding="ascii") as st:
+                fields = st.read().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        except OSError:
+            pass
+    return total
+
+
 def sweep(binary, out, extra=(), prefix=(), on_start=None):
+    """Runs the sweep; returns (wall s, runs, the cluster client's summary line, CPU s of the
+    sweep command and everything it waited for: the local pool, or the client)."""
     cmd = [*prefix, binary, "sweep", SCENARIO, *AXES, "--out", out, "-q", *extra]
+    cpu0 = children_cpu()
     t0 = time.monotonic()
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if on_start:
@@ -62,7 +85,7 @@ def sweep(binary, out, extra=(), prefix=(), on_start=None):
         sys.exit(f"sweep failed ({p.returncode}): {' '.join(cmd)}\n{stderr}")
     runs = int(re.search(r"^(\d+) runs of", stdout, re.M).group(1))
     client = re.search(r"^cluster: .*$", stderr, re.M)
-    return wall, runs, client.group(0) if client else ""
+    return wall, runs, client.group(0) if client else "", children_cpu() - cpu0
 
 
 def cluster(action, state, *extra):
@@ -110,22 +133,32 @@ def main():
 
     say(f"load average before: {read('/proc/loadavg').split()[:3]}")
     local = os.path.join(out, "local")
-    wall_l, runs, _ = sweep(binary, local, ["--jobs", "2"])
+    wall_l, runs, _, cpu_l = sweep(binary, local, ["--jobs", "2"])
     say(f"local, 2 jobs: {runs} runs in {wall_l:.1f} s wall ({1e3 * wall_l * 2 / runs:.1f} ms "
-        "per run per job)")
+        f"per run per job), {1e3 * cpu_l / runs:.1f} ms CPU per run")
 
-    def report(name, wall, client, d, workers=2):
-        per = 1e3 * (wall - wall_l) * workers / runs
-        say(f"{name}: {runs} runs in {wall:.1f} s wall, {per:+.1f} ms per task against the "
-            f"local pool; identical to local: {same_as(local, d)}\n  {client}")
+    def report(name, wall, client, d, cpu_client=None, cpu_dask=None):
+        line = (f"{name}: {runs} runs in {wall:.1f} s wall "
+                f"({1e3 * (wall - wall_l) * 2 / runs:+.1f} ms per task against the local pool)")
+        if cpu_dask is not None:
+            served = float(re.search(r"\(([0-9.]+) ms CPU\)", client).group(1))
+            total = cpu_client + cpu_dask + served * runs / 1e3
+            line += (f"; CPU per task {1e3 * total / runs:.1f} ms (auvsim task --serve "
+                     f"{served:.1f}, Dask scheduler and workers {1e3 * cpu_dask / runs:.1f}, "
+                     f"sweep command and client {1e3 * cpu_client / runs:.1f}) against "
+                     f"{1e3 * cpu_l / runs:.1f} ms a run in the local pool: "
+                     f"{1e3 * (total - cpu_l) / runs:+.1f} ms")
+        say(line + f"; identical to local: {same_as(local, d)}\n  {client}")
 
     port = free_port()
     state = os.path.join(out, "cluster-state")
     addr = cluster("start", state, "--workers", "2", "--port", str(port), "--path", a.bin)
     try:
         d = os.path.join(out, "cluster")
-        wall, _, client = sweep(binary, d, ["--cluster", addr, "--worker-auvsim", binary])
-        report("Dask, 2 workers on this machine", wall, client, d)
+        dask0 = cluster_cpu(state)
+        wall, _, client, cpu_c = sweep(binary, d, ["--cluster", addr, "--worker-auvsim", binary])
+        report("Dask, 2 workers on this machine", wall, client, d, cpu_c,
+               cluster_cpu(state) - dask0)
     finally:
         cluster("stop", state)
 
@@ -134,7 +167,7 @@ def main():
     killed = {}
     try:
         d = os.path.join(out, "cluster_killed")
-        wall, _, client = sweep(
+        wall, _, client, _ = sweep(
             binary, d, ["--cluster", addr, "--worker-auvsim", binary],
             on_start=lambda proc: kill_worker_halfway(d, state, runs, killed))
         report(f"Dask, 2 workers, worker 1 (pid {killed.get('pid')}) SIGKILLed after "
@@ -157,10 +190,13 @@ def main():
         addr = cluster("start", state, "--hosts", hosts, "--port", "8786", "--path", a.bin)
         try:
             d = os.path.join(out, "cluster_netns")
-            wall, _, client = sweep(binary, d, ["--cluster", addr, "--worker-auvsim", binary],
-                                    prefix=["ip", "netns", "exec", f"{PREFIX}-h1"])
+            dask0 = cluster_cpu(state)
+            wall, _, client, cpu_c = sweep(binary, d,
+                                           ["--cluster", addr, "--worker-auvsim", binary],
+                                           prefix=["ip", "netns", "exec", f"{PREFIX}-h1"])
             report(f"Dask, scheduler and client in {PREFIX}-h1, a worker in each of "
-                   f"{PREFIX}-h2 and -h3 (veth + bridge)", wall, client, d)
+                   f"{PREFIX}-h2 and -h3 (veth + bridge)", wall, client, d, cpu_c,
+                   cluster_cpu(state) - dask0)
         finally:
             cluster("stop", state)
     finally:

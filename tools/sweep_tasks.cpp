@@ -54,6 +54,19 @@ Scenario ScenarioFrom(const json& common) {
   }
 }
 
+/// The scenario of a common part, parsed once per thread for a row of tasks of one sweep
+/// (`auvsim task --serve` runs many): the last text and its scenario.
+const Scenario& CachedScenario(const json& common) {
+  thread_local std::string last_text;
+  thread_local Scenario last;
+  const json& text = Get(common, "scenario");
+  if (!text.is_string() || text.get_ref<const std::string&>() != last_text) {
+    last = ScenarioFrom(common);
+    last_text = text.get<std::string>();
+  }
+  return last;
+}
+
 channel::LinkProfile ProfileFrom(const json& text, const std::string& key) {
   try {
     return channel::ParseLinkProfile(text.get<std::string>(), "task profile " + key);
@@ -199,7 +212,7 @@ sweep::RunResult SweepResult(const json& j) {
 namespace {
 json RunSweepTask(const json& common, const json& run) {
   sweep::Baseline base;
-  base.scenario = ScenarioFrom(common);
+  base.scenario = CachedScenario(common);
   base.profile = ProfileFrom(Get(common, "profile"), "profile");
   sweep::SweepSpec spec;
   spec.burst_loss = NumFrom(Get(common, "burst_loss"), "burst_loss");
@@ -280,7 +293,7 @@ medium_sweep::Result MediumResult(const json& j, const medium_sweep::Case& c, st
 
 namespace {
 json RunMediumTask(const json& common, const json& run) {
-  const Scenario base = ScenarioFrom(common);
+  const Scenario& base = CachedScenario(common);
   const json& texts = Get(common, "profiles");
   const json& names = Get(common, "profile_names");
   const auto k = GetAs<std::size_t>(run, "profile");
@@ -369,7 +382,7 @@ design::Point DesignResult(const json& record) {
 
 namespace {
 json RunDesignTask(const json& common, const json& run) {
-  const Scenario base = ScenarioFrom(common);
+  const Scenario& base = CachedScenario(common);
   const std::string modem = GetAs<std::string>(run, "modem");
   const json& modems = Get(common, "modems");
   if (!modems.is_object() || !modems.contains(modem)) {

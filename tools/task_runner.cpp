@@ -263,6 +263,8 @@ void AddTaskCommand(CLI::App& app, TaskOptions& o) {
   t->group("");  // for the cluster workers and array jobs, not for people
   t->add_option("--tasks", o.tasks_file, "A task file (DIR/tasks.jsonl): run some of its runs");
   t->add_option("--index", o.index, "With --tasks: the runs A or A-B (0-based), one line each");
+  t->add_flag("--serve", o.serve,
+              "Tasks on stdin, one JSON line each, until it closes; one line out per task");
 }
 
 namespace {
@@ -313,10 +315,34 @@ int RunTaskFile(const TaskOptions& o) {
   return kExitOk;
 }
 
+/// --serve: a task a line, {"record": ...} or {"task_error": "..."} a line, until stdin closes.
+/// Ends with its parent (the worker that started it).
+int ServeTasks() {
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    if (line.empty()) continue;
+    json out;
+    const json task = json::parse(line, nullptr, false);
+    if (task.is_discarded()) {
+      out = {{"task_error", "the task is not JSON"}};
+    } else {
+      try {
+        out = {{"record", tasks::RunTask(task)}};
+      } catch (const tasks::TaskError& e) {
+        out = {{"task_error", e.what()}};
+      }
+    }
+    std::cout << out.dump() << '\n' << std::flush;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int RunTaskCommand(const TaskOptions& o) {
   try {
+    if (o.serve) return ServeTasks();
     if (!o.tasks_file.empty()) return RunTaskFile(o);
     const std::string text((std::istreambuf_iterator<char>(std::cin)),
                            std::istreambuf_iterator<char>());

@@ -5,9 +5,11 @@
 // so local and cluster give the same files.
 //
 // `auvsim task` (hidden) runs one task: its text on stdin, its record on stdout; with
-// `--tasks FILE --index A[-B]` the runs A..B of a task file, one run-store line each (what a
-// Slurm array job runs). `auvsim --version` names the build (VersionString): the cluster
-// client refuses a worker whose auvsim prints anything else.
+// `--serve` one task a line for as long as stdin is open (what a Dask worker keeps running:
+// one process and one scenario parse for many runs); with `--tasks FILE --index A[-B]` the
+// runs A..B of a task file, one run-store line each (what a Slurm array job runs). `auvsim
+// --version` names the build (VersionString): the cluster client refuses a worker whose auvsim
+// prints anything else.
 #pragma once
 
 #include <functional>
@@ -72,6 +74,7 @@ double RunPending(const tasks::TaskSet& set, RunStore& store, const RunnerOption
 struct TaskOptions {
   std::string tasks_file;  // empty: one task on stdin
   std::string index;       // "A" or "A-B" (with tasks_file)
+  bool serve = false;      // tasks on stdin one a line, {"record": ...} or {"task_error": ...} out
 };
 void AddTaskCommand(CLI::App& app, TaskOptions& options);
 int RunTaskCommand(const TaskOptions& options);

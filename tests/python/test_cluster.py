@@ -17,6 +17,7 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pa
 BIN = os.environ.get("AUVSIM_BIN", os.path.join(ROOT, "build", "bin", "auvsim"))
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "prism_forward.yaml")
 CLUSTER_SH = os.path.join(ROOT, "deploy", "cluster.sh")
+SLURM_ARRAY = os.path.join(ROOT, "deploy", "slurm", "sweep_array.sh")
 # 24 runs: 4 + 2 points x 2 policies x 2 seeds, 32 s each (the metrics window starts at 30 s).
 SWEEP = ["sweep", SCENARIO, "--duration", "32", "--loss", "0:0.6:0.2", "--delay-ms",
          "0:500:500", "--seeds", "2", "-q"]
@@ -187,6 +188,35 @@ class ClusterTest(unittest.TestCase):
         r = self.cluster(*SWEEP, "--out", d, "--resume")
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertSameSweep(self.local, d)
+
+
+class SlurmArrayTest(unittest.TestCase):
+    """deploy/slurm/sweep_array.sh without Slurm: each array task by hand (SLURM_ARRAY_TASK_ID),
+    then --resume makes the tables from their records."""
+
+    def test_array_jobs_then_resume_give_the_local_files(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            local, d = os.path.join(tmp, "local"), os.path.join(tmp, "slurm")
+            self.assertEqual(auvsim(*SWEEP, "--out", local).returncode, 0)
+            r = auvsim(*SWEEP, "--out", d, "--export-tasks")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("24 tasks in", r.stdout)
+            env = dict(os.environ, AUVSIM=BIN)
+            for k in range(4):  # 10 runs per job: 3 jobs, and one past the end
+                out = subprocess.run([SLURM_ARRAY, d, "10"], env=dict(env, SLURM_ARRAY_TASK_ID=str(k)),
+                                     capture_output=True, text=True, timeout=120, check=False)
+                self.assertEqual(out.returncode, 0, out.stderr)
+            records = sorted(os.listdir(os.path.join(d, "records")))
+            self.assertEqual(records, ["000000.jsonl", "000001.jsonl", "000002.jsonl"])
+            with open(os.path.join(d, "runs.jsonl"), "a", encoding="utf-8") as f:
+                for name in records:
+                    f.write(read(os.path.join(d, "records", name)))
+            r = auvsim(*SWEEP, "--out", d, "--resume")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("24 of 24 runs already done", r.stderr)
+            self.assertEqual(read(os.path.join(local, "sweep.csv")),
+                             read(os.path.join(d, "sweep.csv")))
+            self.assertEqual(sweep_json(local), sweep_json(d))
 
 
 if __name__ == "__main__":
