@@ -1,7 +1,8 @@
 // The robustness sweep (`auvsim sweep`), its pure part: parameter ranges, the grid of points,
 // one run of the in-process engine per (point, policy, seed), and the aggregation into curves
-// and frontiers. No threads and no clocks here (the wall of architecture_test): the worker pool
-// and the progress line live in tools/sweep_command.*, which calls RunOne on each job.
+// and frontiers. No threads and no clocks here (the wall of architecture_test): the worker pool,
+// the cluster and the progress line live in tools/ (task_runner.hpp), which call RunOne on each
+// job, here or in `auvsim task` on a worker.
 //
 // Axes (every point starts from the baseline: ideal channel, sampled at the scenario's rate,
 // or at 10 Hz when the scenario is continuous):

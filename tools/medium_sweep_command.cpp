@@ -1,6 +1,7 @@
 // `auvsim sweep SCENARIO --medium P1,P2 [--vehicles N,...] [--slot-s S,...]`: the paper's
 // formation on shared acoustic media (common/medium_sweep.hpp), hold and predict side by side;
 // writes sweep_medium.csv and sweep_medium_table.txt (a Markdown table) and prints the table.
+// The runs are tasks as the sweep's (tools/task_runner.hpp): local or --cluster, --resume.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>

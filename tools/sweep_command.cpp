@@ -1,5 +1,7 @@
-// `auvsim sweep SCENARIO`: many in-process runs over channel parameters (common/sweep.hpp), in
-// parallel, with a progress line, written as sweep.csv / sweep.json / scenario.yaml.
+// `auvsim sweep SCENARIO`: many in-process runs over channel parameters (common/sweep.hpp), as
+// tasks (tools/sweep_tasks.hpp) on the local pool or a Dask cluster (tools/task_runner.hpp), kept
+// in runs.jsonl as they finish (tools/run_store.hpp), written as sweep.csv / sweep.json /
+// scenario.yaml.
 #include "tools/sweep_command.hpp"
 
 #include <unistd.h>

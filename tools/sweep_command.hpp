@@ -1,7 +1,7 @@
 // `auvsim sweep SCENARIO`: the robustness frontier of the formation controller over channel
 // loss, delay, update period and burst length, hold and predict side by side. The grid, the
-// runs and the aggregation are common/sweep.hpp; this is the command line, the worker pool,
-// the progress line and the output directory.
+// runs and the aggregation are common/sweep.hpp; this is the command line and the output
+// directory (who runs the runs, the progress line and the run store: tools/task_runner.hpp).
 #pragma once
 
 #include <algorithm>
