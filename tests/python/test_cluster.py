@@ -190,6 +190,24 @@ class ClusterTest(unittest.TestCase):
         self.assertSameSweep(self.local, d)
 
 
+class DesignDirectoryTest(unittest.TestCase):
+    """The design search goes on from its points.csv only for the same search (search.json)."""
+
+    def test_another_search_in_the_directory_is_refused(self):
+        with tempfile.TemporaryDirectory() as d:
+            args = [a for a in DESIGN if a != "chain,star"]
+            args[args.index("--topologies") + 1:args.index("--topologies") + 1] = ["chain"]
+            self.assertEqual(auvsim(*args, "--out", d).returncode, 0)
+            again = auvsim(*args, "--out", d)  # the same search: every point kept
+            self.assertEqual(again.returncode, 0, again.stderr)
+            self.assertIn("2 points", again.stdout)
+            seeds = args.index("--seeds") + 1
+            r = auvsim(*args[:seeds], "2", *args[seeds + 1:], "--out", d)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("search.json: its points are of another base scenario or another "
+                          "--seeds", r.stderr)
+
+
 class SlurmArrayTest(unittest.TestCase):
     """deploy/slurm/sweep_array.sh without Slurm: each array task by hand (SLURM_ARRAY_TASK_ID),
     then --resume makes the tables from their records."""
