@@ -67,9 +67,15 @@ const Scenario& CachedScenario(const json& common) {
   return last;
 }
 
+/// A profile of a common part, parsed once per thread and text (as CachedScenario).
 channel::LinkProfile ProfileFrom(const json& text, const std::string& key) {
+  thread_local std::map<std::string, channel::LinkProfile> parsed;
   try {
-    return channel::ParseLinkProfile(text.get<std::string>(), "task profile " + key);
+    const std::string& t = text.get_ref<const std::string&>();
+    const auto it = parsed.find(t);
+    if (it != parsed.end()) return it->second;
+    if (parsed.size() >= 64) parsed.clear();  // another sweep's
+    return parsed.emplace(t, channel::ParseLinkProfile(t, "task profile " + key)).first->second;
   } catch (const std::exception& e) {
     throw TaskError("key '" + key + "': " + e.what());
   }
