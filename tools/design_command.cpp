@@ -389,12 +389,15 @@ void CheckSearchDirectory(const Search& s, const fs::path& dir) {
     } else if (file.value("scenario_seeds", "") != mine["scenario_seeds"]) {
       why = "its points are of another base scenario or another --seeds";
     } else {
+      const nlohmann::json kept = file.contains("modems") && file["modems"].is_object()
+                                      ? file["modems"]
+                                      : nlohmann::json::object();
       for (auto& [name, hash] : mine["modems"].items()) {
-        if (file["modems"].contains(name) && file["modems"][name] != hash) {
+        if (kept.contains(name) && kept[name] != hash) {
           why = "its modem '" + name + "' is another profile";
         }
       }
-      for (auto& [name, hash] : file["modems"].items()) mine["modems"][name] = hash;
+      for (auto& [name, hash] : kept.items()) mine["modems"][name] = hash;
     }
     if (!why.empty()) {
       throw StoreError(path.string() + ": " + why + "; use another --out");

@@ -136,10 +136,7 @@ int OpenRunStore(const std::string& command, const SweepOptions& o, const std::s
                   store->done(), store->path().c_str());
       return kExitOk;
     }
-  } catch (const ClusterError& e) {
-    std::cerr << command << ": " << e.what() << '\n';
-    return kExitBadInput;
-  } catch (const StoreError& e) {
+  } catch (const std::runtime_error& e) {  // ClusterError (the address), StoreError
     std::cerr << command << ": " << e.what() << '\n';
     return kExitBadInput;
   }

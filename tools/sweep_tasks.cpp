@@ -123,6 +123,15 @@ design::Design DesignFrom(const json& j) {
   return d;
 }
 
+/// The scenario as a task carries it: the dump without its provenance (the client's paths of
+/// the scenario and vehicle files, comments that ParseScenario does not read), so the same
+/// scenario named by another path is the same sweep.
+std::string TaskScenarioText(Scenario sc) {
+  sc.source_file.clear();
+  sc.vehicle_file.clear();
+  return DumpScenario(sc);
+}
+
 double ThreadCpuS() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -179,7 +188,7 @@ TaskSet SweepTasks(const sweep::Baseline& base, const sweep::SweepSpec& spec,
                    const std::vector<sweep::Job>& jobs) {
   TaskSet set;
   set.kind = Kind::kSweep;
-  set.common = {{"scenario", DumpScenario(base.scenario)},
+  set.common = {{"scenario", TaskScenarioText(base.scenario)},
                 {"profile", channel::LinkProfileToYaml(base.profile)},
                 {"burst_loss", Num(spec.burst_loss)}};
   set.runs.reserve(jobs.size());
@@ -239,7 +248,7 @@ TaskSet MediumTasks(const Scenario& base, const medium_sweep::Spec& spec,
   set.kind = Kind::kMedium;
   json texts = json::array();
   for (const channel::LinkProfile& p : profiles) texts.push_back(channel::LinkProfileToYaml(p));
-  set.common = {{"scenario", DumpScenario(base)},
+  set.common = {{"scenario", TaskScenarioText(base)},
                 {"duration_s", Num(spec.duration_s)},
                 {"profile_names", spec.profiles},
                 {"profiles", texts}};
@@ -369,7 +378,7 @@ json DesignCommon(const Scenario& base, int seeds, const std::vector<std::string
   for (std::size_t m = 0; m < modems.size() && m < modem_names.size(); ++m) {
     texts[modem_names[m]] = channel::LinkProfileToYaml(modems[m]);
   }
-  return {{"scenario", DumpScenario(base)}, {"seeds", seeds}, {"modems", texts}};
+  return {{"scenario", TaskScenarioText(base)}, {"seeds", seeds}, {"modems", texts}};
 }
 
 json DesignRun(const std::string& modem_name, const design::Design& d, int n) {
