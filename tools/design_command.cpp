@@ -451,11 +451,12 @@ int RunDesignCommand(const DesignOptions& o) {
   } else {
     try {
       RunOnCluster(o, s, dir, done, csv, progress);
-    } catch (const ClusterError& e) {
+    } catch (const std::exception& e) {  // ClusterError; a record that cannot be read
+      const auto* cluster = dynamic_cast<const ClusterError*>(&e);
       std::cerr << "\nauvsim design: cluster: " << e.what()
                 << "\nauvsim design: what is done is in " << csv_path.string()
                 << " (run the same command again to go on)\n";
-      cluster_status = e.bad_input() ? kExitBadInput : kExitRunFailed;
+      cluster_status = cluster != nullptr && cluster->bad_input() ? kExitBadInput : kExitRunFailed;
     }
   }
   std::signal(SIGINT, SIG_DFL);

@@ -117,11 +117,11 @@ int RunMediumSweepCommand(const SweepOptions& o) {
       wall = RunPending(set, *store, Runner(o, "medium sweep"), [&](std::size_t i) {
         return tasks::MediumRecord(base, cases[i], spec.duration_s);
       });
-    } catch (const ClusterError& e) {
-      return ReportClusterError("auvsim sweep", e, *store);
-    }
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      results[i] = tasks::MediumResult(store->Record(i), cases[i], &errors[i]);
+      for (std::size_t i = 0; i < cases.size(); ++i) {
+        results[i] = tasks::MediumResult(store->Record(i), cases[i], &errors[i]);
+      }
+    } catch (const std::exception& e) {  // ClusterError, StoreError, TaskError (a record)
+      return ReportRunError("auvsim sweep", e, *store);
     }
   }
   for (std::size_t i = 0; i < errors.size(); ++i) {

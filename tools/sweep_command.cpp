@@ -147,12 +147,13 @@ int OpenRunStore(const std::string& command, const SweepOptions& o, const std::s
   return -1;
 }
 
-int ReportClusterError(const std::string& command, const ClusterError& e, const RunStore& store) {
-  std::cerr << command << ": cluster: " << e.what() << "\n"
+int ReportRunError(const std::string& command, const std::exception& e, const RunStore& store) {
+  const auto* cluster = dynamic_cast<const ClusterError*>(&e);
+  std::cerr << command << (cluster != nullptr ? ": cluster: " : ": ") << e.what() << "\n"
             << command << ": " << store.done() << " of " << store.size()
             << " runs are done and kept in " << store.path().string()
             << "; run the same command with --resume to finish the others\n";
-  return e.bad_input() ? kExitBadInput : kExitRunFailed;
+  return cluster != nullptr && cluster->bad_input() ? kExitBadInput : kExitRunFailed;
 }
 
 void AddSweepCommand(CLI::App& app, SweepOptions& o) {
@@ -307,10 +308,12 @@ int RunSweepCommand(const SweepOptions& o) {
       wall = RunPending(set, *store, Runner(o, "sweep"), [&](std::size_t i) {
         return tasks::SweepRecord(sweep::RunOne(base, spec, points, jobs[i]));
       });
-    } catch (const ClusterError& e) {
-      return ReportClusterError("auvsim sweep", e, *store);
+      for (std::size_t i = 0; i < jobs.size(); ++i) {
+        results[i] = tasks::SweepResult(store->Record(i));
+      }
+    } catch (const std::exception& e) {  // ClusterError, StoreError, TaskError (a record)
+      return ReportRunError("auvsim sweep", e, *store);
     }
-    for (std::size_t i = 0; i < jobs.size(); ++i) results[i] = tasks::SweepResult(store->Record(i));
   }
   try {
     WriteSweepDirectory(dir, base, spec, points, results, wall);

@@ -63,9 +63,9 @@ std::string RunnerText(const SweepOptions& options);
 /// writes the tasks. Returns -1 to go on, or the exit status (a message printed).
 int OpenRunStore(const std::string& command, const SweepOptions& options, const std::string& dir,
                  const tasks::TaskSet& set, std::unique_ptr<RunStore>& store);
-/// Prints a cluster failure and what is kept; returns the exit status.
-int ReportClusterError(const std::string& command, const ClusterError& error,
-                       const RunStore& store);
+/// Prints why the runs stopped (a ClusterError, a StoreError, ...) and what is kept; returns the
+/// exit status (bad input for a cluster that refused or could not be reached).
+int ReportRunError(const std::string& command, const std::exception& error, const RunStore& store);
 
 /// Runs body(i) for i in [0, n) on `jobs` worker threads (at least one, at most n). Each index
 /// runs exactly once; the caller writes results by index, so the outcome does not depend on

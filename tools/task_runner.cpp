@@ -3,6 +3,7 @@
 #include <elf.h>
 #include <fcntl.h>
 #include <link.h>
+#include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -180,13 +181,25 @@ std::size_t RunClusterClient(const RunnerOptions& o, const fs::path& task_file,
     const json j = json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.is_object()) continue;
     if (j.contains("error")) {
-      error = j["error"].get<std::string>();
+      error = j["error"].is_string() ? j["error"].get<std::string>() : j["error"].dump();
       continue;
     }
-    if (!j.contains("i") || !j.contains("key") || !j.contains("record")) continue;
+    if (!j.contains("i") || !j["i"].is_number_unsigned() || !j.contains("key") ||
+        !j.contains("record")) {
+      continue;
+    }
     const auto it = keys.find(j["i"].get<std::size_t>());
     if (it == keys.end() || j["key"] != it->second) continue;  // not one of ours
-    sink(it->first, j["record"]);
+    try {
+      sink(it->first, j["record"]);
+    } catch (...) {  // the record cannot be kept (a full disk, a record unread): stop the client
+      kill(pid, SIGTERM);
+      free(line);
+      fclose(in);
+      while (waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+      }
+      throw;
+    }
     progress.Done(++ran);
   }
   free(line);
