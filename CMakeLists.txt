@@ -33,14 +33,15 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 
 # The layers, each a folder and a target: common (the pure core) <- runtime (DDS-free process
-# glue) and recording <- idl (messages and the DDS bridge) <- the run processes agents,
-# link_emulator, monitor; the command line (tools) on top. Each target exports only its own
+# glue) and recording <- view (the live view and the replay) and idl (messages and the DDS
+# bridge) <- the run processes agents, link_emulator, monitor; the command line (tools) on top. Each target exports only its own
 # folder (cmake/IncludeFolders.cmake): a file reaches the headers of the targets it links and
 # no other, so including from a layer not linked fails to compile (tests/layering checks a
 # few); tests/unit/architecture_test.cpp checks the whole table of who may include whom.
 add_subdirectory(common)
 add_subdirectory(runtime)
 add_subdirectory(recording)
+add_subdirectory(view)  # the live view and the replay (no DDS)
 if(AUVSIM_BUILD_DDS)
   find_package(fastcdr REQUIRED)
   find_package(fastrtps REQUIRED)

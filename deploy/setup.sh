@@ -14,6 +14,8 @@ PACKAGES=(
   python3 python3-matplotlib python3-numpy python3-yaml python3-jinja2
   procps
   cyclonedds-dev cyclonedds-tools openssl
+  libwebsocketpp-dev libasio-dev
+  chromium python3-websockets python3-jsonschema
 )
 
 build=1

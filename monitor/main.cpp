@@ -1,7 +1,7 @@
 // formation_monitor: records the run durably and shows the formation error live.
 //   formation_monitor --domain N --scenario FILE [--epoch UNIX_S] [--time-scale X]
 //                     [--out DIR] [--duration S] [--transport profile|shm|loopback|udp]
-//                     [--participant-profile NAME] [--linger S]
+//                     [--participant-profile NAME] [--linger S] [--view PORT [--view-address A]]
 // Writes DIR/recording.sqlite while running (WAL, committed at least every second), then the
 // run directory (trajectory.csv, summary.json, scenario.yaml) through WriteRunDirectory.
 // Prints once per second: t=…s leader_err=…m worst_pair=…m (id) delivery=…% overruns=…
@@ -10,7 +10,10 @@
 // link_command: selector, profile, start, end, issuer; link_command_refused when it cannot
 // apply: bad selector or profile, the emulator refuses it too) and every change of a link's
 // reported profile (kind link_profile: link, from, to, at the report's time).
-// Exit status: 0 ok, 1 run directory not written, 2 configuration error, 3 middleware error.
+// With --view, serves the live view (view/live.hpp: the page and the Foxglove WebSocket protocol)
+// on ADDRESS:PORT and writes its address to DIR/view.json; the view only reads what is recorded.
+// Exit status: 0 ok, 1 run directory not written, 2 configuration error (also: the view cannot
+// listen), 3 middleware error.
 #include <fmt/format.h>
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -43,6 +46,7 @@
 #include "runtime/signals.hpp"
 #include "runtime/sim_clock.hpp"
 #include "runtime/startup.hpp"
+#include "view/live.hpp"
 
 namespace {
 
@@ -131,9 +135,10 @@ class Session {
  public:
   Session(const auvsim::Scenario& scenario, const std::string& scenario_path,
           auvsim::RecordingWriter& rec, auvsim::MonitorNode& node, const auvsim::SimClock& clock,
-          std::shared_ptr<spdlog::logger> log)
+          std::shared_ptr<spdlog::logger> log, auvsim::view::LiveView* view)
       : rec_(rec),
         node_(node),
+        view_(view),
         clock_(clock),
         log_(std::move(log)),
         tracker_(scenario, scenario.monitor_hz),
@@ -144,7 +149,7 @@ class Session {
   /// ("duration", "run_control", "signal"). After the duration it lingers (at most linger_s
   /// wall seconds) so the emulator's final counters still arrive.
   std::string Run(double duration, double linger_s) {
-    rec_.Event(clock_.Now(), "monitor_start", "recording started");
+    Event({clock_.Now(), "monitor_start", "recording started"});
     std::string end_reason = "signal";
     std::optional<std::chrono::steady_clock::time_point> linger_until;
     auto last_commit = std::chrono::steady_clock::now();
@@ -180,13 +185,19 @@ class Session {
   }
 
  private:
+  /// Records an event (and shows it in the view).
+  void Event(const auvsim::RunEvent& e) {
+    rec_.Event(e);
+    if (view_ != nullptr) view_->Offer(e);
+  }
+
   /// The last drain (what is still in the readers' queues) and the session's counters.
   std::string Ended(const std::string& end_reason) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     Drain();
     const auto st = tracker_.Status();
     PrintStatus(st, clock_.Now());
-    rec_.Event(clock_.Now(), "monitor_stop", end_reason);
+    Event({clock_.Now(), "monitor_stop", end_reason});
     rec_.SetMeta("truth_gaps", std::to_string(st.truth_gaps));
     RecordTruthGaps();
     rec_.SetMeta("link_events", std::to_string(events_recorded_));
@@ -206,17 +217,21 @@ class Session {
       tracker_.Add(v);
     }
     for (const auto& l : links_) RecordLinkStats(l);
-    if (const auto medium = node_.TakeMedium()) rec_.SetMedium(*medium);
+    const auto medium = node_.TakeMedium();
+    if (medium) rec_.SetMedium(*medium);
+    if (view_ != nullptr) {  // what was recorded, after it was
+      view_->Offer(truth_, links_, link_events_);
+      if (medium) view_->Offer(*medium);
+    }
   }
 
   /// One truth_gap event per vehicle whose recording misses samples, at its first gap.
   void RecordTruthGaps() {
     for (const auto& [id, g] : tracker_.truth_gaps()) {
-      rec_.Event(g.first_t, "truth_gap",
-                 "vehicle " + std::to_string(id) + ": " + std::to_string(g.missing) +
-                     " truth sample(s) missing in " + std::to_string(g.gaps) +
-                     " gap(s), the longest " + fmt::format("{:.3f}", g.longest_s) +
-                     " s between samples");
+      Event({g.first_t, "truth_gap",
+             "vehicle " + std::to_string(id) + ": " + std::to_string(g.missing) +
+                 " truth sample(s) missing in " + std::to_string(g.gaps) + " gap(s), the longest " +
+                 fmt::format("{:.3f}", g.longest_s) + " s between samples"});
     }
   }
 
@@ -226,9 +241,9 @@ class Session {
     for (const auto& e : link_events_) rec_.Insert(e);
     events_recorded_ += link_events_.size();
     if (lost_event_batches_ > lost_reported_) {
-      rec_.Event(clock_.Now(), "link_events_lost",
-                 std::to_string(lost_event_batches_ - lost_reported_) +
-                     " batch(es) of the per-sample event log lost");
+      Event({clock_.Now(), "link_events_lost",
+             std::to_string(lost_event_batches_ - lost_reported_) +
+                 " batch(es) of the per-sample event log lost"});
       log_->warn("event log: {} batch(es) lost", lost_event_batches_ - lost_reported_);
       lost_reported_ = lost_event_batches_;
     }
@@ -237,10 +252,10 @@ class Session {
   void RecordCommand(const auvsim::LinkCommand& c) {
     const double t = clock_.Now();
     const auvsim::RunEvent e = CommandEvent(c, t);
-    rec_.Event(e);
+    Event(e);
     log_->info("{}", e.text);
     if (const std::string why = RefusalOf(c, scenario_links_, profile_dirs_); !why.empty()) {
-      rec_.Event(t, "link_command_refused", "#" + std::to_string(c.cmd_seq) + ": " + why);
+      Event({t, "link_command_refused", "#" + std::to_string(c.cmd_seq) + ": " + why});
       log_->warn("link_command #{} will be refused: {}", c.cmd_seq, why);
     }
   }
@@ -259,13 +274,14 @@ class Session {
     e.to = l.profile;
     e.issuer = "link_stats";
     e.text = e.link + ": " + e.from + " -> " + e.to;
-    rec_.Event(e);
+    Event(e);
     log_->info("t={:.3f} s: link {}", l.t, e.text);
     it->second = l.profile;
   }
 
   auvsim::RecordingWriter& rec_;
   auvsim::MonitorNode& node_;
+  auvsim::view::LiveView* view_;  // nullptr: no --view
   const auvsim::SimClock& clock_;
   std::shared_ptr<spdlog::logger> log_;
   auvsim::FormationTracker tracker_;
@@ -284,6 +300,8 @@ struct MonitorOptions {
   double duration = -1.0;
   double linger_s = 0.0;
   std::string out_dir;
+  int view_port = -1;  // < 0: no live view
+  std::string view_address = "127.0.0.1";
 };
 
 /// Creates the recording and writes the run's meta data. Throws on failure.
@@ -308,7 +326,8 @@ std::unique_ptr<auvsim::RecordingWriter> OpenRecording(const MonitorOptions& o,
 /// Records the live run; returns the exit status (0, or kExitMiddleware), `end_reason` why
 /// the recording ended.
 int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::RecordingWriter& rec,
-           const std::shared_ptr<spdlog::logger>& log, std::string& end_reason) {
+           const std::shared_ptr<spdlog::logger>& log, auvsim::view::LiveView* view,
+           std::string& end_reason) {
   auvsim::SimClock clock(o.cli.epoch, o.cli.time_scale);  // re-epoched under the launcher
   try {
     const auvsim::dds::ParticipantOptions options =
@@ -333,7 +352,7 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
     }
     log->info("scenario '{}', domain {}, epoch {:.3f}, time scale {}, recording {}", scenario.name,
               o.cli.domain, o.cli.epoch, o.cli.time_scale, rec.path());
-    Session session(scenario, o.cli.scenario_path, rec, node, clock, log);
+    Session session(scenario, o.cli.scenario_path, rec, node, clock, log, view);
     end_reason = session.Run(o.duration, o.linger_s);
     node.rejections().WriteJson(o.cli.stats_out);
   } catch (const auvsim::dds::MiddlewareError& e) {
@@ -349,6 +368,29 @@ int Record(MonitorOptions& o, const auvsim::Scenario& scenario, auvsim::Recordin
   rec.Close();
   log->info("recording closed ({}), end: {}", rec.path(), end_reason);
   return 0;
+}
+
+/// Starts the live view and writes where it listens to DIR/view.json. Throws on failure.
+std::unique_ptr<auvsim::view::LiveView> StartView(const MonitorOptions& o,
+                                                  const auvsim::Scenario& scenario,
+                                                  const std::shared_ptr<spdlog::logger>& log) {
+  auto view = std::make_unique<auvsim::view::LiveView>(
+      scenario, auvsim::view::LiveOptions{o.view_address, o.view_port, auvsim::view::FindPageDir()},
+      log);
+  const std::string url = view->url();
+  std::filesystem::create_directories(o.out_dir);
+  const std::string info = fmt::format(
+      "{{\n  \"url\": \"{}\",\n  \"websocket\": \"ws{}\",\n  \"address\": \"{}\",\n"
+      "  \"port\": {}\n}}\n",
+      url, url.substr(4), o.view_address, view->port());
+  std::FILE* f = std::fopen((std::filesystem::path(o.out_dir) / "view.json").c_str(), "w");
+  if (f != nullptr) {
+    std::fputs(info.c_str(), f);
+    std::fclose(f);
+  }
+  log->info("live view at {} (Foxglove WebSocket ws{}, subprotocol foxglove.websocket.v1)", url,
+            url.substr(4));
+  return view;
 }
 
 }  // namespace
@@ -369,6 +411,12 @@ int main(int argc, char** argv) {
                  "seconds (the launcher stops the emulator first, so its final counters and "
                  "event log are recorded)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--view", o.view_port,
+                 "serve the live view (page and Foxglove WebSocket) on this TCP port (0: any "
+                 "free port; the one taken is in DIR/view.json)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--view-address", o.view_address,
+                 "address the live view listens on (default 127.0.0.1: this machine only)");
   if (const auto rc = auvsim::ParseProcessArgs(app, argc, argv, kExitConfig)) return *rc;
 
   auvsim::Scenario scenario;
@@ -382,6 +430,16 @@ int main(int argc, char** argv) {
   if (o.cli.epoch < 0.0) o.cli.epoch = auvsim::SimClock(0.0, 1.0).Now();
   if (o.duration < 0.0) o.duration = scenario.duration_s;
   if (o.out_dir.empty()) o.out_dir = auvsim::DefaultRunDirectory(scenario);
+  std::unique_ptr<auvsim::view::LiveView> view;
+  if (o.view_port >= 0) {
+    try {
+      view = StartView(o, scenario, log);
+    } catch (const std::exception& e) {
+      log->error("{}", e.what());
+      fmt::print("formation_monitor: {}\n", e.what());
+      return kExitConfig;
+    }
+  }
   try {
     rec = OpenRecording(o, scenario);
   } catch (const std::exception& e) {
@@ -390,7 +448,9 @@ int main(int argc, char** argv) {
   }
   auvsim::InstallStopSignals();
   std::string end_reason = "signal";
-  if (const int rc = Record(o, scenario, *rec, log, end_reason); rc != 0) return rc;
+  const int rc = Record(o, scenario, *rec, log, view.get(), end_reason);
+  if (view) view->Stop();  // its clients are told the run ended
+  if (rc != 0) return rc;
   if (end_reason.empty()) return 0;  // stopped before the epoch
   try {
     const auvsim::Recording recording = auvsim::ReadRecording(rec->path());

@@ -55,6 +55,9 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   if(name MATCHES "^formation_status_")  # the monitor's DDS-free tracker
     target_link_libraries(${name} PRIVATE auvsim::recording)
   endif()
+  if(name MATCHES "^view_")  # the live view and the replay
+    target_link_libraries(${name} PRIVATE auvsim::view)
+  endif()
   auvsim_warnings(${name})
   auvsim_test_debug_info(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)

@@ -2,8 +2,9 @@ add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp run_command.cpp 
                sweep_command.cpp medium_sweep_command.cpp report_command.cpp
                scenario_command.cpp run_security.cpp security_command.cpp run_truth.cpp
                run_capacity.cpp run_domain.cpp run_launcher.cpp run_hosts.cpp run_summary.cpp
-               design_command.cpp)
+               design_command.cpp view_command.cpp)
 target_link_libraries(auvsim PRIVATE auvsim::core auvsim::runtime auvsim::recording auvsim::topics
+                      auvsim::view
                       CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 auvsim_include_folders(auvsim PRIVATE tools)
 auvsim_warnings(auvsim)

@@ -1,5 +1,5 @@
 // auvsim: the front end. One subcommand per job; see `auvsim --help`. It links no middleware:
-// the in-process commands (sim, sweep, report, scenario, soak --in-process) start without
+// the in-process commands (sim, sweep, report, scenario, soak --in-process, view) start without
 // loading Fast DDS, and `auvsim link`, the one command that talks DDS itself, is parsed here
 // (same help, same errors) and then run by the auvsim-dds executable next to this one
 // (tools/auvsim_dds.cpp). `run` and the distributed `soak` start the DDS processes as before.
@@ -18,6 +18,7 @@
 #include "tools/sim_command.hpp"
 #include "tools/soak_command.hpp"
 #include "tools/sweep_command.hpp"
+#include "tools/view_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace auvsim::cli;
@@ -41,6 +42,8 @@ int main(int argc, char** argv) {
   AddSecurityCommand(app, security);
   DesignOptions design;
   AddDesignCommand(app, design);
+  ViewOptions view;
+  AddViewCommand(app, view);
 #ifdef AUVSIM_HAVE_DDS
   LinkOptions link;
   AddLinkCommand(app, link);
@@ -59,6 +62,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("scenario")) return RunScenarioCommand(scenario);
   if (app.got_subcommand("security")) return RunSecurityCommand(security);
   if (app.got_subcommand("design")) return RunDesignCommand(design);
+  if (app.got_subcommand("view")) return RunViewCommand(view);
 #ifdef AUVSIM_HAVE_DDS
   if (app.got_subcommand("link")) return ExecSibling(kDdsExecutable, argc, argv);
 #endif

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "tools/run_launcher.hpp"
+#include "tools/view_command.hpp"
 
 namespace auvsim::cli {
 
@@ -54,6 +55,15 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
                 "No DDS-Security: every participant on the domain may read and write every "
                 "topic (a foreign DDS tool). Default --secure: a run CA, certificates and "
                 "permissions per role in RUN_DIR/security");
+  run->add_option("--view", o.view_port,
+                  "Serve the live view on this port (default " + std::to_string(kDefaultViewPort) +
+                      "; 0: any free port, in RUN_DIR/view.json): a page at http://ADDRESS:PORT/ "
+                      "and the Foxglove WebSocket protocol, read-only")
+      ->expected(0, 1)
+      ->default_str(std::to_string(kDefaultViewPort))
+      ->check(ViewPortCheck());
+  run->add_option("--view-address", o.view_address,
+                  "Address the live view listens on (default 127.0.0.1: this machine only)");
 }
 
 int RunDistributed(const RunOptions& o) { return RunLauncher(o).Run(); }

@@ -34,6 +34,10 @@ struct RunOptions {
   // Several hosts (tools/run_hosts.hpp): each process runs through its host's command; empty:
   // every process on this machine.
   std::string hosts_file;
+  // The live view (tools/view_command.hpp, docs/view/README.md), served by the monitor: its TCP
+  // port (< 0: none, 0: any free port) and address.
+  int view_port = -1;
+  std::string view_address = "127.0.0.1";
   // Called about once a second while the run goes (sim time, planned duration).
   std::function<void(double t_sim, double duration)> on_progress;
   // If set, run this scenario instead of loading `scenario` (the soak adds its schedule).

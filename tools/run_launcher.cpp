@@ -31,6 +31,7 @@
 #include "tools/run_security.hpp"
 #include "tools/run_summary.hpp"
 #include "tools/run_truth.hpp"
+#include "tools/view_command.hpp"
 
 namespace auvsim::cli {
 
@@ -393,6 +394,11 @@ void RunLauncher::SpawnAll() {
                                    fmt::format("{:.3f}", duration_), "--ready-file",
                                    ready_dir_ + "/formation_monitor", "--linger", "20",
                                    "--stats-out", stats("formation_monitor")});
+  if (o_.view_port >= 0) {
+    mon.argv.insert(mon.argv.end(),
+                    {"--view", std::to_string(o_.view_port), "--view-address", o_.view_address});
+    PrintViewAddress(o_.view_address, o_.view_port, dir_);
+  }
   SpawnOnHost("formation_monitor", mon, "formation_monitor");
   std::size_t spawned = 0;
   for (const VehicleSpec& v : sc_.vehicles) {

@@ -33,12 +33,14 @@ const std::map<std::string, std::set<std::string>>& Allowed() {
       {"common", {"common"}},
       {"runtime", {"runtime", "common"}},
       {"recording", {"recording", "runtime", "common"}},
+      {"view", {"view", "recording", "runtime", "common"}},
       {"idl", {"idl", "runtime", "common"}},
       {"agents", {"agents", "idl", "runtime", "common"}},
       {"link_emulator", {"link_emulator", "idl", "runtime", "common"}},
-      {"monitor", {"monitor", "recording", "idl", "runtime", "common"}},
-      {"tools", {"tools", "recording", "idl", "runtime", "common"}},
-      {"bench", {"bench", "tools", "link_emulator", "recording", "idl", "runtime", "common"}},
+      {"monitor", {"monitor", "view", "recording", "idl", "runtime", "common"}},
+      {"tools", {"tools", "view", "recording", "idl", "runtime", "common"}},
+      {"bench",
+       {"bench", "tools", "link_emulator", "view", "recording", "idl", "runtime", "common"}},
       {"tests", {}},  // the tests may include anything
   };
   return kAllowed;
