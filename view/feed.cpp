@@ -107,6 +107,15 @@ json MediumJson(const MediumStatsSample& m) {
           {"pairs", pairs}};
 }
 
+// SQLite stores an integral REAL as an integer, so a recorded -0.0 reads back as 0.0: the feed
+// drops the sign of zero from everything it is given (x + 0.0 is +0.0 for x = -0.0 and x
+// otherwise), so that a live run and its replay show the same numbers.
+double Unsigned0(double x) { return x + 0.0; }
+template <class M>
+void Unsigned0(M& m) {
+  m.array() += 0.0;
+}
+
 }  // namespace
 
 std::uint64_t LogTimeNs(double t) {
@@ -166,8 +175,15 @@ void ViewFeed::Latched(std::uint32_t channel, std::vector<Message>& out) const {
 
 // --- truth ------------------------------------------------------------------------------------
 
-void ViewFeed::Add(const VehicleTruth& v) {
-  if (index_.count(v.id) == 0) return;
+void ViewFeed::Add(const VehicleTruth& sample) {
+  if (index_.count(sample.id) == 0) return;
+  VehicleTruth v = sample;
+  v.t = Unsigned0(v.t);
+  Unsigned0(v.eta);
+  Unsigned0(v.nu);
+  Unsigned0(v.p_desired);
+  Unsigned0(v.p_estimate);
+  v.info_age_s = Unsigned0(v.info_age_s);
   if (v.t <= last_tick_t_) {
     ++counters_.late_truth;
     return;
@@ -434,7 +450,10 @@ void ViewFeed::EmitScene(double t, const std::vector<VehicleTruth>& samples) {
 
 // --- links, events, medium ----------------------------------------------------------------------
 
-void ViewFeed::Add(const LinkStatsSample& s) {
+void ViewFeed::Add(const LinkStatsSample& sample) {
+  LinkStatsSample s = sample;
+  s.t = Unsigned0(s.t);
+  for (double* d : {&s.delay_mean, &s.delay_p50, &s.delay_p99, &s.delay_max}) *d = Unsigned0(*d);
   std::deque<LinkReport>& reports = reports_[{s.src, s.dst}];
   reports.push_back(LinkReport{s.t, s.sent, s.delivered});
   std::sort(reports.begin(), reports.end(),
@@ -445,7 +464,9 @@ void ViewFeed::Add(const LinkStatsSample& s) {
   if (Want(kLinks)) Push(kLinks, s.t, LinkJson(s).dump());
 }
 
-void ViewFeed::Add(const RunEvent& e) {
+void ViewFeed::Add(const RunEvent& event) {
+  RunEvent e = event;
+  e.t = Unsigned0(e.t);
   newest_t_ = std::max(newest_t_, e.t);
   std::string message = e.text.empty() ? e.kind : e.text;
   const json log = {{"timestamp", Stamp(LogTimeNs(e.t))},
@@ -460,13 +481,18 @@ void ViewFeed::Add(const RunEvent& e) {
   if (Want(kEvents)) out_.push_back(std::move(m));
 }
 
-void ViewFeed::Add(const MediumStatsSample& m) {
+void ViewFeed::Add(const MediumStatsSample& sample) {
+  MediumStatsSample m = sample;
+  m.t = Unsigned0(m.t);
   medium_ = Message{kMediumStats, LogTimeNs(m.t), MediumJson(m).dump()};
   if (Want(kMediumStats)) out_.push_back(*medium_);
 }
 
-void ViewFeed::Add(const LinkEvent& e) {
+void ViewFeed::Add(const LinkEvent& event) {
   if (!c_.medium) return;  // independent pipes: samples, not frames
+  LinkEvent e = event;
+  e.t_in = Unsigned0(e.t_in);
+  e.t_rx = Unsigned0(e.t_rx);
   const FrameKey key{e.src, e.seq, e.t_in};
   if (emitted_frames_.count(key) > 0) return;  // its frame is out: late
   std::vector<LinkEvent>& receivers = frames_[key];

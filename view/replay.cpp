@@ -110,7 +110,8 @@ void ReplaySource::Poll(ChannelSet wanted, std::vector<Message>& out) {
     }
     relatch_ = false;
   }
-  if (playing_) playhead_ = std::min(playhead_ + dt * speed_, data_->t_end);
+  // Nothing subscribed yet (a client that just connected): the playback waits for it.
+  if (playing_ && wanted != 0) playhead_ = std::min(playhead_ + dt * speed_, data_->t_end);
   std::size_t fed = 0;
   const std::vector<ReplayData::Item>& order = data_->order;
   while (cursor_ < order.size() && order[cursor_].t <= playhead_) {

@@ -11,6 +11,7 @@
 #include <future>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 #include <utility>
 #include <websocketpp/config/asio_no_tls.hpp>
@@ -217,12 +218,16 @@ class ViewServer::Impl {
       con->set_status(status);
       con->set_body(why + "\n");
       Count([](ServerCounters& c) { ++c.clients_refused; });
-      log_->warn("view: WebSocket from {} refused: {}", con->get_remote_endpoint(), why);
+      if (++clients_refused_ <= 3 || clients_refused_ % 100 == 0) {  // a flood logs a few lines
+        log_->warn("view: WebSocket from {} refused ({} so far): {}", con->get_remote_endpoint(),
+                   clients_refused_, why);
+      }
       return false;
     };
     if (stopped_.load())
       return reject(websocketpp::http::status_code::service_unavailable, "stopping");
-    if (clients_.size() >= o_.max_clients) {
+    // Handshakes accepted but not yet open count: 50 at once must not all get in.
+    if (clients_.size() + opening_.size() >= o_.max_clients) {
       return reject(websocketpp::http::status_code::service_unavailable,
                     "too many clients (at most " + std::to_string(o_.max_clients) + ")");
     }
@@ -236,10 +241,13 @@ class ViewServer::Impl {
                     std::string("the view speaks only the WebSocket subprotocol ") + kSubprotocol);
     }
     con->select_subprotocol(kSubprotocol, ec);
-    return !ec;
+    if (ec) return false;
+    opening_.insert(h);
+    return true;
   }
 
   void OnOpen(Hdl h) {
+    opening_.erase(h);
     websocketpp::lib::error_code ec;
     WsServer::connection_ptr con = ws_.get_con_from_hdl(h, ec);
     if (ec) return;
@@ -262,6 +270,7 @@ class ViewServer::Impl {
   }
 
   void OnGone(Hdl h) {
+    opening_.erase(h);
     const auto it = clients_.find(h);
     if (it == clients_.end()) return;
     Forget(it, "disconnected");
@@ -535,8 +544,10 @@ class ViewServer::Impl {
   std::string server_info_, advertise_;
   ChannelSet known_ = 0;
   Clients clients_;
+  std::set<Hdl, std::owner_less<Hdl>> opening_;  // validated, not yet open
   std::vector<std::weak_ptr<void>> connections_;
   std::uint64_t connections_refused_ = 0;
+  std::uint64_t clients_refused_ = 0;
   std::uint64_t client_numbers_ = 0;
   WsServer::timer_ptr timer_;
   bool polling_ = false;

@@ -118,6 +118,20 @@ if(TARGET dds_link_command_test)
   add_dependencies(dds_link_command_test link_emulator auvsim)  # auvsim link set
 endif()
 
+# The live view end to end (view/view_test.py): one real run with --view, its page in headless
+# Chromium, a WebSocket client the project did not write (python3-websockets), hostile clients,
+# then `auvsim view` replaying the run's recording. One run for all of it: about 40 s. It keeps
+# the 2 cores to itself (Chromium is heavy). Skipped with a message without chromium,
+# python3-websockets or python3-jsonschema (deploy/setup.sh installs them).
+find_program(AUVSIM_VIEW_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(AUVSIM_VIEW_PYTHON3)
+  add_test(NAME run_view_test COMMAND ${AUVSIM_VIEW_PYTHON3} -m unittest -v view_test
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/view)
+  set_tests_properties(run_view_test PROPERTIES LABELS "integration;realtime" TIMEOUT 300
+                       RUN_SERIAL TRUE ENVIRONMENT
+                       "AUVSIM_BIN=${CMAKE_BINARY_DIR}/bin/auvsim;AUVSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
+
 # Another vendor on the wire: a Cyclone DDS subscriber whose types Cyclone's idlc generates from
 # the project's IDL (run_cyclone_test; it skips with a message where Cyclone is missing).
 find_package(CycloneDDS QUIET CONFIG)
