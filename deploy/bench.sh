@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks (numbers to report, never asserted by tests). Builds first.
-#   deploy/bench.sh [quick|full|medium|floor|security|hosts|scale|sim]
+#   deploy/bench.sh [quick|full|medium|floor|security|hosts|scale|sim|view]
 # quick: the engine benchmarks (with 1000 AUVs in-process for 100 s, on one and two threads),
 #        the shared-medium benchmarks and the relay latency/schedule benchmark (a few minutes);
 # full:  also a 5-minute real-time distributed run of the paper scenario (deadline misses,
@@ -37,6 +37,12 @@
 #        the same equations, side by side: the median wall and CPU time of each (SIM_RUNS runs
 #        of auvsim, default 9; NUMPY_RUNS of numpy, default 3), the ratio, the load average, and
 #        auvsim's trajectory checked against the reference's (positions within 1e-6 m).
+# view:  what the live view costs (bench/view_bench.py): prism_forward (6 vehicles) and a
+#        100-vehicle scaling scenario (10 Hz exchange, 2 Hz truth), each without --view, with
+#        --view and no client, and with one client subscribed to every channel; at 6 also with
+#        the hostile clients of run_view_test besides: the monitor's and the view thread's CPU
+#        time, the monitor's peak RSS, the agents' deadline-miss rate (VIEW_SECONDS each,
+#        default 60; about 9 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-quick}"
@@ -48,6 +54,17 @@ if [[ "$mode" == "sim" ]]; then
   echo "== auvsim sim against the numpy reference, paper_prism, whole process ($(nproc) cores)"
   /usr/bin/python3 bench/sim_vs_numpy.py build/bin/auvsim deploy/scenarios/paper_prism.yaml \
     "$out" --runs "${SIM_RUNS:-9}" --numpy-runs "${NUMPY_RUNS:-3}" | tee "$out/sim.txt"
+  exit "${PIPESTATUS[0]}"
+fi
+if [[ "$mode" == "view" ]]; then
+  ./deploy/setup.sh --no-build >/dev/null
+  [[ -f build/build.ninja ]] || cmake --preset default >/dev/null
+  cmake --build build --target auvsim auv_agent link_emulator formation_monitor >/dev/null
+  out="runs/bench-$(date -u +%Y%m%dT%H%M%SZ)"
+  mkdir -p "$out"
+  echo "== the live view's cost ($(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg))"
+  /usr/bin/python3 bench/view_bench.py build/bin/auvsim "$out" --seconds "${VIEW_SECONDS:-60}" |
+    tee "$out/view.txt"
   exit "${PIPESTATUS[0]}"
 fi
 if [[ "$mode" == "floor" || "$mode" == "security" || "$mode" == "hosts" || "$mode" == "scale" ]]; then  # only what these benches run

@@ -143,7 +143,7 @@ FeedConfig FeedConfigFor(const Scenario& sc) {
       c.medium = false;  // the emulator reports the profile; the view shows no frames
     }
   }
-  c.grace_s = std::max(1.0, 5.0 / sc.monitor_hz);
+  c.grace_s = std::max(2.0, 5.0 / sc.monitor_hz);
   c.silence_s = std::max(2.0, 10.0 / sc.monitor_hz);
   c.scene_every = std::max(1, static_cast<int>(std::lround(sc.monitor_hz / 5.0)));
   return c;
@@ -160,11 +160,17 @@ void ViewFeed::Push(std::uint32_t channel, double t, std::string payload) {
 void ViewFeed::Take(std::vector<Message>& out) {
   out.insert(out.end(), std::make_move_iterator(out_.begin()), std::make_move_iterator(out_.end()));
   out_.clear();
+  events_pending_ = 0;
+  status_pending_ = false;
 }
 
 void ViewFeed::Latched(std::uint32_t channel, std::vector<Message>& out) const {
-  if (channel == kEvents) out.insert(out.end(), history_.begin(), history_.end());
-  if (channel == kStatus && status_) out.push_back(*status_);
+  // What is still waiting for Take() reaches this subscriber then: not twice.
+  if (channel == kEvents) {
+    out.insert(out.end(), history_.begin(),
+               history_.end() - static_cast<std::ptrdiff_t>(events_pending_));
+  }
+  if (channel == kStatus && status_ && !status_pending_) out.push_back(*status_);
   if (channel == kMediumStats && medium_) out.push_back(*medium_);
   if (channel == kLinks) {
     for (const auto& [key, s] : newest_link_) {
@@ -386,7 +392,10 @@ void ViewFeed::EmitStatus(double t, const std::vector<VehicleTruth>& samples) {
                        {"slowest_miss_rate", slowest_rate},
                        {"overruns", overruns}};
   status_ = Message{kStatus, LogTimeNs(t), status.dump()};
-  if (Want(kStatus)) out_.push_back(*status_);
+  if (Want(kStatus)) {
+    out_.push_back(*status_);
+    status_pending_ = true;
+  }
 }
 
 void ViewFeed::EmitScene(double t, const std::vector<VehicleTruth>& samples) {
@@ -478,7 +487,10 @@ void ViewFeed::Add(const RunEvent& event) {
   Message m{kEvents, LogTimeNs(e.t), log.dump()};
   history_.push_back(m);
   if (history_.size() > kHistory) history_.pop_front();
-  if (Want(kEvents)) out_.push_back(std::move(m));
+  if (Want(kEvents)) {
+    out_.push_back(std::move(m));
+    events_pending_ = std::min(events_pending_ + 1, history_.size());
+  }
 }
 
 void ViewFeed::Add(const MediumStatsSample& sample) {

@@ -8,7 +8,8 @@
 //    tick is emitted once every vehicle's sample is in, or, without some, once a sample more
 //    than `grace_s` newer has arrived. Per tick: /vehicles, /poses/*, /formation/pairs (pair
 //    error |eta1_f - eta1_l - d| with the leader's sample of the same tick), /scene every
-//    scene_every-th tick, /status and /tf at each new whole second.
+//    scene_every-th tick, /status and /tf at each new whole second. (FeedConfigFor: grace 2 s
+//    or 5 ticks, silence 2 s or 10 ticks, /scene at 5 Hz or less.)
 //  * A vehicle without truth for silence_s while others go on is a vehicle_silent event (its
 //    process died or stalled; vehicle_resumed when it comes back).
 //  * /status's delivery ratio sums the newest link report per link that is at least 1 s older
@@ -44,7 +45,7 @@ struct FeedConfig {
   std::map<int, Vec3> offset;    // follower -> d, NED (m)
   bool medium = false;           // a shared medium: link events are frames
   double frame_airtime_s = 0.0;  // one frame's time on the air (s)
-  double grace_s = 1.0;          // how long a tick waits for a missing vehicle (sim s)
+  double grace_s = 2.0;          // how long a tick waits for a missing vehicle (sim s)
   double silence_s = 2.0;        // truth missing this long: vehicle_silent (sim s)
   int scene_every = 2;           // /scene every n-th tick
 };
@@ -120,7 +121,9 @@ class ViewFeed {
   std::map<std::pair<int, int>, std::deque<LinkReport>> reports_;
   std::map<std::pair<int, int>, LinkStatsSample> newest_link_;
   std::optional<Message> status_, medium_;
-  std::deque<Message> history_;  // /events
+  std::deque<Message> history_;     // /events
+  std::size_t events_pending_ = 0;  // of history_'s newest, made but not yet taken
+  bool status_pending_ = false;     // status_ made but not yet taken
   std::map<FrameKey, std::vector<LinkEvent>> frames_;
   std::set<FrameKey> emitted_frames_;
   std::deque<FrameKey> emitted_order_;

@@ -49,20 +49,16 @@ std::shared_ptr<const ReplayData> LoadReplay(const std::string& run_dir) {
   data->events = std::move(rec.events);
   if (rec.medium.medium.present) data->medium = rec.medium;
   std::vector<ReplayData::Item>& order = data->order;
-  for (std::size_t i = 0; i < data->events.size(); ++i) {
-    order.push_back({data->events[i].t, ReplayData::kEvent, static_cast<std::uint32_t>(i)});
-  }
-  for (std::size_t i = 0; i < data->links.size(); ++i) {
-    order.push_back({data->links[i].t, ReplayData::kLink, static_cast<std::uint32_t>(i)});
-  }
+  const auto add = [&order](const auto& items, ReplayData::Kind kind, auto time_of) {
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      order.push_back({time_of(items[i]), kind, static_cast<std::uint32_t>(i)});
+    }
+  };
+  add(data->events, ReplayData::kEvent, [](const RunEvent& e) { return e.t; });
+  add(data->links, ReplayData::kLink, [](const LinkStatsSample& l) { return l.t; });
   if (data->medium) order.push_back({data->medium->t, ReplayData::kMedium, 0});
-  for (std::size_t i = 0; i < data->link_events.size(); ++i) {
-    order.push_back(
-        {data->link_events[i].t_in, ReplayData::kLinkEvent, static_cast<std::uint32_t>(i)});
-  }
-  for (std::size_t i = 0; i < data->truth.size(); ++i) {
-    order.push_back({data->truth[i].t, ReplayData::kTruth, static_cast<std::uint32_t>(i)});
-  }
+  add(data->link_events, ReplayData::kLinkEvent, [](const LinkEvent& e) { return e.t_in; });
+  add(data->truth, ReplayData::kTruth, [](const VehicleTruth& v) { return v.t; });
   std::stable_sort(order.begin(), order.end(),
                    [](const ReplayData::Item& a, const ReplayData::Item& b) {
                      return a.t < b.t || (a.t == b.t && a.kind < b.kind);

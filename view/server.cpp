@@ -3,6 +3,8 @@
 // threads except the constructor, Stop() and counters().
 #include "view/server.hpp"
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -112,6 +114,7 @@ class ViewServer::Impl {
     ws_.start_accept(ec);
     if (ec) throw ViewError("view: cannot accept connections: " + ec.message());
     thread_ = std::thread([this, done = std::move(done_promise_)]() mutable {
+      pthread_setname_np(pthread_self(), "auvsim-view");  // its CPU apart in /proc (bench)
       try {
         ws_.run();
       } catch (const std::exception& e) {

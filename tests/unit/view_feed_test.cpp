@@ -161,6 +161,21 @@ TEST(ViewFeed, OnlyWantedChannelsAreMadeButEventsAndStatusAreKept) {
   EXPECT_EQ(json::parse(latched[1].payload)["t"], 1.0);
 }
 
+TEST(ViewFeed, ANewSubscriberGetsEachEventOnce) {
+  ViewFeed feed(Three());
+  feed.Add(RunEvent(0.0, "monitor_start", "recording started"));
+  Take(feed);
+  feed.Add(RunEvent(1.0, "link_profile", "1-2: ideal -> harsh"));  // made, not yet taken
+  std::vector<Message> latched;
+  feed.Latched(kEvents, latched);
+  ASSERT_EQ(latched.size(), 1u);  // the first; the second comes with the next Take
+  EXPECT_EQ(json::parse(latched[0].payload)["name"], "monitor_start");
+  EXPECT_EQ(On(Take(feed), kEvents).size(), 1u);
+  latched.clear();
+  feed.Latched(kEvents, latched);
+  EXPECT_EQ(latched.size(), 2u);
+}
+
 TEST(ViewFeed, DeliveryRatioUsesReportsAtLeastOneSecondOld) {
   ViewFeed feed(Three());
   const auto report = [](double t, std::uint64_t sent, std::uint64_t delivered) {

@@ -28,7 +28,6 @@ import signal
 import socket
 import sqlite3
 import subprocess
-import sys
 import tempfile
 import time
 import unittest
@@ -46,93 +45,13 @@ POSITION_TOLERANCE_M = 1e-9  # the page shows the recorded doubles; only text fo
 try:
     import jsonschema  # noqa: F401
     import websockets
+    import hostile_clients
+    import procs
     from foxglove_client import FoxgloveClient
     MISSING = None
 except ImportError as e:  # pragma: no cover
     MISSING = str(e)
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-def ws_key_request(port):
-    return ("GET / HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-            "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
-            "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n" % port).encode()
-
-
-def frame(opcode, payload, length=None):
-    """A masked client frame (mask key 0, so the payload goes as it is)."""
-    n = len(payload) if length is None else length
-    head = bytes([0x80 | opcode])
-    if n < 126:
-        head += bytes([0x80 | n])
-    elif n < 65536:
-        head += bytes([0x80 | 126]) + n.to_bytes(2, "big")
-    else:
-        head += bytes([0x80 | 127]) + n.to_bytes(8, "big")
-    return head + b"\0\0\0\0" + payload
-
-
-async def raw_client(port, rcvbuf=None):
-    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-    if rcvbuf:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
-    s.setblocking(False)
-    await asyncio.get_running_loop().sock_connect(s, ("127.0.0.1", port))
-    reader, writer = await asyncio.open_connection(sock=s)
-    writer.write(ws_key_request(port))
-    head = await asyncio.wait_for(reader.readuntil(b"\r\n\r\n"), 10)
-    return reader, writer, head
-
-
-async def read_frame(reader, timeout=5.0):
-    h = await asyncio.wait_for(reader.readexactly(2), timeout)
-    n = h[1] & 0x7F
-    if n == 126:
-        n = int.from_bytes(await reader.readexactly(2), "big")
-    elif n == 127:
-        n = int.from_bytes(await reader.readexactly(8), "big")
-    return h[0] & 0x0F, await asyncio.wait_for(reader.readexactly(n), timeout)
-
-
-async def closed_within(reader, seconds):
-    """True if the server ends the stream within `seconds` (what arrives meanwhile is read)."""
-    end = time.monotonic() + seconds
-    try:
-        while True:
-            left = end - time.monotonic()
-            if left <= 0:
-                return False
-            if not await asyncio.wait_for(reader.read(65536), left):
-                return True
-    except asyncio.TimeoutError:
-        return False
-    except ConnectionError:
-        return True
-
-
-def find_monitor(run_dir):
-    for pid in os.listdir("/proc"):
-        if not pid.isdigit():
-            continue
-        try:
-            with open("/proc/%s/cmdline" % pid, "rb") as f:
-                cmd = f.read().split(b"\0")
-        except OSError:
-            continue
-        if cmd and cmd[0].endswith(b"formation_monitor") and run_dir.encode() in b" ".join(cmd):
-            return int(pid)
-    return None
-
-
-def rss_kb(pid):
-    try:
-        with open("/proc/%d/status" % pid) as f:
-            for line in f:
-                if line.startswith("VmRSS:"):
-                    return int(line.split()[1])
-    except OSError:
-        pass
-    return None
 
 
 class Cdp:
@@ -218,9 +137,9 @@ class RunViewTest(unittest.TestCase):
         async def sample_rss():
             pid = None
             while proc.returncode is None:
-                pid = pid or find_monitor(cls.run_dir)
-                if pid and rss_kb(pid):
-                    rss.append(rss_kb(pid))
+                pid = pid or procs.monitor_pid(cls.run_dir)
+                if pid and procs.rss_kb(pid):
+                    rss.append(procs.rss_kb(pid))
                 await asyncio.sleep(0.25)
         sampler = asyncio.ensure_future(sample_rss())
 
@@ -246,8 +165,6 @@ class RunViewTest(unittest.TestCase):
         out.close()
         await asyncio.wait_for(good_task, 15)
         result["good"] = good
-        for task in result["hostile"].pop("tasks"):
-            task.cancel()
         await cdp_ws.close()
         chrome.terminate()
         await chrome.wait()
@@ -285,74 +202,7 @@ class RunViewTest(unittest.TestCase):
 
     @classmethod
     async def _hostile(cls, port, good):
-        url = "ws://127.0.0.1:%d/" % port
-        before = len(good.messages)
-        out = {"tasks": []}
-
-        # 50 connections at once, each held for 2 s.
-        async def one():
-            try:
-                async with websockets.connect(url, subprotocols=["foxglove.websocket.v1"],
-                                              open_timeout=15) as ws:
-                    await asyncio.wait_for(ws.recv(), 10)  # serverInfo
-                    await asyncio.sleep(2.0)
-                    return "accepted"
-            except websockets.InvalidStatusCode as e:
-                return "refused %d" % e.status_code
-            except Exception as e:  # noqa: BLE001 - every other outcome is reported as is
-                return "error %s" % type(e).__name__
-        outcomes = await asyncio.gather(*[one() for _ in range(50)])
-        out["fifty"] = {o: outcomes.count(o) for o in set(outcomes)}
-
-        # A client that subscribes to everything and never reads (a 4 kB receive buffer).
-        reader, writer, head = await raw_client(port, rcvbuf=4096)
-        subs = [{"id": i + 1, "channelId": i} for i in range(12)]
-        writer.write(frame(1, json.dumps({"op": "subscribe", "subscriptions": subs}).encode()))
-        out["never_reads_head"] = head.split(b"\r\n")[0].decode()
-        out["never_reads"] = (reader, writer)
-
-        # Garbage: text that is no JSON, an unknown op, a client publish, a binary message, then
-        # bytes that are no WebSocket frame at all.
-        reader, writer, head = await raw_client(port)
-        for f in (frame(1, b"{not json"), frame(1, b'{"op":"frobnicate"}'),
-                  frame(1, b'{"op":"advertise","channels":[{"id":1,"topic":"/cmd"}]}'),
-                  frame(2, b"\x01\x01\x00\x00\x00hello")):
-            writer.write(f)
-        statuses = []
-        try:
-            while len(statuses) < 4:
-                op, payload = await read_frame(reader)
-                if op == 1 and json.loads(payload).get("op") == "status":
-                    statuses.append(json.loads(payload))
-        except (asyncio.TimeoutError, asyncio.IncompleteReadError):
-            pass
-        out["garbage_statuses"] = [s["level"] for s in statuses]
-        writer.write(b"\xff" * 64)
-        out["garbage_closed"] = await closed_within(reader, 10)
-        writer.close()
-
-        # A 100 MB frame: its header, then as much of it as the server takes.
-        reader, writer, head = await raw_client(port)
-        writer.write(frame(1, b"", length=100 << 20))
-        sent, chunk = 0, b"\0" * (1 << 20)
-        t = time.monotonic()
-        try:
-            while sent < (100 << 20) and time.monotonic() - t < 20:
-                writer.write(chunk)
-                await asyncio.wait_for(writer.drain(), 5)
-                sent += len(chunk)
-                if reader.at_eof():
-                    break
-        except (ConnectionError, asyncio.TimeoutError):
-            pass
-        out["big_sent_mb"] = sent >> 20
-        out["big_closed"] = await closed_within(reader, 10)
-        writer.close()
-
-        # The good client went on receiving through all of it.
-        await asyncio.sleep(2.0)
-        out["good_during"] = len(good.messages) - before
-        return out
+        return await hostile_clients.attack(port, good)
 
     # --- the replay ----------------------------------------------------------------------------
 
@@ -447,6 +297,8 @@ class RunViewTest(unittest.TestCase):
                       "/scene", "/tf", "/formation/pairs", "/links", "/medium/frames",
                       "/medium/stats", "/events"):
             self.assertGreater(counts.get(topic, 0), 0, (topic, counts))
+        events = [m.payload for m in good.by_topic()["/events"]]
+        self.assertEqual(len(events), len(set(events)), events)  # history and news, each once
         # A frame carries its sender, time on the air and every other node's outcome.
         frame_msg = json.loads(good.by_topic()["/medium/frames"][0].payload)
         self.assertEqual(len(frame_msg["receivers"]), 5)
