@@ -53,13 +53,15 @@ void PutLe(std::string& buf, std::size_t at, std::uint64_t v, int bytes) {
 }
 
 /// Whether a browser page from `origin` may open the view: no Origin (a program, the Foxglove
-/// desktop app), a file or opaque origin, a page on this machine (the view's own page, a local
-/// Foxglove), or the Foxglove web app. Any other web site the user visits may not read the run.
-bool AllowedOrigin(const std::string& origin) {
+/// desktop app), a file or opaque origin, the view's own page (the origin is the Host the
+/// request was sent to), a page on this machine (a local Foxglove), or the Foxglove web app.
+/// Any other web site the user visits may not read the run.
+bool AllowedOrigin(const std::string& origin, const std::string& host_header) {
   if (origin.empty() || origin == "null" || origin.rfind("file://", 0) == 0) return true;
   const auto scheme_end = origin.find("://");
   if (scheme_end == std::string::npos) return false;
   const std::string scheme = origin.substr(0, scheme_end);
+  if (!host_header.empty() && origin.substr(scheme_end + 3) == host_header) return true;
   std::string host = origin.substr(scheme_end + 3);
   if (host.rfind('[', 0) == 0) {
     host = host.substr(0, host.find(']') + 1);
@@ -234,7 +236,7 @@ class ViewServer::Impl {
       return reject(websocketpp::http::status_code::service_unavailable,
                     "too many clients (at most " + std::to_string(o_.max_clients) + ")");
     }
-    if (!AllowedOrigin(con->get_request_header("Origin"))) {
+    if (!AllowedOrigin(con->get_request_header("Origin"), con->get_request_header("Host"))) {
       return reject(websocketpp::http::status_code::forbidden,
                     "origin '" + con->get_request_header("Origin") + "' may not read this run");
     }
@@ -434,6 +436,9 @@ class ViewServer::Impl {
       for (auto& [h, c] : clients_) SendAll(h, c, *o_.shared);
     } else {
       for (auto& [h, c] : clients_) {
+        // A replay waits for a client that reads slowly: its playback does not move on (and
+        // a client that never reads is cut off as any other).
+        if (!Room(h, c)) continue;
         batch_.clear();
         c.own->Poll(c.wanted, batch_);
         SendAll(h, c, *c.own);

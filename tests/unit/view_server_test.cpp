@@ -68,9 +68,10 @@ class RawClient {
 
   /// Sends the upgrade request; returns the response head.
   std::string Handshake(const std::string& protocol = "foxglove.websocket.v1",
-                        const std::string& origin = "") {
+                        const std::string& origin = "", const std::string& host = "127.0.0.1") {
     std::string req =
-        "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+        "GET / HTTP/1.1\r\nHost: " + host +
+        "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
         "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n";
     if (!protocol.empty()) req += "Sec-WebSocket-Protocol: " + protocol + "\r\n";
     if (!origin.empty()) req += "Origin: " + origin + "\r\n";
@@ -236,6 +237,19 @@ TEST(ViewServer, RefusesAWebSocketWithoutTheSubprotocol) {
                 .rfind("HTTP/1.1 403", 0),
             0u);
   EXPECT_EQ(server.counters().clients_refused, 2u);
+  // The view's own page served on another address: its origin is the host it asked.
+  RawClient own_page(server.port());
+  EXPECT_EQ(own_page.Handshake("foxglove.websocket.v1", "http://10.9.8.7:8765", "10.9.8.7:8765")
+                .rfind("HTTP/1.1 101", 0),
+            0u);
+  RawClient foxglove(server.port());
+  EXPECT_EQ(foxglove.Handshake("foxglove.websocket.v1", "https://app.foxglove.dev")
+                .rfind("HTTP/1.1 101", 0),
+            0u);
+  RawClient lookalike(server.port());
+  EXPECT_EQ(lookalike.Handshake("foxglove.websocket.v1", "https://evilfoxglove.dev")
+                .rfind("HTTP/1.1 403", 0),
+            0u);
 }
 
 TEST(ViewServer, GreetsAndSendsOnlyWhatWasSubscribed) {
