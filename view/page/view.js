@@ -155,6 +155,11 @@ function onPlayback(p) {
   if (first || !seek.matches(":active")) seek.value = String(p.t);
   el("playhead").textContent = `t = ${p.t.toFixed(1)} / ${p.t_end.toFixed(1)} s`;
   el("play").textContent = p.playing ? "pause" : (p.ended ? "replay" : "play");
+  const speed = el("speed");
+  if (document.activeElement !== speed &&
+      [...speed.options].some((o) => Number(o.value) === p.speed)) {
+    speed.value = String(p.speed);
+  }
 }
 
 function playback(action, extra) {
