@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -51,6 +52,12 @@ json AgeColor(double age_s) {
   if (age_s < 2.0) return Rgba(0.85, 0.8, 0.1, 1.0);
   if (age_s < 5.0) return Rgba(0.95, 0.5, 0.1, 1.0);
   return Rgba(0.9, 0.1, 0.1, 1.0);
+}
+
+std::string Seconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f", s);
+  return text;
 }
 
 int EventLevel(const std::string& kind) {
@@ -314,7 +321,7 @@ void ViewFeed::DetectSilence(double t, const std::vector<VehicleTruth>& samples)
       if (silent_.erase(id) > 0) {
         Add(RunEvent(t, "vehicle_resumed",
                      "vehicle " + std::to_string(id) + ": truth again after " +
-                         std::to_string(t - seen->second) + " s"));
+                         Seconds(t - seen->second) + " s"));
       }
       last_seen_[id] = t;
     } else if (seen != last_seen_.end() && silent_.count(id) == 0 &&
@@ -322,7 +329,7 @@ void ViewFeed::DetectSilence(double t, const std::vector<VehicleTruth>& samples)
       silent_.insert(id);
       Add(RunEvent(t, "vehicle_silent",
                    "vehicle " + std::to_string(id) +
-                       ": no truth since t = " + std::to_string(seen->second) +
+                       ": no truth since t = " + Seconds(seen->second) +
                        " s while the others report (its process died or stalled)"));
     }
   }

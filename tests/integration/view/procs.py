@@ -6,8 +6,9 @@ import os
 TICK = os.sysconf("SC_CLK_TCK")
 
 
-def monitor_pid(run_dir):
-    """The pid of the formation_monitor writing `run_dir`, or None."""
+def process_pid(run_dir, program, args=()):
+    """The pid of the run process `program` of `run_dir` whose arguments include `args` in a
+    row (("--id", "6")), or None."""
     for pid in os.listdir("/proc"):
         if not pid.isdigit():
             continue
@@ -16,9 +17,17 @@ def monitor_pid(run_dir):
                 cmd = f.read().split(b"\0")
         except OSError:
             continue
-        if cmd and cmd[0].endswith(b"formation_monitor") and run_dir.encode() in b" ".join(cmd):
+        want = [a.encode() for a in args]
+        in_a_row = not want or any(cmd[i:i + len(want)] == want for i in range(len(cmd)))
+        if (cmd and cmd[0].endswith(program.encode()) and run_dir.encode() in b" ".join(cmd)
+                and in_a_row):
             return int(pid)
     return None
+
+
+def monitor_pid(run_dir):
+    """The pid of the formation_monitor writing `run_dir`, or None."""
+    return process_pid(run_dir, "formation_monitor")
 
 
 def rss_kb(pid):

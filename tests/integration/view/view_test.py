@@ -9,6 +9,8 @@ medium medium_tdma_evologics, with --event-log, so that frames exist too):
 * hostile clients during the run (50 connections at once, one that never reads, garbage frames
   and ops, a 100 MB frame) are refused or bounded, the good clients go on, the run completes,
   and the monitor's resident memory stays bounded;
+* a link change (`auvsim link set --noise-offset-db`) and a killed agent (SIGKILL to vehicle
+  6, a leaf, at t = 16 s) show as events: link_command, and vehicle_silent for vehicle 6;
 * `auvsim view RUN_DIR` then replays the recording: the same messages as the live run, and
   its own play / pause / seek;
 * bad input (RUN_DIR, port, a port in use) exits 2 with a message.
@@ -149,6 +151,10 @@ class RunViewTest(unittest.TestCase):
         while (good.time_ns or 0) < 5e9 and proc.returncode is None:
             await asyncio.sleep(0.1)
 
+        # A link change, its command line started now: it discovers the emulator meanwhile.
+        link = await asyncio.create_subprocess_exec(
+            AUVSIM, "link", "set", "--run", cls.run_dir, "--noise-offset-db", "3", "--timeout",
+            "15", stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
         result["hostile"] = await cls._hostile(port, good)
         # The page, once the run is well under way: what it shows, and a screenshot.
         while (good.time_ns or 0) < 15e9 and proc.returncode is None:
@@ -160,6 +166,16 @@ class RunViewTest(unittest.TestCase):
             f.write(base64.b64decode(shot["data"]))
         if os.environ.get("AUVSIM_VIEW_SCREENSHOT"):
             shutil.copy(png, os.environ["AUVSIM_VIEW_SCREENSHOT"])
+        # A process death, for the events.
+        while (good.time_ns or 0) < 16e9 and proc.returncode is None:
+            await asyncio.sleep(0.1)
+        victim = procs.process_pid(cls.run_dir, "auv_agent", ("--id", "6"))
+        result["killed"] = victim
+        result["killed_at"] = (good.time_ns or 0) / 1e9
+        if victim:
+            os.kill(victim, signal.SIGKILL)
+        result["link_set"] = (await link.communicate())[0].decode()
+        result["link_set_rc"] = link.returncode
 
         result["rc"] = await asyncio.wait_for(proc.wait(), DURATION_S + 90)
         out.close()
@@ -251,11 +267,19 @@ class RunViewTest(unittest.TestCase):
 
     # --- the checks ----------------------------------------------------------------------------
 
-    def test_the_run_completes_and_its_recording_has_nothing_of_the_view(self):
+    def test_the_run_goes_on_and_its_recording_has_nothing_of_the_view(self):
+        # Exit 1 and one problem: the agent the test killed; everything else ran to the end.
         with open(os.path.join(self.tmp, "run.out")) as f:
-            self.assertEqual(self.live["rc"], 0, f.read())
+            self.assertEqual(self.live["rc"], 1, f.read())
         with open(os.path.join(self.run_dir, "summary.json")) as f:
-            self.assertTrue(json.load(f)["complete"])
+            summary = json.load(f)
+        problems = summary["launcher"]["problems"]
+        self.assertEqual(len(problems), 1, problems)
+        self.assertIn("auv_agent[6]", problems[0])
+        self.assertIn("killed by signal 9", problems[0])
+        ended = {p["name"]: p["status"] for p in summary["processes"]}
+        self.assertEqual([n for n, s in ended.items() if s != "exited with status 0"],
+                         ["auv_agent[6]"], ended)
         db = sqlite3.connect(os.path.join(self.run_dir, "recording.sqlite"))
         tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
         self.assertEqual(tables, {"truth", "link_stats", "link_events", "events", "medium", "meta"})
@@ -317,12 +341,30 @@ class RunViewTest(unittest.TestCase):
         self.assertTrue(h["big_closed"])
         self.assertLess(h["big_sent_mb"], 100)  # refused on its header, not read to the end
         self.assertGreater(h["good_during"], 20)
-        self.assertEqual(self.live["rc"], 0)
         self.assertTrue(self.live["rss_kb"])
         self.assertLess(max(self.live["rss_kb"]), RSS_BOUND_KB)
         log = open(os.path.join(self.run_dir, "logs", "formation_monitor.log")).read()
         self.assertIn("too many clients", log)
         self.assertIn("unknown op 'frobnicate' refused", log)
+
+    def test_a_link_change_and_a_killed_agent_are_events(self):
+        self.assertEqual(self.live["link_set_rc"], 0, self.live["link_set"])
+        self.assertIsNotNone(self.live["killed"])
+        events = [json.loads(m.payload) for m in self.live["good"].by_topic()["/events"]]
+        kinds = [e["name"] for e in events]
+        self.assertIn("link_command", kinds)
+        silent = [e for e in events if e["name"] == "vehicle_silent"]
+        self.assertEqual(len(silent), 1, kinds)
+        self.assertIn("vehicle 6", silent[0]["message"])
+        self.assertEqual(silent[0]["level"], 3)
+        # 2 s (silence_s) after its last truth, which came at most 0.3 s before the kill (the
+        # view's time, the newest tick out, lags the agents by the tick's wait), + a tick.
+        t_silent = silent[0]["timestamp"]["sec"] + silent[0]["timestamp"]["nsec"] / 1e9
+        self.assertGreater(t_silent, self.live["killed_at"] + 2.0 - 0.3)
+        self.assertLess(t_silent, self.live["killed_at"] + 2.0 + 1.0)
+        last_status = json.loads(self.live["good"].by_topic()["/status"][-1].payload)
+        self.assertEqual(last_status["silent"], [6])
+        self.assertEqual(last_status["reporting"], 5)
 
     def test_the_replay_gives_the_live_messages(self):
         live = self.live["good"].by_topic()
