@@ -15,7 +15,7 @@ PACKAGES=(
   procps
   cyclonedds-dev cyclonedds-tools openssl
   libwebsocketpp-dev libasio-dev
-  chromium python3-websockets python3-jsonschema
+  chromium fonts-dejavu-core python3-websockets python3-jsonschema
 )
 
 build=1
