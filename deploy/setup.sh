@@ -15,6 +15,8 @@ PACKAGES=(
   python3-distributed
   procps
   cyclonedds-dev cyclonedds-tools openssl
+  libwebsocketpp-dev libasio-dev
+  chromium fonts-dejavu-core python3-websockets python3-jsonschema
 )
 
 build=1
