@@ -93,6 +93,19 @@ int RunLauncher::Run() {
   launch_unix_ = std::time(nullptr);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
+  // What a secure start costs: two handshakes per agent (docs/design.md "DDS-Security"), in
+  // waves on a large run, and the time it may take.
+  if (AnnouncesToChosenIds()) {
+    const std::size_t n = sc_.vehicles.size();
+    std::printf(
+        "note: DDS-Security on: %zu handshake(s), each agent with the link emulator and "
+        "the monitor%s; start-up timeout %.0f s\n",
+        2 * n + 1,
+        n > kSecureWaveFromVehicles
+            ? fmt::format(", agents started {} at a time", kSecureWave).c_str()
+            : "",
+        startup_timeout_s_);
+  }
   try {
     SpawnAll();
   } catch (const std::exception& e) {
