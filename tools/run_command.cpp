@@ -31,7 +31,7 @@ void AddRunCommand(CLI::App& app, RunOptions& o) {
       ->check(CLI::IsMember({"continue", "stop", "restart"}));
   run->add_option("--startup-timeout", o.startup_timeout_s,
                   "Seconds to wait for every process to discover its peers (default: 30, and "
-                  "more for a large or secure run: README \"Scale\")")
+                  "more for a large or secure run: docs/design.md \"DDS-Security\")")
       ->check(CLI::PositiveNumber);
   run->add_option("--profile", o.link_profile,
                   "Link profile (name in deploy/profiles or a file), overriding the scenario's");
