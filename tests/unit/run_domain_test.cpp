@@ -58,10 +58,8 @@ TEST(RunDomainSpan, GrowsWhenTheParticipantIdsLeaveTheBlock) {
 TEST(RunDomainStartup, ThirtySecondsForSmallRunsMoreForLargeAndSecureOnes) {
   EXPECT_DOUBLE_EQ(StartupTimeoutS(6, true), 30.0);
   EXPECT_DOUBLE_EQ(StartupTimeoutS(24, false), 30.0);
-  EXPECT_DOUBLE_EQ(StartupTimeoutS(100, false),
-                   30.0 + 76.0 * auvsim::cli::kStartupPerAgentS);
-  EXPECT_DOUBLE_EQ(StartupTimeoutS(100, true),
-                   30.0 + 76.0 * auvsim::cli::kSecureStartupPerAgentS);
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(100, false), 30.0 + 76.0 * auvsim::cli::kStartupPerAgentS);
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(100, true), 30.0 + 76.0 * auvsim::cli::kSecureStartupPerAgentS);
   EXPECT_GT(StartupTimeoutS(250, true), StartupTimeoutS(250, false));
 }
 
