@@ -471,10 +471,7 @@ bool RunLauncher::AwaitWave() {
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
   while (MonotonicNow() < until && g_signal.load() == 0) {
-    std::vector<const ReadyFile*> not_ready;
-    for (const ReadyFile& r : ready_) {
-      if (!IsReady(r)) not_ready.push_back(&r);
-    }
+    const std::vector<const ReadyFile*> not_ready = NotReadyFiles();
     const std::size_t ready = ready_.size() - not_ready.size();
     if (ready + slack >= ready_.size()) return true;
     if (ready > ready_before) {
@@ -487,9 +484,7 @@ bool RunLauncher::AwaitWave() {
       last_progress = MonotonicNow();
     }
     group_.Poll();
-    for (std::size_t i = 0; i < group_.children().size(); ++i) {
-      if (!group_.children()[i].running && !RetryCrashedStart(i)) return false;  // it failed
-    }
+    if (!RetryEveryCrashedStart()) return false;
     SleepSeconds(0.1);
   }
   return g_signal.load() == 0 && MonotonicNow() - t_launch_ < startup_timeout_s_;
@@ -502,22 +497,15 @@ bool RunLauncher::AwaitWave() {
 bool RunLauncher::WaitReady() {
   // When the last few processes are still not ready this long after the others' last
   // progress (through the server, which progresses in steps, 20 s), they are stuck (two
-  // start-up races of Fast DDS 2.9.1, docs/design.md "Discovery"): restarted once.
+  // start-up races of Fast DDS 2.9.1, docs/design.md "Discovery"): restarted, each at most
+  // kMaxStartRestarts times.
   const double stuck_s = server_args_.empty() ? 5.0 : 20.0;
   const bool race_prone = !security_dir_.empty() || !server_args_.empty();
   bool all_ready = false;
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
-  double next_note = MonotonicNow();
   while (MonotonicNow() - t_launch_ < startup_timeout_s_ && g_signal.load() == 0) {
-    if (MonotonicNow() >= next_note) {  // a start that fails leaves nothing in /dev/shm
-      group_.NoteShmSegments();
-      next_note = MonotonicNow() + 1.0;
-    }
-    std::vector<const ReadyFile*> not_ready;
-    for (const ReadyFile& r : ready_) {
-      if (!IsReady(r)) not_ready.push_back(&r);
-    }
+    const std::vector<const ReadyFile*> not_ready = NotReadyFiles();
     all_ready = not_ready.empty();
     if (all_ready) break;
     if (ready_.size() - not_ready.size() > ready_before) {
@@ -530,12 +518,7 @@ bool RunLauncher::WaitReady() {
       last_progress = MonotonicNow();
     }
     group_.Poll();
-    bool died = false;
-    for (std::size_t i = 0; i < group_.children().size(); ++i) {
-      if (group_.children()[i].running) continue;
-      if (!RetryCrashedStart(i)) died = true;
-    }
-    if (died) break;
+    if (!RetryEveryCrashedStart()) break;
     SleepSeconds(0.05);
   }
   t_ready_ = MonotonicNow() - t_launch_;
@@ -557,6 +540,22 @@ std::string WhyInLog(const std::string& path) {
   }
   const std::string& out = why.empty() ? last : why;
   return out.size() > 300 ? out.substr(0, 300) + "..." : out;
+}
+
+bool RunLauncher::RetryEveryCrashedStart() {
+  bool all = true;
+  for (std::size_t i = 0; i < group_.children().size(); ++i) {
+    if (!group_.children()[i].running && !RetryCrashedStart(i)) all = false;
+  }
+  return all;
+}
+
+std::vector<const RunLauncher::ReadyFile*> RunLauncher::NotReadyFiles() const {
+  std::vector<const ReadyFile*> not_ready;
+  for (const ReadyFile& r : ready_) {
+    if (!IsReady(r)) not_ready.push_back(&r);
+  }
+  return not_ready;
 }
 
 bool RunLauncher::RetryCrashedStart(std::size_t i) {
@@ -743,14 +742,12 @@ void RunLauncher::OrderlyStop() {
 }
 
 void RunLauncher::StopEverything() {
-  group_.NoteShmSegments();  // while they still run: what each has open
   // The discovery server last; SIGINT is its orderly stop (it removes its shared memory).
   const auto is_server = [](const Child& c) { return c.spec.name == "discovery_server"; };
   group_.SignalIf(SIGINT, is_server);
   group_.WaitFor(is_server, 5.0);
   group_.SignalIf(SIGTERM, Any);
   if (!group_.WaitFor(Any, 10.0)) {
-    group_.NoteShmSegments();
     group_.SignalIf(SIGKILL, Any);
     group_.WaitFor(Any, 5.0);
   }

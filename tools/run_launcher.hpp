@@ -65,8 +65,11 @@ class RunLauncher {
   /// assertion or signal, not bad input), saying which and why (its log's last words); false
   /// when it is not (then the start fails).
   bool RetryCrashedStart(std::size_t child);
+  /// RetryCrashedStart for every process that ended; false when one of them was not restarted.
+  bool RetryEveryCrashedStart();
   void StartupFailed();
   [[nodiscard]] std::string NotReady() const;
+  [[nodiscard]] std::vector<const ReadyFile*> NotReadyFiles() const;  // in the order spawned
   [[nodiscard]] bool IsReady(const ReadyFile& r) const;
   // 4. The run itself, from the epoch until the agents finish or a stop.
   void Supervise(double epoch);
