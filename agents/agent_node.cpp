@@ -203,9 +203,9 @@ void AgentNode::Step(double t) {
 }
 
 bool AgentNode::Diverged(double t) {
-  const bool diverged = !x_.allFinite() || x_.segment<3>(7).norm() > 100.0;
-  if (!diverged) return false;
-  spdlog::error("vehicle {} diverged at t = {:.3f} s: stopping", options_.id, t);
+  const auto what = Divergence(x_);
+  if (!what) return false;
+  spdlog::error("vehicle {} diverged at t = {:.3f} s ({}): stopping", options_.id, t, *what);
   diverged_at_ = t;
   return true;
 }

@@ -17,6 +17,13 @@ VirtualTrajectoryState UnpackVirtual(const AgentVector& x) {
   return v;
 }
 
+std::optional<std::string> Divergence(const AgentVector& x) {
+  if (!x.allFinite()) return "non-finite state";
+  const double speed = x.segment<3>(7).norm();
+  if (speed > kDivergedSpeedMps) return "speed " + std::to_string(speed) + " m/s";
+  return std::nullopt;
+}
+
 VehicleAgent::VehicleAgent(const Scenario& scenario, const VehicleSpec& spec,
                            std::shared_ptr<const DesiredTrajectory> leader_trajectory)
     : spec_(spec),

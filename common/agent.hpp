@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "common/actuators.hpp"
 #include "common/autopilot.hpp"
@@ -95,21 +97,75 @@ class VehicleAgent {
   bool effects_;  // any of the three is on (otherwise the paper's path, bit for bit)
 };
 
-/// One classical RK4 step of a single agent, the control law evaluated at every stage.
+/// The one way both engines integrate a vehicle: classical RK4, the control law evaluated at
+/// every stage. Stage s (0..3) is evaluated at Rk4StageTime(s) and at the state y_s, with
+/// y_0 = x, y_1 = x + dt/2 k1, y_2 = x + dt/2 k2, y_3 = x + dt k3. The in-process engine runs
+/// each stage over all vehicles before the next (a follower may read its leader's stage
+/// state, the continuous exchange); the agent process runs the four stages of its one vehicle
+/// (Rk4Step). Both go through Rk4Stage, so they compute the same numbers bit for bit.
+struct Rk4Slopes {
+  AgentVector k1 = AgentVector::Zero();
+  AgentVector k2 = AgentVector::Zero();
+  AgentVector k3 = AgentVector::Zero();
+  AgentVector k4 = AgentVector::Zero();
+};
+
+/// The time of stage s of the step that starts at t.
+inline double Rk4StageTime(int s, double t, double dt) {
+  return s == 0 ? t : (s == 3 ? t + dt : t + 0.5 * dt);
+}
+
+/// Stage s: the slope at (Rk4StageTime(s), y), then the next stage's state into `next`
+/// (s < 3), or x advanced over the whole step (s == 3; `next` is not written).
+inline void Rk4Stage(const VehicleAgent& agent, int s, double t, double dt, const AgentVector& y,
+                     const Vec3& p_leader, Rk4Slopes& k, AgentVector& x, AgentVector& next) {
+  const AgentVector slope = agent.Evaluate(Rk4StageTime(s, t, dt), y, p_leader).x_dot;
+  switch (s) {
+    case 0:
+      k.k1 = slope;
+      next = x + 0.5 * dt * k.k1;
+      break;
+    case 1:
+      k.k2 = slope;
+      next = x + 0.5 * dt * k.k2;
+      break;
+    case 2:
+      k.k3 = slope;
+      next = x + dt * k.k3;
+      break;
+    default:
+      k.k4 = slope;
+      x += (dt / 6.0) * (k.k1 + 2.0 * k.k2 + 2.0 * k.k3 + k.k4);
+      break;
+  }
+}
+
+/// The end time of the step that starts at t, as the engine counts it ((k + 1) dt rather than
+/// k dt + dt), so that what is evaluated there (the actuators' next command) is the same in
+/// both engines.
+inline double Rk4EndTime(double t, double dt) {
+  return static_cast<double>(std::lround(t / dt) + 1) * dt;
+}
+
+/// One RK4 step of a single agent (the agent process's path) and its CommitStep.
 /// `leader_at(t)` gives the follower's leader position at a stage time.
 template <typename LeaderAt>
 void Rk4Step(VehicleAgent& agent, double t, double dt, AgentVector& x, LeaderAt&& leader_at) {
-  const AgentVector k1 = agent.Evaluate(t, x, leader_at(t)).x_dot;
-  const AgentVector k2 =
-      agent.Evaluate(t + 0.5 * dt, x + 0.5 * dt * k1, leader_at(t + 0.5 * dt)).x_dot;
-  const AgentVector k3 =
-      agent.Evaluate(t + 0.5 * dt, x + 0.5 * dt * k2, leader_at(t + 0.5 * dt)).x_dot;
-  const AgentVector k4 = agent.Evaluate(t + dt, x + dt * k3, leader_at(t + dt)).x_dot;
-  x += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  // The step's end as the engine computes it, (k + 1) dt rather than k dt + dt, so that what
-  // is evaluated there (the actuators' next command) is the same in both engines.
-  const double t_new = static_cast<double>(std::lround(t / dt) + 1) * dt;
+  Rk4Slopes k;
+  AgentVector a = x;
+  AgentVector b = x;
+  Rk4Stage(agent, 0, t, dt, x, leader_at(Rk4StageTime(0, t, dt)), k, x, a);
+  Rk4Stage(agent, 1, t, dt, a, leader_at(Rk4StageTime(1, t, dt)), k, x, b);
+  Rk4Stage(agent, 2, t, dt, b, leader_at(Rk4StageTime(2, t, dt)), k, x, a);
+  Rk4Stage(agent, 3, t, dt, a, leader_at(Rk4StageTime(3, t, dt)), k, x, b);
+  const double t_new = Rk4EndTime(t, dt);
   agent.CommitStep(t_new, x, leader_at(t_new));
 }
+
+/// The divergence rule of both engines: a state that is not finite, or a speed through the
+/// water |nu_1| above kDivergedSpeedMps (a REMUS 100 does 2.5 m/s at most; far beyond it the
+/// integration has blown up). Empty while the vehicle is fine; otherwise what happened.
+constexpr double kDivergedSpeedMps = 100.0;
+std::optional<std::string> Divergence(const AgentVector& x);
 
 }  // namespace auvsim

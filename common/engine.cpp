@@ -78,7 +78,8 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
   }
   x_.resize(n);
   for (std::size_t i = 0; i < n; ++i) x_[i] = agents_[i]->InitialState();
-  stage_a_ = stage_b_ = k1_ = k2_ = k3_ = k4_ = x_;
+  stage_a_ = stage_b_ = x_;
+  slopes_.resize(x_.size());
 }
 
 Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
@@ -212,7 +213,6 @@ void Engine::Step() {
   const std::size_t n = agents_.size();
   Exchange();
   const double t = t_;
-  const double t_half = t + 0.5 * dt;
   // One pass over all vehicles: called directly on this thread (inlined, no std::function),
   // or split by ForEachVehicle as a VehicleRange holding only a reference to the pass (kept
   // in place by std::function: no allocation per stage).
@@ -223,37 +223,23 @@ void Engine::Step() {
       body(std::size_t{0}, n);
     }
   };
-  // Classical RK4 over all vehicles at once, the control law evaluated at every stage
-  // (docs/paper.md item 7); in continuous mode the followers see their leaders' stage states.
-  // Each pass evaluates one stage for its vehicles and writes the next stage's state; a pass
-  // reads only the buffer the previous one wrote.
-  pass([&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      k1_[i] = agents_[i]->Evaluate(t, x_[i], LeaderPositionAt(i, t, x_)).x_dot;
-      stage_a_[i] = x_[i] + 0.5 * dt * k1_[i];
-    }
-  });
-  pass([&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      k2_[i] =
-          agents_[i]->Evaluate(t_half, stage_a_[i], LeaderPositionAt(i, t_half, stage_a_)).x_dot;
-      stage_b_[i] = x_[i] + 0.5 * dt * k2_[i];
-    }
-  });
-  pass([&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      k3_[i] =
-          agents_[i]->Evaluate(t_half, stage_b_[i], LeaderPositionAt(i, t_half, stage_b_)).x_dot;
-      stage_a_[i] = x_[i] + dt * k3_[i];
-    }
-  });
-  pass([&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      k4_[i] =
-          agents_[i]->Evaluate(t + dt, stage_a_[i], LeaderPositionAt(i, t + dt, stage_a_)).x_dot;
-      x_[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
-    }
-  });
+  // RK4 over all vehicles at once, stage by stage (Rk4Stage, the agent process's stepping
+  // too); in continuous mode the followers see their leaders' stage states. Each pass
+  // evaluates one stage for its vehicles and writes the next stage's state; a pass reads only
+  // the buffer the previous one wrote.
+  const auto stage = [&](int s, std::vector<AgentVector>& y, std::vector<AgentVector>& next) {
+    const double ts = Rk4StageTime(s, t, dt);
+    pass([&, s, ts](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        Rk4Stage(*agents_[i], s, t, dt, y[i], LeaderPositionAt(i, ts, y), slopes_[i], x_[i],
+                 next[i]);
+      }
+    });
+  };
+  stage(0, x_, stage_a_);
+  stage(1, stage_a_, stage_b_);
+  stage(2, stage_b_, stage_a_);
+  stage(3, stage_a_, stage_b_);
   ++step_index_;
   t_ = static_cast<double>(step_index_) * dt;
   for (std::size_t i = 0; i < n; ++i) {
@@ -264,12 +250,9 @@ void Engine::Step() {
 
 void Engine::CheckFinite() {
   for (std::size_t i = 0; i < agents_.size(); ++i) {
-    const AgentVector& x = x_[i];
-    const double speed = x.segment<3>(7).norm();
-    if (!x.allFinite() || speed > options_.max_speed_mps) {
+    if (const auto what = Divergence(x_[i])) {
       std::ostringstream os;
-      os << "vehicle " << agents_[i]->id() << " diverged at t = " << t_ << " s ("
-         << (x.allFinite() ? "speed " + std::to_string(speed) + " m/s" : "non-finite state") << ")";
+      os << "vehicle " << agents_[i]->id() << " diverged at t = " << t_ << " s (" << *what << ")";
       failure_ = os.str();
       return;
     }

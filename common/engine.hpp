@@ -41,7 +41,6 @@ struct EngineOptions {
   std::optional<channel::LinkProfile> profile;
   bool record = true;                         // fill the RunRecord at scenario.record_hz
   std::function<void(double t)> on_progress;  // called about once per simulated second
-  double max_speed_mps = 100.0;               // beyond this a vehicle counts as diverged
   // Splits the RK4 stages by vehicle (empty: all on the calling thread), used only from
   // parallel_min_vehicles vehicles on (below, the hand-over costs more than it saves).
   ParallelFor parallel_for;
@@ -99,7 +98,8 @@ class Engine {
   std::vector<RunEvent> events_;
   // Two stage buffers: a stage reads one while it writes the next into the other, so the
   // vehicles of one stage never wait for each other within it.
-  std::vector<AgentVector> x_, stage_a_, stage_b_, k1_, k2_, k3_, k4_;
+  std::vector<AgentVector> x_, stage_a_, stage_b_;
+  std::vector<Rk4Slopes> slopes_;
   double t_ = 0.0;
   long step_index_ = 0;
   long next_send_step_ = 0;
