@@ -64,7 +64,8 @@ class AgentNode {
   /// The leader position the controller follows at sim time t: the input's estimate, or the
   /// vehicle's own virtual point before any sample.
   [[nodiscard]] Vec3 LeaderAt(double t) const;
-  /// Publishes the position sample (a vehicle that leads another) and truth due at sim time t.
+  /// Publishes the position sample (a vehicle that leads another, or every vehicle on a shared
+  /// medium) and truth due at sim time t.
   void PublishDue(double t);
   /// Advances the plant by one step from sim time t.
   void Step(double t);

@@ -35,7 +35,8 @@ def source_files():
         dirnames[:] = [d for d in dirnames if d not in SKIP_DIRS and not d.startswith("build")]
         for name in filenames:
             path = os.path.join(dirpath, name)
-            if name.endswith(EXTENSIONS) and path != os.path.abspath(__file__):
+            # The docs tests themselves name missing documents on purpose (their bad examples).
+            if name.endswith(EXTENSIONS) and not re.match(r"test_docs\w*\.py$", name):
                 yield path
 
 
