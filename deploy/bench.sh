@@ -280,8 +280,9 @@ for rate in 10 100 1000; do
 done
 
 [[ "$mode" == "full" ]] || exit 0
-# The distributed runs (also emulator_cpu above) go --insecure, as their numbers in the README
-# were measured (DDS-Security's own cost is measured apart: README "On the wire").
+# The distributed runs (also emulator_cpu above) go --insecure, as their numbers in
+# docs/benchmarks.md were measured (DDS-Security's own cost is measured apart:
+# docs/benchmarks.md "DDS-Security's cost").
 
 summarise() {  # run dir -> one line per process and the agents' loop statistics
   /usr/bin/python3 - "$1" <<'PY'

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Several "hosts" on one machine: network namespaces joined by a bridge, to try a run whose
-# agents live on different hosts (`auvsim run --hosts`, README "Several hosts") without them.
+# agents live on different hosts (`auvsim run --hosts`, docs/reference.md "Several hosts") without them.
 #   deploy/netns.sh up N [PREFIX]    make namespaces PREFIX-h1 .. PREFIX-hN and PREFIX-br
 #   deploy/netns.sh down N [PREFIX]  remove them (and with them their links); never fails
 # (PREFIX defaults to auvsim; N is 1..200). Needs root and iproute2 (`ip netns`).

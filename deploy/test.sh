@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up (packages + build), then run the test suite: everything (unit, Python, integration),
 # or with --fast the fast tier only (ctest label `fast`: unit, golden, bad-input, Python,
-# layering and the quick dds_* tests; README "Tests"). Other options go to ctest.
+# layering and the quick dds_* tests; docs/reference.md "Tests"). Other options go to ctest.
 # Usage: deploy/test.sh [--fast] [ctest options]   e.g. deploy/test.sh --fast -R Config
 #        deploy/test.sh -L realtime                (the distributed runs only)
 set -euo pipefail

@@ -1,4 +1,4 @@
-# The tiers (README "Tests"): label `fast` (unit, golden and bad-input tests, Python, layering,
+# The tiers (docs/reference.md "Tests"): label `fast` (unit, golden and bad-input tests, Python, layering,
 # the quick dds_* tests: `deploy/test.sh --fast`) and label `realtime` (the run_* tests, whole
 # distributed runs). `unit` and `integration` say what a test is, as before.
 #

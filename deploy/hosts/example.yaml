@@ -1,5 +1,5 @@
 # A run on three machines: `auvsim run SCENARIO --transport udp --hosts deploy/hosts/example.yaml`
-# (README "Several hosts"). The launcher runs on the first one; every process of the run is
+# (docs/reference.md "Several hosts"). The launcher runs on the first one; every process of the run is
 # started as `command` + its usual command line, so the same build must be installed at the
 # same path on every host, and the run directory (--out) must be on a file system all hosts
 # share at the same path (NFS, or a bind mount into containers): the scenario, the security

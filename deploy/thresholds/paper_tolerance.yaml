@@ -2,7 +2,7 @@
 # scenario's convergence tolerance (metrics.tolerance_m = 2 m, the sweep's limit) on the worst
 # pair's error, except the blackout, during which nothing can be known (it is judged by its
 # recovery). With the mixed schedule the paper's controller (hold) fails this under nominal,
-# harsh and burst_loss: see README "Soak".
+# harsh and burst_loss: see docs/soak/README.md.
 phase_rms_m:
   default: 2.0
   blackout: 1000.0

@@ -2,12 +2,12 @@
 // by a bridge (deploy/netns.sh), over UDP. Each namespace has its own network stack: the
 // processes of different hosts reach each other only through their veth and the bridge, as
 // on separate machines (they share the file system, i.e. the run directory, and the clock;
-// README "Several hosts"). Needs root and `ip netns`; skips with a message otherwise.
+// docs/reference.md "Several hosts"). Needs root and `ip netns`; skips with a message otherwise.
 //
 // Why 3 cm. The run is the paper scenario with an ideal link, as run_launcher_test's: what
 // differs from the in-process engine is the relay latency and the tick phase of each
-// process, a few millimetres of pair RMS; the veth adds tens of microseconds (README
-// "Several hosts"), far below one 10 ms tick.
+// process, a few millimetres of pair RMS; the veth adds tens of microseconds
+// (docs/benchmarks.md "Several hosts"), far below one 10 ms tick.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

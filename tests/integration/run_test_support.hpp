@@ -21,7 +21,7 @@
 namespace auvsim::test {
 
 /// The option of a time-scaled run judged on its numbers: it needs its deadlines, and
-/// DDS-Security costs up to twice the CPU (README "On the wire"), so it goes without;
+/// DDS-Security costs up to twice the CPU (docs/benchmarks.md "DDS-Security's cost"), so it goes without;
 /// run_security_test covers security (and that it computes the same metrics).
 inline constexpr char kTimeScaledInsecure[] = "--insecure";
 

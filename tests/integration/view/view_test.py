@@ -41,7 +41,7 @@ AUVSIM = os.environ.get("AUVSIM_BIN", os.path.join(ROOT, "build", "bin", "auvsim
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "prism_forward.yaml")
 DURATION_S = 24.0          # sim s (real time): long enough for every check, short for CI
 MAX_CLIENTS = 16           # view/server.hpp ServerOptions::max_clients
-RSS_BOUND_KB = 200 * 1024  # the monitor's resident memory must stay below this (measured: README)
+RSS_BOUND_KB = 200 * 1024  # the monitor's resident memory must stay below this (measured: docs/view/README.md)
 POSITION_TOLERANCE_M = 1e-9  # the page shows the recorded doubles; only text formatting between
 
 try:
