@@ -1,6 +1,6 @@
 // Whether a distributed run fits this machine, before it starts: the CPU the requested agents,
 // rates and time scale need, from the middleware floor this machine was measured at
-// (bench/dds_floor, deploy/bench.sh floor; README "Benchmarks"), against its cores.
+// (bench/dds_floor, deploy/bench.sh floor; docs/benchmarks.md), against its cores.
 #pragma once
 
 #include <string>

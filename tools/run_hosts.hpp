@@ -1,5 +1,5 @@
 // The hosts file of `auvsim run --hosts FILE`: the machines a run's processes live on, what
-// each runs, and the command that starts a process there (README "Several hosts";
+// each runs, and the command that starts a process there (docs/reference.md "Several hosts";
 // deploy/hosts/example.yaml).
 #pragma once
 

@@ -324,7 +324,7 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
   if (h != nullptr) {
     spec.host = h->name;
     // Every process but the server discovers through the hosts' addresses (not multicast:
-    // README "Several hosts").
+    // docs/reference.md "Several hosts").
     const std::vector<std::string>& prefix = h->command;
     if (process != "discovery_server") {
       std::string peers;
