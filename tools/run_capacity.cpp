@@ -11,8 +11,9 @@ namespace {
 // receives. From the middleware floor (bench/dds_floor: a bare Fast DDS process pair with the
 // project's QoS over shared memory, 100 Hz loop; `deploy/bench.sh floor`, docs/benchmarks.md),
 // 40 s each under a load average of 7-8 from other jobs: the floor's agent side used 0.73 % /
-// 0.99 % / 3.98 % of a core at 1 / 10 / 100 samples/s out and in (truth 1 / 10 / 10 Hz), i.e. 1.66e-4 of a core per sample/s between 10 and 100; an idle
-// participant is 0.2 % (bare Fast DDS pair, issue notes), the rest of the intercept the loop.
+// 0.99 % / 3.98 % of a core at 1 / 10 / 100 samples/s out and in (truth 1 / 10 / 10 Hz),
+// i.e. 1.66e-4 of a core per sample/s between 10 and 100; an idle participant is 0.2 % (bare Fast
+// DDS pair, issue notes), the rest of the intercept the loop.
 constexpr double kIdleCore = 0.002;         // an idle participant (discovery, timers)
 constexpr double kPerWakeupCore = 4.8e-5;   // one loop wake-up per second
 constexpr double kPerSampleCore = 1.66e-4;  // one sample sent or received per second (agent)
