@@ -64,12 +64,12 @@ std::map<std::string, std::uint64_t> ByOutcome(const channel::OutcomeCounts& c) 
 
 }  // namespace
 
-MediumChannel::MediumChannel(const channel::LinkProfile& profile, const Scenario& scenario)
+ScenarioMedium::ScenarioMedium(const channel::LinkProfile& profile, const Scenario& scenario)
     : scenario_(scenario),
       medium_(ResolveFormationMedium(profile, scenario), VehicleIds(scenario),
               LeaderLinks(scenario), scenario.seed) {}
 
-std::string MediumChannel::Apply(const LinkProfileChange& change) {
+std::string ScenarioMedium::Apply(const LinkProfileChange& change) {
   channel::LinkProfile p = *change.profile;
   try {
     p = ResolveFormationMedium(p, scenario_);
@@ -84,7 +84,7 @@ std::string MediumChannel::Apply(const LinkProfileChange& change) {
   return "";
 }
 
-LinkCounters MediumChannel::Counters(int src, int dst) const {
+LinkCounters ScenarioMedium::Counters(int src, int dst) const {
   const channel::PairCounters& pc = medium_.pair(src, dst);
   LinkCounters c;
   c.sent = medium_.node(src).emissions;
@@ -106,7 +106,7 @@ LinkCounters MediumChannel::Counters(int src, int dst) const {
   return c;
 }
 
-MediumRecord MediumChannel::Record() const {
+MediumRecord ScenarioMedium::Record() const {
   MediumRecord r;
   r.present = true;
   const channel::LinkProfile& p = medium_.profile();

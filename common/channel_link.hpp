@@ -27,8 +27,11 @@ class ChannelLink final : public Link {
   [[nodiscard]] double NextDeliveryTime() const override;
   [[nodiscard]] LinkCounters counters() const override;
 
-  /// Switches the channel (a schedule entry or a link command); counters carry on.
-  void SetProfile(const channel::LinkProfile& profile) { model_.SetProfile(profile); }
+  bool SetProfile(const channel::LinkProfile& profile) override {
+    model_.SetProfile(profile);
+    return true;
+  }
+  [[nodiscard]] std::string ProfileName() const override { return model_.profile().name; }
   [[nodiscard]] const channel::LinkModel& model() const { return model_; }
 
  private:
@@ -40,12 +43,12 @@ class ChannelLink final : public Link {
 /// The shared acoustic medium of a scenario (channel/medium.hpp): every vehicle is a node, in
 /// scenario order, and listens to its leader. Used by the in-process engine; the link emulator
 /// can drive it the same way (Offer on each input sample, Advance with the true positions).
-class MediumChannel {
+class ScenarioMedium {
  public:
   /// Throws channel::ProfileError when the profile does not fit the scenario's vehicles. The
   /// profile runs resolved for the scenario (formation_medium.hpp: transmit set, formation
   /// TDMA, encoding bounds), here and on every live change.
-  MediumChannel(const channel::LinkProfile& profile, const Scenario& scenario);
+  ScenarioMedium(const channel::LinkProfile& profile, const Scenario& scenario);
 
   void Offer(const PositionSample& s, double t) { medium_.Offer(s.src, s, t); }
   std::vector<channel::MediumDelivery> Advance(double t, const std::vector<Vec3>& positions) {

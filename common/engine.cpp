@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "common/channel_link.hpp"
+#include "common/medium_channel.hpp"
 
 namespace auvsim {
 
@@ -20,29 +21,27 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
   for (const VehicleSpec& spec : scenario_.vehicles) {
     agents_.push_back(std::make_unique<VehicleAgent>(scenario_, spec, trajectory_));
   }
-  const bool scheduled = !continuous_ && !scenario_.link_schedule.empty();
-  if (!options_.make_link && !continuous_ &&
-      (options_.profile || scenario_.communication.link_profile != "ideal" || scheduled)) {
-    // The scenario's channel, the same model and per-link seeds the link emulator uses.
-    // The engine reads no files: a named profile comes resolved (ResolveScenarioChannel).
-    if (!options_.profile && scenario_.communication.link_profile != "ideal") {
+  {
+    // The scenario's channel, the same model and per-link seeds the link emulator uses. The
+    // engine reads no files: a named profile comes resolved (ResolveScenarioChannel). In the
+    // continuous exchange nothing goes through it: its links only report zero counters.
+    if (!continuous_ && !options_.make_link && !options_.profile &&
+        scenario_.communication.link_profile != "ideal") {
       throw std::invalid_argument("link_profile '" + scenario_.communication.link_profile +
                                   "' is not resolved: give EngineOptions::profile "
                                   "(ResolveScenarioChannel)");
     }
     const channel::LinkProfile profile =
-        options_.profile ? *options_.profile : channel::IdealProfile();
-    if (profile.medium.present) {
-      medium_ = std::make_unique<MediumChannel>(profile, scenario_);
-    } else {
-      const std::uint64_t seed = scenario_.seed;
-      options_.make_link = [profile, seed](int src, int dst) -> std::unique_ptr<Link> {
-        return std::make_unique<ChannelLink>(profile, seed, src, dst);
-      };
+        options_.profile && !continuous_ ? *options_.profile : channel::IdealProfile();
+    // Nothing can change an ideal run's links (no profile, no schedule): the ideal link.
+    LinkFactory make_link = options_.make_link;
+    if (continuous_ || (!make_link && !options_.profile && scenario_.link_schedule.empty())) {
+      make_link = IdealLinkFactory();
     }
+    channel_ = MakeChannel(profile, scenario_, make_link);
   }
   leader_index_.assign(n, -1);
-  links_.resize(n);
+
   seq_.assign(n, 0);
   inputs_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -55,27 +54,14 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
     if (leader_index_[i] < 0) {
       throw std::invalid_argument("vehicle " + std::to_string(spec.id) + ": unknown leader");
     }
-    if (medium_) continue;  // the medium carries every leader's frames
-    links_[i] = options_.make_link ? options_.make_link(*spec.leader, spec.id)
-                                   : std::make_unique<IdealLink>();
   }
-  if (scheduled) {
-    // The same schedule semantics as the link emulator (link_schedule.hpp), over the links in
-    // ScenarioLinks order (vehicle order).
-    std::vector<LinkKey> keys;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!links_[i] && !(medium_ && leader_index_[i] >= 0)) continue;
-      keys.push_back({*scenario_.vehicles[i].leader, scenario_.vehicles[i].id});
-      schedule_vehicle_.push_back(i);
-    }
-    const auto* first =
-        keys.empty() ? nullptr : dynamic_cast<ChannelLink*>(links_[schedule_vehicle_[0]].get());
-    channel::LinkProfile base = medium_            ? medium_->medium().profile()
-                                : first != nullptr ? first->model().profile()
-                                                   : channel::IdealProfile();
-    schedule_ = std::make_unique<LinkScheduler>(std::move(keys), std::move(base));
+  if (!continuous_ && !scenario_.link_schedule.empty()) {
+    // The same schedule semantics as the link emulator (link_schedule.hpp), over the channel's
+    // links (ScenarioLinks order: vehicle order).
+    schedule_ = std::make_unique<LinkScheduler>(channel_->links(), channel_->BaseProfile());
     schedule_->AddScenarioSchedule(scenario_);
   }
+  for (std::size_t i = 0; i < n; ++i) index_of_[scenario_.vehicles[i].id] = i;
   x_.resize(n);
   for (std::size_t i = 0; i < n; ++i) x_[i] = agents_[i]->InitialState();
   stage_a_ = stage_b_ = x_;
@@ -111,23 +97,10 @@ RunEvent ProfileEvent(const LinkProfileChange& c, const std::string& kind, std::
 void Engine::ApplySchedule() {
   if (!schedule_) return;
   for (const LinkProfileChange& c : schedule_->Advance(t_)) {
-    if (medium_) {
-      const std::string refused = medium_->Apply(c);
-      events_.push_back(
-          refused.empty() ? ProfileEvent(c, "link_profile", c.Describe())
+    const std::string refused = channel_->Apply(c);
+    events_.push_back(refused.empty()
+                          ? ProfileEvent(c, "link_profile", c.Describe())
                           : ProfileEvent(c, "link_profile_refused", c.Describe() + ": " + refused));
-      continue;
-    }
-    if (c.profile->medium.present) {  // the pipes cannot become one shared channel mid-run
-      events_.push_back(ProfileEvent(c, "link_profile_refused",
-                                     c.Describe() + ": a shared-medium profile needs the run to "
-                                                    "start on one (communication.link_profile)"));
-      continue;
-    }
-    auto* link = dynamic_cast<ChannelLink*>(links_[schedule_vehicle_[c.link]].get());
-    if (link == nullptr) continue;  // a custom factory's link: profiles do not apply
-    link->SetProfile(*c.profile);
-    events_.push_back(ProfileEvent(c, "link_profile", c.Describe()));
   }
 }
 
@@ -136,67 +109,29 @@ void Engine::Exchange() {
   ApplySchedule();
   const std::size_t n = agents_.size();
   const double period = 1.0 / scenario_.communication.rate_hz;
-  // Leaders send at t = k / rate_hz (the first step at or after each instant).
+  // Vehicles send at t = k / rate_hz (the first step at or after each instant): on pipes the
+  // leaders, on the shared medium every vehicle (its followers listen, the others overhear).
   const bool send = t_ + 1e-9 >= static_cast<double>(next_send_step_) * period;
   if (send) {
     while (static_cast<double>(next_send_step_) * period <= t_ + 1e-9) ++next_send_step_;
-  }
-  if (medium_) {
-    ExchangeMedium(send);
-    return;
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    const int li = leader_index_[i];
-    if (li < 0) continue;
-    const auto l = static_cast<std::size_t>(li);
-    if (send) {
-      PositionSample s;
-      s.src = agents_[l]->id();
-      s.seq = seq_[l] + 1;  // per-sender sequence, same value on every outgoing link
-      s.t_tx = t_;
-      s.p_N = agents_[l]->PositionEstimate(x_[l]);  // a leader knows only its estimate
-      const double range = (x_[l].segment<3>(0) - x_[i].segment<3>(0)).norm();
-      links_[i]->Send(s, t_, range);
-    }
-    LeaderInput& in = inputs_[i];
-    links_[i]->Deliver(t_, [&in, this](const PositionSample& s, double /*t_rx*/,
-                                       bool /*duplicate*/) { in.Offer(s, t_); });
-  }
-  if (send) {
-    for (std::size_t i = 0; i < n; ++i) ++seq_[i];
-  }
-}
-
-void Engine::ExchangeMedium(bool send) {
-  const std::size_t n = agents_.size();
-  const auto hand_over = [&](const std::vector<channel::MediumDelivery>& due) {
-    for (const channel::MediumDelivery& d : due) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (agents_[i]->id() == d.dst) inputs_[i].Offer(d.sample, t_);
-      }
-    }
-  };
-  if (positions_.size() != n) {
-    positions_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) positions_[i] = x_[i].segment<3>(0);
-  }
-  if (send) {
-    // As the link emulator does: every event before the stamp first (a MAC event at T takes
-    // the newest sample stamped at or before T), with the positions of the previous reports.
-    hand_over(medium_->Advance(channel::Medium::SettledBefore(t_), positions_));
+    // The channel ranges every send at the true positions now (a pipe: both ends; the medium:
+    // each sender at its latest report).
+    for (std::size_t i = 0; i < n; ++i) channel_->UpdatePosition(agents_[i]->id(), x_[i].head<3>());
     for (std::size_t i = 0; i < n; ++i) {
-      // Every vehicle broadcasts its position (its followers listen, the others overhear);
-      // the medium ranges each vehicle at its true position at its latest report.
-      positions_[i] = x_[i].segment<3>(0);
+      ++seq_[i];  // per-sender sequence, the same value on every outgoing link
+      if (!channel_->Carries(agents_[i]->id())) continue;
       PositionSample s;
       s.src = agents_[i]->id();
-      s.seq = ++seq_[i];
+      s.seq = seq_[i];
       s.t_tx = t_;
-      s.p_N = agents_[i]->PositionEstimate(x_[i]);  // what it believes; the medium uses the truth
-      medium_->Offer(s, t_);
+      s.p_N = agents_[i]->PositionEstimate(x_[i]);  // a sender knows only its estimate
+      channel_->Submit(s, x_[i].head<3>(), t_, WriterId{}, nullptr);
     }
   }
-  hand_over(medium_->Advance(t_, positions_));
+  for (const PositionDelivery& d : channel_->TakeDue(t_, nullptr)) {
+    const auto it = index_of_.find(d.dst);
+    if (it != index_of_.end()) inputs_[it->second].Offer(d.sample, t_);
+  }
 }
 
 void Engine::ForEachVehicle(const VehicleRange& body) {
@@ -302,13 +237,12 @@ RunRecord Engine::Run() {
     rec.diverged = true;
     rec.failure = failure_;
   }
-  if (medium_) rec.medium = medium_->Record();
-  for (std::size_t i = 0; i < agents_.size(); ++i) {
-    if (leader_index_[i] < 0 || (!links_[i] && !medium_)) continue;
+  if (auto medium = channel_->Record()) rec.medium = std::move(*medium);
+  for (const LinkKey& k : channel_->links()) {
     LinkRecord lr;
-    lr.src = scenario_.vehicles[static_cast<std::size_t>(leader_index_[i])].id;
-    lr.dst = agents_[i]->id();
-    lr.counters = medium_ ? medium_->Counters(lr.src, lr.dst) : links_[i]->counters();
+    lr.src = k.src;
+    lr.dst = k.dst;
+    lr.counters = channel_->Counters(k);
     lr.delay_mean_s = lr.counters.delay_mean_s;
     lr.delay_p50_s = lr.counters.delay_p50_s;
     lr.delay_p99_s = lr.counters.delay_p99_s;

@@ -11,12 +11,14 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
 
 #include "common/agent.hpp"
 #include "common/channel_link.hpp"
+#include "common/formation_channel.hpp"
 #include "common/leader_input.hpp"
 #include "common/link.hpp"
 #include "common/link_schedule.hpp"
@@ -26,7 +28,6 @@
 namespace auvsim {
 
 /// Makes the link that carries samples from src to dst (sampled mode).
-using LinkFactory = std::function<std::unique_ptr<Link>(int src, int dst)>;
 
 /// Calls body(begin, end) on parts of [0, n) that together cover it exactly once, possibly on
 /// several threads at once, and returns when every part is done.
@@ -34,7 +35,7 @@ using VehicleRange = std::function<void(std::size_t begin, std::size_t end)>;
 using ParallelFor = std::function<void(std::size_t n, const VehicleRange& body)>;
 
 struct EngineOptions {
-  LinkFactory make_link;  // empty: IdealLink
+  LinkFactory make_link;  // empty: ChannelLinks of `profile`, or ideal links without one
   // The channel to run (when make_link is empty): the scenario's link_profile resolved by the
   // caller (ResolveScenarioChannel; the engine reads no files), or another one. Required when
   // the scenario names a profile other than "ideal". A medium block runs the shared medium.
@@ -69,12 +70,11 @@ class Engine {
   [[nodiscard]] const std::vector<RunEvent>& events() const { return events_; }
   /// The shared medium, when the profile has a medium block (else null): its counters, and
   /// its per-(emission, receiver) fates once EnableRecords was called on it.
-  [[nodiscard]] MediumChannel* medium() { return medium_.get(); }
+  [[nodiscard]] ScenarioMedium* medium() { return channel_->shared_medium(); }
 
  private:
-  void Exchange();                 // sampled mode: send due samples, deliver due ones
-  void ApplySchedule();            // sampled mode: switch link profiles (link_schedule)
-  void ExchangeMedium(bool send);  // the shared medium: offer every vehicle, hand over
+  void Exchange();       // sampled mode: send due samples, deliver due ones
+  void ApplySchedule();  // sampled mode: switch link profiles (link_schedule)
   void Record(RunRecord& rec) const;
   [[nodiscard]] Vec3 LeaderPositionAt(std::size_t i, double t,
                                       const std::vector<AgentVector>& stage) const;
@@ -87,14 +87,12 @@ class Engine {
   std::vector<std::unique_ptr<VehicleAgent>> agents_;
   std::vector<int> leader_index_;  // index of each vehicle's leader, -1 for the global leader
   std::vector<LeaderInput> inputs_;
-  std::vector<std::unique_ptr<Link>> links_;  // links_[i]: leader(i) -> i, null for the leader
-  // The shared medium (a profile with a `medium:` block): then links_ are all null.
-  std::unique_ptr<MediumChannel> medium_;
-  std::vector<Vec3> positions_;  // medium: positions of the latest reports, vehicle order
+  // The channel between the vehicles (in the continuous mode ideal links that carry nothing).
+  std::unique_ptr<Channel> channel_;
+  std::map<int, std::size_t> index_of_;  // vehicle id -> index
   std::vector<std::uint32_t> seq_;
   // The scenario's link_schedule over the ChannelLinks (empty when there is none).
   std::unique_ptr<LinkScheduler> schedule_;
-  std::vector<std::size_t> schedule_vehicle_;  // schedule link index -> vehicle index
   std::vector<RunEvent> events_;
   // Two stage buffers: a stage reads one while it writes the next into the other, so the
   // vehicles of one stage never wait for each other within it.

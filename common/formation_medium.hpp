@@ -1,6 +1,6 @@
 // The shared medium as it runs for one scenario: what a profile's `mac.transmitters`,
 // `mac.schedule: formation` and `encoding:` blocks mean once the formation is known. Both
-// engines reach it through MediumChannel (channel_link.hpp), so the in-process run and the link
+// engines reach it through ScenarioMedium (channel_link.hpp), so the in-process run and the link
 // emulator run the same resolved profile.
 //
 // * Transmit set: `listened` leaves silent (no slot, no frame) every vehicle no follower

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <utility>
 
+#include "common/channel/link_profile.hpp"
 #include "common/types.hpp"
 
 namespace auvsim {
@@ -52,6 +53,11 @@ class Link {
   /// Sim time of the next pending delivery, +inf if none.
   [[nodiscard]] virtual double NextDeliveryTime() const = 0;
   [[nodiscard]] virtual LinkCounters counters() const = 0;
+  /// Switches the channel (a schedule entry or a link command); counters carry on. False if
+  /// this link has no profile to switch (the ideal link).
+  virtual bool SetProfile(const channel::LinkProfile& /*profile*/) { return false; }
+  /// The name of the profile the link runs.
+  [[nodiscard]] virtual std::string ProfileName() const { return "ideal"; }
 };
 
 /// Delivers every sample immediately (t_rx = t_now of the send), never drops.

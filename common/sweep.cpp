@@ -411,10 +411,7 @@ RunResult RunOne(const Baseline& base, const SweepSpec& spec, const std::vector<
   try {
     const channel::LinkProfile profile = MakeProfile(point.params, spec.burst_loss, base.profile);
     EngineOptions eo;
-    const std::uint64_t seed = sc.seed;
-    eo.make_link = [profile, seed](int src, int dst) -> std::unique_ptr<Link> {
-      return std::make_unique<ChannelLink>(profile, seed, src, dst);
-    };
+    eo.profile = profile;  // ChannelLinks seeded by the run's seed (MakeChannel)
     Engine engine(sc, eo);
     const RunRecord rec = engine.Run();
     const RunMetrics m = ComputeMetrics(sc, rec);

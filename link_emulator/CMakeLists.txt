@@ -2,7 +2,7 @@
 find_package(Threads REQUIRED)
 
 # The core (relay + delivery thread) has no DDS and is a library of its own so tests can use it.
-add_library(link_emulator_core STATIC relay.cpp medium_relay.cpp delivery_thread.cpp)
+add_library(link_emulator_core STATIC relay.cpp delivery_thread.cpp)
 auvsim_include_folders(link_emulator_core PUBLIC link_emulator)
 target_link_libraries(link_emulator_core PUBLIC auvsim::core auvsim::runtime Threads::Threads)
 auvsim_warnings(link_emulator_core)

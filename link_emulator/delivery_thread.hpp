@@ -11,8 +11,8 @@
 #include <mutex>
 #include <thread>
 
+#include "common/messages.hpp"
 #include "link_emulator/relay.hpp"
-#include "runtime/samples.hpp"
 #include "runtime/sim_clock.hpp"
 
 namespace auvsim {

@@ -49,12 +49,11 @@ class EmulatorNode::Listener final : public fdds::DataReaderListener {
 };
 
 EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scenario,
-                           const SimClock& clock, const LinkFactory& make_link,
-                           std::shared_ptr<spdlog::logger> log)
+                           const SimClock& clock, std::shared_ptr<spdlog::logger> log)
     : options_(options),
       clock_(clock),
       log_(std::move(log)),
-      relay_(LinksFromScenario(scenario), make_link),
+      relay_(MakeChannel(options.base_profile, scenario)),
       rejections_(log_),
       listener_(std::make_unique<Listener>(*this)) {
   PositionLimits limits;
@@ -68,13 +67,7 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
   auto scheduler = std::make_unique<LinkScheduler>(relay_.links(), options_.base_profile);
   scheduler->AddScenarioSchedule(scenario);
   relay_.SetScheduler(std::move(scheduler));
-  if (options_.base_profile.medium.present) {
-    // One shared medium; it waits for every vehicle's sample while its writer is alive.
-    relay_.UseMedium(std::make_unique<MediumRelay>(options_.base_profile, scenario));
-    log_->info("shared medium '{}': {} nodes, MAC {}, airtime {:.3f} s", options_.base_profile.name,
-               scenario.vehicles.size(), channel::MacTypeName(options_.base_profile.mac.type),
-               MediumAirtimeS(options_.base_profile));
-  }
+  log_->info("channel: {}", relay_.Describe());
   participant_ = std::make_unique<dds::Participant>(options_.participant);
   // One position_rx writer per destination, each in that destination's partition: a
   // delivery reaches only its follower's reader (no fan-out, no filter per sample).
@@ -83,7 +76,8 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
       rx_writers_.emplace(l.dst, participant_->CreatePositionRxWriter(l.dst));
   }
   stats_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkStats);
-  if (relay_.medium()) medium_writer_ = participant_->CreateWriter(dds::TopicKind::kMediumStats);
+  // A shared medium has counters of its own (per node, per pair) beside the links'.
+  if (relay_.Record()) medium_writer_ = participant_->CreateWriter(dds::TopicKind::kMediumStats);
   if (options_.event_log) {
     relay_.EnableEventLog();
     events_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkEvents);
@@ -255,10 +249,9 @@ std::string EmulatorNode::ApplyCommand(const LinkCommand& c) {
   } catch (const channel::ProfileError& e) {
     return "bad profile: " + OneLine(e.what());
   }
-  std::string unfit;
-  relay_.WithMedium([&](const MediumRelay& m) { unfit = m.Check(profile); });
-  if (!unfit.empty())
-    return "profile '" + profile.name + "' cannot run on the medium: " + OneLine(unfit);
+  if (const std::string unfit = relay_.Check(profile); !unfit.empty()) {
+    return "profile '" + profile.name + "' cannot run on this channel: " + OneLine(unfit);
+  }
   std::optional<double> duration;
   if (c.duration_s > 0.0) duration = c.duration_s;
   if (duration && c.start_t >= 0.0 && c.start_t + *duration <= now) {
@@ -281,7 +274,7 @@ bool EmulatorNode::ApplySchedule(double t) {
                c.origin);
   }
   for (const std::string& r : relay_.TakeRefusals()) {
-    log_->warn("profile change REFUSED, the medium keeps its profile: {}", OneLine(r));
+    log_->warn("profile change REFUSED, the link keeps its profile: {}", OneLine(r));
   }
   return !changes.empty();
 }
@@ -314,7 +307,7 @@ void EmulatorNode::PublishStats(double t) {
   if (medium_writer_ != nullptr) {
     MediumStatsSample ms;
     ms.t = t;
-    relay_.WithMedium([&](const MediumRelay& m) { ms.medium = m.Record(); });
+    ms.medium = relay_.Record().value_or(MediumRecord{});
     msgs::MediumStats m = dds::ToMsg(ms);
     if (!medium_writer_->write(&m)) write_failures_.fetch_add(1, std::memory_order_relaxed);
   }

@@ -5,7 +5,7 @@
 // a link changes profile), and on a shared medium its per-node and per-pair counters
 // (medium_stats) with every link_stats report. The link profiles follow the scenario's
 // link_schedule and the link_command topic. On a profile with a `medium:` block every vehicle's
-// samples go through one shared medium (MediumRelay). Builds every DDS entity in its constructor
+// samples go through one shared medium (MediumChannel). Builds every DDS entity in its constructor
 // (or throws auvsim::dds::MiddlewareError) and tears them down in one place: the Participant
 // member, destroyed first (members go in reverse order).
 #pragma once
@@ -43,8 +43,10 @@ struct EmulatorOptions {
 
 class EmulatorNode {
  public:
+  /// The channel is the scenario's on options.base_profile (MakeChannel: pipes, or the shared
+  /// medium for a profile with a `medium:` block).
   EmulatorNode(const EmulatorOptions& options, const Scenario& scenario, const SimClock& clock,
-               const LinkFactory& make_link, std::shared_ptr<spdlog::logger> log);
+               std::shared_ptr<spdlog::logger> log);
   ~EmulatorNode();
   EmulatorNode(const EmulatorNode&) = delete;
   EmulatorNode& operator=(const EmulatorNode&) = delete;

@@ -6,7 +6,7 @@
 // $AUVSIM_PROFILES_DIR, deploy/profiles or the build's share/auvsim/profiles, or a path) in a
 // ChannelLink seeded like the in-process engine's, switched by the scenario's link_schedule
 // and by link_command. A profile with a `medium:` block runs one shared acoustic medium for
-// every vehicle instead (link_emulator/medium_relay.hpp).
+// every vehicle instead (common/medium_channel.hpp); common/formation_channel.hpp makes either.
 // Exit status: 0 ok, 2 configuration error, 3 middleware error.
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -70,16 +70,6 @@ int main(int argc, char** argv) {
     log->error("link profile: {}", e.what());
     return kExitConfig;
   }
-  const std::uint64_t seed = scenario.seed;
-  // A profile with a medium block runs one shared medium instead (EmulatorNode); the links
-  // are then unused.
-  const auvsim::LinkFactory make_link =
-      base_profile.medium.present
-          ? auvsim::IdealLinkFactory()
-          : auvsim::LinkFactory([base_profile, seed](int src, int dst) {
-              return std::unique_ptr<auvsim::Link>(
-                  std::make_unique<auvsim::ChannelLink>(base_profile, seed, src, dst));
-            });
   if (cli.epoch < 0.0) cli.epoch = UnixNow();
   auvsim::SimClock clock(cli.epoch, cli.time_scale);  // re-epoched below under the launcher
 
@@ -90,7 +80,7 @@ int main(int argc, char** argv) {
     options.base_profile = base_profile;
     options.profile_dirs = auvsim::ProfileSearchDirs(cli.scenario_path);
     options.event_log = event_log;
-    auvsim::EmulatorNode node(options, scenario, clock, make_link, log);
+    auvsim::EmulatorNode node(options, scenario, clock, log);
     if (event_log && !node.WaitForEventLogReader(20.0, g_stop) && !g_stop.load()) {
       log->warn(
           "event log: no link_events reader after 20 s; events go unrecorded until one "

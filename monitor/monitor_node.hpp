@@ -14,9 +14,9 @@
 #include <utility>
 #include <vector>
 
+#include "common/messages.hpp"
 #include "idl/bridge/participant.hpp"
 #include "runtime/rejections.hpp"
-#include "runtime/samples.hpp"
 #include "runtime/sim_clock.hpp"
 
 namespace auvsim {

@@ -10,8 +10,8 @@
 #include <optional>
 #include <utility>
 
+#include "common/messages.hpp"
 #include "common/scenario.hpp"
-#include "runtime/samples.hpp"
 
 namespace auvsim {
 

@@ -29,9 +29,9 @@
 #include <string>
 #include <vector>
 
+#include "common/messages.hpp"
 #include "common/run_record.hpp"
 #include "common/scenario.hpp"
-#include "runtime/samples.hpp"
 
 struct sqlite3;
 struct sqlite3_stmt;

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "runtime/samples.hpp"
+#include "common/messages.hpp"
 
 namespace auvsim::dds {
 

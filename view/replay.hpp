@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/samples.hpp"
+#include "common/messages.hpp"
 #include "view/feed.hpp"
 #include "view/protocol.hpp"
 

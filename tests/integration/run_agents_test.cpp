@@ -22,10 +22,10 @@
 #include <thread>
 
 #include "auvsim_msgs.h"
+#include "common/messages.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
 #include "recording/recording.hpp"
-#include "runtime/samples.hpp"
 #include "runtime/sim_clock.hpp"
 #include "tests/integration/run_test_support.hpp"
 

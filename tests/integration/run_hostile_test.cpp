@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "auvsim_msgs.h"
+#include "common/messages.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "runtime/samples.hpp"
 #include "runtime/sim_clock.hpp"
 #include "tests/integration/run_test_support.hpp"
 

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "auvsim_msgs.h"
+#include "common/messages.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
-#include "runtime/samples.hpp"
 #include "runtime/security.hpp"
 #include "tests/integration/dds_test_support.hpp"
 #include "tests/integration/run_test_support.hpp"

@@ -79,7 +79,7 @@ TEST(TransmitSet, ListenedLeavesEveryoneButTheLeaderSilentInAStar) {
 
 TEST(TransmitSet, AllKeepsASlotForEveryVehicle) {
   const Scenario sc = Scale(6, 5);
-  const MediumChannel m(Profile("  guard_range_m: 500\n", "  packet_bytes: 32\n"), sc);
+  const ScenarioMedium m(Profile("  guard_range_m: 500\n", "  packet_bytes: 32\n"), sc);
   EXPECT_EQ(m.medium().mac().slots().size(), 6u);
   EXPECT_TRUE(m.medium().profile().mac.silent.empty());
 }

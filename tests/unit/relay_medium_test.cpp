@@ -1,7 +1,7 @@
-// The link emulator on the shared medium (MediumRelay, no DDS): samples that reach it late and
-// interleaved across senders, picked up at arbitrary clock times, give exactly the fates and
-// deliveries of the medium driven on the samples' own time stamps (each sample offered at its
-// stamp, after every event before it), also under ALOHA, whose fates depend on timing.
+// The link emulator on the shared medium (Relay over a MediumChannel, no DDS): samples that reach
+// it late and interleaved across senders, picked up at arbitrary clock times, give exactly the
+// fates and deliveries of the medium driven on the samples' own time stamps (each sample offered at
+// its stamp, after every event before it), also under ALOHA, whose fates depend on timing.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,6 +18,7 @@
 #include "common/channel/medium.hpp"
 #include "common/config.hpp"
 #include "common/link_schedule.hpp"
+#include "common/medium_channel.hpp"
 #include "link_emulator/relay.hpp"
 
 namespace auvsim {
@@ -142,8 +143,7 @@ void ExpectSameAsReference(const std::string& preset, long ticks, const Feed& fe
   const channel::LinkProfile p = Preset(preset);
   std::unique_ptr<channel::Medium> ref_medium;
   std::vector<Key> want = Reference(p, sc, ticks, ref_medium);
-  Relay relay(ScenarioLinks(sc), IdealLinkFactory());
-  relay.UseMedium(std::make_unique<MediumRelay>(p, sc));
+  Relay relay(std::make_unique<MediumChannel>(p, sc));
   std::vector<Key> got = Emulated(relay, sc, ticks, feed);
   // The reference delivered up to the last stamp; the emulator settles up to there too.
   const double t_last = static_cast<double>(ticks - 1) * kPeriod;
@@ -156,7 +156,8 @@ void ExpectSameAsReference(const std::string& preset, long ticks, const Feed& fe
   ASSERT_GT(want.size(), 30U);
   EXPECT_EQ(got, want);
   // The same fates on every pair, counted by outcome.
-  relay.WithMedium([&](const MediumRelay& m) {
+  relay.WithChannel([&](const Channel& c) {
+    const auto& m = dynamic_cast<const MediumChannel&>(c);
     for (const int src : m.medium().node_ids()) {
       for (const int dst : m.medium().node_ids()) {
         if (src == dst) continue;
@@ -192,8 +193,7 @@ TEST(RelayMedium, SamplesSecondsLateUnderLoadStillTheSameFates) {
 
 TEST(RelayMedium, StatsCountOutcomesPerListenedPair) {
   const Scenario sc = TestScenario();
-  Relay relay(ScenarioLinks(sc), IdealLinkFactory());
-  relay.UseMedium(std::make_unique<MediumRelay>(Preset("medium_aloha_evologics"), sc));
+  Relay relay(std::make_unique<MediumChannel>(Preset("medium_aloha_evologics"), sc));
   Feed feed;
   feed.seed = 5;
   Emulated(relay, sc, 2400, feed);
@@ -224,8 +224,7 @@ double LastOthersDelivery(const Scenario& sc, const std::vector<Key>& got, std::
 
 TEST(RelayMedium, AQuietNodeWithALiveWriterHoldsTheMedium) {
   const Scenario sc = TestScenario();
-  Relay relay(ScenarioLinks(sc), IdealLinkFactory());
-  relay.UseMedium(std::make_unique<MediumRelay>(Preset("medium_tdma_evologics"), sc));
+  Relay relay(std::make_unique<MediumChannel>(Preset("medium_tdma_evologics"), sc));
   // Vehicle 1 (the global leader) stops sending after 60 s, its writer still alive: nothing
   // after that is settled, so nothing after it is delivered, however late the clock.
   Feed feed;
@@ -243,7 +242,8 @@ TEST(RelayMedium, AQuietNodeWithALiveWriterHoldsTheMedium) {
   EXPECT_LT(relay.NextDeliveryTime(), 61.0);
   for (const auto& d : relay.TakeDue(120.0)) got.push_back(KeyOf(d.dst, d.sample, d.t_rx));
   EXPECT_GT(LastOthersDelivery(sc, got, 0), 115.0);
-  relay.WithMedium([](const MediumRelay& m) {
+  relay.WithChannel([](const Channel& c) {
+    const auto& m = dynamic_cast<const MediumChannel&>(c);
     EXPECT_EQ(m.totals().nodes_let_go, 1U);
     EXPECT_EQ(m.totals().late_inputs, 0U);
   });
@@ -251,13 +251,14 @@ TEST(RelayMedium, AQuietNodeWithALiveWriterHoldsTheMedium) {
 
 TEST(RelayMedium, ANodeNotHeardFromIsAwaitedWhileAWriterHasCarriedNothing) {
   const Scenario sc = TestScenario();
-  MediumRelay m(Preset("medium_tdma_evologics"), sc);
+  MediumChannel m(Preset("medium_tdma_evologics"), sc);
   const std::size_t n = sc.vehicles.size();
   for (std::size_t i = 0; i < n; ++i) m.WriterMatched(WriterOfNode(i));
   // Every node but the last sends for 20 s: the last one's writer has carried nothing yet.
   for (long k = 0; k < 400; ++k) {
     for (std::size_t i = 0; i + 1 < n; ++i) {
-      m.Ingest(SampleOf(sc.vehicles[i].id, i, k), WriterOfNode(i));
+      const PositionSample s = SampleOf(sc.vehicles[i].id, i, k);
+      m.Submit(s, s.p_N, 0.0, WriterOfNode(i), nullptr);
     }
   }
   EXPECT_TRUE(m.TakeDue(30.0, nullptr).empty()) << "held before its first sample";
@@ -273,7 +274,7 @@ TEST(RelayMedium, ANodeNotHeardFromIsAwaitedWhileAWriterHasCarriedNothing) {
 constexpr std::size_t kMoved = 2;
 std::vector<Key> DeliveriesWith(const Vec3& estimate_shift, const Vec3& truth_shift) {
   const Scenario sc = TestScenario();
-  MediumRelay m(Preset("medium_tdma_evologics"), sc);
+  MediumChannel m(Preset("medium_tdma_evologics"), sc);
   std::vector<Key> got;
   for (long k = 0; k < 800; ++k) {
     for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
@@ -281,7 +282,7 @@ std::vector<Key> DeliveriesWith(const Vec3& estimate_shift, const Vec3& truth_sh
       if (i == kMoved) s.p_N += truth_shift;
       const Vec3 p_true = s.p_N;
       if (i == kMoved) s.p_N += estimate_shift;
-      m.Ingest(s, p_true);
+      m.Submit(s, p_true, 0.0, WriterId{}, nullptr);
     }
   }
   for (const PositionDelivery& d : m.TakeDue(50.0, nullptr)) {
@@ -315,7 +316,7 @@ TEST(RelayMedium, RangesWithTheTruePositionNotTheEstimate) {
 
 TEST(RelayMedium, RefusesAProfileThatDoesNotFit) {
   const Scenario sc = TestScenario();
-  MediumRelay m(Preset("medium_tdma_evologics"), sc);
+  MediumChannel m(Preset("medium_tdma_evologics"), sc);
   EXPECT_TRUE(m.Check(Preset("nominal")).empty()) << "a pipe profile only adds loss on top";
   EXPECT_TRUE(m.Check(Preset("medium_aloha_evologics")).empty());
   channel::LinkProfile bad = Preset("medium_tdma_fsk80");

@@ -1,7 +1,7 @@
 // The plain (DDS-free) counterparts of the messages in idl/auvsim_msgs.idl other than
-// PositionSample, which lives in common/types.hpp. Nothing here includes Fast DDS, so pure
-// code (the monitor's recording, reports) may use these structs without linking the bridge.
-// They belong to the runtime glue (runtime/), beside the sim clock and the process options.
+// PositionSample, which lives in common/types.hpp. Nothing here includes Fast DDS: the pure
+// core (the channels, the engine), the recording and the reports use these structs, and the
+// bridge (idl/) converts them to and from the wire.
 #pragma once
 
 #include <cstdint>

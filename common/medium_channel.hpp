@@ -1,8 +1,9 @@
-// The link emulator on a shared acoustic medium (a profile with a `medium:` block): one
-// channel::Medium for every vehicle instead of one Link per directed link. Pure (no DDS, no
-// clock, not thread-safe: the Relay's lock guards it); callers pass sim time in.
+// The shared acoustic medium as the formation's channel (a profile with a `medium:` block;
+// formation_channel.hpp): one channel::Medium for every vehicle instead of one link per
+// directed pair, driven the same way by the in-process engine and the link emulator. Pure (no
+// DDS, no clock, not thread-safe: the emulator's Relay locks around it).
 //
-// Same inputs, same fates as the in-process engine. The medium's MAC takes, at each of its
+// The medium's MAC takes, at each of its
 // events (a TDMA slot start, an ALOHA attempt), the newest sample whose time stamp t_tx (the
 // agent's measurement time) is at or before the event. Samples reach the emulator some time
 // after t_tx (a wall-clock latency that grows without bound under machine load), so the
@@ -30,10 +31,11 @@
 
 #include "common/channel/medium.hpp"
 #include "common/channel_link.hpp"
+#include "common/formation_channel.hpp"
 #include "common/link_schedule.hpp"
+#include "common/messages.hpp"
 #include "common/scenario.hpp"
 #include "common/types.hpp"
-#include "runtime/samples.hpp"
 
 namespace auvsim {
 
@@ -43,53 +45,49 @@ struct MediumTotals {
   std::uint64_t nodes_let_go = 0;  // nodes no longer awaited: every writer of theirs was lost
 };
 
-/// A DDS writer of position samples, by its publication handle (GUID). The all-zero id is a
-/// source that never goes away (tests without DDS).
-using WriterId = std::array<std::uint8_t, 16>;
-
-class MediumRelay {
+class MediumChannel final : public Channel {
  public:
   /// Throws channel::ProfileError if the profile does not fit the scenario's vehicles.
-  MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario);
+  MediumChannel(const channel::LinkProfile& profile, const Scenario& scenario);
 
+  [[nodiscard]] bool Carries(int id) const override { return IndexOf(id) < nodes_.size(); }
   /// A sample from its source (a vehicle of the scenario with a finite stamp; false otherwise),
-  /// carried by `writer`, with the source's true position at s.t_tx (the range of its frames,
-  /// as in-process; the estimate s.p_N is what receivers get).
-  bool Ingest(const PositionSample& s, const Vec3& p_true, const WriterId& writer = WriterId{});
-  bool Ingest(const PositionSample& s, const WriterId& writer = WriterId{}) {
-    return Ingest(s, s.p_N, writer);
-  }
+  /// queued until the medium reaches its stamp; `p_true` ranges its frames (as in-process).
+  bool Submit(const PositionSample& s, const Vec3& p_true, double t_now, const WriterId& writer,
+              std::vector<LinkEvent>* events) override;
   /// A position_tx writer matched (its samples may follow) or was lost (unmatched, or its
   /// liveliness lost): a node all of whose writers are lost is no longer awaited.
-  void WriterMatched(const WriterId& writer);
-  void WriterLost(const WriterId& writer);
+  void WriterMatched(const WriterId& writer) override;
+  void WriterLost(const WriterId& writer) override;
   /// The true position of a vehicle (truth), used until its samples carry one.
-  void UpdatePosition(int id, const Vec3& p_N);
+  void UpdatePosition(int id, const Vec3& p_N) override;
 
   /// Runs the medium as far as it is settled (never beyond t_now) and returns the deliveries
   /// due by then, in delivery-time order. With the event log on, fates go to `events`.
-  std::vector<PositionDelivery> TakeDue(double t_now, std::vector<LinkEvent>* events);
-  /// When TakeDue next has something to do (+inf: only a new sample or a lost writer can
-  /// change that).
-  [[nodiscard]] double NextDueTime() const;
+  std::vector<PositionDelivery> TakeDue(double t_now, std::vector<LinkEvent>* events) override;
+  [[nodiscard]] double NextDueTime() const override;
 
-  /// A live profile change on one directed link: a profile with a medium block switches the
-  /// medium and MAC for everyone (refused: the medium stays as it was, and the reason is
-  /// returned); every profile's loss, blackouts and range table apply on top on that link.
-  std::string Apply(const LinkProfileChange& change);
-  /// Why `profile` cannot run on this medium (empty: it can). Profiles without a medium block
-  /// always can (they only add loss on top).
-  [[nodiscard]] std::string Check(const channel::LinkProfile& profile) const;
+  /// Profiles without a medium block always fit (they only add loss on top); one with a
+  /// medium block must fit the scenario's vehicles and MAC.
+  [[nodiscard]] std::string Check(const channel::LinkProfile& profile) const override;
+  /// A profile with a medium block switches the medium and MAC for everyone (refused: the
+  /// medium stays as it was); every profile's loss, blackouts and range table apply on top on
+  /// that link.
+  std::string Apply(const LinkProfileChange& change) override;
+  [[nodiscard]] channel::LinkProfile BaseProfile() const override { return medium().profile(); }
 
-  /// The link_stats of the listened pairs `links` at sim time t: sent = the source's
-  /// emissions, delivered = handed over, dropped by outcome (channel::OutcomeName).
-  [[nodiscard]] std::vector<LinkStatsSample> Stats(const std::vector<LinkKey>& links,
-                                                   double t) const;
+  [[nodiscard]] const std::vector<LinkKey>& links() const override { return links_; }
+  /// sent = the source's emissions, delivered = handed over, dropped by outcome
+  /// (channel::OutcomeName), on the listened pairs.
+  [[nodiscard]] std::vector<LinkStatsSample> Stats(double t) const override;
+  [[nodiscard]] LinkCounters Counters(const LinkKey& link) const override {
+    return channel_.Counters(link.src, link.dst);
+  }
+  [[nodiscard]] std::optional<MediumRecord> Record() const override { return channel_.Record(); }
+  [[nodiscard]] ScenarioMedium* shared_medium() override { return &channel_; }
+  void EnableEventLog() override { channel_.EnableRecords(); }
+  [[nodiscard]] std::string Describe() const override;
 
-  /// Every counter of the medium (per node, per directed pair), for medium_stats.
-  [[nodiscard]] MediumRecord Record() const { return channel_.Record(); }
-
-  void EnableEventLog() { channel_.EnableRecords(); }
   [[nodiscard]] const channel::Medium& medium() const { return channel_.medium(); }
   [[nodiscard]] const MediumTotals& totals() const { return totals_; }
 
@@ -99,11 +97,9 @@ class MediumRelay {
     Vec3 p_true;  // the sender's true position at sample.t_tx
   };
   struct Node {
-    std::deque<Queued> queue;   // received, not yet offered, by t_tx
-    double stamp = -1e300;      // t_tx of the newest sample received
-    bool has_position = false;  // positions_ holds the true position of one of its samples
-    std::uint32_t last_seq = 0;
-    std::uint64_t gaps = 0;      // samples missing in the input sequence
+    std::deque<Queued> queue;    // received, not yet offered, by t_tx
+    double stamp = -1e300;       // t_tx of the newest sample received
+    bool has_position = false;   // positions_ holds the true position of one of its samples
     std::set<WriterId> writers;  // every writer that carried one of its samples
   };
   [[nodiscard]] std::size_t IndexOf(int id) const;
@@ -115,7 +111,8 @@ class MediumRelay {
   void Advance(double t, std::vector<PositionDelivery>& out);
   void Log(double t_now, const std::vector<PositionDelivery>& due, std::vector<LinkEvent>& events);
 
-  MediumChannel channel_;
+  ScenarioMedium channel_;
+  std::vector<LinkKey> links_;
   double period_;
   std::vector<Node> nodes_;
   // Matched writers, and whether each has carried a sample yet.

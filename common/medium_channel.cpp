@@ -1,8 +1,9 @@
-#include "link_emulator/medium_relay.hpp"
+#include "common/medium_channel.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <utility>
 
 #include "common/channel/mac.hpp"
@@ -14,8 +15,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 }  // namespace
 
-MediumRelay::MediumRelay(const channel::LinkProfile& profile, const Scenario& scenario)
+MediumChannel::MediumChannel(const channel::LinkProfile& profile, const Scenario& scenario)
     : channel_(profile, scenario),
+      links_(ScenarioLinks(scenario)),
       period_(1.0 / scenario.communication.rate_hz),
       nodes_(scenario.vehicles.size()),
       positions_(scenario.vehicles.size(), Vec3::Zero()) {
@@ -24,12 +26,13 @@ MediumRelay::MediumRelay(const channel::LinkProfile& profile, const Scenario& sc
   }
 }
 
-std::size_t MediumRelay::IndexOf(int id) const {
+std::size_t MediumChannel::IndexOf(int id) const {
   const std::vector<int>& ids = medium().node_ids();
   return static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
 }
 
-bool MediumRelay::Ingest(const PositionSample& s, const Vec3& p_true, const WriterId& writer) {
+bool MediumChannel::Submit(const PositionSample& s, const Vec3& p_true, double /*t_now*/,
+                           const WriterId& writer, std::vector<LinkEvent>* /*events*/) {
   const std::size_t i = IndexOf(s.src);
   if (i >= nodes_.size() || !std::isfinite(s.t_tx)) return false;
   Node& n = nodes_[i];
@@ -37,9 +40,6 @@ bool MediumRelay::Ingest(const PositionSample& s, const Vec3& p_true, const Writ
   n.writers.insert(writer);
   // A writer whose match was not seen (its data came first) is live until it is lost.
   if (writer != WriterId{} && lost_writers_.count(writer) == 0) live_writers_[writer] = true;
-  // Sequence numbers start at 1: a gap is a sample lost before the emulator (local loss).
-  if (s.seq > n.last_seq + 1) n.gaps += s.seq - n.last_seq - 1;
-  n.last_seq = std::max(n.last_seq, s.seq);
   n.stamp = std::max(n.stamp, s.t_tx);
   const auto at = std::upper_bound(n.queue.begin(), n.queue.end(), s.t_tx,
                                    [](double t, const Queued& q) { return t < q.sample.t_tx; });
@@ -47,13 +47,13 @@ bool MediumRelay::Ingest(const PositionSample& s, const Vec3& p_true, const Writ
   return true;
 }
 
-void MediumRelay::UpdatePosition(int id, const Vec3& p_N) {
+void MediumChannel::UpdatePosition(int id, const Vec3& p_N) {
   const std::size_t i = IndexOf(id);
   if (i >= nodes_.size()) return;
   if (!nodes_[i].has_position) positions_[i] = p_N;  // no sample yet
 }
 
-void MediumRelay::WriterMatched(const WriterId& writer) {
+void MediumChannel::WriterMatched(const WriterId& writer) {
   tracking_writers_ = true;
   bool carried = false;  // its data may have come first
   for (const Node& n : nodes_) carried = carried || n.writers.count(writer) > 0;
@@ -61,7 +61,7 @@ void MediumRelay::WriterMatched(const WriterId& writer) {
   lost_writers_.erase(writer);  // rediscovered
 }
 
-void MediumRelay::WriterLost(const WriterId& writer) {
+void MediumChannel::WriterLost(const WriterId& writer) {
   std::vector<bool> before;
   for (const Node& n : nodes_) before.push_back(Awaited(n));
   live_writers_.erase(writer);
@@ -71,7 +71,7 @@ void MediumRelay::WriterLost(const WriterId& writer) {
   }
 }
 
-bool MediumRelay::Awaited(const Node& n) const {
+bool MediumChannel::Awaited(const Node& n) const {
   if (!n.writers.empty()) {
     return std::any_of(n.writers.begin(), n.writers.end(), [&](const WriterId& w) {
       return w == WriterId{} || live_writers_.count(w) > 0;
@@ -83,7 +83,7 @@ bool MediumRelay::Awaited(const Node& n) const {
                      [](const auto& w) { return !w.second; });
 }
 
-double MediumRelay::Horizon() const {
+double MediumChannel::Horizon() const {
   double h = kInf;
   for (const Node& n : nodes_) {
     if (Awaited(n)) h = std::min(h, n.stamp + period_);
@@ -91,7 +91,7 @@ double MediumRelay::Horizon() const {
   return h;
 }
 
-double MediumRelay::EarliestQueued() const {
+double MediumChannel::EarliestQueued() const {
   double t = kInf;
   for (const Node& n : nodes_) {
     if (!n.queue.empty()) t = std::min(t, n.queue.front().sample.t_tx);
@@ -99,7 +99,7 @@ double MediumRelay::EarliestQueued() const {
   return t;
 }
 
-void MediumRelay::Advance(double t, std::vector<PositionDelivery>& out) {
+void MediumChannel::Advance(double t, std::vector<PositionDelivery>& out) {
   if (t <= t_medium_) return;
   t_medium_ = t;
   for (const channel::MediumDelivery& d : channel_.Advance(t, positions_)) {
@@ -107,7 +107,7 @@ void MediumRelay::Advance(double t, std::vector<PositionDelivery>& out) {
   }
 }
 
-std::vector<PositionDelivery> MediumRelay::TakeDue(double t_now, std::vector<LinkEvent>* events) {
+std::vector<PositionDelivery> MediumChannel::TakeDue(double t_now, std::vector<LinkEvent>* events) {
   if (!started_) return {};  // before the first sample (the epoch): the medium waits at 0
   const double limit = std::min(t_now, channel::Medium::SettledBefore(Horizon()));
   std::vector<PositionDelivery> out;
@@ -132,8 +132,8 @@ std::vector<PositionDelivery> MediumRelay::TakeDue(double t_now, std::vector<Lin
   return out;
 }
 
-void MediumRelay::Log(double t_now, const std::vector<PositionDelivery>& due,
-                      std::vector<LinkEvent>& events) {
+void MediumChannel::Log(double t_now, const std::vector<PositionDelivery>& due,
+                        std::vector<LinkEvent>& events) {
   // A fate is logged when the medium decides it, a delivered frame when it is handed over.
   for (const channel::ArrivalRecord& r : channel_.TakeRecords()) {
     LinkEvent e;
@@ -164,7 +164,7 @@ void MediumRelay::Log(double t_now, const std::vector<PositionDelivery>& due,
   }
 }
 
-double MediumRelay::NextDueTime() const {
+double MediumChannel::NextDueTime() const {
   const double next = std::min(medium().NextEventTime(), EarliestQueued());
   if (!started_ || !std::isfinite(next)) return kInf;
   // Settled: due at its time; otherwise it waits for the missing sample or the loss of its
@@ -172,7 +172,7 @@ double MediumRelay::NextDueTime() const {
   return next <= channel::Medium::SettledBefore(Horizon()) ? next : kInf;
 }
 
-std::string MediumRelay::Check(const channel::LinkProfile& profile) const {
+std::string MediumChannel::Check(const channel::LinkProfile& profile) const {
   if (!profile.medium.present) return {};
   std::vector<channel::ProfileIssue> issues =
       channel::CheckMediumVehicles(profile, medium().node_ids());
@@ -187,15 +187,15 @@ std::string MediumRelay::Check(const channel::LinkProfile& profile) const {
   return channel::ProfileError(issues).what();
 }
 
-std::string MediumRelay::Apply(const LinkProfileChange& change) {
+std::string MediumChannel::Apply(const LinkProfileChange& change) {
   std::string why = channel_.Apply(change);
   if (why.empty()) names_[{change.key.src, change.key.dst}] = change.profile->name;
   return why;
 }
 
-std::vector<LinkStatsSample> MediumRelay::Stats(const std::vector<LinkKey>& links, double t) const {
+std::vector<LinkStatsSample> MediumChannel::Stats(double t) const {
   std::vector<LinkStatsSample> out;
-  for (const LinkKey& k : links) {
+  for (const LinkKey& k : links_) {
     const LinkCounters c = channel_.Counters(k.src, k.dst);
     LinkStatsSample s;
     s.src = k.src;
@@ -210,7 +210,6 @@ std::vector<LinkStatsSample> MediumRelay::Stats(const std::vector<LinkKey>& link
     for (const auto& [reason, n] : c.dropped_by_reason) {
       if (n > 0) s.dropped_by_reason[reason] = n;
     }
-    s.unintended_gaps = nodes_[IndexOf(k.src)].gaps;
     s.delay_mean = c.delay_mean_s;
     s.delay_p50 = c.delay_p50_s;
     s.delay_p99 = c.delay_p99_s;
@@ -218,6 +217,13 @@ std::vector<LinkStatsSample> MediumRelay::Stats(const std::vector<LinkKey>& link
     out.push_back(std::move(s));
   }
   return out;
+}
+
+std::string MediumChannel::Describe() const {
+  const channel::LinkProfile& p = medium().profile();
+  return "shared medium '" + p.name + "': " + std::to_string(nodes_.size()) + " nodes, MAC " +
+         std::string(channel::MacTypeName(p.mac.type)) + ", airtime " +
+         std::to_string(MediumAirtimeS(p)) + " s";
 }
 
 }  // namespace auvsim
