@@ -132,6 +132,17 @@ channel::LinkProfile LoadProfileRef(const std::string& ref, const std::vector<fs
       ref, "", 0, 0, "no profile named '" + ref + "' (looked in: " + looked + ")"}});
 }
 
+namespace {
+
+/// True if inline profile text, which parsed as a profile, has a top-level `name:` key (a text
+/// search would also find one in a nested block or inside another value).
+bool HasNameKey(const std::string& text) {
+  const YAML::Node root = YAML::Load(text);
+  return root.IsMap() && root["name"].IsDefined();
+}
+
+}  // namespace
+
 channel::LinkProfile ParseProfileArgument(const std::string& text,
                                           const std::vector<fs::path>& dirs,
                                           const std::string& display_name,
@@ -142,7 +153,7 @@ channel::LinkProfile ParseProfileArgument(const std::string& text,
   if (!is_inline) return LoadProfileRef(text, dirs);
   channel::LinkProfile p = channel::ParseLinkProfile(text, display_name);
   // Without a `name:` the parser names it after the display name; call it default_name.
-  if (p.name == fs::path(display_name).stem().string() && text.find("name:") == std::string::npos) {
+  if (p.name == fs::path(display_name).stem().string() && !HasNameKey(text)) {
     p.name = default_name;
   }
   return p;

@@ -157,6 +157,9 @@ TEST(LinkProfileArgument, InlineNameAndErrors) {
   const auto with_name = ParseProfileArgument("name: x\nlatency_ms: 5\n", dirs, "arg");
   EXPECT_EQ(with_name.name, "x");
   EXPECT_DOUBLE_EQ(with_name.latency_s, 0.005);
+  // "name:" only inside another value is no name: the default applies.
+  EXPECT_EQ(ParseProfileArgument("description: 'no name: here'\n", dirs, "arg", "dflt").name,
+            "dflt");
   EXPECT_THROW(ParseProfileArgument("no_such_profile", dirs, "arg"), channel::ProfileError);
   EXPECT_THROW(ParseProfileArgument("loss: {model: bernoulli, probability: 1.5}", dirs, "arg"),
                channel::ProfileError);
