@@ -233,28 +233,18 @@ std::string OneLine(std::string s) {
 }  // namespace
 
 std::string EmulatorNode::ApplyCommand(const LinkCommand& c) {
-  const LinkSelection sel = SelectLinks(c.selector, relay_.links());
-  if (!sel.ok()) return sel.error;
-  if (!std::isfinite(c.start_t)) return "start_t must be a finite number";
-  if (!std::isfinite(c.duration_s) || c.duration_s < 0.0) {
-    return "duration_s must be >= 0 (0: until cleared)";
-  }
+  const dds::LinkCommandPlan plan = dds::PlanLinkCommand(c, relay_.links(), options_.profile_dirs);
+  if (plan.refused()) return plan.refusal;
   const double now = clock_.Now();
   const double start = std::max(c.start_t, now);  // < 0 or in the past: now
   const std::string origin = "link_command #" + std::to_string(c.cmd_seq);
-  if (c.profile_yaml.empty()) {
-    relay_.WithScheduler([&](LinkScheduler& s) { s.Clear(start, sel.links, origin); });
+  if (!plan.profile) {
+    relay_.WithScheduler([&](LinkScheduler& s) { s.Clear(start, plan.links, origin); });
     log_->info("{} from '{}': clear links '{}' at t={:.3f} s (back to '{}')", origin, c.issuer,
                c.selector, start, options_.base_profile.name);
     return {};
   }
-  channel::LinkProfile profile;
-  try {
-    profile = ParseProfileArgument(c.profile_yaml, options_.profile_dirs, origin,
-                                   "link_command_" + std::to_string(c.cmd_seq));
-  } catch (const channel::ProfileError& e) {
-    return "bad profile: " + OneLine(e.what());
-  }
+  const channel::LinkProfile& profile = *plan.profile;
   std::string unfit;
   relay_.WithMedium([&](const MediumRelay& m) { unfit = m.Check(profile); });
   if (!unfit.empty())
@@ -267,7 +257,7 @@ std::string EmulatorNode::ApplyCommand(const LinkCommand& c) {
     return {};
   }
   relay_.WithScheduler(
-      [&](LinkScheduler& s) { s.Add(start, duration, sel.links, profile, origin); });
+      [&](LinkScheduler& s) { s.Add(start, duration, plan.links, profile, origin); });
   log_->info("{} from '{}': links '{}' -> profile '{}' at t={:.3f} s, {}", origin, c.issuer,
              c.selector, profile.name, start,
              duration ? fmt::format("for {:.3f} s", *duration) : std::string("until cleared"));

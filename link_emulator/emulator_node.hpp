@@ -63,8 +63,8 @@ class EmulatorNode {
   class Listener;
   void PublishStats(double t);
   void PublishEvents();
-  /// Applies a link_command (common/link_schedule.hpp semantics); returns why it was refused,
-  /// or an empty string.
+  /// Applies a link_command (common/link_schedule.hpp semantics) as dds::PlanLinkCommand reads
+  /// it, the reading the monitor records; returns why it was refused, or an empty string.
   std::string ApplyCommand(const LinkCommand& c);
   /// Applies the schedule up to t, logs every change; true if there was one.
   bool ApplySchedule(double t);

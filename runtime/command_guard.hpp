@@ -1,13 +1,21 @@
 // What a link_command may carry, checked by every process that acts on one (link_emulator,
 // formation_monitor) before anything is parsed or opened: a profile is either the name of one
 // of the run's own profiles or an inline profile of bounded size, never a path; the strings
-// are bounded.
+// are bounded. Then what the command asks for, read against the run's links and profiles
+// (PlanLinkCommand): the emulator applies that plan, the monitor records its refusals.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <exception>
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "common/channel/link_profile.hpp"
+#include "common/link_schedule.hpp"
 #include "runtime/samples.hpp"
 
 namespace auvsim::dds {
@@ -80,6 +88,46 @@ inline std::optional<CommandProblem> CheckLinkCommand(const LinkCommand& c) {
                           "(files are never opened for a link_command)"};
   }
   return std::nullopt;
+}
+
+/// A link_command that passed CheckLinkCommand, read against the run: the links it names and
+/// the profile it switches them to, or why it is refused.
+struct LinkCommandPlan {
+  std::vector<std::size_t> links;               // indices into the run's links (SelectLinks)
+  std::optional<channel::LinkProfile> profile;  // nothing: a clear (back to the base profile)
+  std::string refusal;                          // one line; empty: the command applies
+  [[nodiscard]] bool refused() const { return !refusal.empty(); }
+};
+
+/// `c` read against the run's `links`, its profile looked up in `dirs` or parsed inline (an
+/// inline profile without `name:` is called link_command_<cmd_seq>). One function for the
+/// emulator, which applies the plan, and the monitor, which records a refusal: what the
+/// recording says was refused is what the emulator refused. A shared medium may still refuse
+/// the profile (the emulator's MediumRelay::Check), which the monitor cannot see.
+inline LinkCommandPlan PlanLinkCommand(const LinkCommand& c, const std::vector<LinkKey>& links,
+                                       const std::vector<std::filesystem::path>& dirs) {
+  LinkCommandPlan plan;
+  const auto refuse = [&plan](std::string why) {
+    std::replace(why.begin(), why.end(), '\n', ';');  // a profile's issues, one per line
+    plan.refusal = std::move(why);
+    return plan;
+  };
+  LinkSelection sel = SelectLinks(c.selector, links);
+  if (!sel.ok()) return refuse(sel.error);
+  if (!std::isfinite(c.start_t)) return refuse("start_t must be a finite number");
+  if (!std::isfinite(c.duration_s) || c.duration_s < 0.0) {
+    return refuse("duration_s must be >= 0 (0: until cleared)");
+  }
+  plan.links = std::move(sel.links);
+  if (c.profile_yaml.empty()) return plan;
+  const std::string origin = "link_command #" + std::to_string(c.cmd_seq);
+  try {
+    plan.profile = ParseProfileArgument(c.profile_yaml, dirs, origin,
+                                        "link_command_" + std::to_string(c.cmd_seq));
+  } catch (const std::exception& e) {  // channel::ProfileError, or whatever the reader threw
+    return refuse(std::string("bad profile: ") + e.what());
+  }
+  return plan;
 }
 
 }  // namespace auvsim::dds

@@ -56,6 +56,9 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   if(name MATCHES "^run_domain_")  # the launcher's domain locks and size-dependent settings
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_domain.cpp)
   endif()
+  if(name MATCHES "^command_guard_")  # what the emulator and the monitor make of a command
+    target_link_libraries(${name} PRIVATE auvsim::runtime)
+  endif()
   if(name MATCHES "^formation_status_")  # the monitor's DDS-free tracker
     target_link_libraries(${name} PRIVATE auvsim::recording)
   endif()
