@@ -1,220 +1,371 @@
 #include "monitor/monitor_node.hpp"
 
-#include <algorithm>
-#include <cmath>
-#include <string>
-#include <utility>
+#include <fmt/format.h>
 
-#include "auvsim_msgs.h"
-#include "idl/bridge/convert.hpp"
-#include "idl/bridge/qos.hpp"
-#include "runtime/command_guard.hpp"
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <optional>
+#include <thread>
+
+#include "common/config.hpp"
+#include "common/leader_input.hpp"
+#include "common/run_output.hpp"
+#include "idl/bridge/participant.hpp"
+#include "runtime/exit_status.hpp"
+#include "runtime/startup.hpp"
 
 namespace auvsim {
 
-namespace fdds = eprosima::fastdds::dds;
+namespace {
 
-class MonitorNode::Listener final : public fdds::DataReaderListener {
- public:
-  explicit Listener(MonitorNode& node) : node_(node) {}
-  void on_data_available(fdds::DataReader* reader) override {
-    if (reader == node_.truth_reader_) {
-      msgs::VehicleTruth m;
-      std::lock_guard lock(node_.mutex_);
-      while (dds::TakeNext(reader, m)) {
-        const VehicleTruth v = dds::FromMsg(m);
-        if (node_.AcceptTruth(v) && node_.Room(node_.truth_.size(), "truth")) {
-          node_.truth_.push_back(v);
-        }
-      }
-    } else if (reader == node_.stats_reader_) {
-      msgs::LinkStats m;
-      std::lock_guard lock(node_.mutex_);
-      while (dds::TakeNext(reader, m)) {
-        LinkStatsSample l = dds::FromMsg(m);
-        if (node_.AcceptStats(l) && node_.Room(node_.links_.size(), "link_stats")) {
-          node_.links_.push_back(std::move(l));
-        }
-      }
-    } else if (reader == node_.command_reader_) {
-      msgs::LinkCommand m;
-      std::lock_guard lock(node_.mutex_);
-      while (dds::TakeNext(reader, m)) {
-        LinkCommand c = dds::FromMsg(m);
-        if (const auto problem = dds::CheckLinkCommand(c)) {
-          std::string what = std::to_string(c.cmd_seq);  // GCC 12: no "#" + string (-Wrestrict)
-          what.insert(0, 1, '#');
-          what += ": " + problem->message;
-          node_.rejections_.Count("link_command/" + problem->kind, what);
-        } else if (node_.Room(node_.commands_.size(), "link_command")) {
-          node_.commands_.push_back(std::move(c));
-        }
-      }
-    } else if (reader == node_.events_reader_) {
-      msgs::LinkEventBatch m;
-      std::lock_guard lock(node_.mutex_);
-      while (dds::TakeNext(reader, m)) {
-        if (m.batch_seq() > node_.last_batch_ + 1) {
-          node_.lost_batches_ += m.batch_seq() - node_.last_batch_ - 1;
-        }
-        node_.last_batch_ = std::max(node_.last_batch_, m.batch_seq());
-        if (!node_.Room(node_.events_.size(), "link_events")) continue;
-        for (const auto& e : m.events()) node_.events_.push_back(dds::FromMsg(e));
-      }
-    } else if (reader == node_.medium_reader_) {
-      msgs::MediumStats m;
-      std::lock_guard lock(node_.mutex_);
-      while (dds::TakeNext(reader, m)) {
-        MediumStatsSample s = dds::FromMsg(m);
-        if (!node_.AcceptMedium(s)) continue;
-        if (!node_.medium_ || s.t >= node_.medium_->t) node_.medium_ = std::move(s);
-      }
-    } else if (reader == node_.control_reader_) {
-      msgs::RunControl m;
-      while (dds::TakeNext(reader, m)) {
-        if (m.stop()) {
-          node_.log_->info("run_control #{}: stop requested ({})", m.cmd_seq(), m.reason());
-          node_.stop_requested_.store(true);
-        }
+constexpr auto kPoll = std::chrono::milliseconds(50);          // drain / stop check period
+constexpr auto kCommitEvery = std::chrono::milliseconds(500);  // < 1 s: SIGKILL loses < 1 s
+constexpr auto kStatusEvery = std::chrono::seconds(1);
+
+/// The scenario, or MonitorSetupError saying why it cannot be read.
+Scenario LoadMonitorScenario(const std::string& path) {
+  try {
+    return LoadScenario(path);
+  } catch (const std::exception& e) {
+    throw MonitorSetupError(e.what());
+  }
+}
+
+void PrintStatus(const FormationStatus& st, double t_now) {
+  const auto metres = [](const std::optional<double>& v) {
+    return v ? fmt::format("{:.3f}", *v) : std::string("-");
+  };
+  std::string line =
+      fmt::format("t={:.1f}s leader_err={}m worst_pair={}m ({})", t_now, metres(st.leader_err),
+                  metres(st.worst_pair), st.worst_pair ? std::to_string(st.worst_pair_id) : "-");
+  line += " delivery=" + (st.delivery ? fmt::format("{:.1f}", *st.delivery * 100.0) : "-") + "%";
+  line += fmt::format(" overruns={}", st.overruns);
+  if (st.miss_rate) line += fmt::format(" misses={:.2f}%", *st.miss_rate * 100.0);
+  if (st.slowest_id != 0) {
+    line += fmt::format(" (slowest {}: {:.2f}%)", st.slowest_id, st.slowest_miss_rate * 100.0);
+  }
+  if (st.unintended_gaps > 0) line += fmt::format(" unintended_gaps={}", st.unintended_gaps);
+  fmt::print("{}\n", line);
+  std::fflush(stdout);
+}
+
+/// One line for the events table: "#seq from 'issuer': links SEL, profile P, start T, duration D".
+/// The profile a command asks for: its name, "inline" for an inline profile without a name,
+/// empty for a clear.
+std::string CommandProfile(const LinkCommand& c) {
+  if (c.profile_yaml.empty()) return "";
+  if (c.profile_yaml.find('\n') == std::string::npos &&
+      c.profile_yaml.find(": ") == std::string::npos) {
+    return c.profile_yaml;
+  }
+  const auto at = c.profile_yaml.find("name:");
+  if (at == std::string::npos) return "inline";
+  std::string name = c.profile_yaml.substr(at + 5, c.profile_yaml.find('\n', at) - at - 5);
+  name.erase(0, name.find_first_not_of(" '\""));
+  name.erase(name.find_last_not_of(" '\"") + 1);
+  return name;
+}
+
+/// The link_command event: from its start (now, if it is in the past) for its duration.
+RunEvent CommandEvent(const LinkCommand& c, double t_now) {
+  RunEvent e;
+  e.t = c.start_t < t_now ? t_now : c.start_t;
+  e.kind = "link_command";
+  e.link = c.selector;
+  e.to = CommandProfile(c);
+  if (c.duration_s > 0.0) e.t_end = e.t + c.duration_s;
+  e.issuer = "link_command #" + std::to_string(c.cmd_seq) + " from '" + c.issuer + "'";
+  e.text =
+      e.issuer + ": links " + c.selector + ", profile " + (e.to.empty() ? "clear" : e.to) +
+      ", start " + (c.start_t < 0.0 ? std::string("now") : fmt::format("{:.3f}", c.start_t)) +
+      ", duration " +
+      (c.duration_s > 0.0 ? fmt::format("{:.3f}", c.duration_s) : std::string("until cleared"));
+  return e;
+}
+
+/// Why the emulator will refuse `c` (the same checks, common/link_schedule.hpp), or empty.
+std::string RefusalOf(const LinkCommand& c, const std::vector<LinkKey>& links,
+                      const std::vector<std::filesystem::path>& dirs) {
+  const LinkSelection sel = SelectLinks(c.selector, links);
+  if (!sel.ok()) return sel.error;
+  if (c.profile_yaml.empty()) return {};
+  try {
+    ParseProfileArgument(c.profile_yaml, dirs, "link_command");
+  } catch (const std::exception& e) {
+    std::string why = e.what();
+    for (char& ch : why) {
+      if (ch == '\n') ch = ';';
+    }
+    return "bad profile: " + why;
+  }
+  return {};
+}
+
+}  // namespace
+
+MonitorNode::MonitorNode(MonitorOptions options, std::atomic<bool>& stop,
+                         std::shared_ptr<spdlog::logger> log)
+    : options_(std::move(options)),
+      stop_(stop),
+      log_(std::move(log)),
+      scenario_(LoadMonitorScenario(options_.cli.scenario_path)),
+      tracker_(scenario_, scenario_.monitor_hz),
+      scenario_links_(ScenarioLinks(scenario_)),
+      profile_dirs_(ProfileSearchDirs(options_.cli.scenario_path)) {
+  if (options_.cli.epoch < 0.0) options_.cli.epoch = SimClock(0.0, 1.0).Now();
+  if (options_.duration < 0.0) options_.duration = scenario_.duration_s;
+  if (options_.out_dir.empty()) options_.out_dir = DefaultRunDirectory(scenario_);
+  clock_.Reset(options_.cli.epoch, options_.cli.time_scale);
+  if (options_.view_port >= 0) StartView();
+  OpenRecording();
+  CreateReaders();
+}
+
+MonitorNode::~MonitorNode() = default;
+
+void MonitorNode::StartView() {
+  try {
+    view_ = std::make_unique<view::LiveView>(
+        scenario_,
+        view::LiveOptions{options_.view_address, options_.view_port, view::FindPageDir()}, log_);
+  } catch (const std::exception& e) {
+    fmt::print("formation_monitor: {}\n", e.what());  // the launcher's user reads stdout
+    throw MonitorSetupError(e.what());
+  }
+  const std::string url = view_->url();
+  std::filesystem::create_directories(options_.out_dir);
+  const std::string info = fmt::format(
+      "{{\n  \"url\": \"{}\",\n  \"websocket\": \"ws{}\",\n  \"address\": \"{}\",\n"
+      "  \"port\": {}\n}}\n",
+      url, url.substr(4), options_.view_address, view_->port());
+  std::FILE* f = std::fopen((std::filesystem::path(options_.out_dir) / "view.json").c_str(), "w");
+  if (f != nullptr) {
+    std::fputs(info.c_str(), f);
+    std::fclose(f);
+  }
+  log_->info("live view at {} (Foxglove WebSocket ws{}, subprotocol foxglove.websocket.v1)", url,
+             url.substr(4));
+}
+
+void MonitorNode::OpenRecording() {
+  try {
+    std::filesystem::create_directories(options_.out_dir);
+    rec_ = std::make_unique<RecordingWriter>(
+        (std::filesystem::path(options_.out_dir) / "recording.sqlite").string());
+    rec_->SetMeta("scenario", scenario_.name);
+    rec_->SetMeta("scenario_file", scenario_.source_file);
+    rec_->SetMeta("epoch", fmt::format("{:.6f}", options_.cli.epoch));
+    rec_->SetMeta("time_scale", fmt::format("{:.6f}", options_.cli.time_scale));
+    rec_->SetMeta("domain", std::to_string(options_.cli.domain));
+    rec_->SetMeta("duration_s", fmt::format("{:.3f}", options_.duration));
+    rec_->SetMeta("monitor_hz", fmt::format("{:.3f}", scenario_.monitor_hz));
+    rec_->SetMeta("record_hz", fmt::format("{:.3f}", scenario_.record_hz));
+    rec_->SetMeta("complete", "0");
+    rec_->Commit();
+  } catch (const std::exception& e) {
+    throw MonitorSetupError(std::string("cannot create the recording: ") + e.what());
+  }
+}
+
+void MonitorNode::CreateReaders() {
+  MonitorChecks checks;  // what is accepted from the wire
+  for (const auto& v : scenario_.vehicles) checks.ids.insert(v.id);
+  for (const auto& l : scenario_links_) checks.links.insert({l.src, l.dst});
+  checks.clock = &clock_;
+  checks.max_future_s = ClockToleranceS(scenario_.step_s, options_.cli.time_scale);
+  checks.truth_period_s = 1.0 / scenario_.monitor_hz;
+  try {
+    readers_ = std::make_unique<MonitorReaders>(
+        ParticipantFromCli(options_.cli, "formation_monitor", "formation_monitor"), log_, checks);
+  } catch (const dds::MiddlewareError& e) {
+    rec_->Event(clock_.Now(), "monitor_error", e.what());
+    rec_->Close();
+    throw;
+  }
+  TouchReadyFile(options_.cli.ready_file);
+}
+
+bool MonitorNode::WaitForEpoch() {
+  if (options_.cli.epoch_file.empty()) return true;
+  if (!WaitForEpochFile(options_.cli.epoch_file, stop_, options_.cli.epoch_timeout_s,
+                        options_.cli.epoch)) {
+    log_->error("no epoch in {}", options_.cli.epoch_file);
+    return false;
+  }
+  clock_.Reset(options_.cli.epoch, options_.cli.time_scale);
+  rec_->SetMeta("epoch", fmt::format("{:.6f}", options_.cli.epoch));
+  rec_->Commit();
+  return true;
+}
+
+int MonitorNode::Run() {
+  log_->info("scenario '{}', domain {}, epoch {:.3f}, time scale {}, recording {}", scenario_.name,
+             options_.cli.domain, options_.cli.epoch, options_.cli.time_scale, rec_->path());
+  std::string end_reason;
+  try {
+    end_reason = RecordUntilEnd();
+    readers_->rejections().WriteJson(options_.cli.stats_out);
+  } catch (const dds::MiddlewareError& e) {
+    log_->error("middleware: {}", e.what());
+    readers_.reset();
+    rec_->Event(clock_.Now(), "monitor_error", e.what());
+    rec_->Close();
+    return kExitMiddleware;
+  }
+  readers_.reset();  // the participant goes before the recording is complete
+  CloseRecording(end_reason);
+  if (view_) view_->Stop();  // its clients are told the run ended
+  return WriteRun() ? kExitOk : kExitRunFailed;
+}
+
+void MonitorNode::CloseRecording(const std::string& end_reason) {
+  rec_->SetMeta("end_reason", end_reason);
+  rec_->SetMeta("t_end", fmt::format("{:.6f}", clock_.Now()));
+  rec_->SetMeta("write_failures", std::to_string(rec_->failures()));
+  rec_->SetMeta("complete", "1");
+  rec_->Close();
+  log_->info("recording closed ({}), end: {}", rec_->path(), end_reason);
+}
+
+bool MonitorNode::WriteRun() const {
+  try {
+    const Recording recording = ReadRecording(rec_->path());
+    const RunRecord run = ToRunRecord(recording, scenario_, scenario_.record_hz);
+    WriteRunDirectory(options_.out_dir, scenario_, run);
+    log_->info("run directory written: {}", options_.out_dir);
+  } catch (const std::exception& e) {
+    log_->error("cannot write the run directory {}: {}", options_.out_dir, e.what());
+    return false;
+  }
+  return true;
+}
+
+std::string MonitorNode::RecordUntilEnd() {
+  const double duration = options_.duration, linger_s = options_.linger_s;
+  Event({clock_.Now(), "monitor_start", "recording started"});
+  std::string end_reason = "signal";
+  std::optional<std::chrono::steady_clock::time_point> linger_until;
+  auto last_commit = std::chrono::steady_clock::now();
+  auto next_status = last_commit + kStatusEvery;
+  while (!stop_.load()) {
+    if (readers_->stop_requested()) return Ended("run_control");
+    if (duration > 0.0 && clock_.Now() >= duration) {
+      end_reason = "duration";
+      const auto now = std::chrono::steady_clock::now();
+      if (linger_s <= 0.0) break;
+      if (!linger_until) {
+        linger_until = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(linger_s));
+      } else if (now >= *linger_until) {
+        log_->warn("no stop {} s after the duration; stopping", linger_s);
+        break;
       }
     }
+    std::this_thread::sleep_for(kPoll);
+    Drain();
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_commit >= kCommitEvery) {
+      rec_->Commit();
+      last_commit = now;
+    }
+    if (now >= next_status) {
+      PrintStatus(tracker_.Status(), clock_.Now());
+      next_status += kStatusEvery;
+      if (next_status < now) next_status = now + kStatusEvery;
+    }
   }
-
- private:
-  MonitorNode& node_;
-};
-
-MonitorNode::MonitorNode(const dds::ParticipantOptions& options,
-                         std::shared_ptr<spdlog::logger> log, MonitorChecks checks)
-    : log_(std::move(log)),
-      checks_(std::move(checks)),
-      rejections_(log_),
-      listener_(std::make_unique<Listener>(*this)) {
-  participant_ = std::make_unique<dds::Participant>(options);
-  truth_reader_ = participant_->CreateReader(dds::TopicKind::kTruth, dds::TruthRecorderReaderQos(),
-                                             listener_.get());
-  stats_reader_ = participant_->CreateReader(dds::TopicKind::kLinkStats, listener_.get());
-  control_reader_ = participant_->CreateReader(dds::TopicKind::kRunControl, listener_.get());
-  command_reader_ = participant_->CreateReader(dds::TopicKind::kLinkCommand, listener_.get());
-  events_reader_ = participant_->CreateReader(dds::TopicKind::kLinkEvents, listener_.get());
-  medium_reader_ = participant_->CreateReader(dds::TopicKind::kMediumStats, listener_.get());
+  return Ended(end_reason);
 }
 
-bool MonitorNode::AcceptTruth(const VehicleTruth& v) {
-  const auto reject = [&](const char* why) {
-    rejections_.Count(std::string("truth/") + why,
-                      "id " + std::to_string(v.id) + " t " + std::to_string(v.t));
-    return false;
-  };
-  if (checks_.ids.count(v.id) == 0) return reject("wrong_source");
-  const bool finite = std::isfinite(v.t) && v.eta.allFinite() && v.nu.allFinite() &&
-                      v.tau.allFinite() && v.p_desired.allFinite() && v.p_estimate.allFinite() &&
-                      v.tau_delivered.allFinite() && std::isfinite(v.worst_tick_s) &&
-                      std::isfinite(v.info_age_s);
-  if (!finite) return reject("non_finite");
-  if (v.t < -checks_.max_future_s) return reject("before_start");
-  if (checks_.clock != nullptr && v.t > checks_.clock->Now() + checks_.max_future_s) {
-    return reject("future");
-  }
-  // One vehicle's truth comes once per period: a sample less than half a period after the
-  // previous one is a replay or a flood (this bounds what is recorded per vehicle).
-  const auto last = last_truth_t_.find(v.id);
-  if (last != last_truth_t_.end() && v.t < last->second + 0.5 * checks_.truth_period_s) {
-    return reject("too_soon");
-  }
-  last_truth_t_[v.id] = v.t;
-  return true;
+void MonitorNode::Event(const RunEvent& e) {
+  rec_->Event(e);
+  if (view_ != nullptr) view_->Offer(e);
 }
 
-bool MonitorNode::AcceptStats(const LinkStatsSample& s) {
-  const auto reject = [&](const char* why) {
-    rejections_.Count(std::string("link_stats/") + why,
-                      std::to_string(s.src) + "-" + std::to_string(s.dst));
-    return false;
-  };
-  if (checks_.links.count({s.src, s.dst}) == 0) return reject("unknown_link");
-  if (!std::isfinite(s.t) || !std::isfinite(s.delay_mean) || !std::isfinite(s.delay_max)) {
-    return reject("non_finite");
-  }
-  if (checks_.clock != nullptr && s.t > checks_.clock->Now() + checks_.max_future_s) {
-    return reject("future");
-  }
-  if (s.profile.size() > 256) return reject("field_too_long");
-  if (!dds::IsText(s.profile)) return reject("not_text");
-  // The emulator reports every link once per second and at each profile change: a budget of
-  // four a second (plus 100) bounds what a flood can make the recording hold.
-  std::uint64_t& n = stats_per_link_[{s.src, s.dst}];
-  const double now = checks_.clock != nullptr ? std::max(0.0, checks_.clock->Now()) : 0.0;
-  if (checks_.clock != nullptr && static_cast<double>(n) >= 100.0 + 4.0 * now) {
-    return reject("over_budget");
-  }
-  ++n;
-  return true;
+std::string MonitorNode::Ended(const std::string& end_reason) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  Drain();
+  const auto st = tracker_.Status();
+  PrintStatus(st, clock_.Now());
+  Event({clock_.Now(), "monitor_stop", end_reason});
+  rec_->SetMeta("truth_gaps", std::to_string(st.truth_gaps));
+  RecordTruthGaps();
+  rec_->SetMeta("link_events", std::to_string(events_recorded_));
+  rec_->SetMeta("link_event_batches_lost", std::to_string(lost_event_batches_));
+  return end_reason;
 }
 
-bool MonitorNode::AcceptMedium(const MediumStatsSample& s) {
-  const auto reject = [&](const char* why) {
-    rejections_.Count(std::string("medium_stats/") + why, "t " + std::to_string(s.t));
-    return false;
-  };
-  const MediumRecord& r = s.medium;
-  if (!std::isfinite(s.t) || !std::isfinite(r.airtime_s) || !std::isfinite(r.cycle_s)) {
-    return reject("non_finite");
-  }
-  if (checks_.clock != nullptr && s.t > checks_.clock->Now() + checks_.max_future_s) {
-    return reject("future");
-  }
-  for (const std::string* text : {&r.profile, &r.mac, &r.mode}) {
-    if (text->size() > 256) return reject("field_too_long");
-    if (!dds::IsText(*text)) return reject("not_text");
-  }
-  const auto known = [&](int id) { return checks_.ids.empty() || checks_.ids.count(id) > 0; };
-  for (const MediumNodeRecord& n : r.nodes) {
-    if (!known(n.id)) return reject("wrong_source");
-    if (!std::isfinite(n.airtime_s)) return reject("non_finite");
-  }
-  for (const MediumPairRecord& p : r.pairs) {
-    if (!known(p.src) || !known(p.dst) || p.src == p.dst) return reject("unknown_link");
-  }
-  return true;
-}
-
-std::optional<MediumStatsSample> MonitorNode::TakeMedium() {
-  std::lock_guard lock(mutex_);
-  std::optional<MediumStatsSample> out = std::move(medium_);
-  medium_.reset();
-  return out;
-}
-
-bool MonitorNode::Room(std::size_t buffered, const char* topic) {
-  if (buffered < checks_.max_buffered) return true;
-  rejections_.Count(std::string(topic) + "/overflow", "buffer full until the next drain");
-  return false;
-}
-
-void MonitorNode::DrainEvents(std::vector<LinkEvent>& events, std::uint64_t& lost_batches) {
-  std::lock_guard lock(mutex_);
-  events.insert(events.end(), events_.begin(), events_.end());
-  events_.clear();
-  lost_batches = lost_batches_;
-}
-
-MonitorNode::~MonitorNode() { participant_.reset(); }
-
-void MonitorNode::Drain(std::vector<VehicleTruth>& truth, std::vector<LinkStatsSample>& links) {
-  std::lock_guard lock(mutex_);
-  truth.insert(truth.end(), truth_.begin(), truth_.end());
-  links.insert(links.end(), links_.begin(), links_.end());
+void MonitorNode::Drain() {
   truth_.clear();
   links_.clear();
+  commands_.clear();
+  readers_->Drain(truth_, links_, commands_);
+  RecordEventLog();
+  for (const auto& c : commands_) RecordCommand(c);
+  for (const auto& v : truth_) {
+    rec_->Insert(v);
+    tracker_.Add(v);
+  }
+  for (const auto& l : links_) RecordLinkStats(l);
+  const auto medium = readers_->TakeMedium();
+  if (medium) rec_->SetMedium(*medium);
+  if (view_ != nullptr) {  // what was recorded, after it was
+    view_->Offer(truth_, links_, link_events_);
+    if (medium) view_->Offer(*medium);
+  }
 }
 
-void MonitorNode::Drain(std::vector<VehicleTruth>& truth, std::vector<LinkStatsSample>& links,
-                        std::vector<LinkCommand>& commands) {
-  Drain(truth, links);
-  std::lock_guard lock(mutex_);
-  commands.insert(commands.end(), commands_.begin(), commands_.end());
-  commands_.clear();
+void MonitorNode::RecordTruthGaps() {
+  for (const auto& [id, g] : tracker_.truth_gaps()) {
+    Event({g.first_t, "truth_gap",
+           "vehicle " + std::to_string(id) + ": " + std::to_string(g.missing) +
+               " truth sample(s) missing in " + std::to_string(g.gaps) + " gap(s), the longest " +
+               fmt::format("{:.3f}", g.longest_s) + " s between samples"});
+  }
+}
+
+void MonitorNode::RecordEventLog() {
+  link_events_.clear();
+  readers_->DrainEvents(link_events_, lost_event_batches_);
+  for (const auto& e : link_events_) rec_->Insert(e);
+  events_recorded_ += link_events_.size();
+  if (lost_event_batches_ > lost_reported_) {
+    Event({clock_.Now(), "link_events_lost",
+           std::to_string(lost_event_batches_ - lost_reported_) +
+               " batch(es) of the per-sample event log lost"});
+    log_->warn("event log: {} batch(es) lost", lost_event_batches_ - lost_reported_);
+    lost_reported_ = lost_event_batches_;
+  }
+}
+
+void MonitorNode::RecordCommand(const LinkCommand& c) {
+  const double t = clock_.Now();
+  const RunEvent e = CommandEvent(c, t);
+  Event(e);
+  log_->info("{}", e.text);
+  if (const std::string why = RefusalOf(c, scenario_links_, profile_dirs_); !why.empty()) {
+    Event({t, "link_command_refused", "#" + std::to_string(c.cmd_seq) + ": " + why});
+    log_->warn("link_command #{} will be refused: {}", c.cmd_seq, why);
+  }
+}
+
+void MonitorNode::RecordLinkStats(const LinkStatsSample& l) {
+  rec_->Insert(l);
+  tracker_.Add(l);
+  auto [it, first] = link_profile_.try_emplace({l.src, l.dst}, l.profile);
+  if (first || it->second == l.profile) return;
+  RunEvent e;
+  e.t = l.t;
+  e.kind = "link_profile";
+  e.link = LinkName({l.src, l.dst});
+  e.from = it->second;
+  e.to = l.profile;
+  e.issuer = "link_stats";
+  e.text = e.link + ": " + e.from + " -> " + e.to;
+  Event(e);
+  log_->info("t={:.3f} s: link {}", l.t, e.text);
+  it->second = l.profile;
 }
 
 }  // namespace auvsim

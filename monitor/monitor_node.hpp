@@ -1,90 +1,118 @@
-// The formation_monitor's DDS side: readers of truth, link_stats, link_command, link_events and
-// run_control that buffer what arrives for the main loop (which records and computes metrics on its
-// own thread). Builds every entity in its constructor (or throws auvsim::dds::MiddlewareError).
+// The formation_monitor process's node: records the run durably and shows the formation error
+// live. It owns what the run writes (the recording, the live view) and the DDS readers
+// (MonitorReaders), and runs the loop that drains the readers into the recording on its own
+// thread: it commits at least every second, prints a status line every second, records
+// link_command, link_profile and other events (common/run_record.hpp RunEvent), and at the end
+// closes the recording and writes the run directory from it (WriteRunDirectory).
 #pragma once
 
 #include <spdlog/logger.h>
 
 #include <atomic>
+#include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
-#include <mutex>
-#include <optional>
-#include <set>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
-#include "idl/bridge/participant.hpp"
-#include "runtime/rejections.hpp"
+#include "common/link_schedule.hpp"
+#include "common/run_record.hpp"
+#include "common/scenario.hpp"
+#include "monitor/monitor_readers.hpp"
+#include "recording/formation_status.hpp"
+#include "recording/recording.hpp"
+#include "runtime/process_cli.hpp"
 #include "runtime/samples.hpp"
 #include "runtime/sim_clock.hpp"
+#include "view/live.hpp"
 
 namespace auvsim {
 
-/// What the monitor accepts from the wire; everything else is rejected and counted.
-struct MonitorChecks {
-  std::set<int> ids;                    // the scenario's vehicles
-  std::set<std::pair<int, int>> links;  // the scenario's directed links
-  const SimClock* clock = nullptr;      // for "not in the future"; nullptr: no time check
-  double max_future_s = 0.1;            // clock tolerance (sim s)
-  double truth_period_s = 0.1;          // truth of one vehicle comes at most every half period
-  std::size_t max_buffered = 100000;    // per kind, between two drains
+/// The options every run process takes (runtime/process_cli.hpp) and the monitor's own.
+struct MonitorOptions {
+  ProcessCli cli;          // cli.epoch < 0: now
+  double duration = -1.0;  // sim s; < 0: the scenario's duration, 0: never
+  double linger_s = 0.0;   // after the duration, wall s to wait for the stop at the most
+  std::string out_dir;     // the run directory; empty: DefaultRunDirectory(scenario)
+  int view_port = -1;      // < 0: no live view
+  std::string view_address = "127.0.0.1";
+};
+
+/// The monitor cannot start for its input: the scenario, the live view (address, port, page)
+/// or the recording's directory (exit 2). The message says what failed.
+class MonitorSetupError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 class MonitorNode {
  public:
-  MonitorNode(const dds::ParticipantOptions& options, std::shared_ptr<spdlog::logger> log,
-              MonitorChecks checks = {});
+  /// Loads the scenario, starts the live view (with a view port), creates the recording and
+  /// every DDS entity, then creates the ready file. Throws MonitorSetupError (exit 2) or
+  /// dds::MiddlewareError (exit 3; recorded as a monitor_error event first).
+  /// `stop` is the process's stop flag (set by the signal handler; the loop checks it).
+  MonitorNode(MonitorOptions options, std::atomic<bool>& stop, std::shared_ptr<spdlog::logger> log);
   ~MonitorNode();
   MonitorNode(const MonitorNode&) = delete;
   MonitorNode& operator=(const MonitorNode&) = delete;
 
-  /// Appends everything received since the previous call.
-  void Drain(std::vector<VehicleTruth>& truth, std::vector<LinkStatsSample>& links);
-  /// As above, with the link commands seen since the previous call.
-  void Drain(std::vector<VehicleTruth>& truth, std::vector<LinkStatsSample>& links,
-             std::vector<LinkCommand>& commands);
-  /// The per-sample link events received since the previous call (the emulator's
-  /// --event-log), and how many batches of them were lost on the way (gaps in batch_seq).
-  void DrainEvents(std::vector<LinkEvent>& events, std::uint64_t& lost_batches);
-  /// The newest medium_stats received since the previous call (shared medium only), if any.
-  std::optional<MediumStatsSample> TakeMedium();
-  /// A run_control stop request arrived.
-  [[nodiscard]] bool stop_requested() const { return stop_requested_.load(); }
-  /// What was turned away from the wire, per "topic/reason".
-  [[nodiscard]] const dds::Rejections& rejections() const { return rejections_; }
+  /// Waits for the epoch file, if one was given, and re-epochs the clock and the recording.
+  /// False on timeout or stop: nothing was recorded, and no run directory is written.
+  bool WaitForEpoch();
+  /// Records until the duration, a run_control stop request or a signal, closes the recording
+  /// and writes the run directory. Returns the exit status: 0, 1 the run directory was not
+  /// written, 3 a middleware error while recording.
+  int Run();
 
  private:
-  class Listener;
-  /// Checks under mutex_; true if `v` may be recorded (else counted).
-  bool AcceptTruth(const VehicleTruth& v);
-  bool AcceptStats(const LinkStatsSample& s);
-  bool AcceptMedium(const MediumStatsSample& s);
-  /// Room for one more of a kind buffered until the next drain (else counted as overflow).
-  bool Room(std::size_t buffered, const char* topic);
+  /// Starts the live view and writes where it listens to DIR/view.json.
+  void StartView();
+  /// Creates the recording and writes the run's meta data.
+  void OpenRecording();
+  /// The DDS readers, with what they accept from the wire; then the ready file.
+  void CreateReaders();
+  /// The loop: returns why the recording ended ("duration", "run_control", "signal"). After
+  /// the duration it lingers (at most linger_s wall seconds) so the emulator's final counters
+  /// still arrive.
+  std::string RecordUntilEnd();
+  /// The last drain (what is still in the readers' queues) and the session's counters.
+  std::string Ended(const std::string& end_reason);
+  void CloseRecording(const std::string& end_reason);
+  /// Writes the run directory from the closed recording; false (logged) on failure.
+  bool WriteRun() const;
+  /// Records an event (and shows it in the view).
+  void Event(const RunEvent& e);
+  void Drain();
+  /// One truth_gap event per vehicle whose recording misses samples, at its first gap.
+  void RecordTruthGaps();
+  void RecordEventLog();
+  void RecordCommand(const LinkCommand& c);
+  /// Records the report; a change of the link's reported profile is a link_profile event.
+  void RecordLinkStats(const LinkStatsSample& l);
 
+  MonitorOptions options_;
+  std::atomic<bool>& stop_;
   std::shared_ptr<spdlog::logger> log_;
-  MonitorChecks checks_;
-  dds::Rejections rejections_;
-  std::mutex mutex_;
-  std::map<int, double> last_truth_t_;  // per vehicle
-  std::map<std::pair<int, int>, std::uint64_t> stats_per_link_;
+  Scenario scenario_;
+  SimClock clock_{0.0, 1.0};  // set once the epoch is known; re-epoched by WaitForEpoch
+  // Destroyed in reverse: the readers (the participant) first, then the view, the recording.
+  std::unique_ptr<RecordingWriter> rec_;
+  std::unique_ptr<view::LiveView> view_;  // nullptr: no live view
+  std::unique_ptr<MonitorReaders> readers_;
+
+  // What the loop tracks between drains.
+  FormationTracker tracker_;
+  const std::vector<LinkKey> scenario_links_;
+  const std::vector<std::filesystem::path> profile_dirs_;
   std::vector<VehicleTruth> truth_;
   std::vector<LinkStatsSample> links_;
   std::vector<LinkCommand> commands_;
-  std::vector<LinkEvent> events_;
-  std::optional<MediumStatsSample> medium_;
-  std::uint64_t last_batch_ = 0;
-  std::uint64_t lost_batches_ = 0;
-  std::atomic<bool> stop_requested_{false};
-  std::unique_ptr<Listener> listener_;             // outlives the readers
-  std::unique_ptr<dds::Participant> participant_;  // deleted first
-  eprosima::fastdds::dds::DataReader* truth_reader_ = nullptr;
-  eprosima::fastdds::dds::DataReader* stats_reader_ = nullptr;
-  eprosima::fastdds::dds::DataReader* control_reader_ = nullptr;
-  eprosima::fastdds::dds::DataReader* command_reader_ = nullptr;
-  eprosima::fastdds::dds::DataReader* events_reader_ = nullptr;
-  eprosima::fastdds::dds::DataReader* medium_reader_ = nullptr;
+  std::vector<LinkEvent> link_events_;
+  std::uint64_t lost_event_batches_ = 0, lost_reported_ = 0, events_recorded_ = 0;
+  std::map<std::pair<int, int>, std::string> link_profile_;  // last reported, per link
 };
 
 }  // namespace auvsim
