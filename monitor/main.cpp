@@ -7,9 +7,10 @@
 // Prints once per second: t=…s leader_err=…m worst_pair=…m (id) delivery=…% overruns=…
 // misses=…% (slowest id: …%), the deadline-miss rate over all agents and the worst agent's.
 // Events recorded (common/run_record.hpp RunEvent): every link_command seen (kind
-// link_command: selector, profile, start, end, issuer; link_command_refused when it cannot
-// apply: bad selector or profile, the emulator refuses it too) and every change of a link's
-// reported profile (kind link_profile: link, from, to, at the report's time).
+// link_command: selector, profile name as the profile reader reads it, start, end, issuer;
+// link_command_refused when the emulator will refuse it: dds::PlanLinkCommand, its own reading,
+// says so and why) and every change of a link's reported profile (kind link_profile: link,
+// from, to, at the report's time).
 // With --view, serves the live view (view/live.hpp: the page and the Foxglove WebSocket protocol)
 // on ADDRESS:PORT and writes its address to DIR/view.json; the view only reads what is recorded.
 // The options every run process takes (runtime/process_cli.hpp) and its own; the node

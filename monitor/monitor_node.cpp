@@ -12,6 +12,7 @@
 #include "common/leader_input.hpp"
 #include "common/run_output.hpp"
 #include "idl/bridge/participant.hpp"
+#include "runtime/command_guard.hpp"
 #include "runtime/exit_status.hpp"
 #include "runtime/startup.hpp"
 
@@ -50,30 +51,24 @@ void PrintStatus(const FormationStatus& st, double t_now) {
   std::fflush(stdout);
 }
 
-/// One line for the events table: "#seq from 'issuer': links SEL, profile P, start T, duration D".
-/// The profile a command asks for: its name, "inline" for an inline profile without a name,
-/// empty for a clear.
-std::string CommandProfile(const LinkCommand& c) {
+/// The profile a command asks for, as its event names it: the profile's own name, as the
+/// emulator will report it in link_stats; when it was not read (the command is refused, and
+/// the refusal says why), the name as given or "inline"; empty for a clear.
+std::string ProfileAskedFor(const LinkCommand& c, const dds::LinkCommandPlan& plan) {
   if (c.profile_yaml.empty()) return "";
-  if (c.profile_yaml.find('\n') == std::string::npos &&
-      c.profile_yaml.find(": ") == std::string::npos) {
-    return c.profile_yaml;
-  }
-  const auto at = c.profile_yaml.find("name:");
-  if (at == std::string::npos) return "inline";
-  std::string name = c.profile_yaml.substr(at + 5, c.profile_yaml.find('\n', at) - at - 5);
-  name.erase(0, name.find_first_not_of(" '\""));
-  name.erase(name.find_last_not_of(" '\"") + 1);
-  return name;
+  if (plan.profile) return plan.profile->name;
+  return dds::IsInlineProfile(c.profile_yaml) ? "inline" : c.profile_yaml;
 }
 
-/// The link_command event: from its start (now, if it is in the past) for its duration.
-RunEvent CommandEvent(const LinkCommand& c, double t_now) {
+/// The link_command event: from its start (now, if it is in the past) for its duration, asking
+/// for `profile` (empty: a clear); its text is one line for the events table: "link_command
+/// #seq from 'issuer': links SEL, profile P, start T, duration D".
+RunEvent CommandEvent(const LinkCommand& c, const std::string& profile, double t_now) {
   RunEvent e;
   e.t = c.start_t < t_now ? t_now : c.start_t;
   e.kind = "link_command";
   e.link = c.selector;
-  e.to = CommandProfile(c);
+  e.to = profile;
   if (c.duration_s > 0.0) e.t_end = e.t + c.duration_s;
   e.issuer = "link_command #" + std::to_string(c.cmd_seq) + " from '" + c.issuer + "'";
   e.text =
@@ -82,24 +77,6 @@ RunEvent CommandEvent(const LinkCommand& c, double t_now) {
       ", duration " +
       (c.duration_s > 0.0 ? fmt::format("{:.3f}", c.duration_s) : std::string("until cleared"));
   return e;
-}
-
-/// Why the emulator will refuse `c` (the same checks, common/link_schedule.hpp), or empty.
-std::string RefusalOf(const LinkCommand& c, const std::vector<LinkKey>& links,
-                      const std::vector<std::filesystem::path>& dirs) {
-  const LinkSelection sel = SelectLinks(c.selector, links);
-  if (!sel.ok()) return sel.error;
-  if (c.profile_yaml.empty()) return {};
-  try {
-    ParseProfileArgument(c.profile_yaml, dirs, "link_command");
-  } catch (const std::exception& e) {
-    std::string why = e.what();
-    for (char& ch : why) {
-      if (ch == '\n') ch = ';';
-    }
-    return "bad profile: " + why;
-  }
-  return {};
 }
 
 }  // namespace
@@ -341,12 +318,15 @@ void MonitorNode::RecordEventLog() {
 
 void MonitorNode::RecordCommand(const LinkCommand& c) {
   const double t = clock_.Now();
-  const RunEvent e = CommandEvent(c, t);
+  // The emulator's own reading of the command, so that what is recorded as refused is what
+  // it refuses.
+  const dds::LinkCommandPlan plan = dds::PlanLinkCommand(c, scenario_links_, profile_dirs_);
+  const RunEvent e = CommandEvent(c, ProfileAskedFor(c, plan), t);
   Event(e);
   log_->info("{}", e.text);
-  if (const std::string why = RefusalOf(c, scenario_links_, profile_dirs_); !why.empty()) {
-    Event({t, "link_command_refused", "#" + std::to_string(c.cmd_seq) + ": " + why});
-    log_->warn("link_command #{} will be refused: {}", c.cmd_seq, why);
+  if (plan.refused()) {
+    Event({t, "link_command_refused", "#" + std::to_string(c.cmd_seq) + ": " + plan.refusal});
+    log_->warn("link_command #{} will be refused: {}", c.cmd_seq, plan.refusal);
   }
 }
 

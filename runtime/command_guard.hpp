@@ -63,6 +63,13 @@ inline bool IsText(const std::string& s, bool multiline = false) {
   return true;
 }
 
+/// A link_command's profile text is inline YAML (else a profile name), as
+/// common/link_schedule.hpp ParseProfileArgument tells them apart.
+inline bool IsInlineProfile(const std::string& p) {
+  return p.find('\n') != std::string::npos || p.find(": ") != std::string::npos ||
+         p.find('{') != std::string::npos;
+}
+
 /// Why `c` must be refused before its profile is looked at, or nothing.
 inline std::optional<CommandProblem> CheckLinkCommand(const LinkCommand& c) {
   if (c.selector.size() > kMaxSelectorBytes || c.issuer.size() > kMaxIssuerBytes) {
@@ -79,10 +86,7 @@ inline std::optional<CommandProblem> CheckLinkCommand(const LinkCommand& c) {
                                                    " bytes (at most " +
                                                    std::to_string(kMaxInlineProfileBytes) + ")"};
   }
-  // Inline YAML as common/link_schedule.hpp ParseProfileArgument tells it apart.
-  const bool is_inline = p.find('\n') != std::string::npos || p.find(": ") != std::string::npos ||
-                         p.find('{') != std::string::npos;
-  if (!p.empty() && !is_inline && !IsProfileName(p)) {
+  if (!p.empty() && !IsInlineProfile(p) && !IsProfileName(p)) {
     return CommandProblem{"profile_path",
                           "profile is neither one of the run's profile names nor inline YAML "
                           "(files are never opened for a link_command)"};
