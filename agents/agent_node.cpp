@@ -109,8 +109,7 @@ bool AgentNode::WaitForPeers() {
 bool AgentNode::WaitForEpoch() {
   if (options_.cli.epoch_file.empty()) return true;
   double epoch = 0.0;
-  if (!WaitForEpochFile(options_.cli.epoch_file, stop_, options_.discovery_timeout_s + 30.0,
-                        epoch)) {
+  if (!WaitForEpochFile(options_.cli.epoch_file, stop_, options_.cli.epoch_timeout_s, epoch)) {
     return false;
   }
   options_.cli.epoch = epoch;

@@ -49,7 +49,8 @@ class AgentNode {
   /// Waits until the position and truth writers (and a follower's position_rx reader) have
   /// matched their peers, then creates the ready file. False on timeout or stop.
   bool WaitForPeers();
-  /// Waits for the epoch file, if one was given. False on timeout or stop.
+  /// Waits for the epoch file, if one was given, at most cli.epoch_timeout_s (--epoch-timeout,
+  /// as the emulator and the monitor). False on timeout or stop.
   bool WaitForEpoch();
   /// Runs the loop until the duration is reached or a stop is requested. Returns the exit
   /// status: 0 done, 1 the vehicle diverged.
