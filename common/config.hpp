@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "common/config_issue.hpp"
 #include "common/scenario.hpp"
@@ -35,5 +36,22 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& display_
 /// parameters inline under `vehicle:`. ParseScenario(DumpScenario(s)) gives back s (except
 /// for the provenance fields source_file and vehicle_file, which are written as comments).
 std::string DumpScenario(const Scenario& scenario);
+
+// The scenario schema (config_schema.cpp) declares every key of a scenario file once; these
+// walk it.
+
+/// Where `a` and `b` differ, key by key over every key of the schema and the vehicle
+/// parameters ("vehicles[1].offset_m: [8, 8, 0] != [8, 8, 1]"); empty: the same run. The
+/// provenance fields (source_file, vehicle_file) are not compared.
+std::vector<std::string> ScenarioDifferences(const Scenario& a, const Scenario& b);
+
+/// The key paths of `s` whose values are off their defaults ("vehicles[1].leader_input").
+std::vector<std::string> ScenarioKeysOffDefault(const Scenario& s);
+
+/// Every key path of the schema, as the key table names them ("vehicles[].initial.nu").
+std::vector<std::string> ScenarioKeyPaths();
+
+/// The scenario keys as a Markdown table: key, type and bound, default, meaning.
+std::string ScenarioKeyTable();
 
 }  // namespace auvsim

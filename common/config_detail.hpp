@@ -58,6 +58,11 @@ inline const Check<double> kNonPositive = [](const double& v) -> std::optional<s
   return "must be <= 0 in Prestero's sign convention, got " + Num(v);
 };
 
+inline const Check<std::string> kNotEmpty = [](const std::string& v) -> std::optional<std::string> {
+  if (!v.empty()) return std::nullopt;
+  return "must not be empty";
+};
+
 // ---------------------------------------------------------------------------------------------
 // Formatting helpers.
 
@@ -111,17 +116,12 @@ inline const std::vector<Coefficient> kLift = {
     {"Muw", &VehicleParams::Muw, false}, {"Muq", &VehicleParams::Muq, false},
     {"Nuv", &VehicleParams::Nuv, false}, {"Nur", &VehicleParams::Nur, false}};
 
+/// The coefficient groups of a vehicle file, in file order.
+inline const std::pair<const char*, const std::vector<Coefficient>*> kCoefficientGroups[] = {
+    {"added_mass", &kAddedMass}, {"drag", &kDrag}, {"lift", &kLift}};
+
 inline const NameTable<ControlLaw> kControlLawNames = {{"paper", ControlLaw::kPaper},
                                                        {"autopilot", ControlLaw::kAutopilot}};
-
-/// One key of the `controller.autopilot:` block: the one table its reader, its dump and its
-/// round-trip test go through. file value * unit = the SI member.
-struct AutopilotKey {
-  const char* key;
-  double AutopilotGains::*member;
-  double unit;
-  Check<double> check;
-};
 
 inline Check<double> OpenRange(double lo, double hi) {
   return [lo, hi](const double& v) -> std::optional<std::string> {
@@ -129,23 +129,6 @@ inline Check<double> OpenRange(double lo, double hi) {
     return "must be > " + Num(lo) + " and <= " + Num(hi) + ", got " + Num(v);
   };
 }
-
-inline const std::vector<AutopilotKey> kAutopilotKeys = {
-    {"closing_time_s", &AutopilotGains::closing_time_s, 1.0, OpenRange(0.0, 600.0)},
-    {"catch_up_mps", &AutopilotGains::catch_up_mps, 1.0, OpenRange(0.0, 10.0)},
-    {"speed_margin", &AutopilotGains::speed_margin, 1.0, yaml::kUnitOpen},
-    {"min_speed_mps", &AutopilotGains::min_speed_mps, 1.0, OpenRange(0.0, 10.0)},
-    {"max_pitch_deg", &AutopilotGains::max_pitch, kDegToRad, OpenRange(0.0, 60.0)},
-    {"drift_ki", &AutopilotGains::drift_ki, 1.0, kNonNegative},
-    {"speed_kp", &AutopilotGains::speed_kp, 1.0, kNonNegative},
-    {"speed_ki", &AutopilotGains::speed_ki, 1.0, kNonNegative},
-    {"heading_kp", &AutopilotGains::heading_kp, 1.0, kPositive},
-    {"heading_kd", &AutopilotGains::heading_kd, 1.0, kNonNegative},
-    {"heading_ki", &AutopilotGains::heading_ki, 1.0, kNonNegative},
-    {"pitch_kp", &AutopilotGains::pitch_kp, 1.0, kPositive},
-    {"pitch_kd", &AutopilotGains::pitch_kd, 1.0, kNonNegative},
-    {"depth_ki", &AutopilotGains::depth_ki, 1.0, kNonNegative},
-    {"velocity_filter_s", &AutopilotGains::velocity_filter_s, 1.0, kNonNegative}};
 
 inline const NameTable<ActuatorSpec::Model> kActuatorModelNames = {
     {"ideal", ActuatorSpec::Model::kIdeal},
