@@ -72,10 +72,8 @@ const Block<VehicleSpec>& VehicleEntryBlock() {
             auto k = Sub<V, V>("controller", Self, ControllerBlock,
                                "this vehicle's own controller keys (any key of `controller`)");
             k.write = nullptr;
-            k.docs = [type = k.type, doc = k.doc](const std::string& path,
-                                                  std::vector<DocRow>& rows) {
-              rows.push_back({path, type, "the top-level `controller`", doc});
-            };
+            k.docs = nullptr;  // its keys are the top-level controller's
+            k.fallback = "the top-level `controller`";
             return k;
           }()}};
   return b;
@@ -103,8 +101,7 @@ Key<Scenario> TopController() {
     out << YAML::EndMap;
   };
   k.diff = NoDiff<Scenario>;  // its values are the vehicles' (compared there)
-  k.docs = [type = k.type, doc = k.doc](const std::string& path, std::vector<DocRow>& rows) {
-    rows.push_back({path, type, "", doc});
+  k.docs = [](const std::string& path, std::vector<DocRow>& rows) {
     DocKeys(ControllerBlock(), path, rows);
   };
   return k;
@@ -348,6 +345,7 @@ const Block<Scenario>& ScenarioBlock() {
                List<S, LinkScheduleEntry>("link_schedule", M(&S::link_schedule), LinkScheduleBlock,
                                           "from at_s on, the selected links run another profile")
                    .Reads(ReadLinkSchedule)
+                   .Fallback("absent: none")
                    .Pass(1)
                    .OmitDefault(),
                [] {

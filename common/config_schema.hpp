@@ -211,7 +211,7 @@ struct Key {
   std::function<void(const S& a, const S& b, const std::string& path, Differences&)> diff;
   std::function<void(const S&, const std::string& path, Differences&)> off_default;  // lists
   std::function<std::string(const S&)> show;                                         // leaves
-  std::function<void(const std::string& path, std::vector<DocRow>&)> docs;  // nested blocks
+  std::function<void(const std::string& path, std::vector<DocRow>&)> docs;  // nested keys' rows
 
   Key Required(unsigned variants = kEvery) && {
     needed = variants;
@@ -365,19 +365,16 @@ inline std::string VariantNames(const std::vector<std::string>& variants, unsign
 template <class S>
 void DocKeys(const Block<S>& b, const std::string& path, std::vector<DocRow>& rows) {
   for (const auto& k : b.keys) {
-    const std::string at = Join(path, k.name);
-    if (k.docs) {
-      k.docs(at, rows);
-      continue;
-    }
-    DocRow r{at, k.type, k.fallback, k.doc};
+    DocRow r{Join(path, k.name), k.type, k.fallback, k.doc};
     if (!k.bound.empty()) r.type += ", " + k.bound;
-    const bool every = k.applies == kEvery;
+    if (r.fallback.empty() && k.needed != 0) r.fallback = "required";
     if (r.fallback.empty()) {
-      r.fallback = k.needed == 0 ? "`" + k.show(Default<S>()) + "`" : "required";
+      r.fallback = k.show ? "`" + k.show(Default<S>()) + "`" : "absent: its keys' defaults";
     }
-    if (!every) r.doc += " (type " + VariantNames(b.variants, k.applies) + ")";
+    if (k.applies != kEvery) r.doc += " (type " + VariantNames(b.variants, k.applies) + ")";
+    const std::string at = r.key;  // rows grows below
     rows.push_back(std::move(r));
+    if (k.docs) k.docs(at, rows);
   }
 }
 
@@ -494,8 +491,7 @@ Key<S> Sub(std::string name, Lens<S, T> lens, const Block<T>& (*block)(), std::s
   k.off_default = [lens, block](const S& s, const std::string& path, Differences& out) {
     OffDefaultKeys(block(), Get(lens, s), path, out);
   };
-  k.docs = [block, type = k.type, doc = k.doc](const std::string& path, std::vector<DocRow>& rows) {
-    rows.push_back({path, type, "", doc});
+  k.docs = [block](const std::string& path, std::vector<DocRow>& rows) {
     DocKeys(block(), path, rows);
   };
   return k;
@@ -531,8 +527,7 @@ Key<S> List(std::string name, Lens<S, std::vector<T>> lens, const Block<T>& (*bl
     for (std::size_t i = 0; i < list.size(); ++i)
       OffDefaultKeys(block(), list[i], Index(path, i), out);
   };
-  k.docs = [block, type = k.type, doc = k.doc](const std::string& path, std::vector<DocRow>& rows) {
-    rows.push_back({path, type, "", doc});
+  k.docs = [block](const std::string& path, std::vector<DocRow>& rows) {
     DocKeys(block(), path + "[]", rows);
   };
   return k;

@@ -26,9 +26,18 @@ void AddScenarioCommand(CLI::App& app, ScenarioOptions& o) {
   scale->add_option("--vehicle-file", o.vehicle_file,
                     "Vehicle file (default: REMUS 100, share/auvsim/vehicles/)");
   scale->add_option("--out", o.out, "Scenario file to write (default: standard output)");
+  scenario
+      ->add_subcommand("keys",
+                       "Print every scenario key (type, bound, default, meaning) as the Markdown "
+                       "table of docs/reference.md")
+      ->callback([&o] { o.keys = true; });
 }
 
 int RunScenarioCommand(const ScenarioOptions& o) {
+  if (o.keys) {
+    std::cout << ScenarioKeyTable();
+    return kExitOk;
+  }
   const std::string vehicle_file =
       o.vehicle_file.empty() ? FindShared("vehicles/remus100.yaml") : o.vehicle_file;
   if (vehicle_file.empty()) {

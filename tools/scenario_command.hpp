@@ -1,6 +1,7 @@
 // `auvsim scenario scale N [--exchange-hz R] [--truth-hz R] [--duration S] [--branching B]
 // [--vehicle-file FILE] [--out FILE]`: writes a scaling scenario (common/scale_scenario.hpp),
-// checked by the strict loader before it is written.
+// checked by the strict loader before it is written. `auvsim scenario keys`: prints the scenario
+// keys as the Markdown table of docs/reference.md (common/config_schema.cpp).
 #pragma once
 
 #include <string>
@@ -17,6 +18,7 @@ struct ScenarioOptions {
   ScaleSpec scale;
   std::string vehicle_file;  // empty: the REMUS 100 file shipped in share/auvsim/vehicles/
   std::string out;           // empty: standard output
+  bool keys = false;         // `scenario keys`
 };
 
 void AddScenarioCommand(CLI::App& app, ScenarioOptions& options);

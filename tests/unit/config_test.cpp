@@ -22,16 +22,7 @@ namespace {
 using namespace config_test;  // NOLINT(google-build-using-namespace)
 
 // ---------------------------------------------------------------------------------------------
-// Field-by-field equality, with messages naming the field.
-
-void ExpectTrackingEq(const TrackingGains& a, const TrackingGains& b, const std::string& w) {
-  EXPECT_EQ(a.rho_x_m, b.rho_x_m) << w;
-  EXPECT_EQ(a.k, b.k) << w;
-  EXPECT_EQ(a.h, b.h) << w;
-  EXPECT_EQ(a.xi, b.xi) << w;
-  EXPECT_EQ(a.kappa, b.kappa) << w;
-  EXPECT_EQ(a.nu_dot_d, b.nu_dot_d) << w;
-}
+// Equality, with messages naming the key.
 
 void ExpectVehicleParamsEq(const VehicleParams& a, const VehicleParams& b) {
   EXPECT_EQ(a.name, b.name);
@@ -54,58 +45,13 @@ void ExpectVehicleParamsEq(const VehicleParams& a, const VehicleParams& b) {
   }
 }
 
-/// Equal in everything but provenance (source_file, vehicle_file).
+/// Equal in every key of the scenario schema (everything but provenance: source_file,
+/// vehicle_file).
 void ExpectScenarioEq(const Scenario& a, const Scenario& b) {
-  EXPECT_EQ(a.name, b.name);
-  EXPECT_EQ(a.seed, b.seed);
-  EXPECT_EQ(a.duration_s, b.duration_s);
-  EXPECT_EQ(a.step_s, b.step_s);
-  EXPECT_EQ(a.record_hz, b.record_hz);
-  EXPECT_EQ(a.monitor_hz, b.monitor_hz);
-  ExpectVehicleParamsEq(a.vehicle, b.vehicle);
-  const auto& ta = a.leader_trajectory;
-  const auto& tb = b.leader_trajectory;
-  EXPECT_EQ(ta.type, tb.type);
-  EXPECT_EQ(ta.origin_m, tb.origin_m);
-  EXPECT_EQ(ta.velocity_mps, tb.velocity_mps);
-  EXPECT_EQ(ta.waypoints_m, tb.waypoints_m);
-  EXPECT_EQ(ta.speed_mps, tb.speed_mps);
-  EXPECT_EQ(ta.turn_radius_m, tb.turn_radius_m);
-  EXPECT_EQ(ta.center_m, tb.center_m);
-  EXPECT_EQ(ta.radius_m, tb.radius_m);
-  EXPECT_EQ(ta.start_angle, tb.start_angle);
-  EXPECT_EQ(ta.direction, tb.direction);
-  EXPECT_EQ(ta.vertical_rate_mps, tb.vertical_rate_mps);
-  EXPECT_EQ(ta.leg_length_m, tb.leg_length_m);
-  EXPECT_EQ(ta.spacing_m, tb.spacing_m);
-  EXPECT_EQ(ta.heading, tb.heading);
-  EXPECT_EQ(ta.legs, tb.legs);
-  EXPECT_EQ(a.communication.mode, b.communication.mode);
-  EXPECT_EQ(a.communication.rate_hz, b.communication.rate_hz);
-  EXPECT_EQ(a.communication.link_profile, b.communication.link_profile);
-  EXPECT_EQ(a.metrics.transient_s, b.metrics.transient_s);
-  EXPECT_EQ(a.metrics.settle_threshold_m, b.metrics.settle_threshold_m);
-  EXPECT_EQ(a.metrics.tolerance_m, b.metrics.tolerance_m);
-  ASSERT_EQ(a.vehicles.size(), b.vehicles.size());
-  for (std::size_t i = 0; i < a.vehicles.size(); ++i) {
-    const auto& va = a.vehicles[i];
-    const auto& vb = b.vehicles[i];
-    const std::string w = "vehicles[" + std::to_string(i) + "]";
-    EXPECT_EQ(va.id, vb.id) << w;
-    EXPECT_EQ(va.leader, vb.leader) << w;
-    EXPECT_EQ(va.offset_m, vb.offset_m) << w;
-    EXPECT_EQ(va.initial.position_m, vb.initial.position_m) << w;
-    EXPECT_EQ(va.initial.euler_rad, vb.initial.euler_rad) << w;
-    EXPECT_EQ(va.initial.nu, vb.initial.nu) << w;
-    ExpectTrackingEq(va.tracking, vb.tracking, w);
-    EXPECT_EQ(va.virtual_gains.lambda, vb.virtual_gains.lambda) << w;
-    EXPECT_EQ(va.virtual_gains.mu, vb.virtual_gains.mu) << w;
-    EXPECT_EQ(va.virtual_gains.K, vb.virtual_gains.K) << w;
-    EXPECT_EQ(va.virtual_init, vb.virtual_init) << w;
-    EXPECT_EQ(va.leader_input, vb.leader_input) << w;
-    EXPECT_EQ(va.law, vb.law) << w;
-    EXPECT_TRUE(va.autopilot == vb.autopilot) << w;
-  }
+  const std::vector<std::string> diffs = ScenarioDifferences(a, b);
+  std::string listed;
+  for (const auto& d : diffs) listed += "  " + d + "\n";
+  EXPECT_TRUE(diffs.empty()) << listed;
 }
 
 void ExpectRoundTrip(const Scenario& s) {
@@ -208,12 +154,7 @@ TEST(ConfigShipped, VehicleFileAlone) {
 // ---------------------------------------------------------------------------------------------
 // Dump and round trip.
 
-TEST(ConfigDump, ShippedScenariosRoundTrip) {
-  for (const char* name : {"paper_prism.yaml", "prism_forward.yaml"}) {
-    SCOPED_TRACE(name);
-    ExpectRoundTrip(LoadScenario(ScenarioDir() + "/" + name));
-  }
-}
+// Every shipped scenario round-trips key by key: config_schema_test.cpp.
 
 TEST(ConfigDump, IsSelfContainedAndResolved) {
   const Scenario s = ParseText(MinimalText());

@@ -158,41 +158,12 @@ std::string WithoutComments(const std::string& yaml) {
   return out;
 }
 
-void ExpectSameEffects(const Scenario& a, const Scenario& b) {
-  EXPECT_EQ(a.actuators.model, b.actuators.model);
-  EXPECT_EQ(a.current.velocity_mps, b.current.velocity_mps);
-  EXPECT_EQ(a.current.gm_sigma_mps, b.current.gm_sigma_mps);
-  EXPECT_EQ(a.current.gm_time_constant_s, b.current.gm_time_constant_s);
-  EXPECT_EQ(a.navigation.model, b.navigation.model);
-  EXPECT_EQ(a.navigation.bias_sigma_mps, b.navigation.bias_sigma_mps);
-  EXPECT_EQ(a.navigation.noise_mps_rthz, b.navigation.noise_mps_rthz);
-  EXPECT_EQ(a.navigation.fix_period_s, b.navigation.fix_period_s);
-  EXPECT_EQ(a.navigation.fix_sigma_m, b.navigation.fix_sigma_m);
-  const ActuatorParams &x = a.vehicle.actuators, &y = b.vehicle.actuators;
-  EXPECT_EQ(x.present, y.present);
-  EXPECT_EQ(x.propeller.max_thrust_n, y.propeller.max_thrust_n);
-  EXPECT_EQ(x.propeller.min_thrust_n, y.propeller.min_thrust_n);
-  EXPECT_EQ(x.propeller.time_constant_s, y.propeller.time_constant_s);
-  EXPECT_EQ(x.propeller.roll_torque_per_thrust_m, y.propeller.roll_torque_per_thrust_m);
-  EXPECT_EQ(x.propeller.max_torque_nm, y.propeller.max_torque_nm);
-  EXPECT_EQ(x.fins.deflection_limit, y.fins.deflection_limit);
-  EXPECT_EQ(x.fins.rate_limit, y.fins.rate_limit);
-  EXPECT_EQ(x.fins.Yuudr, y.fins.Yuudr);
-  EXPECT_EQ(x.fins.Zuuds, y.fins.Zuuds);
-  EXPECT_EQ(x.fins.Muuds, y.fins.Muuds);
-  EXPECT_EQ(x.fins.Nuudr, y.fins.Nuudr);
-  EXPECT_EQ(x.axis_limits, y.axis_limits);
-  EXPECT_EQ(a.leader_trajectory.type, b.leader_trajectory.type);
-  EXPECT_EQ(a.leader_trajectory.radius_m, b.leader_trajectory.radius_m);
-  EXPECT_EQ(a.leader_trajectory.waypoints_m, b.leader_trajectory.waypoints_m);
-}
-
 TEST(RealismConfig, DumpRoundTripsTheNewKeys) {
   for (const char* name : {"realistic_prism", "realistic_circle", "realistic_helix",
                            "realistic_lawnmower", "realistic_waypoints"}) {
     const Scenario s = LoadScenario(Src(std::string("deploy/scenarios/") + name + ".yaml"));
     const Scenario back = ParseScenario(DumpScenario(s), "dump.yaml", "");
-    ExpectSameEffects(s, back);
+    EXPECT_EQ(ScenarioDifferences(s, back), std::vector<std::string>{}) << name;
     EXPECT_EQ(WithoutComments(DumpScenario(back)), WithoutComments(DumpScenario(s))) << name;
   }
 }
