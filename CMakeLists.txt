@@ -34,7 +34,8 @@ find_package(fmt REQUIRED)
 
 # The layers, each a folder and a target: common (the pure core) <- runtime (DDS-free process
 # glue) and recording <- view (the live view and the replay) and idl (messages and the DDS
-# bridge) <- the run processes agents, link_emulator, monitor; the command line (tools) on top. Each target exports only its own
+# bridge) <- the run processes agents, link_emulator, monitor; the launcher of a distributed
+# run (launcher) <- the command line (tools) on top. Each target exports only its own
 # folder (cmake/IncludeFolders.cmake): a file reaches the headers of the targets it links and
 # no other, so including from a layer not linked fails to compile (tests/layering checks a
 # few); tests/unit/architecture_test.cpp checks the whole table of who may include whom.
@@ -52,6 +53,7 @@ if(AUVSIM_BUILD_DDS)
   add_subdirectory(link_emulator)
   add_subdirectory(monitor)
 endif()
+add_subdirectory(launcher)  # starts a distributed run (`auvsim run`); no DDS of its own
 add_subdirectory(tools)
 
 if(AUVSIM_BUILD_TESTS)

@@ -3,7 +3,7 @@
 # build tree, build/include/<target>/, holding a link to each source folder (or file) it
 # exports: build/include/auvsim_core/common -> common/. A file then reaches the folders of the
 # targets it links and no other: including a header of a target not linked is a compile error
-# ("fatal error: tools/run_launcher.hpp: No such file or directory").
+# ("fatal error: launcher/run_launcher.hpp: No such file or directory").
 #
 #   auvsim_include_folders(<target> <PUBLIC|PRIVATE|INTERFACE> <folder or file>...)
 #

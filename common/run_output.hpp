@@ -1,5 +1,5 @@
 // The run directory (docs/design.md, a contract): trajectory.csv, summary.json, scenario.yaml.
-// Plots and the report are made from these files by tools/plot_run.py.
+// Plots and the report are made from these files by python/auvsim_py/plot_run.py.
 #pragma once
 
 #include <string>

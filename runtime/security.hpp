@@ -1,6 +1,6 @@
 // DDS-Security for a participant (Fast DDS built-in plugins: PKI-DH authentication,
 // Access-Permissions access control, AES-GCM-GMAC crypto), from the files `auvsim run` makes in
-// a run's security directory (tools/run_security.hpp):
+// a run's security directory (launcher/run_security.hpp):
 //   ca.pem                         the run's CA (identity and permissions CA)
 //   <identity>.pem, <identity>.key an identity's certificate and private key (0600): one per
 //                                  role of SecurityRoles, the agents' one per vehicle

@@ -38,23 +38,20 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   if(name MATCHES "^relay_")  # the link emulator's DDS-free core
     target_link_libraries(${name} PRIVATE link_emulator_core)
   endif()
-  # The few tests of a part of the command line (an executable, no target to link) reach
-  # tools/ explicitly: the launcher's capacity check and domain locks (compiled in), the
-  # engine's stage pool and the sweep's job pool (headers).
+  # The launcher's tests link its library; the few tests of the command line's parts (an
+  # executable, no target to link) reach tools/ explicitly: the engine's stage pool and the
+  # sweep's job pool (headers), the sweeps' tasks and run store (compiled in).
+  if(name MATCHES "^run_(capacity|domain)_test$")
+    target_link_libraries(${name} PRIVATE auvsim::launcher)
+  endif()
   set(folders tests/unit)
-  if(name MATCHES "^(run_capacity|run_domain|scale_scenario|sweep|sweep_tasks)_test$")
+  if(name MATCHES "^(scale_scenario|sweep|sweep_tasks)_test$")
     list(APPEND folders tools)
   endif()
   auvsim_include_folders(${name} PRIVATE ${folders})
-  if(name MATCHES "^run_capacity_")
-    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_capacity.cpp)
-  endif()
   if(name MATCHES "^sweep_tasks_")  # the sweeps' tasks, records and run store
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/sweep_tasks.cpp
                    ${PROJECT_SOURCE_DIR}/tools/run_store.cpp)
-  endif()
-  if(name MATCHES "^run_domain_")  # the launcher's domain locks and size-dependent settings
-    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_domain.cpp)
   endif()
   if(name MATCHES "^command_guard_")  # what the emulator and the monitor make of a command
     target_link_libraries(${name} PRIVATE auvsim::runtime)

@@ -1,11 +1,9 @@
-add_executable(auvsim auvsim.cpp cli_common.cpp sim_command.cpp run_command.cpp process_group.cpp soak_command.cpp
+add_executable(auvsim auvsim.cpp sim_command.cpp run_command.cpp soak_command.cpp
                sweep_command.cpp medium_sweep_command.cpp report_command.cpp
-               scenario_command.cpp run_security.cpp security_command.cpp run_truth.cpp
-               run_capacity.cpp run_domain.cpp run_launcher.cpp run_hosts.cpp run_summary.cpp
-               design_command.cpp sweep_tasks.cpp run_store.cpp task_runner.cpp
-               view_command.cpp)
-target_link_libraries(auvsim PRIVATE auvsim::core auvsim::runtime auvsim::recording auvsim::topics
-                      auvsim::view
+               scenario_command.cpp security_command.cpp design_command.cpp sweep_tasks.cpp
+               run_store.cpp task_runner.cpp view_command.cpp)
+target_link_libraries(auvsim PRIVATE auvsim::launcher auvsim::core auvsim::runtime
+                      auvsim::recording auvsim::topics auvsim::view
                       CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 auvsim_include_folders(auvsim PRIVATE tools)
 auvsim_warnings(auvsim)
@@ -17,8 +15,8 @@ target_compile_definitions(auvsim PRIVATE AUVSIM_VERSION="${PROJECT_VERSION}")
 if(AUVSIM_BUILD_DDS)
   target_sources(auvsim PRIVATE link_options.cpp)
   target_compile_definitions(auvsim PRIVATE AUVSIM_HAVE_DDS=1)
-  add_executable(auvsim-dds auvsim_dds.cpp cli_common.cpp link_options.cpp link_command.cpp)
-  target_link_libraries(auvsim-dds PRIVATE auvsim::core auvsim::runtime auvsim::dds CLI11::CLI11
+  add_executable(auvsim-dds auvsim_dds.cpp link_options.cpp link_command.cpp)
+  target_link_libraries(auvsim-dds PRIVATE auvsim::launcher auvsim::core auvsim::runtime auvsim::dds CLI11::CLI11
                         yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
   auvsim_include_folders(auvsim-dds PRIVATE tools)
   auvsim_warnings(auvsim-dds)
@@ -27,12 +25,11 @@ endif()
 
 # Data the executables find next to themselves: build/share/auvsim/...
 set(AUVSIM_SHARE ${CMAKE_BINARY_DIR}/share/auvsim)
-file(GLOB AUVSIM_PY_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.py)
 add_custom_target(auvsim_share ALL
   COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVSIM_SHARE}/profiles
-  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/auvsim_py
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/python/auvsim_py
           ${AUVSIM_SHARE}/auvsim_py
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${AUVSIM_PY_TOOLS} ${PROJECT_SOURCE_DIR}/README.md
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${PROJECT_SOURCE_DIR}/README.md
           ${AUVSIM_SHARE}/
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/deploy/profiles
           ${AUVSIM_SHARE}/profiles
@@ -42,5 +39,5 @@ add_custom_target(auvsim_share ALL
           ${AUVSIM_SHARE}/thresholds
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/deploy/vehicles
           ${AUVSIM_SHARE}/vehicles
-  COMMENT "Copying the Python tools (auvsim_py), profiles, schedules, thresholds, vehicles to share/auvsim")
+  COMMENT "Copying the Python package (auvsim_py), profiles, schedules, thresholds, vehicles to share/auvsim")
 add_dependencies(auvsim auvsim_share)

@@ -6,7 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 #include "tools/design_command.hpp"
 #ifdef AUVSIM_HAVE_DDS
 #include "tools/link_command.hpp"

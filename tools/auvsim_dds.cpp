@@ -2,7 +2,7 @@
 // loads no middleware) with its own command line once it has parsed it: `auvsim link`.
 #include <CLI/CLI.hpp>
 
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 #include "tools/link_command.hpp"
 
 int main(int argc, char** argv) {

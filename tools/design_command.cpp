@@ -20,7 +20,7 @@
 #include "common/formation_medium.hpp"
 #include "common/leader_input.hpp"
 #include "common/link_schedule.hpp"
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 #include "tools/run_store.hpp"
 #include "tools/sweep_command.hpp"
 #include "tools/sweep_tasks.hpp"
@@ -283,7 +283,7 @@ void WriteResults(const Search& s, const fs::path& dir, double wall_s, bool plot
   std::printf("%s", table.c_str());
   std::printf("%zu points, CPU %.1f s (every point kept in %s), wall %.1f s this time\n",
               points.size(), cpu, (dir / "points.csv").c_str(), wall_s);
-  if (plot && RunPythonTool("plot_design.py", {dir.string()}, quiet) != 0) {
+  if (plot && RunPythonTool("auvsim_py/plot_design.py", {dir.string()}, quiet) != 0) {
     std::cerr << "auvsim design: plotting failed (plot_design.py)\n";
   }
 }

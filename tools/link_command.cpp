@@ -29,8 +29,8 @@
 #include "common/link_schedule.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
+#include "launcher/programs.hpp"
 #include "runtime/sim_clock.hpp"
-#include "tools/cli_common.hpp"
 
 namespace auvsim::cli {
 

@@ -14,7 +14,7 @@
 #include "common/medium_sweep.hpp"
 #include "common/run_output.hpp"
 #include "common/sweep.hpp"
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 #include "tools/sweep_command.hpp"
 #include "tools/sweep_tasks.hpp"
 #include "tools/task_runner.hpp"

@@ -1,6 +1,7 @@
 // `auvsim report RUN_DIR`: makes sure the run directory has its metrics (for a killed
 // distributed run, rebuilds trajectory.csv and summary.json from recording.sqlite with the
-// same code the monitor uses), then runs tools/report.py, which only draws and renders.
+// same code the monitor uses), then runs python/auvsim_py/make_report.py, which only draws and
+// renders.
 #include "tools/report_command.hpp"
 
 #include <CLI/CLI.hpp>
@@ -11,8 +12,8 @@
 
 #include "common/config.hpp"
 #include "common/run_output.hpp"
+#include "launcher/programs.hpp"
 #include "recording/recording.hpp"
-#include "tools/cli_common.hpp"
 
 namespace auvsim::cli {
 
@@ -75,7 +76,7 @@ int RunReport(const ReportOptions& o) {
   }
   std::vector<std::string> args = {dir};
   if (!o.out.empty()) args.insert(args.end(), {"--out", o.out});
-  const int rc = RunPythonTool("report.py", args);
+  const int rc = RunPythonTool("auvsim_py/make_report.py", args);
   if (rc == kExitOk || rc == kExitBadInput) return rc;
   std::cerr << "auvsim report: report.py failed (exit status " << rc << ")\n";
   return kExitRunFailed;

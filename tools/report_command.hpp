@@ -1,6 +1,6 @@
 // `auvsim report RUN_DIR [--out FILE]`: writes the run directory's self-contained HTML report
-// (RUN_DIR/report.html) by running tools/report.py, shipped in share/auvsim/. A run that left
-// only recording.sqlite (a killed monitor) first gets its trajectory.csv and summary.json
+// (RUN_DIR/report.html) by running python/auvsim_py/make_report.py, shipped in share/auvsim/. A run
+// that left only recording.sqlite (a killed monitor) first gets its trajectory.csv and summary.json
 // rebuilt from the recording: the metrics are always computed here, in C++.
 #pragma once
 

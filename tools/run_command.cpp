@@ -1,11 +1,11 @@
-// `auvsim run SCENARIO`: its command line (the DDS domain a run takes is tools/run_domain.cpp);
+// `auvsim run SCENARIO`: its command line (the DDS domain a run takes is launcher/run_domain.cpp);
 // the launcher itself
-// (validate, spawn, wait for ready, supervise, stop, summary) is tools/run_launcher.cpp.
+// (validate, spawn, wait for ready, supervise, stop, summary) is launcher/run_launcher.cpp.
 #include "tools/run_command.hpp"
 
 #include <string>
 
-#include "tools/run_launcher.hpp"
+#include "launcher/run_launcher.hpp"
 #include "tools/view_command.hpp"
 
 namespace auvsim::cli {

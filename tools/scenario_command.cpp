@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "common/config.hpp"
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 
 namespace auvsim::cli {
 

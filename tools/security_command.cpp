@@ -6,9 +6,9 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "launcher/programs.hpp"
+#include "launcher/run_security.hpp"
 #include "runtime/security.hpp"
-#include "tools/cli_common.hpp"
-#include "tools/run_security.hpp"
 
 namespace auvsim::cli {
 

@@ -9,7 +9,7 @@
 #include "common/config.hpp"
 #include "common/engine.hpp"
 #include "common/run_output.hpp"
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 #include "tools/stage_pool.hpp"
 
 namespace auvsim::cli {

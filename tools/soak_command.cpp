@@ -18,8 +18,8 @@
 #include "common/link_schedule.hpp"
 #include "common/run_output.hpp"
 #include "common/soak.hpp"
+#include "launcher/programs.hpp"
 #include "recording/recording.hpp"
-#include "tools/cli_common.hpp"
 #include "tools/report_command.hpp"
 #include "tools/run_command.hpp"
 

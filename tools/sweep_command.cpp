@@ -18,7 +18,7 @@
 #include "common/metrics.hpp"
 #include "common/run_output.hpp"
 #include "common/sweep.hpp"
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 #include "tools/run_store.hpp"
 #include "tools/sweep_tasks.hpp"
 #include "tools/task_runner.hpp"
@@ -30,34 +30,11 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string ShellQuote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
-/// Runs tools/plot_sweep.py on a sweep directory; returns true if the plots were written.
+/// Runs python/auvsim_py/plot_sweep.py on a sweep directory; true if the plots were written.
 bool MakeSweepPlots(const std::string& dir, bool quiet) {
-  const std::string script = FindShared("plot_sweep.py");
-  if (script.empty()) {
-    std::cerr << "auvsim sweep: plot_sweep.py not found next to the executable; no plots\n";
-    return false;
-  }
-  // Debian's interpreter carries python3-matplotlib; fall back to whatever python3 is first.
-  const char* python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-  const std::string cmd = std::string(python) + " " + ShellQuote(script) + " " + ShellQuote(dir) +
-                          (quiet ? " > /dev/null" : "");
-  if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "auvsim sweep: plotting failed (" << cmd << ")\n";
-    return false;
-  }
-  return true;
+  if (RunPythonTool("auvsim_py/plot_sweep.py", {dir}, quiet) == 0) return true;
+  std::cerr << "auvsim sweep: plotting failed (plot_sweep.py " << dir << ")\n";
+  return false;
 }
 
 void WriteFile(const fs::path& path, const std::string& text) {

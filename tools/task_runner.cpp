@@ -21,7 +21,7 @@
 #include <regex>
 #include <sstream>
 
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 #include "tools/sweep_command.hpp"
 
 #ifndef AUVSIM_VERSION
@@ -127,7 +127,7 @@ class Progress {
   double last_print_ = -1.0;
 };
 
-/// Runs the cluster client (tools/auvsim_py/cluster.py) on `task_file`; every record line it
+/// Runs the cluster client (python/auvsim_py/cluster.py) on `task_file`; every record line it
 /// prints for one of `keys` (index -> key) goes to the sink. Returns the records received.
 /// Throws ClusterError.
 std::size_t RunClusterClient(const RunnerOptions& o, const fs::path& task_file,

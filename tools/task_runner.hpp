@@ -1,5 +1,5 @@
 // Who runs a sweep's tasks (sweep_tasks.hpp): the local pool (threads in this process, on the
-// in-memory baseline) or a Dask cluster (tools/auvsim_py/cluster.py, a child process, whose
+// in-memory baseline) or a Dask cluster (python/auvsim_py/cluster.py, a child process, whose
 // workers run `auvsim task`). Either way each record goes to the run store as it finishes and
 // a progress line with an ETA goes to stderr; the tables are then made from the store alone,
 // so local and cluster give the same files.

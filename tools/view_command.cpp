@@ -9,8 +9,8 @@
 #include <iostream>
 #include <thread>
 
+#include "launcher/programs.hpp"
 #include "runtime/signals.hpp"
-#include "tools/cli_common.hpp"
 #include "view/channels.hpp"
 #include "view/live.hpp"
 #include "view/replay.hpp"
@@ -34,26 +34,6 @@ CLI::Validator ViewPortCheck() {
         return {};
       },
       "PORT");
-}
-
-void PrintViewAddress(const std::string& address, int port, const std::string& run_dir,
-                      const std::string& what) {
-  const bool v6 = address.find(':') != std::string::npos;
-  const std::string host = v6 ? "[" + address + "]" : address;
-  if (port == 0) {
-    std::printf("%s on %s, a free port: its address will be in %s/view.json\n", what.c_str(),
-                host.c_str(), run_dir.c_str());
-  } else {
-    std::printf(
-        "%s: http://%s:%d/ ; Foxglove WebSocket ws://%s:%d (subprotocol foxglove.websocket.v1), "
-        "read-only\n",
-        what.c_str(), host.c_str(), port, host.c_str(), port);
-  }
-  if (address != "127.0.0.1" && address != "::1") {
-    std::printf("note: the view listens on %s: every machine that reaches it can watch this run\n",
-                host.c_str());
-  }
-  std::fflush(stdout);
 }
 
 void AddViewCommand(CLI::App& app, ViewOptions& o) {

@@ -25,11 +25,6 @@ inline constexpr int kDefaultViewPort = 8765;  // Foxglove's default WebSocket p
 /// The check of a view port option: 0..65535 (0: any free port), with a message that says so.
 CLI::Validator ViewPortCheck();
 
-/// Prints where a view listens (port 0: "a free port, see RUN_DIR/view.json"), and a note when
-/// the address is not this machine's loopback: others can then watch the run.
-void PrintViewAddress(const std::string& address, int port, const std::string& run_dir,
-                      const std::string& what = "live view");
-
 void AddViewCommand(CLI::App& app, ViewOptions& options);
 
 /// Serves until SIGINT or SIGTERM; 0 after a stop, 2 for a bad RUN_DIR, port or address.

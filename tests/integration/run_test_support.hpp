@@ -21,8 +21,8 @@
 namespace auvsim::test {
 
 /// The option of a time-scaled run judged on its numbers: it needs its deadlines, and
-/// DDS-Security costs up to twice the CPU (docs/benchmarks.md "DDS-Security's cost"), so it goes without;
-/// run_security_test covers security (and that it computes the same metrics).
+/// DDS-Security costs up to twice the CPU (docs/benchmarks.md "DDS-Security's cost"), so it goes
+/// without; run_security_test covers security (and that it computes the same metrics).
 inline constexpr char kTimeScaledInsecure[] = "--insecure";
 
 /// A run directory under the temp dir, unique to this test process, removed if it exists.

@@ -14,7 +14,7 @@ README.md and every docs/**/*.md are read for four kinds of claim, each checked 
   (runtime/security.hpp) publish and subscribe that topic; a role table (`role | publishes |
   subscribes`) equals the permissions; a list after "topic names" names every topic;
 * keys: a table whose header says `key` names keys (`medium.mode`, `east_*`,
-  `navigation: {model: ...}`) that the strict YAML readers (common/, tools/run_hosts.cpp) ask
+  `navigation: {model: ...}`) that the strict YAML readers (common/, launcher/run_hosts.cpp) ask
   for;
 * relative links: every `[text](target)` target exists, and a `#anchor` is a heading there.
 

@@ -1,4 +1,4 @@
-"""Tests of tools/plot_design.py on a synthetic design-search directory.
+"""Tests of python/auvsim_py/plot_design.py on a synthetic design-search directory.
 
 Run: /usr/bin/python3 -m unittest tests/python/test_plot_design.py
 """
@@ -10,8 +10,8 @@ import sys
 import tempfile
 import unittest
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "tools",
-                      "plot_design.py")
+SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "python",
+                      "auvsim_py", "plot_design.py")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 HEADER = ("modem,design,vehicles,seeds,held,worst_pair_max_m,update_interval_s,airtime_share,"
           "cycle_s,payload_bits,cpu_s,error")

@@ -1,4 +1,4 @@
-"""Tests of tools/plot_run.py on a synthetic 3-vehicle run directory.
+"""Tests of python/auvsim_py/plot_run.py on a synthetic 3-vehicle run directory.
 
 Run: /usr/bin/python3 -m unittest tests/python/test_plot_run.py
 """
@@ -11,8 +11,8 @@ import sys
 import tempfile
 import unittest
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "tools",
-                      "plot_run.py")
+SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "python",
+                      "auvsim_py", "plot_run.py")
 COLUMNS = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "tauX", "tauM",
            "tauN", "xd", "yd", "zd")
 VEHICLES = [{"id": 1, "leader": None, "offset_m": [0, 0, 0]},

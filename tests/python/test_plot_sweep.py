@@ -1,4 +1,4 @@
-"""Tests of tools/plot_sweep.py on a synthetic sweep directory.
+"""Tests of python/auvsim_py/plot_sweep.py on a synthetic sweep directory.
 
 Run: /usr/bin/python3 -m unittest tests/python/test_plot_sweep.py
 """
@@ -10,8 +10,8 @@ import sys
 import tempfile
 import unittest
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "tools",
-                      "plot_sweep.py")
+SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "python",
+                      "auvsim_py", "plot_sweep.py")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 POLICIES = ("hold", "predict")
 SEEDS = (1, 2, 3)

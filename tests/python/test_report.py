@@ -1,5 +1,5 @@
-"""Tests of tools/report.py: an in-process style run directory, a killed distributed run that
-left only recording.sqlite, and malformed inputs.
+"""Tests of python/auvsim_py/make_report.py: an in-process style run directory, a killed
+distributed run that left only recording.sqlite, and malformed inputs.
 
 Run: /usr/bin/python3 -m unittest tests/python/test_report.py
 """
@@ -15,8 +15,8 @@ import sys
 import tempfile
 import unittest
 
-TOOLS = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "tools")
-SCRIPT = os.path.join(TOOLS, "report.py")
+TOOLS = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "python")
+SCRIPT = os.path.join(TOOLS, "auvsim_py", "make_report.py")
 COLUMNS = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "tauX", "tauM",
            "tauN", "xd", "yd", "zd")
 VEHICLES = [{"id": 1, "leader": None, "offset_m": [0, 0, 0]},
@@ -563,7 +563,7 @@ class BadInputTest(unittest.TestCase):
         lines = r.stderr.strip().splitlines()
         self.assertEqual(len(lines), 1, r.stderr)
         self.assertIn(fragment, lines[0])
-        self.assertTrue(lines[0].startswith("report.py: error: "), lines[0])
+        self.assertTrue(lines[0].startswith("make_report.py: error: "), lines[0])
 
     def test_missing_directory(self):
         self.assert_bad(os.path.join(self.dir, "nope"), "nope: not a directory")

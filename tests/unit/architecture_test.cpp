@@ -38,9 +38,11 @@ const std::map<std::string, std::set<std::string>>& Allowed() {
       {"agents", {"agents", "idl", "runtime", "common"}},
       {"link_emulator", {"link_emulator", "idl", "runtime", "common"}},
       {"monitor", {"monitor", "view", "recording", "idl", "runtime", "common"}},
-      {"tools", {"tools", "view", "recording", "idl", "runtime", "common"}},
+      {"launcher", {"launcher", "recording", "idl", "runtime", "common"}},
+      {"tools", {"tools", "launcher", "view", "recording", "idl", "runtime", "common"}},
       {"bench",
-       {"bench", "tools", "link_emulator", "view", "recording", "idl", "runtime", "common"}},
+       {"bench", "tools", "launcher", "link_emulator", "view", "recording", "idl", "runtime",
+        "common"}},
       {"tests", {}},  // the tests may include anything
   };
   return kAllowed;

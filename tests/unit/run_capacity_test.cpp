@@ -1,6 +1,6 @@
-// The launcher's capacity check before a distributed run (tools/run_capacity.hpp): the load it
+// The launcher's capacity check before a distributed run (launcher/run_capacity.hpp): the load it
 // counts (samples and wake-ups per wall second, exact), and when it warns, with what text.
-#include "tools/run_capacity.hpp"
+#include "launcher/run_capacity.hpp"
 
 #include <gtest/gtest.h>
 

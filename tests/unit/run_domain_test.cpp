@@ -1,7 +1,7 @@
-// The DDS domains a run takes (tools/run_domain.hpp): lock files per domain id, several
+// The DDS domains a run takes (launcher/run_domain.hpp): lock files per domain id, several
 // consecutive ones for a run whose participant ids outgrow one domain's port block, and the
 // lease that grows with the run.
-#include "tools/run_domain.hpp"
+#include "launcher/run_domain.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

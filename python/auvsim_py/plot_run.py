@@ -15,7 +15,7 @@ and writes into RUN_DIR/plots/:
   formation_error           |pair error| and |shape error| of every follower vs t (log scale)
   speeds                    surge speed u of every vehicle vs t (u < 0: travelling tail first)
 
-The figures are drawn by tools/auvsim_py/figures.py. Bad or missing input prints one line
+The figures are drawn by python/auvsim_py/figures.py. Bad or missing input prints one line
 naming the file and exits with status 2.
 """
 
@@ -23,7 +23,8 @@ import argparse
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# Run as a script (share/auvsim/auvsim_py/NAME.py): the package is the folder above.
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from auvsim_py import rundir  # noqa: E402
 
 PROG = "plot_run.py"

@@ -1,10 +1,11 @@
-#include "tools/cli_common.hpp"
+#include "launcher/programs.hpp"
 
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -100,12 +101,32 @@ int RunPythonTool(const std::string& script, const std::vector<std::string>& arg
 }
 
 bool MakePlots(const std::string& run_dir, bool quiet) {
-  const int rc = RunPythonTool("plot_run.py", {run_dir}, quiet);
+  const int rc = RunPythonTool("auvsim_py/plot_run.py", {run_dir}, quiet);
   if (rc != 0) {
     std::cerr << "auvsim: plotting failed (plot_run.py " << run_dir << ": status " << rc << ")\n";
     return false;
   }
   return true;
+}
+
+void PrintViewAddress(const std::string& address, int port, const std::string& run_dir,
+                      const std::string& what) {
+  const bool v6 = address.find(':') != std::string::npos;
+  const std::string host = v6 ? "[" + address + "]" : address;
+  if (port == 0) {
+    std::printf("%s on %s, a free port: its address will be in %s/view.json\n", what.c_str(),
+                host.c_str(), run_dir.c_str());
+  } else {
+    std::printf(
+        "%s: http://%s:%d/ ; Foxglove WebSocket ws://%s:%d (subprotocol foxglove.websocket.v1), "
+        "read-only\n",
+        what.c_str(), host.c_str(), port, host.c_str(), port);
+  }
+  if (address != "127.0.0.1" && address != "::1") {
+    std::printf("note: the view listens on %s: every machine that reaches it can watch this run\n",
+                host.c_str());
+  }
+  std::fflush(stdout);
 }
 
 }  // namespace auvsim::cli

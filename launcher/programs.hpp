@@ -1,5 +1,6 @@
-// Shared pieces of the auvsim front end: exit codes, locating helper files, running the
-// Python tools.
+// What the launcher and the front end share: exit codes, locating the executables and data
+// files of the build, running other programs and the Python tools, printing where the live
+// view is served.
 #pragma once
 
 #include <string>
@@ -37,14 +38,19 @@ int ExecSibling(const std::string& name, int argc, char** argv);
 int RunProgram(const std::vector<std::string>& args, const std::string& output = {},
                bool quiet = false);
 
-/// Runs a Python tool shipped in share/auvsim/ (`script`, e.g. "report.py") with `args`, by
-/// Debian's /usr/bin/python3 (which carries numpy, matplotlib, yaml and jinja2) or else the
-/// first python3 on the PATH; its stdout goes to /dev/null when `quiet`. Returns the tool's
+/// Runs a Python tool shipped in share/auvsim/ (`script`, e.g. "auvsim_py/make_report.py") with
+/// `args`, by Debian's /usr/bin/python3 (which carries numpy, matplotlib, yaml and jinja2) or else
+/// the first python3 on the PATH; its stdout goes to /dev/null when `quiet`. Returns the tool's
 /// exit status, or -1 (with a message) if it could not be found, started or was killed.
 int RunPythonTool(const std::string& script, const std::vector<std::string>& args,
                   bool quiet = false);
 
-/// Runs tools/plot_run.py on a run directory; returns true if the plots were written.
+/// Runs python/auvsim_py/plot_run.py on a run directory; returns true if the plots were written.
 bool MakePlots(const std::string& run_dir, bool quiet = false);
+
+/// Prints where a view listens (port 0: "a free port, see RUN_DIR/view.json"), and a note when
+/// the address is not this machine's loopback: others can then watch the run.
+void PrintViewAddress(const std::string& address, int port, const std::string& run_dir,
+                      const std::string& what = "live view");
 
 }  // namespace auvsim::cli

@@ -1,4 +1,4 @@
-#include "tools/run_capacity.hpp"
+#include "launcher/run_capacity.hpp"
 
 #include <algorithm>
 #include <cstdio>

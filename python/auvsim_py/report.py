@@ -17,7 +17,6 @@ from . import figures as F
 from .rundir import number
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-TOOLS = os.path.dirname(HERE)
 
 
 def _dict(x):
@@ -166,7 +165,7 @@ def trajectory_figures(run, warn):
              ("fig11_formation", "formation snapshots (Fig 11)", F.fig_formation)]
     have = lambda: all(os.path.isfile(os.path.join(plots, n + ".png")) for n, _, _ in names)  # noqa
     if not have() and not run.summary.get("rebuilt_from"):
-        r = subprocess.run([sys.executable, os.path.join(TOOLS, "plot_run.py"), run.dir,
+        r = subprocess.run([sys.executable, os.path.join(HERE, "plot_run.py"), run.dir,
                             "--only", "fig10,fig11"], stdout=subprocess.DEVNULL,
                            stderr=subprocess.PIPE, text=True)
         if r.returncode != 0:

@@ -1,6 +1,6 @@
 // The DDS domain a distributed run takes on this machine (an advisory lock file per domain id,
 // so that two runs never share one), and the discovery settings that depend on the run's size.
-#include "tools/run_domain.hpp"
+#include "launcher/run_domain.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/process_group.hpp"
+#include "launcher/process_group.hpp"
 
 namespace auvsim::cli {
 

@@ -3,7 +3,7 @@
 // the launcher validates first, starts everything (with --hosts, each process through the
 // command of the host that runs it), waits for discovery, sets the shared epoch, supervises,
 // and stops everything cleanly.
-#include "tools/run_launcher.hpp"
+#include "launcher/run_launcher.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -24,14 +24,13 @@
 #include "common/channel_link.hpp"
 #include "common/config.hpp"
 #include "common/run_output.hpp"
+#include "launcher/programs.hpp"
+#include "launcher/run_capacity.hpp"
+#include "launcher/run_security.hpp"
+#include "launcher/run_summary.hpp"
+#include "launcher/run_truth.hpp"
 #include "runtime/security.hpp"
 #include "runtime/startup.hpp"
-#include "tools/cli_common.hpp"
-#include "tools/run_capacity.hpp"
-#include "tools/run_security.hpp"
-#include "tools/run_summary.hpp"
-#include "tools/run_truth.hpp"
-#include "tools/view_command.hpp"
 
 namespace auvsim::cli {
 

@@ -1,4 +1,4 @@
-#include "tools/run_truth.hpp"
+#include "launcher/run_truth.hpp"
 
 #include <fstream>
 #include <vector>

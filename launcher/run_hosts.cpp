@@ -1,5 +1,5 @@
 // The hosts file, on the project's strict YAML reader (common/yaml_reader.hpp).
-#include "tools/run_hosts.hpp"
+#include "launcher/run_hosts.hpp"
 
 #include <arpa/inet.h>
 

@@ -1,4 +1,4 @@
-#include "tools/process_group.hpp"
+#include "launcher/process_group.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

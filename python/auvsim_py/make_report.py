@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Write a self-contained HTML report of one auvsim run directory.
 
-Usage: report.py RUN_DIR [--out FILE]
+Usage: make_report.py RUN_DIR [--out FILE]
 
 Reads the run directory (docs/design.md "The run directory"): summary.json (every number of
 the report: computed by auvsim in C++), trajectory.csv, plots/, and for distributed runs
 recording.sqlite (link counters, information age and the per-sample event log over time).
 Writes RUN_DIR/report.html (or FILE): one page with every image embedded and inline CSS, from
-the template tools/auvsim_py/templates/report.html.
+the template python/auvsim_py/templates/report.html.
 
 A killed run that left only recording.sqlite: `auvsim report RUN_DIR` rebuilds its
 trajectory.csv and summary.json first (marked INCOMPLETE), then runs this script.
@@ -19,10 +19,11 @@ import argparse
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# Run as a script (share/auvsim/auvsim_py/NAME.py): the package is the folder above.
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from auvsim_py import rundir  # noqa: E402
 
-PROG = "report.py"
+PROG = "make_report.py"
 
 
 def main(argv=None):

@@ -1,4 +1,4 @@
-#include "tools/run_summary.hpp"
+#include "launcher/run_summary.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "tools/run_security.hpp"
+#include "launcher/run_security.hpp"
 
 #include <sys/stat.h>
 
@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "idl/bridge/topics.hpp"
+#include "launcher/programs.hpp"
 #include "runtime/security.hpp"
-#include "tools/cli_common.hpp"
 
 namespace auvsim::cli {
 

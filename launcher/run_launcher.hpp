@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "common/scenario.hpp"
-#include "tools/process_group.hpp"
-#include "tools/run_command.hpp"
-#include "tools/run_hosts.hpp"
+#include "launcher/process_group.hpp"
+#include "launcher/run_hosts.hpp"
+#include "launcher/run_options.hpp"
 
 namespace auvsim::cli {
 
