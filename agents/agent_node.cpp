@@ -11,9 +11,9 @@
 #include <thread>
 
 #include "auvsim_msgs.h"
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/messages.hpp"
+#include "common/base/messages.hpp"
+#include "common/channel/channel_link.hpp"
+#include "common/config/config.hpp"
 #include "idl/bridge/convert.hpp"
 #include "runtime/security.hpp"
 #include "runtime/startup.hpp"
@@ -215,7 +215,7 @@ long AgentNode::CatchUp(long k, long steps) {
   // each missed deadline is counted. The position samples due in it are still sent, late
   // but stamped with their own measurement times, so every sample of the exchange exists
   // however loaded the machine is (the shared medium takes, at each MAC event, the newest
-  // sample stamped before it: common/medium_channel.hpp); so are the truth reports due
+  // sample stamped before it: common/channel/medium_channel.hpp); so are the truth reports due
   // in it, each the true state at its own time, so that the recording has every one.
   const double dt = scenario_.step_s;
   const double now = clock_.Now();

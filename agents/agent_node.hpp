@@ -11,10 +11,10 @@
 #include <optional>
 #include <string>
 
-#include "common/agent.hpp"
-#include "common/histogram.hpp"
-#include "common/leader_input.hpp"
-#include "common/scenario.hpp"
+#include "common/base/histogram.hpp"
+#include "common/model/agent.hpp"
+#include "common/model/leader_input.hpp"
+#include "common/model/scenario.hpp"
 #include "idl/bridge/participant.hpp"
 #include "runtime/process_cli.hpp"
 #include "runtime/sim_clock.hpp"

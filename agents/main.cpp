@@ -9,7 +9,7 @@
 #include <iostream>
 
 #include "agents/agent_node.hpp"
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 #include "runtime/exit_status.hpp"
 #include "runtime/process_cli.hpp"
 #include "runtime/signals.hpp"

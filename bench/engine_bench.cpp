@@ -5,10 +5,10 @@
 #include <cmath>
 #include <vector>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/fast_math.hpp"
-#include "common/scale_scenario.hpp"
+#include "common/base/fast_math.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/scale_scenario.hpp"
 #include "tools/stage_pool.hpp"
 
 namespace {
@@ -101,7 +101,7 @@ void BM_Scale1000(benchmark::State& state) {
 }
 BENCHMARK(BM_Scale1000)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
-// tanh: glibc's against the exp-based FastTanh the control laws use (common/fast_math.hpp).
+// tanh: glibc's against the exp-based FastTanh the control laws use (common/base/fast_math.hpp).
 std::vector<double> TanhArguments() {
   std::vector<double> xs(1024);
   for (std::size_t i = 0; i < xs.size(); ++i) xs[i] = 3.0 * std::sin(0.37 * static_cast<double>(i));

@@ -1,5 +1,5 @@
-// Cost of one sample into the project's histogram (common/histogram.hpp): an agent adds two per
-// tick (wake-up lateness and tick duration, agents/agent_node.cpp), a link one per delivery.
+// Cost of one sample into the project's histogram (common/base/histogram.hpp): an agent adds two
+// per tick (wake-up lateness and tick duration, agents/agent_node.cpp), a link one per delivery.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "common/histogram.hpp"
+#include "common/base/histogram.hpp"
 
 namespace {
 

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "common/base/rng.hpp"
 #include "common/channel/medium.hpp"
-#include "common/channel/rng.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
 
 namespace auvsim::channel {
 namespace {

@@ -1,8 +1,8 @@
 # Each target exports only its own folder. Every project include names its folder
-# (`#include "common/x.hpp"`), so a target's include directory is a tree of its own in the
-# build tree, build/include/<target>/, holding a link to each source folder (or file) it
-# exports: build/include/auvsim_core/common -> common/. A file then reaches the folders of the
-# targets it links and no other: including a header of a target not linked is a compile error
+# (`#include "common/model/vehicle.hpp"`), so a target's include directory is a tree of its
+# own in the build tree, build/include/<target>/, holding a link to each source folder (or
+# file) it exports: build/include/auvsim_model/common/model -> common/model/. A file then
+# reaches the folders of the targets it links and no other: including a header of a target not linked is a compile error
 # ("fatal error: launcher/run_launcher.hpp: No such file or directory").
 #
 #   auvsim_include_folders(<target> <PUBLIC|PRIVATE|INTERFACE> <folder or file>...)

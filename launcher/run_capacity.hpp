@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "common/scenario.hpp"
+#include "common/model/scenario.hpp"
 
 namespace auvsim::cli {
 

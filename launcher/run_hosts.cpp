@@ -1,4 +1,4 @@
-// The hosts file, on the project's strict YAML reader (common/yaml_reader.hpp).
+// The hosts file, on the project's strict YAML reader (common/base/yaml_reader.hpp).
 #include "launcher/run_hosts.hpp"
 
 #include <arpa/inet.h>
@@ -11,8 +11,8 @@
 #include <tuple>
 #include <vector>
 
-#include "common/config.hpp"
-#include "common/yaml_reader.hpp"
+#include "common/base/yaml_reader.hpp"
+#include "common/config/config.hpp"
 
 namespace auvsim::cli {
 namespace {

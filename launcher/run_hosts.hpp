@@ -19,8 +19,8 @@ struct RunHost {
 
 /// Reads the hosts file `path` for a scenario whose vehicles are `vehicle_ids`: every vehicle
 /// on exactly one host, the link emulator and the formation monitor each on exactly one, names
-/// and addresses unique. Throws ConfigError (common/config.hpp) with every problem, each with
-/// file, line and key.
+/// and addresses unique. Throws ConfigError (common/config/config.hpp) with every problem, each
+/// with file, line and key.
 std::vector<RunHost> LoadHosts(const std::string& path, const std::vector<int>& vehicle_ids);
 
 }  // namespace auvsim::cli

@@ -21,9 +21,9 @@
 #include <sstream>
 #include <thread>
 
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/run_output.hpp"
+#include "common/channel/channel_link.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/run_output.hpp"
 #include "launcher/programs.hpp"
 #include "launcher/run_capacity.hpp"
 #include "launcher/run_security.hpp"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "common/scenario.hpp"
+#include "common/model/scenario.hpp"
 #include "launcher/process_group.hpp"
 #include "launcher/run_hosts.hpp"
 #include "launcher/run_options.hpp"

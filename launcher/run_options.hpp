@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-#include "common/scenario.hpp"
+#include "common/model/scenario.hpp"
 #include "launcher/run_domain.hpp"
 
 namespace auvsim::cli {

@@ -1,4 +1,4 @@
-# link_emulator: the relay process around the pure channel model (common/link.hpp).
+# link_emulator: the relay process around the pure channel model (common/channel/link.hpp).
 find_package(Threads REQUIRED)
 
 # The core (relay + delivery thread) has no DDS and is a library of its own so tests can use it.

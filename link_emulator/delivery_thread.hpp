@@ -11,7 +11,7 @@
 #include <mutex>
 #include <thread>
 
-#include "common/messages.hpp"
+#include "common/base/messages.hpp"
 #include "link_emulator/relay.hpp"
 #include "runtime/sim_clock.hpp"
 

@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "auvsim_msgs.h"
-#include "common/link_schedule.hpp"
+#include "common/channel/link_schedule.hpp"
 #include "idl/bridge/convert.hpp"
 #include "runtime/command_guard.hpp"
 

@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "common/channel/link_profile.hpp"
-#include "common/leader_input.hpp"
-#include "common/scenario.hpp"
+#include "common/model/leader_input.hpp"
+#include "common/model/scenario.hpp"
 #include "idl/bridge/participant.hpp"
 #include "link_emulator/delivery_thread.hpp"
 #include "link_emulator/relay.hpp"
@@ -65,12 +65,12 @@ class EmulatorNode {
   class Listener;
   void PublishStats(double t);
   void PublishEvents();
-  /// Applies a link_command (common/link_schedule.hpp semantics) as dds::PlanLinkCommand reads
-  /// it, the reading the monitor records; returns why it was refused, or an empty string.
+  /// Applies a link_command (common/channel/link_schedule.hpp semantics) as dds::PlanLinkCommand
+  /// reads it, the reading the monitor records; returns why it was refused, or an empty string.
   std::string ApplyCommand(const LinkCommand& c);
   /// Applies the schedule up to t, logs every change; true if there was one.
   bool ApplySchedule(double t);
-  /// Validates a position_tx sample before it is relayed (common/leader_input.hpp); false
+  /// Validates a position_tx sample before it is relayed (common/model/leader_input.hpp); false
   /// (counted) when it or its true position is invalid. Stale samples are relayed (the relay
   /// counts them).
   bool ValidatePosition(const PositionSample& s, const Vec3& p_true, double t_now);

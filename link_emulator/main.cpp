@@ -6,8 +6,8 @@
 // $AUVSIM_PROFILES_DIR, deploy/profiles or the build's share/auvsim/profiles, or a path) in a
 // ChannelLink seeded like the in-process engine's, switched by the scenario's link_schedule
 // and by link_command. A profile with a `medium:` block runs one shared acoustic medium for
-// every vehicle instead (common/medium_channel.hpp); common/formation_channel.hpp makes either.
-// Exit status: 0 ok, 2 configuration error, 3 middleware error.
+// every vehicle instead (common/channel/medium_channel.hpp); common/channel/formation_channel.hpp
+// makes either. Exit status: 0 ok, 2 configuration error, 3 middleware error.
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -21,9 +21,9 @@
 #include <string>
 #include <system_error>
 
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/link_schedule.hpp"
+#include "common/channel/channel_link.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
 #include "idl/bridge/participant.hpp"
 #include "link_emulator/emulator_node.hpp"
 #include "runtime/exit_status.hpp"

@@ -5,7 +5,7 @@
 #include <limits>
 #include <utility>
 
-#include "common/pipe_channel.hpp"
+#include "common/channel/pipe_channel.hpp"
 
 namespace auvsim {
 

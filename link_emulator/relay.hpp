@@ -1,5 +1,5 @@
 // The link emulator's core, with no DDS and no clock: callers pass sim time in. The channel
-// (common/formation_channel.hpp: pipes or the shared medium, the same the in-process engine
+// (common/channel/formation_channel.hpp: pipes or the shared medium, the same the in-process engine
 // drives) decides each sample's fate and delivery time; the Relay makes it thread-safe, runs
 // the link schedule and live commands over it, and counts what reaches it per source: input
 // gaps, reordering and refused sequence jumps (one SequenceGuard per source, whatever the
@@ -17,12 +17,12 @@
 #include <string>
 #include <vector>
 
-#include "common/formation_channel.hpp"
-#include "common/leader_input.hpp"
-#include "common/link_schedule.hpp"
-#include "common/messages.hpp"
-#include "common/scenario.hpp"
-#include "common/types.hpp"
+#include "common/base/messages.hpp"
+#include "common/base/types.hpp"
+#include "common/channel/formation_channel.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/model/leader_input.hpp"
+#include "common/model/scenario.hpp"
 
 namespace auvsim {
 

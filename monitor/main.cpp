@@ -6,7 +6,7 @@
 // run directory (trajectory.csv, summary.json, scenario.yaml) through WriteRunDirectory.
 // Prints once per second: t=…s leader_err=…m worst_pair=…m (id) delivery=…% overruns=…
 // misses=…% (slowest id: …%), the deadline-miss rate over all agents and the worst agent's.
-// Events recorded (common/run_record.hpp RunEvent): every link_command seen (kind
+// Events recorded (common/base/run_record.hpp RunEvent): every link_command seen (kind
 // link_command: selector, profile name as the profile reader reads it, start, end, issuer;
 // link_command_refused when the emulator will refuse it: dds::PlanLinkCommand, its own reading,
 // says so and why) and every change of a link's reported profile (kind link_profile: link,

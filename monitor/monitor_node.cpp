@@ -8,9 +8,9 @@
 #include <optional>
 #include <thread>
 
-#include "common/config.hpp"
-#include "common/leader_input.hpp"
-#include "common/run_output.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/run_output.hpp"
+#include "common/model/leader_input.hpp"
 #include "idl/bridge/participant.hpp"
 #include "runtime/command_guard.hpp"
 #include "runtime/exit_status.hpp"

@@ -2,7 +2,7 @@
 // live. It owns what the run writes (the recording, the live view) and the DDS readers
 // (MonitorReaders), and runs the loop that drains the readers into the recording on its own
 // thread: it commits at least every second, prints a status line every second, records
-// link_command, link_profile and other events (common/run_record.hpp RunEvent), and at the end
+// link_command, link_profile and other events (common/base/run_record.hpp RunEvent), and at the end
 // closes the recording and writes the run directory from it (WriteRunDirectory).
 #pragma once
 
@@ -18,10 +18,10 @@
 #include <utility>
 #include <vector>
 
-#include "common/link_schedule.hpp"
-#include "common/messages.hpp"
-#include "common/run_record.hpp"
-#include "common/scenario.hpp"
+#include "common/base/messages.hpp"
+#include "common/base/run_record.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/model/scenario.hpp"
 #include "monitor/monitor_readers.hpp"
 #include "recording/formation_status.hpp"
 #include "recording/recording.hpp"

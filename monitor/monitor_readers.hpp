@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/messages.hpp"
+#include "common/base/messages.hpp"
 #include "idl/bridge/participant.hpp"
 #include "runtime/rejections.hpp"
 #include "runtime/sim_clock.hpp"

@@ -1,7 +1,7 @@
 // Online formation metrics for the live status line (no DDS, no clock): docs/design.md "Metrics".
 //   leader error  |eta1_gl - eta1_gld|   from the leader's own p_desired
 //   pair error    |eta1_f - eta1_l - d|  with the leader's truth sample nearest in time
-// The final summaries come from common/metrics.hpp over the whole recording.
+// The final summaries come from common/experiments/metrics.hpp over the whole recording.
 #pragma once
 
 #include <cstdint>
@@ -10,8 +10,8 @@
 #include <optional>
 #include <utility>
 
-#include "common/messages.hpp"
-#include "common/scenario.hpp"
+#include "common/base/messages.hpp"
+#include "common/model/scenario.hpp"
 
 namespace auvsim {
 

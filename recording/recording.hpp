@@ -12,7 +12,7 @@
 //                          -- fate delivered | duplicate | dropped; reason (dropped) as in
 //                          -- link_stats; t_rx, t_out NULL when dropped; t_in NULL if unknown
 //   events(t, kind, text, link, from_profile, to_profile, t_end, issuer)
-//                          -- RunEvent (common/run_record.hpp): link_profile (a link's
+//                          -- RunEvent (common/base/run_record.hpp): link_profile (a link's
 //                          -- reported profile changed, at the report that first shows it),
 //                          -- link_command (each seen), and kinds described by text alone
 //   medium(id PRIMARY KEY, t, record)  -- a shared medium's counters (medium_stats): one row,
@@ -29,9 +29,9 @@
 #include <string>
 #include <vector>
 
-#include "common/messages.hpp"
-#include "common/run_record.hpp"
-#include "common/scenario.hpp"
+#include "common/base/messages.hpp"
+#include "common/base/run_record.hpp"
+#include "common/model/scenario.hpp"
 
 struct sqlite3;
 struct sqlite3_stmt;
@@ -105,7 +105,7 @@ std::vector<LinkEvent> ReadLinkEvents(const std::string& path);
 
 /// The recording resampled to `record_hz` on t = k / record_hz, k = 0 .. t_end * record_hz
 /// (each vehicle's sample nearest in time within half a period, else invalid), with the last
-/// link counters and the events: what WriteRunDirectory (common/run_output.hpp) needs.
+/// link counters and the events: what WriteRunDirectory (common/experiments/run_output.hpp) needs.
 /// complete = the run reached its duration (meta end_reason == "duration").
 RunRecord ToRunRecord(const Recording& rec, const Scenario& scenario, double record_hz);
 

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "common/base/messages.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/link_schedule.hpp"
-#include "common/messages.hpp"
+#include "common/channel/link_schedule.hpp"
 
 namespace auvsim::dds {
 
@@ -64,7 +64,7 @@ inline bool IsText(const std::string& s, bool multiline = false) {
 }
 
 /// A link_command's profile text is inline YAML (else a profile name), as
-/// common/link_schedule.hpp ParseProfileArgument tells them apart.
+/// common/channel/link_schedule.hpp ParseProfileArgument tells them apart.
 inline bool IsInlineProfile(const std::string& p) {
   return p.find('\n') != std::string::npos || p.find(": ") != std::string::npos ||
          p.find('{') != std::string::npos;

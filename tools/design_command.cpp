@@ -1,4 +1,4 @@
-// `auvsim design`: see design_command.hpp and common/design_search.hpp.
+// `auvsim design`: see design_command.hpp and common/experiments/design_search.hpp.
 #include "tools/design_command.hpp"
 
 #include <atomic>
@@ -14,12 +14,12 @@
 #include <set>
 #include <stdexcept>
 
+#include "common/channel/formation_medium.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/config.hpp"
-#include "common/design_search.hpp"
-#include "common/formation_medium.hpp"
-#include "common/leader_input.hpp"
-#include "common/link_schedule.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/design_search.hpp"
+#include "common/model/leader_input.hpp"
 #include "launcher/programs.hpp"
 #include "tools/run_store.hpp"
 #include "tools/sweep_command.hpp"

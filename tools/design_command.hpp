@@ -1,7 +1,7 @@
 // `auvsim design SCENARIO --vehicles 2-24 --modem P1,P2 ...`: the communication-design search
-// (common/design_search.hpp) on the in-process engine, on `--jobs` threads, with progress and
-// an ETA; what is done is kept in DIR/points.csv, so an interrupted search (Ctrl-C) resumes
-// where it stopped when run again with the same DIR (DIR/search.json says which scenario,
+// (common/experiments/design_search.hpp) on the in-process engine, on `--jobs` threads, with
+// progress and an ETA; what is done is kept in DIR/points.csv, so an interrupted search (Ctrl-C)
+// resumes where it stopped when run again with the same DIR (DIR/search.json says which scenario,
 // modems, seeds and build the points are of: another search is refused). With --cluster the
 // points run on a Dask cluster, in rounds: each round the next size of every walk still going.
 #pragma once

@@ -23,10 +23,10 @@
 #include <vector>
 
 #include "auvsim_msgs.h"
+#include "common/channel/channel_link.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/link_schedule.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
 #include "launcher/programs.hpp"

@@ -1,7 +1,7 @@
 // `auvsim sweep SCENARIO --medium P1,P2 [--vehicles N,...] [--slot-s S,...]`: the paper's
-// formation on shared acoustic media (common/medium_sweep.hpp), hold and predict side by side;
-// writes sweep_medium.csv and sweep_medium_table.txt (a Markdown table) and prints the table.
-// The runs are tasks as the sweep's (tools/task_runner.hpp): local or --cluster, --resume.
+// formation on shared acoustic media (common/experiments/medium_sweep.hpp), hold and predict side
+// by side; writes sweep_medium.csv and sweep_medium_table.txt (a Markdown table) and prints the
+// table. The runs are tasks as the sweep's (tools/task_runner.hpp): local or --cluster, --resume.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -9,11 +9,11 @@
 #include <iostream>
 #include <sstream>
 
-#include "common/config.hpp"
-#include "common/link_schedule.hpp"
-#include "common/medium_sweep.hpp"
-#include "common/run_output.hpp"
-#include "common/sweep.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/medium_sweep.hpp"
+#include "common/experiments/run_output.hpp"
+#include "common/experiments/sweep.hpp"
 #include "launcher/programs.hpp"
 #include "tools/sweep_command.hpp"
 #include "tools/sweep_tasks.hpp"

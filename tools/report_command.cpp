@@ -10,8 +10,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "common/config.hpp"
-#include "common/run_output.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/run_output.hpp"
 #include "launcher/programs.hpp"
 #include "recording/recording.hpp"
 

@@ -5,7 +5,7 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 #include "launcher/programs.hpp"
 
 namespace auvsim::cli {

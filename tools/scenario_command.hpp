@@ -1,12 +1,13 @@
 // `auvsim scenario scale N [--exchange-hz R] [--truth-hz R] [--duration S] [--branching B]
-// [--vehicle-file FILE] [--out FILE]`: writes a scaling scenario (common/scale_scenario.hpp),
-// checked by the strict loader before it is written. `auvsim scenario keys`: prints the scenario
-// keys as the Markdown table of docs/reference.md (common/config_schema.cpp).
+// [--vehicle-file FILE] [--out FILE]`: writes a scaling scenario
+// (common/experiments/scale_scenario.hpp), checked by the strict loader before it is written.
+// `auvsim scenario keys`: prints the scenario keys as the Markdown table of docs/reference.md
+// (common/config/config_schema.cpp).
 #pragma once
 
 #include <string>
 
-#include "common/scale_scenario.hpp"
+#include "common/experiments/scale_scenario.hpp"
 
 namespace CLI {
 class App;

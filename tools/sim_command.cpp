@@ -6,9 +6,9 @@
 #include <iostream>
 #include <optional>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/run_output.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/run_output.hpp"
 #include "launcher/programs.hpp"
 #include "tools/stage_pool.hpp"
 

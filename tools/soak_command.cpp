@@ -13,11 +13,11 @@
 #include <sstream>
 
 #include "common/channel/link_profile.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/link_schedule.hpp"
-#include "common/run_output.hpp"
-#include "common/soak.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/run_output.hpp"
+#include "common/experiments/soak.hpp"
 #include "launcher/programs.hpp"
 #include "recording/recording.hpp"
 #include "tools/report_command.hpp"

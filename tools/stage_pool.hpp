@@ -1,4 +1,4 @@
-// A ParallelFor (common/engine.hpp) on two threads: the caller takes the first half of the
+// A ParallelFor (common/engine/engine.hpp) on two threads: the caller takes the first half of the
 // vehicles, one persistent worker the second, and Run returns when both halves are done (one
 // hand-over and one join per call, through atomic wait/notify: no thread is started per call).
 // Header-only, outside common/ (the core starts no thread; architecture_test).
@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "common/engine.hpp"
+#include "common/engine/engine.hpp"
 
 namespace auvsim::cli {
 

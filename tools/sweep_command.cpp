@@ -1,7 +1,7 @@
-// `auvsim sweep SCENARIO`: many in-process runs over channel parameters (common/sweep.hpp), as
-// tasks (tools/sweep_tasks.hpp) on the local pool or a Dask cluster (tools/task_runner.hpp), kept
-// in runs.jsonl as they finish (tools/run_store.hpp), written as sweep.csv / sweep.json /
-// scenario.yaml.
+// `auvsim sweep SCENARIO`: many in-process runs over channel parameters
+// (common/experiments/sweep.hpp), as tasks (tools/sweep_tasks.hpp) on the local pool or a Dask
+// cluster (tools/task_runner.hpp), kept in runs.jsonl as they finish (tools/run_store.hpp), written
+// as sweep.csv / sweep.json / scenario.yaml.
 #include "tools/sweep_command.hpp"
 
 #include <unistd.h>
@@ -14,10 +14,10 @@
 #include <fstream>
 #include <iostream>
 
-#include "common/config.hpp"
-#include "common/metrics.hpp"
-#include "common/run_output.hpp"
-#include "common/sweep.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/metrics.hpp"
+#include "common/experiments/run_output.hpp"
+#include "common/experiments/sweep.hpp"
 #include "launcher/programs.hpp"
 #include "tools/run_store.hpp"
 #include "tools/sweep_tasks.hpp"

@@ -1,7 +1,7 @@
 // `auvsim sweep SCENARIO`: the robustness frontier of the formation controller over channel
 // loss, delay, update period and burst length, hold and predict side by side. The grid, the
-// runs and the aggregation are common/sweep.hpp; this is the command line and the output
-// directory (who runs the runs, the progress line and the run store: tools/task_runner.hpp).
+// runs and the aggregation are common/experiments/sweep.hpp; this is the command line and the
+// output directory (who runs the runs, the progress line and the run store: tools/task_runner.hpp).
 #pragma once
 
 #include <algorithm>
@@ -51,7 +51,7 @@ struct SweepOptions {
 void AddSweepCommand(CLI::App& app, SweepOptions& options);
 int RunSweepCommand(const SweepOptions& options);
 /// `auvsim sweep SCENARIO --medium P1,P2 [--vehicles N,..] [--slot-s S,..]`
-/// (common/medium_sweep.hpp).
+/// (common/experiments/medium_sweep.hpp).
 int RunMediumSweepCommand(const SweepOptions& options);
 
 // The pieces the sweeps share (tools/sweep_command.cpp): --cluster, --worker-auvsim and

@@ -9,8 +9,8 @@
 #include <memory>
 #include <mutex>
 
-#include "common/config.hpp"
-#include "common/leader_input.hpp"
+#include "common/config/config.hpp"
+#include "common/model/leader_input.hpp"
 
 namespace auvsim::cli::tasks {
 

@@ -1,6 +1,7 @@
 // The runs of a sweep as self-contained texts (tasks) and their results as records, for the
-// three in-process searches: `auvsim sweep` (common/sweep.hpp), the shared-medium sweep
-// (common/medium_sweep.hpp) and the design search (common/design_search.hpp).
+// three in-process searches: `auvsim sweep` (common/experiments/sweep.hpp), the shared-medium sweep
+// (common/experiments/medium_sweep.hpp) and the design search
+// (common/experiments/design_search.hpp).
 //
 // A sweep is a task set: its kind, a common part (the resolved scenario as DumpScenario writes
 // it, the profiles as LinkProfileToYaml writes them, the sweep's own settings) and one small
@@ -21,10 +22,10 @@
 #include <vector>
 
 #include "common/channel/link_profile.hpp"
-#include "common/design_search.hpp"
-#include "common/medium_sweep.hpp"
-#include "common/scenario.hpp"
-#include "common/sweep.hpp"
+#include "common/experiments/design_search.hpp"
+#include "common/experiments/medium_sweep.hpp"
+#include "common/experiments/sweep.hpp"
+#include "common/model/scenario.hpp"
 
 namespace auvsim::cli::tasks {
 

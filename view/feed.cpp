@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "common/channel/channel_link.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/channel_link.hpp"
 #include "view/channels.hpp"
 
 namespace auvsim::view {

@@ -29,8 +29,8 @@
 #include <tuple>
 #include <vector>
 
-#include "common/messages.hpp"
-#include "common/scenario.hpp"
+#include "common/base/messages.hpp"
+#include "common/model/scenario.hpp"
 #include "view/protocol.hpp"
 
 namespace auvsim::view {

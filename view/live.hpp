@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "common/messages.hpp"
-#include "common/scenario.hpp"
+#include "common/base/messages.hpp"
+#include "common/model/scenario.hpp"
 #include "view/server.hpp"
 
 namespace auvsim::view {

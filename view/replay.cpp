@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 #include "recording/recording.hpp"
 #include "view/channels.hpp"
 #include "view/server.hpp"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "common/messages.hpp"
+#include "common/base/messages.hpp"
 #include "view/feed.hpp"
 #include "view/protocol.hpp"
 

@@ -7,8 +7,8 @@
 #include <optional>
 #include <vector>
 
+#include "common/base/types.hpp"
 #include "common/channel/link_model.hpp"
-#include "common/types.hpp"
 
 namespace auvsim::channel {
 

@@ -6,8 +6,8 @@
 // the frames of one sender, and the simulator keeps the sequence number for its own counters.
 #pragma once
 
+#include "common/base/types.hpp"
 #include "common/channel/medium_spec.hpp"
-#include "common/types.hpp"
 
 namespace auvsim::channel {
 

@@ -12,10 +12,10 @@
 #include <string_view>
 #include <vector>
 
+#include "common/base/histogram.hpp"
+#include "common/base/rng.hpp"
+#include "common/base/types.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/channel/rng.hpp"
-#include "common/histogram.hpp"
-#include "common/types.hpp"
 
 namespace auvsim::channel {
 
@@ -50,7 +50,7 @@ struct SampleFate {
   [[nodiscard]] bool delivered() const { return !drop.has_value(); }
 };
 
-using auvsim::DelayHistogram;  // common/histogram.hpp
+using auvsim::DelayHistogram;  // common/base/histogram.hpp
 
 struct LinkCounters {
   std::uint64_t sent = 0;       // samples submitted

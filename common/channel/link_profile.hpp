@@ -1,7 +1,7 @@
 // A link profile: the channel of one directed link as plain data, and its strict YAML loader.
 // Struct members are SI (s, m, m/s, bit/s); the file's keys carry their unit (`latency_ms`,
 // `sound_speed_mps`, `packet_bytes`, ...) and the loader converts once. Every key is checked
-// by the project's one strict reader (common/yaml_reader.hpp): unknown keys, wrong types,
+// by the project's one strict reader (common/base/yaml_reader.hpp): unknown keys, wrong types,
 // out-of-range values and unknown names are collected and thrown together as one ProfileError
 // (file, key path, 1-based line for each).
 //
@@ -14,9 +14,9 @@
 #include <string_view>
 #include <vector>
 
+#include "common/base/config_issue.hpp"
 #include "common/channel/medium_spec.hpp"
 #include "common/channel/physics.hpp"
-#include "common/config_issue.hpp"
 
 namespace YAML {
 class Node;
@@ -137,7 +137,7 @@ double RangeAtPer(const LinkProfile& profile, double per = 0.5);
 /// bit rate + transmit delay (0 without a modem).
 double MediumAirtimeS(const LinkProfile& profile);
 
-/// A profile's problems are the config reader's (common/config_issue.hpp): file, line, column,
+/// A profile's problems are the config reader's (common/base/config_issue.hpp): file, line, column,
 /// key path (e.g. "loss.probability", "blackouts[1].start_s"; empty: the document), message.
 /// ProfileError lists every problem of one profile in file (line) order.
 using ProfileIssue = ConfigIssue;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/channel/rng.hpp"
+#include "common/base/rng.hpp"
 
 namespace auvsim::channel {
 namespace {

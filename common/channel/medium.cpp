@@ -6,9 +6,9 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "common/base/rng.hpp"
 #include "common/channel/encoding.hpp"
 #include "common/channel/physics.hpp"
-#include "common/channel/rng.hpp"
 
 namespace auvsim::channel {
 namespace {

@@ -42,11 +42,11 @@
 #include <utility>
 #include <vector>
 
+#include "common/base/types.hpp"
 #include "common/channel/delivery_scheduler.hpp"
 #include "common/channel/link_model.hpp"
 #include "common/channel/link_profile.hpp"
 #include "common/channel/mac.hpp"
-#include "common/types.hpp"
 
 namespace auvsim::channel {
 

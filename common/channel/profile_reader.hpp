@@ -1,4 +1,4 @@
-// The profile vocabulary over the one strict reader (common/yaml_reader.hpp), shared by
+// The profile vocabulary over the one strict reader (common/base/yaml_reader.hpp), shared by
 // link_profile.cpp and medium_profile.cpp. Internal to common/channel.
 //
 // A block of a profile is a table of rows, one per key: the key, the struct member, its bound
@@ -18,8 +18,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/base/yaml_reader.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace auvsim::channel::detail {
 

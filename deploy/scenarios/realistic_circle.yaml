@@ -22,7 +22,7 @@ controller:                 # Section IV gains, shared by every vehicle
   mu: [2, 1, 0.1]
   K: [50, 45, 40]
   law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
-                            # propeller's and fins' reach (common/autopilot.hpp)
+                            # propeller's and fins' reach (common/model/autopilot.hpp)
   autopilot:
     drift_ki: 0.005         # the guidance integrates the position error: on a circle the
                             # current turns relative to the vehicle all the time

@@ -17,7 +17,7 @@ controller:                 # Section IV gains, shared by every vehicle
   mu: [2, 1, 0.1]
   K: [50, 45, 40]
   law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
-                            # propeller's and fins' reach (common/autopilot.hpp)
+                            # propeller's and fins' reach (common/model/autopilot.hpp)
 
 leader_trajectory:          # starts at [0, 0, 5] heading north, descending 0.05 m/s
   type: helix

@@ -18,7 +18,7 @@ controller:                 # Section IV gains, shared by every vehicle
   mu: [2, 1, 0.1]
   K: [50, 45, 40]
   law: autopilot             # paper | autopilot: speed, heading and pitch loops within the
-                            # propeller's and fins' reach (common/autopilot.hpp)
+                            # propeller's and fins' reach (common/model/autopilot.hpp)
   autopilot:
     heading_kp: 3           # 20 m turns at 4.3 deg/s: a stiffer heading loop than the default
 

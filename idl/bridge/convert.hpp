@@ -1,11 +1,11 @@
 // Conversion between the generated messages (auvsim::msgs) and the plain types
-// (common/types.hpp, common/messages.hpp). Vehicle ids travel as unsigned short: ids
+// (common/base/types.hpp, common/base/messages.hpp). Vehicle ids travel as unsigned short: ids
 // outside 0..65535 are clamped (the config loader keeps them small and positive).
 #pragma once
 
 #include "auvsim_msgs.h"
-#include "common/messages.hpp"
-#include "common/types.hpp"
+#include "common/base/messages.hpp"
+#include "common/base/types.hpp"
 
 namespace auvsim::dds {
 

@@ -1,6 +1,6 @@
 """The Python side of auvsim: reads a run directory and draws and renders it.
 
-The metrics of a run are computed once, in C++ (common/metrics.hpp, common/soak.hpp), and
+The metrics of a run are computed once, in C++ (common/experiments/metrics.hpp, common/experiments/soak.hpp), and
 written to summary.json; this package only reads them, draws figures and renders the HTML
 report. Modules:
 

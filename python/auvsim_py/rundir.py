@@ -1,6 +1,6 @@
 """The run directory (docs/design.md "The run directory"), read and checked.
 
-summary.json and trajectory.csv are written by C++ (common/run_output.hpp), for every run and,
+summary.json and trajectory.csv are written by C++ (common/experiments/run_output.hpp), for every run and,
 by `auvsim report`, also for a killed one (rebuilt from recording.sqlite). Nothing here
 computes a metric: the numbers come from summary.json. What is computed here is only what a
 figure draws: error vectors over time from the positions, and the recording's raw series.
@@ -407,7 +407,7 @@ class RunDir:
         return {}
 
     def phases(self):
-        """The degraded phases of summary.json ('phases', common/soak.hpp), each a dict with
+        """The degraded phases of summary.json ('phases', common/experiments/soak.hpp), each a dict with
         t, t_end, label, worst_pair_max_m, recovery_s, recovered."""
         out = []
         for ph in self.summary.get("phases") or []:

@@ -22,7 +22,7 @@
 #include <thread>
 
 #include "auvsim_msgs.h"
-#include "common/messages.hpp"
+#include "common/base/messages.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
 #include "recording/recording.hpp"

@@ -28,12 +28,12 @@
 #include <set>
 #include <string>
 
+#include "common/channel/channel_link.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/link_schedule.hpp"
-#include "common/metrics.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/metrics.hpp"
 #include "recording/recording.hpp"
 #include "tests/integration/run_test_support.hpp"
 

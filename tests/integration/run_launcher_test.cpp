@@ -15,9 +15,9 @@
 #include <string>
 #include <thread>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/metrics.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/metrics.hpp"
 #include "tests/integration/run_test_support.hpp"
 
 namespace fs = std::filesystem;

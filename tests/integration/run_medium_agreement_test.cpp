@@ -14,7 +14,7 @@
 // allowed; an emulator that ranged with the estimates was off by up to 9.2 m at 36 of 74).
 // Arrival times of samples at the emulator do not enter: the emulator offers each sample at its
 // own stamp and advances the medium only as far as every node's newest sample is known
-// (common/medium_channel.hpp), and the engine offers at the same stamps in the same order
+// (common/channel/medium_channel.hpp), and the engine offers at the same stamps in the same order
 // (Medium::SettledBefore); an agent that misses deadlines on a loaded machine still sends every
 // sample, late, with its own stamp (agents/agent_node.cpp), and the emulator waits for it as long
 // as that agent's writer is alive. Slot starts that fall on a sample stamp (every 2.5 s here) are
@@ -40,10 +40,10 @@
 #include <utility>
 #include <vector>
 
+#include "common/channel/channel_link.hpp"
 #include "common/channel/medium.hpp"
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
 #include "recording/recording.hpp"
 #include "tests/integration/run_test_support.hpp"
 

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "auvsim_msgs.h"
-#include "common/messages.hpp"
+#include "common/base/messages.hpp"
 #include "idl/bridge/convert.hpp"
 #include "idl/bridge/participant.hpp"
 #include "runtime/security.hpp"

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/metrics.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/metrics.hpp"
 
 namespace auvsim::test {
 

@@ -6,9 +6,12 @@
 # (check_probes.cmake), so a target that reached a folder it does not link would fail it.
 #   target | a header it reaches | a header it must not reach
 set(AUVSIM_LAYER_PROBES
-    "auvsim::core|common/types.hpp|launcher/run_launcher.hpp"
+    "auvsim::core|common/base/types.hpp|launcher/run_launcher.hpp"
+    "auvsim::model|common/model/vehicle.hpp|common/channel/link.hpp"
+    "auvsim::engine|common/engine/engine.hpp|common/config/config.hpp"
+    "auvsim::config|common/config/config.hpp|common/experiments/metrics.hpp"
     "auvsim::launcher|launcher/run_launcher.hpp|tools/run_command.hpp"
-    "auvsim::core|common/types.hpp|runtime/exit_status.hpp"
+    "auvsim::core|common/base/types.hpp|runtime/exit_status.hpp"
     "auvsim::runtime|runtime/exit_status.hpp|recording/recording.hpp"
     "auvsim::recording|recording/recording.hpp|idl/bridge/topics.hpp"
     "auvsim::topics|idl/bridge/topics.hpp|idl/bridge/participant.hpp")

@@ -233,7 +233,7 @@ def make_killed_recording(directory, t_killed=45.0, hz=10.0):
                    [(-2.0, "monitor_start", "recording started", None, None, None, None, None),
                     (20.0, "link_command", "links 1-2: profile harsh, duration 10 s", "1-2",
                      None, "harsh", 30.0, "link_command #1 from 'cli'"),
-                    # the monitor's record of each switch (common/run_record.hpp RunEvent)
+                    # the monitor's record of each switch (common/base/run_record.hpp RunEvent)
                     (20.0, "link_profile", "1-2: ideal -> harsh", "1-2", "ideal", "harsh", None,
                      "link_stats"),
                     (30.0, "link_profile", "1-2: harsh -> ideal", "1-2", "harsh", "ideal", None,

@@ -1,17 +1,17 @@
 // Actuators: the limits are never exceeded, the rate limits hold, the allocation gives back
 // the asked tau when it is reachable, the first-order thrust response, the per-axis
 // saturation, and a whole run with the REMUS 100's propeller and fins.
-#include "common/actuators.hpp"
+#include "common/model/actuators.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "common/channel/rng.hpp"
-#include "common/config.hpp"
-#include "common/controller.hpp"
-#include "common/engine.hpp"
+#include "common/base/rng.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/model/controller.hpp"
 
 namespace auvsim {
 namespace {

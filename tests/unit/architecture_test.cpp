@@ -48,6 +48,19 @@ const std::map<std::string, std::set<std::string>>& Allowed() {
   return kAllowed;
 }
 
+/// The rooms of the pure core (common/<room>/, each a target of its own): who may include whom.
+const std::map<std::string, std::set<std::string>>& CoreRooms() {
+  static const std::map<std::string, std::set<std::string>> kRooms = {
+      {"base", {"base"}},
+      {"model", {"model", "base"}},
+      {"channel", {"channel", "model", "base"}},
+      {"config", {"config", "channel", "model", "base"}},
+      {"engine", {"engine", "channel", "model", "base"}},
+      {"experiments", {"experiments", "engine", "config", "channel", "model", "base"}},
+  };
+  return kRooms;
+}
+
 /// The build files of the source tree (CMakeLists.txt, *.cmake; build trees left out).
 std::vector<fs::path> BuildFiles() {
   std::vector<fs::path> out;
@@ -79,6 +92,33 @@ std::vector<std::string> CppFolders() {
     }
   }
   return out;
+}
+
+/// Checks every project include of the C++ files under `root` whose first folder (the regex's
+/// group 1) is a key of `table`: it must be in `allowed`. `what` names the folder in messages
+/// ("common/model/"). Returns how many includes it checked.
+int CheckIncludes(const fs::path& root, const std::regex& include,
+                  const std::map<std::string, std::set<std::string>>& table,
+                  const std::set<std::string>& allowed, const std::string& what,
+                  const std::string& prefix) {
+  int checked = 0;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    if (!IsCpp(e.path())) continue;
+    std::ifstream f(e.path());
+    int line_no = 0;
+    for (std::string line; std::getline(f, line);) {
+      ++line_no;
+      std::smatch m;
+      if (!std::regex_search(line, m, include)) continue;
+      ++checked;
+      const std::string target = m[1].str();
+      if (table.count(target) == 0) continue;  // not a project folder (e.g. CLI/, Eigen/)
+      EXPECT_TRUE(allowed.count(target) == 1)
+          << fs::relative(e.path(), AUVSIM_SOURCE_DIR).string() << ":" << line_no << ": " << what
+          << " may not include from " << prefix << target << "/: " << line;
+    }
+  }
+  return checked;
 }
 
 }  // namespace
@@ -117,24 +157,29 @@ TEST(ArchitectureTest, EachFolderIncludesOnlyItsLayers) {
     if (folder == "tests") continue;
     const fs::path root = fs::path(AUVSIM_SOURCE_DIR) / folder;
     ASSERT_TRUE(fs::is_directory(root)) << root;
-    for (const auto& e : fs::recursive_directory_iterator(root)) {
-      if (!IsCpp(e.path())) continue;
-      std::ifstream f(e.path());
-      int line_no = 0;
-      for (std::string line; std::getline(f, line);) {
-        ++line_no;
-        std::smatch m;
-        if (!std::regex_search(line, m, project_include)) continue;
-        ++checked;
-        const std::string target = m[1].str();
-        if (Allowed().count(target) == 0) continue;  // not a project folder (e.g. CLI/, Eigen/)
-        EXPECT_TRUE(allowed.count(target) == 1)
-            << fs::relative(e.path(), AUVSIM_SOURCE_DIR).string() << ":" << line_no << ": "
-            << folder << "/ may not include from " << target << "/: " << line;
-      }
-    }
+    checked += CheckIncludes(root, project_include, Allowed(), allowed, folder + "/", "");
   }
   EXPECT_GT(checked, 200);
+}
+
+TEST(ArchitectureTest, EachRoomOfTheCoreIncludesOnlyTheRoomsBelowIt) {
+  const fs::path common = fs::path(AUVSIM_SOURCE_DIR) / "common";
+  for (const auto& e : fs::directory_iterator(common)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file()) {
+      EXPECT_FALSE(IsCpp(e.path())) << "common/" << name << ": every file of the core is in a room";
+    } else if (e.is_directory()) {
+      EXPECT_TRUE(CoreRooms().count(name) == 1)
+          << "common/" << name << "/ has no row in the table of the core's rooms";
+    }
+  }
+  const std::regex room_include(R"(^\s*#\s*include\s*"common/([A-Za-z0-9_]+)/)");
+  int checked = 0;
+  for (const auto& [room, allowed] : CoreRooms()) {
+    checked += CheckIncludes(common / room, room_include, CoreRooms(), allowed,
+                             "common/" + room + "/", "common/");
+  }
+  EXPECT_GT(checked, 100);
 }
 
 TEST(ArchitectureTest, NoTargetIncludesFromTheSourceTree) {

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "common/agent.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/metrics.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/metrics.hpp"
+#include "common/model/agent.hpp"
 
 namespace auvsim {
 namespace {

@@ -1,9 +1,9 @@
-// The autopilot (common/autopilot.hpp): what it asks stays within the REMUS 100's actuators at
-// every state; its loops push the right way; its commanded speed stays in the reachable range;
+// The autopilot (common/model/autopilot.hpp): what it asks stays within the REMUS 100's actuators
+// at every state; its loops push the right way; its commanded speed stays in the reachable range;
 // the integrators stop at saturation; and on the vehicle with its propeller and fins it holds
 // a constant speed, heading and depth with zero steady error (the integrators' closed form)
 // and without weaving.
-#include "common/autopilot.hpp"
+#include "common/model/autopilot.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,9 +11,9 @@
 #include <numbers>
 #include <random>
 
-#include "common/actuators.hpp"
-#include "common/agent.hpp"
-#include "common/config.hpp"
+#include "common/config/config.hpp"
+#include "common/model/actuators.hpp"
+#include "common/model/agent.hpp"
 
 namespace auvsim {
 namespace {

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "common/base/rng.hpp"
 #include "common/channel/medium.hpp"
-#include "common/channel/rng.hpp"
 
 namespace auvsim::channel {
 namespace {

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "common/base/rng.hpp"
 #include "common/channel/medium.hpp"
 #include "common/channel/physics.hpp"
-#include "common/channel/rng.hpp"
 
 namespace auvsim::channel {
 namespace {

@@ -13,10 +13,10 @@
 #include <set>
 #include <vector>
 
+#include "common/base/rng.hpp"
 #include "common/channel/delivery_scheduler.hpp"
 #include "common/channel/link_model.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/channel/rng.hpp"
 #include "tests/unit/channel_test_support.hpp"
 
 namespace auvsim::channel {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 #include "tests/unit/config_test_support.hpp"
 
 namespace auvsim {

@@ -1,6 +1,6 @@
-// The scenario schema (common/config_schema.hpp): every key of every shipped scenario survives
-// the dump that the distributed processes read (so `sim` and `run` see the same values), every
-// key off its default is written, and the key table of docs/reference.md is the schema's.
+// The scenario schema (common/config/config_schema.hpp): every key of every shipped scenario
+// survives the dump that the distributed processes read (so `sim` and `run` see the same values),
+// every key off its default is written, and the key table of docs/reference.md is the schema's.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 #include "tests/unit/config_test_support.hpp"
 
 namespace auvsim {

@@ -1,6 +1,6 @@
 // Scenario and vehicle loading: the shipped files, the dump round trip, and one malformed
 // fixture per validation rule (tests/data/bad/), each asserting message, key path and line.
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 
 #include <gtest/gtest.h>
 

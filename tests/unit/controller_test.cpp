@@ -1,15 +1,15 @@
 // The paper's controllers: the leader's convergence (Section IV, Fig. 4), the followers'
 // closed-form steady lag (docs/paper.md item 10), and the virtual trajectory equations.
-#include "common/controller.hpp"
+#include "common/model/controller.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/metrics.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/metrics.hpp"
 
 namespace auvsim {
 namespace {

@@ -1,7 +1,7 @@
-// The communication-design search (common/design_search.hpp): the designs it enumerates, the
-// scenarios and profiles it builds (they load, run and fit the formation), the frontier rule
-// (a size counts only after an unbroken run of holds) and the kept-points format.
-#include "common/design_search.hpp"
+// The communication-design search (common/experiments/design_search.hpp): the designs it
+// enumerates, the scenarios and profiles it builds (they load, run and fit the formation), the
+// frontier rule (a size counts only after an unbroken run of holds) and the kept-points format.
+#include "common/experiments/design_search.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "common/channel/encoding.hpp"
-#include "common/config.hpp"
-#include "common/formation_medium.hpp"
-#include "common/link_schedule.hpp"
+#include "common/channel/formation_medium.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
 
 namespace auvsim::design {
 namespace {

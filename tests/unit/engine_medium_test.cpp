@@ -1,7 +1,7 @@
-// The in-process engine on the shared medium (common/engine.cpp, common/channel_link.hpp): the
-// paper's formation on a TDMA preset gets one leader frame per cycle, the fates are the same
-// for the same seed, and live changes (a blackout on one link, a MAC switch, a refused profile)
-// act on the running medium.
+// The in-process engine on the shared medium (common/engine/engine.cpp,
+// common/channel/channel_link.hpp): the paper's formation on a TDMA preset gets one leader frame
+// per cycle, the fates are the same for the same seed, and live changes (a blackout on one link, a
+// MAC switch, a refused profile) act on the running medium.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -12,13 +12,13 @@
 #include <utility>
 #include <vector>
 
+#include "common/channel/channel_link.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/link_schedule.hpp"
-#include "common/metrics.hpp"
-#include "common/run_output.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/metrics.hpp"
+#include "common/experiments/run_output.hpp"
 
 namespace auvsim {
 namespace {

@@ -1,6 +1,6 @@
 // The in-process engine: step-size agreement, determinism, sampled vs continuous exchange,
 // divergence reporting, and the run directory it writes.
-#include "common/engine.hpp"
+#include "common/engine/engine.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "common/config.hpp"
-#include "common/metrics.hpp"
-#include "common/run_output.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/metrics.hpp"
+#include "common/experiments/run_output.hpp"
 
 namespace auvsim {
 namespace {

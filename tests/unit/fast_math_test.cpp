@@ -1,6 +1,6 @@
-// FastTanh (common/fast_math.hpp) against std::tanh: the absolute accuracy the control laws
+// FastTanh (common/base/fast_math.hpp) against std::tanh: the absolute accuracy the control laws
 // rely on, oddness, the limits, and NaN.
-#include "common/fast_math.hpp"
+#include "common/base/fast_math.hpp"
 
 #include <gtest/gtest.h>
 

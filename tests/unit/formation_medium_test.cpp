@@ -1,7 +1,7 @@
-// The communication design on one shared channel (common/formation_medium.hpp,
+// The communication design on one shared channel (common/channel/formation_medium.hpp,
 // common/channel/encoding.hpp): who transmits, the formation TDMA schedule and its guard, the
 // compact position message (bits, airtime, quantisation) and what each refuses.
-#include "common/formation_medium.hpp"
+#include "common/channel/formation_medium.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,13 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "common/base/rng.hpp"
+#include "common/channel/channel_link.hpp"
 #include "common/channel/encoding.hpp"
 #include "common/channel/medium.hpp"
-#include "common/channel/rng.hpp"
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/scale_scenario.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/scale_scenario.hpp"
 
 namespace auvsim {
 namespace {

@@ -1,5 +1,5 @@
 // The leader-follower tree: validation rules and the tree queries.
-#include "common/formation.hpp"
+#include "common/model/formation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 
 namespace auvsim {
 namespace {

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <limits>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/metrics.hpp"
-#include "common/scale_scenario.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/metrics.hpp"
+#include "common/experiments/scale_scenario.hpp"
 
 namespace auvsim {
 namespace {

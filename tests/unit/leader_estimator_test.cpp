@@ -1,15 +1,15 @@
-// Leader estimators (common/leader_estimator.hpp) against closed forms: a constant-velocity
+// Leader estimators (common/model/leader_estimator.hpp) against closed forms: a constant-velocity
 // leader, a constant acceleration (the alpha-beta lag a T^2 (1 - alpha) / beta, derived below),
 // and a leader on a circle (hold: the chord; constant velocity: a tau (tau + T) / 2; turn rate:
 // exact); and the same estimators behind LeaderInput, as both engines use them.
-#include "common/leader_estimator.hpp"
+#include "common/model/leader_estimator.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "common/leader_input.hpp"
+#include "common/model/leader_input.hpp"
 
 namespace auvsim {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/leader_input.hpp"
+#include "common/model/leader_input.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The scheduling of link profiles shared by the in-process engine and the link emulator:
 // selectors, profile references, and which link runs which profile when.
-#include "common/link_schedule.hpp"
+#include "common/channel/link_schedule.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "common/channel/link_profile.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
 
 namespace auvsim {
 namespace {

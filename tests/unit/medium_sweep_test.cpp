@@ -1,12 +1,12 @@
-// The shared-medium sweep's pure part (common/medium_sweep.hpp): scenarios with more or fewer
-// vehicles on the channel, the slot axis and its refusals, and one run's figures.
-#include "common/medium_sweep.hpp"
+// The shared-medium sweep's pure part (common/experiments/medium_sweep.hpp): scenarios with more or
+// fewer vehicles on the channel, the slot axis and its refusals, and one run's figures.
+#include "common/experiments/medium_sweep.hpp"
 
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 
 namespace auvsim::medium_sweep {
 namespace {

@@ -2,15 +2,15 @@
 // random walk of variance q^2 t; statistical over many vehicles with a fixed seed), fixes reset
 // it, depth has no error, and in a run the controller and the broadcast use the estimate
 // while the metrics stay on the truth.
-#include "common/navigation.hpp"
+#include "common/model/navigation.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/metrics.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/experiments/metrics.hpp"
 
 namespace auvsim {
 namespace {

@@ -1,15 +1,15 @@
 // The ocean current: with the actuators off a vehicle drifts at the current's speed; the
 // Gauss-Markov component has the configured variance and correlation time (fixed seed, bounds
 // of four standard errors); the same seed gives the same current, another seed another one.
-#include "common/ocean_current.hpp"
+#include "common/model/ocean_current.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
 
 namespace auvsim {
 namespace {

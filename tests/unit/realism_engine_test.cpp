@@ -4,9 +4,9 @@
 // another seed another one; the paper scenarios are untouched by the new code.
 #include <gtest/gtest.h>
 
-#include "common/agent.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/model/agent.hpp"
 
 namespace auvsim {
 namespace {

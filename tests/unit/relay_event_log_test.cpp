@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
+#include "common/channel/channel_link.hpp"
 #include "common/channel/link_profile.hpp"
-#include "common/channel_link.hpp"
 #include "link_emulator/relay.hpp"
 
 namespace auvsim {

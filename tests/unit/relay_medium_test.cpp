@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "common/channel/link_profile.hpp"
+#include "common/channel/link_schedule.hpp"
 #include "common/channel/medium.hpp"
-#include "common/config.hpp"
-#include "common/link_schedule.hpp"
-#include "common/medium_channel.hpp"
+#include "common/channel/medium_channel.hpp"
+#include "common/config/config.hpp"
 #include "link_emulator/relay.hpp"
 
 namespace auvsim {

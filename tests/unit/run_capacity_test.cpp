@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "common/config.hpp"
-#include "common/scale_scenario.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/scale_scenario.hpp"
 
 namespace auvsim::cli {
 namespace {

@@ -1,15 +1,15 @@
-// Scaling scenarios (common/scale_scenario.hpp) load through the strict loader and fly
+// Scaling scenarios (common/experiments/scale_scenario.hpp) load through the strict loader and fly
 // in-process without divergence; the engine split over two threads (tools/stage_pool.hpp)
 // gives bit-identical states; ids up to the messages' 16 bits are accepted.
-#include "common/scale_scenario.hpp"
+#include "common/experiments/scale_scenario.hpp"
 
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "common/config.hpp"
-#include "common/engine.hpp"
-#include "common/formation.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
+#include "common/model/formation.hpp"
 #include "tools/stage_pool.hpp"
 
 namespace auvsim {

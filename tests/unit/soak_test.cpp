@@ -1,4 +1,4 @@
-#include "common/soak.hpp"
+#include "common/experiments/soak.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,9 +8,9 @@
 #include <functional>
 #include <string>
 
-#include "common/channel_link.hpp"
-#include "common/config.hpp"
-#include "common/engine.hpp"
+#include "common/channel/channel_link.hpp"
+#include "common/config/config.hpp"
+#include "common/engine/engine.hpp"
 
 namespace auvsim {
 namespace {

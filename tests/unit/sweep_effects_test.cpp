@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "common/config.hpp"
-#include "common/sweep.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/sweep.hpp"
 
 namespace auvsim::sweep {
 namespace {

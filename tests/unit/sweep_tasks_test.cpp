@@ -12,8 +12,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "common/config.hpp"
-#include "common/link_schedule.hpp"
+#include "common/channel/link_schedule.hpp"
+#include "common/config/config.hpp"
 #include "tools/run_store.hpp"
 
 namespace auvsim::cli {

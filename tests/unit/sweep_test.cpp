@@ -1,7 +1,7 @@
-// The robustness sweep (common/sweep.hpp, the pool of tools/sweep_command.hpp): range parsing
-// and its errors, the grid, the channel of a point, determinism across job counts, and a tiny
-// real sweep of the paper scenario whose physical facts (no exact numbers) are asserted.
-#include "common/sweep.hpp"
+// The robustness sweep (common/experiments/sweep.hpp, the pool of tools/sweep_command.hpp): range
+// parsing and its errors, the grid, the channel of a point, determinism across job counts, and a
+// tiny real sweep of the paper scenario whose physical facts (no exact numbers) are asserted.
+#include "common/experiments/sweep.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 #include "tools/sweep_command.hpp"
 
 namespace auvsim::sweep {

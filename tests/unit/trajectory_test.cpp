@@ -1,7 +1,7 @@
-// Tests of the desired trajectories (common/trajectory.cpp): analytic derivatives against
+// Tests of the desired trajectories (common/model/trajectory.cpp): analytic derivatives against
 // finite differences, constant speed, C1 continuity across segment boundaries, the paper's
 // eq. (36), and rejection of unbuildable specs.
-#include "common/trajectory.hpp"
+#include "common/model/trajectory.hpp"
 
 #include <gtest/gtest.h>
 

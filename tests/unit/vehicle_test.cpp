@@ -1,11 +1,11 @@
 // Physics properties of the vehicle model, each with the conditions under which it holds.
-#include "common/vehicle.hpp"
+#include "common/model/vehicle.hpp"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "common/config.hpp"
+#include "common/config/config.hpp"
 
 namespace auvsim {
 namespace {

@@ -1,0 +1,351 @@
+#include "common/experiments/run_output.hpp"
+
+#include <fmt/compile.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/channel/formation_medium.hpp"
+#include "common/config/config.hpp"
+#include "common/experiments/soak.hpp"
+
+namespace auvsim {
+namespace {
+
+using nlohmann::json;
+
+std::ofstream OpenOrThrow(const std::string& path) {
+  std::ofstream f(path, std::ios::out | std::ios::trunc);
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  return f;
+}
+
+void CloseOrThrow(std::ofstream& f, const std::string& path) {
+  f.flush();
+  if (!f) throw std::runtime_error(path + ": write failed (disk full?)");
+}
+
+json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json Num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+/// The shared medium's counters (absent: null). Per node: as sender (MAC, modem) and receiver;
+/// per directed pair: every outcome; `update_interval_s`: simulated time per delivery on each
+/// listened pair (the per-follower update interval).
+json Medium(const MediumRecord& m, const RunRecord& rec) {
+  if (!m.present) return nullptr;
+  json nodes = json::array();
+  for (const MediumNodeRecord& n : m.nodes) {
+    json sender(n.sender);
+    sender["airtime_s"] = n.airtime_s;
+    nodes.push_back({{"id", n.id},
+                     {"sender", sender},
+                     {"received", n.received},
+                     {"overheard", n.overheard},
+                     {"transmits", n.transmits}});
+  }
+  const double simulated = rec.t.empty() ? 0.0 : rec.t.back();
+  json pairs = json::array();
+  for (const MediumPairRecord& p : m.pairs) {
+    json jp{{"src", p.src}, {"dst", p.dst}, {"listened", p.listened}, {"outcomes", p.outcomes}};
+    if (p.listened) {
+      const auto it = p.outcomes.find("delivered");
+      const double n = it == p.outcomes.end() ? 0.0 : static_cast<double>(it->second);
+      jp["update_interval_s"] = n > 0.0 ? json(simulated / n) : json(nullptr);
+    }
+    pairs.push_back(jp);
+  }
+  json out{{"profile", m.profile}, {"mac", m.mac},   {"mode", m.mode}, {"airtime_s", m.airtime_s},
+           {"cycle_s", m.cycle_s}, {"nodes", nodes}, {"pairs", pairs}};
+  // Communication design (formation_medium.hpp): who transmits, the cycle, the payload.
+  out["transmitters"] = m.transmitters;
+  out["silent"] = m.silent;
+  out["schedule"] = m.schedule;
+  out["payload_bits"] = m.payload_bits;
+  out["encoded"] = m.encoded;
+  return out;
+}
+
+json Stats(const ErrorStats& s) {
+  return json{{"rms_m", Num(s.rms)},
+              {"p95_m", Num(s.p95)},
+              {"max_m", Num(s.max)},
+              {"mean_m", Num(s.mean)},
+              {"final_m", Num(s.final)},
+              {"settle_time_s", s.settle_time_s ? json(*s.settle_time_s) : json(nullptr)},
+              {"within_tolerance", Num(s.within_tolerance)},
+              {"mean_vector_m", Vec(s.mean_vector)},
+              {"samples", s.samples}};
+}
+
+json OrNull(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
+
+json EventJson(const RunEvent& e) {
+  return json{{"t", Num(e.t)},
+              {"kind", e.kind},
+              {"link", OrNull(e.link)},
+              {"from", OrNull(e.from)},
+              {"to", OrNull(e.to)},
+              {"t_end", e.t_end ? Num(*e.t_end) : json(nullptr)},
+              {"issuer", OrNull(e.issuer)},
+              {"text", e.text}};
+}
+
+/// The run's phases (common/experiments/soak.hpp) with their formation statistics and recovery
+/// times.
+json PhasesJson(const Scenario& sc, const RunRecord& rec) {
+  json out = json::array();
+  if (rec.t.empty()) return out;
+  for (const PhaseResult& r : EvaluatePhases(sc, rec, PhasesFromEvents(rec.events, rec.t.back()))) {
+    out.push_back({{"t", r.phase.start_s},
+                   {"t_end", r.phase.end_s},
+                   {"profile", r.phase.profile},
+                   {"links", OrNull(r.phase.links)},
+                   {"degraded", r.phase.degraded},
+                   {"worst_pair_rms_m", Num(r.worst_pair_rms_m)},
+                   {"worst_pair_max_m", Num(r.worst_pair_max_m)},
+                   {"samples", r.samples},
+                   {"recovery_s", r.recovery_s ? Num(*r.recovery_s) : json(nullptr)},
+                   {"recovered", r.recovered}});
+  }
+  return out;
+}
+
+/// trajectory.csv's text: every number in its shortest form that reads back to the same
+/// double (fmt's "{}", Dragonbox: about a third of the instructions of std::to_chars here), an
+/// empty cell for "not reported". Numbers are written straight into a buffer of about 64 KiB
+/// that goes to the file whenever the next row might not fit (Reserve), so the buffer stays
+/// small and hot instead of holding the whole file.
+class CsvWriter {
+ public:
+  explicit CsvWriter(std::ofstream& f) : f_(f), buf_(kChunk, '\0') {}
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+
+  /// Room for `cells` more cells of any double (kCell characters each, with the comma).
+  void Reserve(std::size_t cells) {
+    const std::size_t need = kCell * cells + 2;
+    if (used_ + need <= buf_.size()) return;
+    Flush();
+    if (need > buf_.size()) buf_.resize(need);
+  }
+  void Flush() {
+    f_.write(buf_.data(), static_cast<std::streamsize>(used_));
+    used_ = 0;
+  }
+  void Num(double x) {
+    used_ = static_cast<std::size_t>(fmt::format_to(buf_.data() + used_, FMT_COMPILE("{}"), x) -
+                                     buf_.data());
+  }
+  void Char(char c) { buf_[used_++] = c; }
+  void Cell(double x) {
+    Char(',');
+    Num(x);
+  }
+  void Cells(const Vec3& v) {
+    for (int j = 0; j < 3; ++j) Cell(v(j));
+  }
+  /// A cell left empty where the value is not finite (not reported).
+  void OptionalCells(const Vec3& v) {
+    for (int j = 0; j < 3; ++j) {
+      Char(',');
+      if (std::isfinite(v(j))) Num(v(j));
+    }
+  }
+
+ private:
+  static constexpr std::size_t kChunk = 64 * 1024;
+  static constexpr std::size_t kCell = 32;  // a comma and a number ("-2.2250738585072014e-308")
+  std::ofstream& f_;
+  std::string buf_;
+  std::size_t used_ = 0;
+};
+
+}  // namespace
+
+void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec) {
+  static const char* kCols[] = {"x",    "y",    "z",    "phi",      "theta",    "psi",
+                                "u",    "v",    "w",    "p",        "q",        "r",
+                                "tauX", "tauM", "tauN", "xd",       "yd",       "zd",
+                                "xe",   "ye",   "ze",   "tauX_dlv", "tauM_dlv", "tauN_dlv"};
+  std::ofstream f = OpenOrThrow(path);
+  f << 't';
+  for (int id : rec.ids) {
+    for (const char* c : kCols) f << ',' << id << '.' << c;
+  }
+  f << '\n';
+  CsvWriter out(f);
+  std::vector<int> leader_idx(rec.ids.size(), -1);
+  std::vector<Vec3> offset(rec.ids.size(), Vec3::Zero());
+  for (std::size_t i = 0; i < rec.ids.size(); ++i) {
+    if (const VehicleSpec* s = sc.Find(rec.ids[i]); s != nullptr && s->leader) {
+      leader_idx[i] = rec.IndexOf(*s->leader);
+      offset[i] = s->offset_m;
+    }
+  }
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    out.Reserve(1 + rec.ids.size() * std::size(kCols));
+    out.Num(rec.t[k]);
+    for (std::size_t i = 0; i < rec.ids.size(); ++i) {
+      const TruthRow& r = rec.rows[k][i];
+      if (!r.valid) {
+        for (std::size_t c = 0; c < std::size(kCols); ++c) out.Char(',');
+        continue;
+      }
+      Vec3 pd = r.p_desired;
+      if (leader_idx[i] >= 0) {
+        const TruthRow& l = rec.rows[k][static_cast<std::size_t>(leader_idx[i])];
+        pd = l.valid ? Vec3(l.p_N + offset[i]) : Vec3::Constant(std::nan(""));
+      }
+      out.Cells(r.p_N);
+      out.Cells(r.euler);
+      for (int j = 0; j < 6; ++j) out.Cell(r.nu(j));
+      out.Cells(r.u);
+      out.Cells(pd);
+      // Empty cells where the source did not report the estimate / delivered tau.
+      out.OptionalCells(r.p_estimate);
+      out.OptionalCells(r.u_delivered);
+    }
+    out.Char('\n');
+  }
+  out.Flush();
+  CloseOrThrow(f, path);
+}
+
+namespace {
+
+/// summary.json "vehicles": each vehicle's role and errors (a follower's to its leader and the
+/// shape, the global leader's to its trajectory).
+json VehiclesJson(const RunMetrics& m) {
+  json vehicles = json::array();
+  for (const VehicleMetrics& v : m.vehicles) {
+    json jv{{"id", v.id},
+            {"leader", v.leader ? json(*v.leader) : json(nullptr)},
+            {"role", v.leader ? "follower" : "global_leader"},
+            {"offset_m", Vec(v.offset_m)},
+            {"offset_to_global_leader_m", Vec(v.offset_to_global_leader_m)},
+            {"mean_u_mps", Num(v.mean_u_mps)},
+            {"travel", v.travel}};
+    if (v.leader) {
+      jv["pair_error"] = Stats(v.tracking);
+      jv["shape_error"] = Stats(v.shape);
+      jv["info_age_s"] = {{"mean", Num(v.mean_info_age_s)}, {"max", Num(v.max_info_age_s)}};
+    } else {
+      jv["tracking_error"] = Stats(v.tracking);
+    }
+    vehicles.push_back(jv);
+  }
+  return vehicles;
+}
+
+/// summary.json "links": each link's counters, delivery ratio and delays.
+json LinksJson(const RunRecord& rec) {
+  json links = json::array();
+  for (const LinkRecord& l : rec.links) {
+    json reasons = json::object();
+    for (const auto& [reason, n] : l.counters.dropped_by_reason) reasons[reason] = n;
+    const double ratio = l.counters.sent > 0 ? static_cast<double>(l.counters.delivered) /
+                                                   static_cast<double>(l.counters.sent)
+                                             : 1.0;
+    links.push_back({{"src", l.src},
+                     {"dst", l.dst},
+                     {"sent", l.counters.sent},
+                     {"delivered", l.counters.delivered},
+                     {"dropped", l.counters.dropped},
+                     {"in_flight", l.counters.in_flight},
+                     {"duplicated", l.counters.duplicated},
+                     {"unintended_gaps", l.unintended_gaps},
+                     {"delivery_ratio", ratio},
+                     {"delay_s",
+                      {{"mean", Num(l.delay_mean_s)},
+                       {"p50", Num(l.delay_p50_s)},
+                       {"p99", Num(l.delay_p99_s)},
+                       {"max", Num(l.delay_max_s)}}},
+                     {"dropped_by_reason", reasons}});
+  }
+  return links;
+}
+
+}  // namespace
+
+std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const RunRecord& rec,
+                             const RunMetrics& m) {
+  json j;
+  j["scenario"] = sc.name;
+  j["mode"] = rec.mode;
+  j["complete"] = rec.complete;
+  j["diverged"] = rec.diverged;
+  j["failure"] = rec.failure.empty() ? json(nullptr) : json(rec.failure);
+  j["seed"] = sc.seed;
+  j["duration_s"] = sc.duration_s;
+  j["simulated_s"] = rec.t.empty() ? 0.0 : rec.t.back();
+  j["step_s"] = sc.step_s;
+  j["communication"] = {
+      {"mode",
+       sc.communication.mode == CommunicationSpec::Mode::kContinuous ? "continuous" : "sampled"},
+      {"rate_hz", sc.communication.rate_hz},
+      {"link_profile", sc.communication.link_profile}};
+  j["metrics_window"] = {{"transient_s", sc.metrics.transient_s},
+                         {"settle_threshold_m", sc.metrics.settle_threshold_m},
+                         {"tolerance_m", sc.metrics.tolerance_m},
+                         {"hold_limit_m", sc.metrics.hold_limit_m}};
+  j["vehicles"] = VehiclesJson(m);
+  j["formation"] = {{"leader_rms_m", Num(m.leader_rms)},
+                    {"worst_pair_rms_m", Num(m.worst_pair_rms)},
+                    {"worst_pair_id", m.worst_pair_id},
+                    {"worst_pair_max_m", Num(m.worst_pair_max)},
+                    {"shape_rms_m", Num(m.shape_rms)},
+                    {"shape_max_m", Num(m.shape_max)},
+                    {"converged", m.converged},
+                    {"settled", m.settled},
+                    {"criterion", HoldCriterionText(sc.metrics)}};
+  j["links"] = LinksJson(rec);
+  // A distributed run's record comes from the emulator's statistics, which do not carry the
+  // communication design: it is derived from the scenario's profile (formation_medium.hpp).
+  MediumRecord medium = rec.medium;
+  CompleteMediumRecord(sc, medium);
+  j["medium"] = Medium(medium, rec);
+  json events = json::array();
+  for (const RunEvent& e : rec.events) events.push_back(EventJson(e));
+  j["events"] = events;
+  j["phases"] = PhasesJson(sc, rec);
+  json numbers = json::object();
+  for (const auto& [k, v] : rec.numbers) numbers[k] = Num(v);
+  j["numbers"] = numbers;
+  const std::string text = j.dump(2);
+  std::ofstream f = OpenOrThrow(path);
+  f << text << '\n';
+  CloseOrThrow(f, path);
+  return text;
+}
+
+RunMetrics WriteRunDirectory(const std::string& dir, const Scenario& sc, const RunRecord& rec) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create run directory: " + ec.message());
+  const RunMetrics m = ComputeMetrics(sc, rec);
+  WriteTrajectoryCsv(dir + "/trajectory.csv", sc, rec);
+  WriteSummaryJson(dir + "/summary.json", sc, rec, m);
+  std::ofstream f = OpenOrThrow(dir + "/scenario.yaml");
+  f << DumpScenario(sc);
+  CloseOrThrow(f, dir + "/scenario.yaml");
+  return m;
+}
+
+std::string DefaultRunDirectory(const Scenario& sc) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  std::ostringstream os;
+  os << "runs/" << std::put_time(&tm, "%Y%m%dT%H%M%SZ") << '-' << sc.name;
+  return os.str();
+}
+
+}  // namespace auvsim

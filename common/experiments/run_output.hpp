@@ -1,0 +1,35 @@
+// The run directory (docs/design.md, a contract): trajectory.csv, summary.json, scenario.yaml.
+// Plots and the report are made from these files by python/auvsim_py/plot_run.py.
+#pragma once
+
+#include <string>
+
+#include "common/base/run_record.hpp"
+#include "common/experiments/metrics.hpp"
+#include "common/model/scenario.hpp"
+
+namespace auvsim {
+
+/// Header: t, then per vehicle <id>.x y z phi theta psi u v w p q r tauX tauM tauN xd yd zd
+/// xe ye ze tauX_dlv tauM_dlv tauN_dlv. x..r: the true state; tauX tauM tauN: what the
+/// controller asked; xd yd zd: the vehicle's desired position (global leader: eta1_gld;
+/// follower: leader's true position + d); xe ye ze: the vehicle's own position estimate (the
+/// truth unless the scenario has navigation error); tauX_dlv tauM_dlv tauN_dlv: what the
+/// actuators delivered (= asked with ideal actuators). Empty cells: not reported (distributed
+/// runs record the truth message, which carries neither).
+void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec);
+
+/// summary.json: metrics, "complete", per-vehicle travel direction, links, the events, the
+/// phases (degraded stretches from the link_profile events, with recovery times:
+/// common/experiments/soak.hpp) and the numbers of rec.numbers. Returns the JSON text it wrote.
+std::string WriteSummaryJson(const std::string& path, const Scenario& sc, const RunRecord& rec,
+                             const RunMetrics& metrics);
+
+/// Creates `dir` (and parents) and writes trajectory.csv, summary.json and scenario.yaml.
+/// Throws std::runtime_error naming the file if a write fails.
+RunMetrics WriteRunDirectory(const std::string& dir, const Scenario& sc, const RunRecord& rec);
+
+/// Default run directory: runs/<UTC timestamp>-<scenario name>.
+std::string DefaultRunDirectory(const Scenario& sc);
+
+}  // namespace auvsim
