@@ -42,6 +42,7 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   std::shared_ptr<const DesiredTrajectory> trajectory = MakeTrajectory(scenario_.leader_trajectory);
   agent_ = std::make_unique<VehicleAgent>(scenario_, *spec_, trajectory);
   x_ = agent_->InitialState();
+  next_position_t_ = scenario_.communication.first_send_s;
   PositionLimits limits;
   limits.max_future_s = ClockToleranceS(scenario_.step_s, options.cli.time_scale);
   if (spec_->leader) {

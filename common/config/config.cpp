@@ -117,6 +117,11 @@ void CheckCrossKeys(MapView& m, const std::vector<std::string>& got, const Scena
                 "must be at least one step (" + Num(s.step_s) + " s), got " + Num(s.duration_s));
     }
   }
+  if (ok("duration_s") && s.communication.first_send_s >= s.duration_s) {
+    ctx.AddAt("communication.first_send_s", "must be before duration_s (" + Num(s.duration_s) +
+                                                " s), got " + Num(s.communication.first_send_s) +
+                                                ": no sample would be sent");
+  }
   if (ok("duration_s") && s.metrics.transient_s >= s.duration_s) {
     ctx.AddAt("metrics.transient_s", "must be shorter than duration_s (" + Num(s.duration_s) +
                                          " s), got " + Num(s.metrics.transient_s) +

@@ -270,6 +270,9 @@ const Block<CommunicationSpec>& CommunicationBlock() {
                              "sampled: at rate_hz, through the link"),
           Value<C, double>("rate_hz", M(&C::rate_hz), Positive(),
                            "leader samples per second, at most one per step"),
+          Value<C, double>("first_send_s", M(&C::first_send_s), NonNegative(),
+                           "sim time of the first sample (sampled); before it the followers "
+                           "hold their virtual point; before duration_s"),
           Value<C, std::string>("link_profile", M(&C::link_profile),
                                 {[](const std::string& s) -> std::optional<std::string> {
                                    if (!s.empty()) return std::nullopt;

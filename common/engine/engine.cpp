@@ -109,11 +109,14 @@ void Engine::Exchange() {
   ApplySchedule();
   const std::size_t n = agents_.size();
   const double period = 1.0 / scenario_.communication.rate_hz;
-  // Vehicles send at t = k / rate_hz (the first step at or after each instant): on pipes the
-  // leaders, on the shared medium every vehicle (its followers listen, the others overhear).
-  const bool send = t_ + 1e-9 >= static_cast<double>(next_send_step_) * period;
+  const double first = scenario_.communication.first_send_s;
+  // Vehicles send at t = first_send_s + k / rate_hz (the first step at or after each instant):
+  // on pipes the leaders, on the shared medium every vehicle (its followers listen, the others
+  // overhear).
+  const auto instant = [&](long k) { return first + static_cast<double>(k) * period; };
+  const bool send = t_ + 1e-9 >= instant(next_send_step_);
   if (send) {
-    while (static_cast<double>(next_send_step_) * period <= t_ + 1e-9) ++next_send_step_;
+    while (instant(next_send_step_) <= t_ + 1e-9) ++next_send_step_;
     // The channel ranges every send at the true positions now (a pipe: both ends; the medium:
     // each sender at its latest report).
     for (std::size_t i = 0; i < n; ++i) channel_->UpdatePosition(agents_[i]->id(), x_[i].head<3>());

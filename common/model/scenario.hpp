@@ -119,6 +119,9 @@ struct CommunicationSpec {
   enum class Mode { kContinuous, kSampled };
   Mode mode = Mode::kSampled;
   double rate_hz = 100.0;
+  // The sim time of the first sample (sampled mode): before it the followers have no
+  // information and hold their virtual point; then every 1/rate_hz.
+  double first_send_s = 0.0;
   std::string link_profile = "ideal";  // a name in deploy/profiles/ or a path to a profile file
 };
 

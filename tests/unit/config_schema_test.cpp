@@ -89,7 +89,7 @@ std::vector<Scenario> RichScenarios() {
       "     max_pitch_deg: 15, drift_ki: 0.01, speed_kp: 10, speed_ki: 1, heading_kp: 1,"
       "     heading_kd: 1, heading_ki: 0.1, pitch_kp: 1, pitch_kd: 1, depth_ki: 0.001,"
       "     velocity_filter_s: 1}}\n"
-      "communication: {mode: continuous, rate_hz: 50, link_profile: acoustic}\n"
+      "communication: {mode: continuous, rate_hz: 50, first_send_s: 2.5, link_profile: acoustic}\n"
       "metrics: {transient_s: 20, settle_threshold_m: 0.4, tolerance_m: 2, hold_limit_m: 3}\n"
       "actuators: {model: saturation}\n"
       "current: {velocity_mps: [0.1, 0, 0], gm_sigma_mps: 0.02, gm_time_constant_s: 30}\n"

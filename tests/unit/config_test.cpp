@@ -381,6 +381,8 @@ const BadCase kBadCases[] = {
     {"rho_zero.yaml", false, "controller.rho_x_m", 6, "must not be 0"},
     {"quoted_number.yaml", false, "step_ms", 4, "got the quoted string '10'"},
     {"transient_too_long.yaml", false, "metrics.transient_s", 6, "shorter than duration_s"},
+    {"first_send_after_end.yaml", false, "communication.first_send_s", 6,
+     "must be before duration_s (60 s), got 75"},
     {"bad_enum.yaml", false, "vehicles[1].leader_input", 12,
      "unknown value 'guess'; expected one of: hold, predict"},
     {"duplicate_key.yaml", false, "duration_s", 6, "duplicate key (first given on line 3)"},

@@ -99,6 +99,25 @@ TEST(EngineTest, SampledIdealLinkMatchesContinuous) {
   }
 }
 
+// communication.first_send_s: nothing is sent before it; from it on every 1/rate_hz, so a run
+// of 100 s at 10 Hz whose first sample is at 5 s sends 950 samples on every link.
+TEST(EngineTest, NothingIsSentBeforeTheFirstSendTime) {
+  Scenario s = Paper();
+  s.communication.mode = CommunicationSpec::Mode::kSampled;
+  s.communication.rate_hz = 10.0;
+  s.communication.first_send_s = 5.0;
+  Engine e(s);
+  while (e.time() < 4.99) {
+    e.Step();
+    for (std::size_t i = 1; i < e.size(); ++i) ASSERT_FALSE(e.leader_input(i).has_sample());
+  }
+  while (e.time() < 5.005) e.Step();
+  for (std::size_t i = 1; i < e.size(); ++i) EXPECT_TRUE(e.leader_input(i).has_sample()) << i;
+  const RunRecord r = Engine(s).Run();
+  ASSERT_EQ(r.links.size(), 5u);
+  for (const LinkRecord& l : r.links) EXPECT_EQ(l.counters.sent, 950u);
+}
+
 // A slow update (1 Hz, held) degrades the formation measurably but it still converges.
 TEST(EngineTest, SlowUpdatesDegradeButConverge) {
   Scenario s = Paper();
