@@ -9,13 +9,9 @@
 
 namespace auvsim {
 
-std::vector<DirectedLink> LinksFromScenario(const Scenario& scenario) {
-  return ScenarioLinks(scenario);
-}
-
 Relay::Relay(std::unique_ptr<Channel> channel) : channel_(std::move(channel)) {}
 
-Relay::Relay(std::vector<DirectedLink> links, const LinkFactory& make_link)
+Relay::Relay(std::vector<LinkKey> links, const LinkFactory& make_link)
     : Relay(std::make_unique<PipeChannel>(std::move(links), make_link, channel::IdealProfile())) {}
 
 bool Relay::Ingest(const PositionSample& s, const Vec3& p_true, double t_now,

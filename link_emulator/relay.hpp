@@ -26,17 +26,11 @@
 
 namespace auvsim {
 
-/// A directed link: src (the leader, whose position is carried) -> dst (its follower).
-using DirectedLink = LinkKey;
-
-/// Every follower listens to its leader: one link (leader -> follower) per follower.
-std::vector<DirectedLink> LinksFromScenario(const Scenario& scenario);
-
 class Relay {
  public:
   explicit Relay(std::unique_ptr<Channel> channel);
   /// Pipes over `links`, each made by `make_link` (tests).
-  Relay(std::vector<DirectedLink> links, const LinkFactory& make_link);
+  Relay(std::vector<LinkKey> links, const LinkFactory& make_link);
 
   /// A sample arrived from src at sim time t_now: counts input gaps by sequence number and
   /// submits it to the channel. Returns false if the channel carries nothing from src.
@@ -102,7 +96,7 @@ class Relay {
   [[nodiscard]] std::uint64_t seq_jumps() const;
   [[nodiscard]] std::uint64_t unknown_range_sends() const;
 
-  [[nodiscard]] const std::vector<DirectedLink>& links() const { return channel_->links(); }
+  [[nodiscard]] const std::vector<LinkKey>& links() const { return channel_->links(); }
 
  private:
   struct SourceState {

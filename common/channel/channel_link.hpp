@@ -27,10 +27,7 @@ class ChannelLink final : public Link {
   [[nodiscard]] double NextDeliveryTime() const override;
   [[nodiscard]] LinkCounters counters() const override;
 
-  bool SetProfile(const channel::LinkProfile& profile) override {
-    model_.SetProfile(profile);
-    return true;
-  }
+  void SetProfile(const channel::LinkProfile& profile) override { model_.SetProfile(profile); }
   [[nodiscard]] std::string ProfileName() const override { return model_.profile().name; }
   [[nodiscard]] const channel::LinkModel& model() const { return model_; }
 

@@ -43,9 +43,9 @@ class Link {
   /// Sim time of the next pending delivery, +inf if none.
   [[nodiscard]] virtual double NextDeliveryTime() const = 0;
   [[nodiscard]] virtual LinkCounters counters() const = 0;
-  /// Switches the channel (a schedule entry or a link command); counters carry on. False if
-  /// this link has no profile to switch (the ideal link).
-  virtual bool SetProfile(const channel::LinkProfile& /*profile*/) { return false; }
+  /// Switches the channel (a schedule entry or a link command); counters carry on. The ideal
+  /// link has no profile to switch and stays ideal.
+  virtual void SetProfile(const channel::LinkProfile& /*profile*/) {}
   /// The name of the profile the link runs.
   [[nodiscard]] virtual std::string ProfileName() const { return "ideal"; }
 };

@@ -7,9 +7,6 @@
 #include <stdexcept>
 #include <utility>
 
-#include "common/channel/channel_link.hpp"
-#include "common/channel/medium_channel.hpp"
-
 namespace auvsim {
 
 Engine::Engine(const Scenario& scenario, EngineOptions options)
