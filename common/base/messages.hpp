@@ -1,7 +1,6 @@
-// The plain (DDS-free) counterparts of the messages in idl/auvsim_msgs.idl other than
-// PositionSample, which lives in common/base/types.hpp. Nothing here includes Fast DDS: the pure
-// core (the channels, the engine), the recording and the reports use these structs, and the
-// bridge (idl/) converts them to and from the wire.
+// The plain (DDS-free) counterparts of the messages in idl/auvsim_msgs.idl, all in one place.
+// Nothing here includes Fast DDS: the pure core (the channels, the engine), the recording and
+// the reports use these structs, and the bridge (idl/) converts them to and from the wire.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +11,15 @@
 #include "common/base/types.hpp"
 
 namespace auvsim {
+
+/// A position sample of one vehicle, as it crosses a link: only the position, its sender,
+/// a per-sender sequence number and the sim time at which the position was valid.
+struct PositionSample {
+  int src = 0;              // sender's vehicle id
+  std::uint32_t seq = 0;    // per-sender sequence number, starts at 1
+  double t_tx = 0.0;        // sim time at which p_N was valid (s)
+  Vec3 p_N = Vec3::Zero();  // NED position (m)
+};
 
 /// A position sample as delivered by the link to one destination.
 struct PositionDelivery {

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <cstdint>
 
 namespace auvsim {
 
@@ -21,14 +20,5 @@ inline Mat3 Skew(const Vec3& a) {
   S << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
   return S;
 }
-
-/// A position sample of one vehicle, as it crosses a link: only the position, its sender,
-/// a per-sender sequence number and the sim time at which the position was valid.
-struct PositionSample {
-  int src = 0;              // sender's vehicle id
-  std::uint32_t seq = 0;    // per-sender sequence number, starts at 1
-  double t_tx = 0.0;        // sim time at which p_N was valid (s)
-  Vec3 p_N = Vec3::Zero();  // NED position (m)
-};
 
 }  // namespace auvsim

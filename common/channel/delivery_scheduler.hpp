@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/base/messages.hpp"
 #include "common/base/types.hpp"
 #include "common/channel/link_model.hpp"
 

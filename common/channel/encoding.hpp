@@ -6,6 +6,7 @@
 // the frames of one sender, and the simulator keeps the sequence number for its own counters.
 #pragma once
 
+#include "common/base/messages.hpp"
 #include "common/base/types.hpp"
 #include "common/channel/medium_spec.hpp"
 

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <utility>
 
+#include "common/base/messages.hpp"
 #include "common/base/run_record.hpp"
 #include "common/base/types.hpp"
 #include "common/channel/link_profile.hpp"

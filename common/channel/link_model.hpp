@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/base/histogram.hpp"
+#include "common/base/messages.hpp"
 #include "common/base/rng.hpp"
 #include "common/base/types.hpp"
 #include "common/channel/link_profile.hpp"

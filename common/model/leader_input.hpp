@@ -12,6 +12,7 @@
 #include <string_view>
 #include <utility>
 
+#include "common/base/messages.hpp"
 #include "common/base/types.hpp"
 #include "common/model/leader_estimator.hpp"
 #include "common/model/scenario.hpp"
