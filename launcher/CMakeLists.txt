@@ -4,7 +4,8 @@
 # and the helpers the front end shares with it (programs.hpp). A library of its own, so the
 # tests link it instead of compiling its files into themselves.
 add_library(auvsim_launcher STATIC process_group.cpp programs.cpp run_capacity.cpp run_domain.cpp
-            run_hosts.cpp run_launcher.cpp run_security.cpp run_summary.cpp run_truth.cpp)
+            run_hosts.cpp run_launcher.cpp run_security.cpp run_startup.cpp run_summary.cpp
+            run_supervise.cpp run_truth.cpp)
 add_library(auvsim::launcher ALIAS auvsim_launcher)
 auvsim_include_folders(auvsim_launcher PUBLIC launcher)
 target_link_libraries(auvsim_launcher PUBLIC auvsim::core auvsim::runtime auvsim::recording
