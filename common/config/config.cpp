@@ -4,13 +4,8 @@
 // also drives the dump and the key table of docs/reference.md ("Scenario keys"; `auvsim
 // scenario keys` prints it).
 //
-// Vehicle file: name (default: file stem), weight_n*, buoyancy_n*, gravity_mps2 (9.81), r_g_m*,
-//   r_b_m ([0,0,0]), inertia_kgm2*, added_mass* {Xudot Yvdot Yrdot Zwdot Zqdot Kpdot Mwdot Mqdot
-//   Nvdot Nrdot}, drag* {Xuu Yvv Yrr Zww Zqq Kpp Mww Mqq Nvv Nrr}, lift* {Yuv Yur Zuw Zuq Muw Muq
-//   Nuv Nur}; every coefficient is required. Optional actuators {propeller* {max_thrust_n* (> 0),
-//   min_thrust_n* (<= 0), time_constant_s* (>= 0), roll_torque_per_thrust_m*, max_torque_nm*
-//   (> 0)}, fins* {deflection_limit_deg* (0, 90), rate_limit_dps* (> 0), Yuudr*, Zuuds*, Muuds*
-//   (!= 0), Nuudr* (!= 0)}, axis_limits* {tauX_n*, tauM_nm*, tauN_nm* (> 0)}}.
+// Vehicle file: its keys are declared once too (config_schema_vehicle.cpp), the same as the
+// inline `vehicle:` of a scenario; they are the `vehicle.*` rows of that table.
 #include "common/config/config.hpp"
 
 #include <yaml-cpp/yaml.h>

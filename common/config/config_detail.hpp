@@ -1,4 +1,4 @@
-// Internal to the scenario and vehicle loader (config.cpp, config_vehicle.cpp,
+// Internal to the scenario and vehicle loader (config.cpp, config_schema_vehicle.cpp,
 // config_dump.cpp): the yaml:: reader names they use, the enum and coefficient tables shared
 // by the reader and the dump, and the vehicle reader.
 #pragma once
@@ -88,37 +88,6 @@ inline const NameTable<VirtualInit> kVirtualInitNames = {
 inline const NameTable<CommunicationSpec::Mode> kModeNames = {
     {"continuous", CommunicationSpec::Mode::kContinuous},
     {"sampled", CommunicationSpec::Mode::kSampled}};
-
-// ---------------------------------------------------------------------------------------------
-// Vehicle.
-
-struct Coefficient {
-  const char* key;
-  double VehicleParams::*member;
-  bool diagonal;  // must be <= 0 (a positive M_A diagonal / dissipative drag)
-};
-
-inline const std::vector<Coefficient> kAddedMass = {
-    {"Xudot", &VehicleParams::Xudot, true},  {"Yvdot", &VehicleParams::Yvdot, true},
-    {"Yrdot", &VehicleParams::Yrdot, false}, {"Zwdot", &VehicleParams::Zwdot, true},
-    {"Zqdot", &VehicleParams::Zqdot, false}, {"Kpdot", &VehicleParams::Kpdot, true},
-    {"Mwdot", &VehicleParams::Mwdot, false}, {"Mqdot", &VehicleParams::Mqdot, true},
-    {"Nvdot", &VehicleParams::Nvdot, false}, {"Nrdot", &VehicleParams::Nrdot, true}};
-inline const std::vector<Coefficient> kDrag = {
-    {"Xuu", &VehicleParams::Xuu, true},  {"Yvv", &VehicleParams::Yvv, true},
-    {"Yrr", &VehicleParams::Yrr, false}, {"Zww", &VehicleParams::Zww, true},
-    {"Zqq", &VehicleParams::Zqq, false}, {"Kpp", &VehicleParams::Kpp, true},
-    {"Mww", &VehicleParams::Mww, false}, {"Mqq", &VehicleParams::Mqq, true},
-    {"Nvv", &VehicleParams::Nvv, false}, {"Nrr", &VehicleParams::Nrr, true}};
-inline const std::vector<Coefficient> kLift = {
-    {"Yuv", &VehicleParams::Yuv, false}, {"Yur", &VehicleParams::Yur, false},
-    {"Zuw", &VehicleParams::Zuw, false}, {"Zuq", &VehicleParams::Zuq, false},
-    {"Muw", &VehicleParams::Muw, false}, {"Muq", &VehicleParams::Muq, false},
-    {"Nuv", &VehicleParams::Nuv, false}, {"Nur", &VehicleParams::Nur, false}};
-
-/// The coefficient groups of a vehicle file, in file order.
-inline const std::pair<const char*, const std::vector<Coefficient>*> kCoefficientGroups[] = {
-    {"added_mass", &kAddedMass}, {"drag", &kDrag}, {"lift", &kLift}};
 
 inline const NameTable<ControlLaw> kControlLawNames = {{"paper", ControlLaw::kPaper},
                                                        {"autopilot", ControlLaw::kAutopilot}};

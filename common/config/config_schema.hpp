@@ -8,7 +8,8 @@
 //   the dump  (WriteKeys: numbers in file units that read back exactly),
 //   comparing (DiffKeys: two scenarios key by key, so a new key is compared automatically),
 //   the docs  (DocKeys: the key table of docs/reference.md).
-// The scenario's tables are in config_schema.cpp; this file holds only the machinery.
+// The scenario's tables are in config_schema_blocks.cpp, config_schema.cpp and (the vehicle)
+// config_schema_vehicle.cpp; this file holds only the machinery.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -190,6 +191,12 @@ const T& Get(const Lens<S, T>& lens, const S& s) {
 template <class S>
 const S& Default() {
   static const S d{};
+  return d;
+}
+/// A vector's default is zero (Eigen leaves a default-constructed one uninitialised).
+template <>
+inline const Vec3& Default<Vec3>() {
+  static const Vec3 d = Vec3::Zero();
   return d;
 }
 
@@ -554,8 +561,9 @@ void ReadVehicleSource(MapView& m, const std::string& base_dir, Scenario* s);
 /// against the duration, the autopilot's vehicle and mission, the formation (config.cpp).
 void CheckScenario(MapView& m, const std::vector<std::string>& got, const Scenario& s,
                    ReadEnv& env);
-/// The vehicle parameters as a mapping that ReadVehicle reads back exactly, and where two
-/// differ (config_vehicle.cpp).
+/// The vehicle (config_schema_vehicle.cpp): a vehicle file's keys, which the inline `vehicle:`
+/// shares; written as a mapping that ReadVehicle reads back exactly, and where two differ.
+const Block<VehicleParams>& VehicleBlock();
 void WriteVehicle(YAML::Emitter& out, const VehicleParams& p);
 void DiffVehicle(const VehicleParams& a, const VehicleParams& b, const std::string& path,
                  Differences& out);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -75,7 +76,7 @@ TEST(ConfigSchema, TheComparatorSeesEveryKind) {
 // Every key off its default is in the dump.
 
 /// Scenarios that together set every key of the schema off its default (with the shipped
-/// ones): a line, and each other trajectory type.
+/// ones): a line (with an inline vehicle), and each other trajectory type.
 std::vector<Scenario> RichScenarios() {
   const std::string body =
       "name: rich\nseed: 7\nduration_s: 60\nstep_ms: 5\nrecord_hz: 20\nmonitor_hz: 25\n"
@@ -110,9 +111,20 @@ std::vector<Scenario> RichScenarios() {
       " direction: -1, vertical_rate_mps: 0.05}",
       "{type: lawnmower, origin_m: [0, 0, 6], leg_length_m: 80, spacing_m: 15, legs: 5,"
       " speed_mps: 1.1, heading_deg: 30}"};
+  // And the shipped vehicle inline, with its centre of buoyancy off the origin and another g
+  // (its only keys at their defaults in the file).
+  std::string vehicle = "vehicle:\n";
+  std::istringstream file(ReadText(Src("deploy/vehicles/remus100.yaml")));
+  for (std::string line; std::getline(file, line);) {
+    if (line.rfind("r_b_m:", 0) == 0) line = "r_b_m: [0, 0, -0.01]";
+    if (line.rfind("gravity_mps2:", 0) == 0) line = "gravity_mps2: 9.80665";
+    vehicle += "  " + line + "\n";
+  }
+  const std::string inline_body =
+      std::regex_replace(body, std::regex("vehicle_file: [^\n]*\n"), vehicle);
   std::vector<Scenario> out;
   for (const auto& t : trajectories) {
-    const std::string text = body + "leader_trajectory: " + t + "\n";
+    const std::string text = (out.empty() ? inline_body : body) + "leader_trajectory: " + t + "\n";
     try {
       out.push_back(ParseText(text));
     } catch (const ConfigError& e) {
