@@ -6,7 +6,9 @@
 //    C++ in it is in that table, so a new one cannot slip past;
 //  * no CMake target is given a folder of the source tree to include from: each exports only
 //    its own folder (cmake/IncludeFolders.cmake), which makes a file that includes from a
-//    target its target does not link fail to compile (tests/layering shows it does).
+//    target its target does not link fail to compile (tests/layering shows it does);
+//  * no source file (C++, Python, shell) is over kMaxLines lines: a file that grows past it is
+//    split by subject.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -180,6 +182,29 @@ TEST(ArchitectureTest, EachRoomOfTheCoreIncludesOnlyTheRoomsBelowIt) {
                              "common/" + room + "/", "common/");
   }
   EXPECT_GT(checked, 100);
+}
+
+TEST(ArchitectureTest, NoSourceFileIsOverTheLineLimit) {
+  constexpr int kMaxLines = 700;
+  int files = 0;
+  for (auto it = fs::recursive_directory_iterator(AUVSIM_SOURCE_DIR);
+       it != fs::recursive_directory_iterator(); ++it) {
+    const std::string name = it->path().filename().string();
+    if (it->is_directory() && (name.rfind("build", 0) == 0 || name.front() == '.' ||
+                               name == "node_modules" || name == "__pycache__")) {
+      it.disable_recursion_pending();
+      continue;
+    }
+    const auto ext = it->path().extension();
+    if (!it->is_regular_file() || !(IsCpp(it->path()) || ext == ".py" || ext == ".sh")) continue;
+    ++files;
+    std::ifstream f(it->path());
+    int lines = 0;
+    for (std::string line; std::getline(f, line);) ++lines;
+    EXPECT_LE(lines, kMaxLines) << fs::relative(it->path(), AUVSIM_SOURCE_DIR).string()
+                                << " has " << lines << " lines: split it by subject";
+  }
+  EXPECT_GT(files, 150);
 }
 
 TEST(ArchitectureTest, NoTargetIncludesFromTheSourceTree) {
