@@ -22,22 +22,22 @@ struct Coefficient {
 };
 
 const std::vector<Coefficient> kAddedMass = {
-    {"Xudot", &VP::Xudot, true, "kg"},           {"Yvdot", &VP::Yvdot, true, "kg"},
-    {"Yrdot", &VP::Yrdot, false, "kg m/rad"},    {"Zwdot", &VP::Zwdot, true, "kg"},
-    {"Zqdot", &VP::Zqdot, false, "kg m/rad"},    {"Kpdot", &VP::Kpdot, true, "kg m^2/rad"},
-    {"Mwdot", &VP::Mwdot, false, "kg m"},        {"Mqdot", &VP::Mqdot, true, "kg m^2/rad"},
-    {"Nvdot", &VP::Nvdot, false, "kg m"},        {"Nrdot", &VP::Nrdot, true, "kg m^2/rad"}};
+    {"Xudot", &VP::Xudot, true, "kg"},        {"Yvdot", &VP::Yvdot, true, "kg"},
+    {"Yrdot", &VP::Yrdot, false, "kg m/rad"}, {"Zwdot", &VP::Zwdot, true, "kg"},
+    {"Zqdot", &VP::Zqdot, false, "kg m/rad"}, {"Kpdot", &VP::Kpdot, true, "kg m^2/rad"},
+    {"Mwdot", &VP::Mwdot, false, "kg m"},     {"Mqdot", &VP::Mqdot, true, "kg m^2/rad"},
+    {"Nvdot", &VP::Nvdot, false, "kg m"},     {"Nrdot", &VP::Nrdot, true, "kg m^2/rad"}};
 const std::vector<Coefficient> kDrag = {
-    {"Xuu", &VP::Xuu, true, "kg/m"},             {"Yvv", &VP::Yvv, true, "kg/m"},
-    {"Yrr", &VP::Yrr, false, "kg m/rad^2"},      {"Zww", &VP::Zww, true, "kg/m"},
-    {"Zqq", &VP::Zqq, false, "kg m/rad^2"},      {"Kpp", &VP::Kpp, true, "kg m^2/rad^2"},
-    {"Mww", &VP::Mww, false, "kg"},              {"Mqq", &VP::Mqq, true, "kg m^2/rad^2"},
-    {"Nvv", &VP::Nvv, false, "kg"},              {"Nrr", &VP::Nrr, true, "kg m^2/rad^2"}};
+    {"Xuu", &VP::Xuu, true, "kg/m"},        {"Yvv", &VP::Yvv, true, "kg/m"},
+    {"Yrr", &VP::Yrr, false, "kg m/rad^2"}, {"Zww", &VP::Zww, true, "kg/m"},
+    {"Zqq", &VP::Zqq, false, "kg m/rad^2"}, {"Kpp", &VP::Kpp, true, "kg m^2/rad^2"},
+    {"Mww", &VP::Mww, false, "kg"},         {"Mqq", &VP::Mqq, true, "kg m^2/rad^2"},
+    {"Nvv", &VP::Nvv, false, "kg"},         {"Nrr", &VP::Nrr, true, "kg m^2/rad^2"}};
 const std::vector<Coefficient> kLift = {
-    {"Yuv", &VP::Yuv, false, "kg/m"},            {"Yur", &VP::Yur, false, "kg/rad"},
-    {"Zuw", &VP::Zuw, false, "kg/m"},            {"Zuq", &VP::Zuq, false, "kg/rad"},
-    {"Muw", &VP::Muw, false, "kg"},              {"Muq", &VP::Muq, false, "kg m/rad"},
-    {"Nuv", &VP::Nuv, false, "kg"},              {"Nur", &VP::Nur, false, "kg m/rad"}};
+    {"Yuv", &VP::Yuv, false, "kg/m"}, {"Yur", &VP::Yur, false, "kg/rad"},
+    {"Zuw", &VP::Zuw, false, "kg/m"}, {"Zuq", &VP::Zuq, false, "kg/rad"},
+    {"Muw", &VP::Muw, false, "kg"},   {"Muq", &VP::Muq, false, "kg m/rad"},
+    {"Nuv", &VP::Nuv, false, "kg"},   {"Nur", &VP::Nur, false, "kg m/rad"}};
 
 /// The keys of one coefficient group: each required, the diagonal ones <= 0.
 Block<VP> CoefficientBlock(const std::vector<Coefficient>& table, const char* what) {
@@ -108,30 +108,29 @@ const Block<PropellerParams>& PropellerBlock() {
 const Block<FinParams>& FinsBlock() {
   using F = FinParams;
   static const Block<F> b{
-      .keys = {
-          Value<F, double>("deflection_limit_deg", M(&F::deflection_limit),
-                           {[](const double& v) -> std::optional<std::string> {
-                              if (v > 0.0 && v < 90.0) return std::nullopt;
-                              return "must be > 0 and < 90 deg, got " + Num(v);
-                            },
-                            "(0, 90)"},
-                           "\\|fin angle\\| limit (deg)", kDegrees)
-              .Required(),
-          Value<F, double>("rate_limit_dps", M(&F::rate_limit), Positive(),
-                           "\\|fin rate\\| limit (deg/s)", kDegrees)
-              .Required(),
-          Value<F, double>("Yuudr", M(&F::Yuudr), Any<double>(),
-                           "rudder lift: Y = Yuudr u\\|u\\| delta_r (kg/(m rad))")
-              .Required(),
-          Value<F, double>("Zuuds", M(&F::Zuuds), Any<double>(),
-                           "stern-plane lift: Z = Zuuds u\\|u\\| delta_s (kg/(m rad))")
-              .Required(),
-          Value<F, double>("Muuds", M(&F::Muuds), {kNonZero, "!= 0"},
-                           "stern-plane pitch moment: M = Muuds u\\|u\\| delta_s (kg/rad)")
-              .Required(),
-          Value<F, double>("Nuudr", M(&F::Nuudr), {kNonZero, "!= 0"},
-                           "rudder yaw moment: N = Nuudr u\\|u\\| delta_r (kg/rad)")
-              .Required()}};
+      .keys = {Value<F, double>("deflection_limit_deg", M(&F::deflection_limit),
+                                {[](const double& v) -> std::optional<std::string> {
+                                   if (v > 0.0 && v < 90.0) return std::nullopt;
+                                   return "must be > 0 and < 90 deg, got " + Num(v);
+                                 },
+                                 "(0, 90)"},
+                                "\\|fin angle\\| limit (deg)", kDegrees)
+                   .Required(),
+               Value<F, double>("rate_limit_dps", M(&F::rate_limit), Positive(),
+                                "\\|fin rate\\| limit (deg/s)", kDegrees)
+                   .Required(),
+               Value<F, double>("Yuudr", M(&F::Yuudr), Any<double>(),
+                                "rudder lift: Y = Yuudr u\\|u\\| delta_r (kg/(m rad))")
+                   .Required(),
+               Value<F, double>("Zuuds", M(&F::Zuuds), Any<double>(),
+                                "stern-plane lift: Z = Zuuds u\\|u\\| delta_s (kg/(m rad))")
+                   .Required(),
+               Value<F, double>("Muuds", M(&F::Muuds), {kNonZero, "!= 0"},
+                                "stern-plane pitch moment: M = Muuds u\\|u\\| delta_s (kg/rad)")
+                   .Required(),
+               Value<F, double>("Nuudr", M(&F::Nuudr), {kNonZero, "!= 0"},
+                                "rudder yaw moment: N = Nuudr u\\|u\\| delta_r (kg/rad)")
+                   .Required()}};
   return b;
 }
 
@@ -142,12 +141,12 @@ Lens<Vec3, double> Element(Eigen::Index i) {
 
 const Block<Vec3>& AxisLimitsBlock() {
   static const Block<Vec3> b{
-      .keys = {Value<Vec3, double>("tauX_n", Element(0), Positive(), "\\|tauX\\| limit (N)")
-                   .Required(),
-               Value<Vec3, double>("tauM_nm", Element(1), Positive(), "\\|tauM\\| limit (N m)")
-                   .Required(),
-               Value<Vec3, double>("tauN_nm", Element(2), Positive(), "\\|tauN\\| limit (N m)")
-                   .Required()}};
+      .keys = {
+          Value<Vec3, double>("tauX_n", Element(0), Positive(), "\\|tauX\\| limit (N)").Required(),
+          Value<Vec3, double>("tauM_nm", Element(1), Positive(), "\\|tauM\\| limit (N m)")
+              .Required(),
+          Value<Vec3, double>("tauN_nm", Element(2), Positive(), "\\|tauN\\| limit (N m)")
+              .Required()}};
   return b;
 }
 
@@ -196,33 +195,32 @@ Key<VP> ActuatorsKey() {
 
 const Block<VehicleParams>& VehicleBlock() {
   static const Block<VP> b{
-      .keys = {
-          Value<VP, std::string>("name", M(&VP::name), {kNotEmpty, "not empty"},
-                                 "the vehicle's name")
-              .Fallback("the file's stem (inline: `inline`)"),
-          Value<VP, double>("weight_n", M(&VP::weight_n), Positive(), "W (N): mass = W / g")
-              .Required(),
-          Value<VP, double>("buoyancy_n", M(&VP::buoyancy_n), Positive(), "B (N)").Required(),
-          Value<VP, double>("gravity_mps2", M(&VP::gravity_mps2), Positive(), "g (m/s^2)"),
-          Value<VP, Vec3>("r_g_m", M(&VP::r_g_m), Any<Vec3>(),
-                          "centre of gravity w.r.t. the body origin (m)")
-              .Required(),
-          Value<VP, Vec3>("r_b_m", M(&VP::r_b_m), Any<Vec3>(),
-                          "centre of buoyancy w.r.t. the body origin (m)"),
-          Value<VP, Vec3>("inertia_kgm2", M(&VP::inertia_kgm2), EachPositive(),
-                          "Ixx, Iyy, Izz about the body origin (kg m^2)")
-              .Required(),
-          Sub<VP, VP>("added_mass", Self(), AddedMassBlock,
-                      "added mass, M_A = -[these] (Prestero Table C.5)")
-              .Required(),
-          Sub<VP, VP>("drag", Self(), DragBlock,
-                      "quadratic drag: X = Xuu u\\|u\\| + ... (Prestero Tables C.1-C.3)")
-              .Required(),
-          Sub<VP, VP>("lift", Self(), LiftBlock,
-                      "speed-linear lift: Prestero's totals less what the added-mass Coriolis "
-                      "matrix already gives")
-              .Required(),
-          ActuatorsKey()}};
+      .keys = {Value<VP, std::string>("name", M(&VP::name), {kNotEmpty, "not empty"},
+                                      "the vehicle's name")
+                   .Fallback("the file's stem (inline: `inline`)"),
+               Value<VP, double>("weight_n", M(&VP::weight_n), Positive(), "W (N): mass = W / g")
+                   .Required(),
+               Value<VP, double>("buoyancy_n", M(&VP::buoyancy_n), Positive(), "B (N)").Required(),
+               Value<VP, double>("gravity_mps2", M(&VP::gravity_mps2), Positive(), "g (m/s^2)"),
+               Value<VP, Vec3>("r_g_m", M(&VP::r_g_m), Any<Vec3>(),
+                               "centre of gravity w.r.t. the body origin (m)")
+                   .Required(),
+               Value<VP, Vec3>("r_b_m", M(&VP::r_b_m), Any<Vec3>(),
+                               "centre of buoyancy w.r.t. the body origin (m)"),
+               Value<VP, Vec3>("inertia_kgm2", M(&VP::inertia_kgm2), EachPositive(),
+                               "Ixx, Iyy, Izz about the body origin (kg m^2)")
+                   .Required(),
+               Sub<VP, VP>("added_mass", Self(), AddedMassBlock,
+                           "added mass, M_A = -[these] (Prestero Table C.5)")
+                   .Required(),
+               Sub<VP, VP>("drag", Self(), DragBlock,
+                           "quadratic drag: X = Xuu u\\|u\\| + ... (Prestero Tables C.1-C.3)")
+                   .Required(),
+               Sub<VP, VP>("lift", Self(), LiftBlock,
+                           "speed-linear lift: Prestero's totals less what the added-mass Coriolis "
+                           "matrix already gives")
+                   .Required(),
+               ActuatorsKey()}};
   return b;
 }
 
