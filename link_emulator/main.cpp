@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   try {
     auvsim::EmulatorOptions options;
     options.participant = auvsim::ParticipantFromCli(cli, "link_emulator", "link_emulator");
+    options.participant.hub = true;  // every agent's position_tx comes in here
     options.base_profile = base_profile;
     options.profile_dirs = auvsim::ProfileSearchDirs(cli.scenario_path);
     options.event_log = event_log;

@@ -153,8 +153,10 @@ void MonitorNode::CreateReaders() {
   checks.max_future_s = ClockToleranceS(scenario_.step_s, options_.cli.time_scale);
   checks.truth_period_s = 1.0 / scenario_.monitor_hz;
   try {
-    readers_ = std::make_unique<MonitorReaders>(
-        ParticipantFromCli(options_.cli, "formation_monitor", "formation_monitor"), log_, checks);
+    dds::ParticipantOptions participant =
+        ParticipantFromCli(options_.cli, "formation_monitor", "formation_monitor");
+    participant.hub = true;  // every agent's truth comes in here
+    readers_ = std::make_unique<MonitorReaders>(participant, log_, checks);
   } catch (const dds::MiddlewareError& e) {
     rec_->Event(clock_.Now(), "monitor_error", e.what());
     rec_->Close();

@@ -110,8 +110,8 @@ void PeersOnlyDiscovery(int domain, const std::vector<std::string>& peers,
   }
 }
 
-void ApplyTransport(Transport transport, int domain, bool secure, const std::vector<int>& announce,
-                    fdds::DomainParticipantQos& qos) {
+void ApplyTransport(Transport transport, int domain, bool secure, bool hub,
+                    const std::vector<int>& announce, fdds::DomainParticipantQos& qos) {
   using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
   using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
   switch (transport) {
@@ -120,7 +120,14 @@ void ApplyTransport(Transport transport, int domain, bool secure, const std::vec
     case Transport::kSharedMemory:
       qos.transport().use_builtin_transports = false;
       qos.transport().user_transports.clear();
-      qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+      {
+        auto shm = std::make_shared<SharedMemTransportDescriptor>();
+        if (hub) {
+          shm->port_queue_capacity(kHubShmPortQueue);
+          shm->segment_size(kHubShmSegmentBytes);
+        }
+        qos.transport().user_transports.push_back(std::move(shm));
+      }
       if (secure) UnicastOnlyDiscovery(domain, announce, qos);
       return;
     case Transport::kLoopback: {
@@ -287,7 +294,7 @@ Participant::Participant(const ParticipantOptions& options)
                             " to announce to out of range 0..1000");
     }
   }
-  ApplyTransport(options.transport, options.domain, !options.security_dir.empty(),
+  ApplyTransport(options.transport, options.domain, !options.security_dir.empty(), options.hub,
                  options.announce_ids, qos);
   if (options.transport == Transport::kUdp && !options.peers.empty()) {
     for (const std::string& a : options.peers) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <fastdds/dds/core/status/StatusMask.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -44,6 +45,10 @@ enum class Transport {
 Transport ParseTransport(std::string_view text);
 const char* TransportName(Transport t);
 
+/// Shared-memory sizes of a hub participant (ParticipantOptions::hub).
+inline constexpr std::uint32_t kHubShmPortQueue = 4096;
+inline constexpr std::uint32_t kHubShmSegmentBytes = 4U << 20U;
+
 struct ParticipantOptions {
   int domain = 0;               // 0..232; every run uses its own
   std::string name = "auvsim";  // participant name (seen in discovery tools)
@@ -69,6 +74,12 @@ struct ParticipantOptions {
   // agents makes about 2 N handshakes instead of N^2 / 2. Empty: every id 0..
   // kShmSecureMaxParticipants-1 (a tool joining a run, an observer).
   std::vector<int> announce_ids;
+  // A hub (the link emulator, the monitor) receives from every agent of the run. Over shared
+  // memory it gets a port queue of kHubShmPortQueue messages and a segment of kHubShmSegmentBytes
+  // instead of Fast DDS's 512 and 512 KiB: at 48 agents x 100 Hz, 512 messages are a 0.1 s
+  // stall of the emulator, the overflow is repaired by the reliable writers, and the repair
+  // traffic kept a loaded emulator behind for the rest of the run (docs/design.md "Discovery").
+  bool hub = false;
   // DDS-Security (runtime/security.hpp): the run's security directory and the identity
   // whose certificate and permissions this participant uses; empty dir: no security.
   std::string security_dir;
