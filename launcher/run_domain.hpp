@@ -17,14 +17,22 @@ inline double LeaseS(std::size_t vehicles) {
 }
 
 /// The default start-up timeout of a run of `vehicles` agents (s): 30 s, and beyond 24 agents
-/// kSecureStartupPerAgentS more per agent with DDS-Security on (each agent's two
-/// authentications, signatures and a key agreement each, share the machine's cores with every
-/// other start), kStartupPerAgentS without.
+/// kStartupPerAgentS more per agent without DDS-Security. With it, kSecureStartupPerAgentS per
+/// agent beyond 24 and N^2 / kSecureStartupQuadratic more: each agent's two authentications
+/// (signatures and a key agreement each) share the cores with every other start, and each new
+/// agent is sent the emulator's discovery data of every destination's position_rx writer,
+/// encrypted for it, so the k-th agent costs about k / 80 s (a 250-agent start: a wave of 12
+/// took 15 s at agent 100 and 30 s at agent 200): 65.5 s at 48 agents, 156 s at 100, 568 s at
+/// 250.
 inline constexpr double kSecureStartupPerAgentS = 1.0;
+inline constexpr double kSecureStartupQuadratic = 200.0;
 inline constexpr double kStartupPerAgentS = 0.5;
 inline double StartupTimeoutS(std::size_t vehicles, bool secure) {
-  const double beyond = vehicles > 24 ? static_cast<double>(vehicles - 24) : 0.0;
-  return 30.0 + beyond * (secure ? kSecureStartupPerAgentS : kStartupPerAgentS);
+  const double n = static_cast<double>(vehicles);
+  const double beyond = vehicles > 24 ? n - 24.0 : 0.0;
+  if (!secure) return 30.0 + beyond * kStartupPerAgentS;
+  return 30.0 + beyond * kSecureStartupPerAgentS +
+         (vehicles > 24 ? n * n / kSecureStartupQuadratic : 0.0);
 }
 
 /// Takes a DDS domain for this run: `requested` if >= 0, else the first free one in a

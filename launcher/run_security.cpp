@@ -1,11 +1,17 @@
 #include "launcher/run_security.hpp"
 
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -106,7 +112,7 @@ std::string GovernanceXml(int domain) {
 }
 
 std::string PermissionsXml(const std::string& name, const std::string& role, int domain,
-                           int vehicle) {
+                           int vehicle, const std::string& subject_name) {
   const dds::SecurityRole* r = dds::FindSecurityRole(role);
   if (r == nullptr) return {};
   // position_rx in its partitions (a criterion without <partitions> is the default partition).
@@ -125,22 +131,23 @@ std::string PermissionsXml(const std::string& name, const std::string& role, int
          "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
          "xsi:noNamespaceSchemaLocation=\"omg_shared_ca_permissions.xsd\">\n"
          "<permissions><grant name=\"" +
-         name + "\">\n<subject_name>" + dds::SecuritySubject(name) + "</subject_name>\n" +
+         name + "\">\n<subject_name>" +
+         (subject_name.empty() ? dds::SecuritySubject(name) : subject_name) + "</subject_name>\n" +
          kPermissionsValidity + "\n<allow_rule>" + rule +
          "</allow_rule>\n<default>DENY</default>\n</grant></permissions>\n</dds>\n";
 }
 
 std::string IssueIdentity(const std::string& dir, const std::string& name, const std::string& role,
-                          int domain, int vehicle) {
+                          int domain, int vehicle, const std::string& subject_name) {
   if (!ValidName(name)) return "security: bad identity name '" + name + "'";
-  const std::string permissions = PermissionsXml(name, role, domain, vehicle);
+  const std::string permissions = PermissionsXml(name, role, domain, vehicle, subject_name);
   if (permissions.empty()) return "security: unknown role '" + role + "'";
   const PrivateFiles private_files;
   const std::string base = dir + "/" + name;
   std::vector<std::string> req = {"req", "-new", "-sha256"};
   req.insert(req.end(), kNewEcKey.begin(), kNewEcKey.end());
   std::string subject = "/";  // not "/" + ...: GCC 12 warns falsely (-Wrestrict) on that
-  subject += dds::SecuritySubject(name);
+  subject += subject_name.empty() ? dds::SecuritySubject(name) : subject_name;
   req.insert(req.end(), {"-keyout", base + ".key", "-subj", subject, "-out", base + ".csr"});
   if (!Openssl(dir, req) ||
       !Openssl(dir, {"x509", "-req", "-in", base + ".csr", "-CA", dir + "/ca.pem", "-CAkey",
@@ -154,6 +161,55 @@ std::string IssueIdentity(const std::string& dir, const std::string& name, const
     return "security: the permissions of " + name + " failed (see " + dir + "/openssl.log)";
   }
   return {};
+}
+
+namespace {
+
+std::optional<ParticipantKeyBytes> NameKey(const X509_NAME* name) {
+  std::array<unsigned char, EVP_MAX_MD_SIZE> md{};
+  unsigned int length = 0;
+  if (name == nullptr || X509_NAME_digest(name, EVP_sha256(), md.data(), &length) == 0 ||
+      length < 6) {
+    return std::nullopt;
+  }
+  ParticipantKeyBytes key{};
+  std::copy(md.begin(), md.begin() + key.size(), key.begin());
+  return key;
+}
+
+}  // namespace
+
+std::optional<ParticipantKeyBytes> CertificateKey(const std::string& pem_path) {
+  std::FILE* f = std::fopen(pem_path.c_str(), "r");
+  if (f == nullptr) return std::nullopt;
+  X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);
+  std::fclose(f);
+  if (cert == nullptr) return std::nullopt;
+  auto key = NameKey(X509_get_subject_name(cert));
+  X509_free(cert);
+  return key;
+}
+
+std::optional<ParticipantKeyBytes> SubjectKey(const std::string& common_name) {
+  X509_NAME* name = X509_NAME_new();
+  if (name == nullptr) return std::nullopt;
+  std::optional<ParticipantKeyBytes> key;
+  // openssl req -subj makes a UTF8String (string_mask utf8only), as MBSTRING_UTF8 does here.
+  if (X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_UTF8,
+                                 reinterpret_cast<const unsigned char*>(common_name.c_str()), -1,
+                                 -1, 0) == 1) {
+    key = NameKey(name);
+  }
+  X509_NAME_free(name);
+  return key;
+}
+
+std::string SubjectAbove(const std::string& name, const ParticipantKeyBytes& bound) {
+  for (int n = 0; n < 1 << 20; ++n) {
+    const std::string cn = name + "-" + std::to_string(n);
+    if (const auto key = SubjectKey(cn); key && bound < *key) return dds::SecuritySubject(cn);
+  }
+  return dds::SecuritySubject(name);  // only if an agent's key is near the top: order by chance
 }
 
 std::string CreateRunSecurity(const std::string& dir, int domain,
@@ -175,14 +231,33 @@ std::string CreateRunSecurity(const std::string& dir, int domain,
       return "security: the governance failed (see " + dir + "/openssl.log)";
     }
   }
+  // The agents first: the hubs' subjects are chosen above the largest agent key.
+  ParticipantKeyBytes largest{};
   for (const dds::SecurityRole& r : dds::SecurityRoles()) {
-    if (IsOwn(r.rx_subscribe)) {
-      for (const int id : vehicles) {
-        const std::string err = IssueIdentity(dir, dds::AgentIdentity(id), r.name, domain, id);
-        if (!err.empty()) return err;
-      }
-    } else if (std::string err = IssueIdentity(dir, r.name, r.name, domain); !err.empty()) {
+    if (!IsOwn(r.rx_subscribe)) continue;
+    for (const int id : vehicles) {
+      const std::string name = dds::AgentIdentity(id);
+      if (std::string err = IssueIdentity(dir, name, r.name, domain, id); !err.empty()) return err;
+      const auto key = CertificateKey(dir + "/" + name + ".pem");
+      if (!key) return "security: cannot read the certificate of " + name;
+      largest = std::max(largest, *key);
+    }
+  }
+  for (const dds::SecurityRole& r : dds::SecurityRoles()) {
+    if (IsOwn(r.rx_subscribe)) continue;
+    const std::string name = r.name;
+    const bool hub = name == dds::kEmulatorIdentity || name == dds::kMonitorIdentity;
+    const std::string subject = hub ? SubjectAbove(name, largest) : std::string();
+    if (std::string err = IssueIdentity(dir, name, r.name, domain, 0, subject); !err.empty()) {
       return err;
+    }
+    if (!hub) continue;
+    const auto key = CertificateKey(dir + "/" + name + ".pem");
+    if (!key) return "security: cannot read the certificate of " + name;
+    if (!(largest < *key)) {
+      // Authentication works either way; only who requests is left to chance.
+      std::ofstream(dir + "/openssl.log", std::ios::app)
+          << "note: " << name << "'s participant key is not above every agent's\n";
     }
   }
   return {};

@@ -66,6 +66,10 @@ inline constexpr int kShmSecureMaxParticipants = 120;
 /// first): a secure shared-memory agent announces itself to these only.
 inline constexpr int kInfrastructureIds[2] = {0, 1};
 
+/// The identities of the two hubs every agent exchanges data with (their roles' names).
+inline constexpr char kEmulatorIdentity[] = "link_emulator";
+inline constexpr char kMonitorIdentity[] = "formation_monitor";
+
 /// The security identity of vehicle `id`'s agent.
 inline std::string AgentIdentity(int id) { return "agent_" + std::to_string(id); }
 

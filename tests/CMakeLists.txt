@@ -41,7 +41,7 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   # The launcher's tests link its library; the few tests of the command line's parts (an
   # executable, no target to link) reach tools/ explicitly: the engine's stage pool and the
   # sweep's job pool (headers), the sweeps' tasks and run store (compiled in).
-  if(name MATCHES "^run_(capacity|domain)_test$")
+  if(name MATCHES "^run_(capacity|certificates|domain)_test$")
     target_link_libraries(${name} PRIVATE auvsim::launcher)
   endif()
   set(folders tests/unit)

@@ -59,7 +59,11 @@ TEST(RunDomainStartup, ThirtySecondsForSmallRunsMoreForLargeAndSecureOnes) {
   EXPECT_DOUBLE_EQ(StartupTimeoutS(6, true), 30.0);
   EXPECT_DOUBLE_EQ(StartupTimeoutS(24, false), 30.0);
   EXPECT_DOUBLE_EQ(StartupTimeoutS(100, false), 30.0 + 76.0 * auvsim::cli::kStartupPerAgentS);
-  EXPECT_DOUBLE_EQ(StartupTimeoutS(100, true), 30.0 + 76.0 * auvsim::cli::kSecureStartupPerAgentS);
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(100, true),
+                   30.0 + 76.0 * auvsim::cli::kSecureStartupPerAgentS +
+                       100.0 * 100.0 / auvsim::cli::kSecureStartupQuadratic);
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(24, true), 30.0);
+  EXPECT_DOUBLE_EQ(StartupTimeoutS(250, true), 568.5);
   EXPECT_GT(StartupTimeoutS(250, true), StartupTimeoutS(250, false));
 }
 
