@@ -46,8 +46,10 @@ def main(argv):
     worst = max(diffs, key=lambda i: abs(diffs[i])) if diffs else None
     within = sum(1 for d in diffs.values() if abs(d) <= 0.03)
     launcher = run.get("launcher", {})
-    print("   complete %s, %d agents, start-up %.1f s; deadline misses %.3f %% (%d of %d)%s" % (
-        run.get("complete"), len(agents), launcher.get("startup_s", float("nan")),
+    print("   complete %s, %d agents, %s, start-up %.1f s; deadline misses %.3f %% (%d of %d)%s" % (
+        run.get("complete"), len(agents),
+        "DDS-Security on" if launcher.get("secure") else "insecure",
+        launcher.get("startup_s", float("nan")),
         100.0 * sat.get("miss_rate", float("nan")), sat.get("overruns", -1),
         sat.get("deadlines", -1),
         "; problems: " + "; ".join(launcher["problems"]) if launcher.get("problems") else ""))

@@ -23,7 +23,8 @@
 #        crosses the veth and bridge twice; insecure and with DDS-Security, 100 samples/s
 #        for 30 s each (HOSTS_SECONDS=N: N s each).
 # scale: the distributed runtime at scale against the in-process engine (ideal link, real time,
-#        control at 100 Hz, --insecure): 6, 24 and 48 agents at 100 Hz exchange, 100 agents at
+#        control at 100 Hz, default options: DDS-Security on, the default start-up timeout;
+#        SCALE_INSECURE=1 for --insecure): 6, 24 and 48 agents at 100 Hz exchange, 100 agents at
 #        10 Hz exchange and 2 Hz truth, 250 agents at 1 Hz exchange and 1 Hz truth (SCALE_SECONDS
 #        each, default 60; SCALE_AGENTS="N:EXCHANGE_HZ:TRUTH_HZ ..." for other counts), then
 #        the paper's formation (prism_forward) at time scale 5 with
@@ -188,8 +189,10 @@ scale_case() {  # label scenario time-scale: auvsim sim, then auvsim run, compar
   local label="$1" scen="$2" ts="$3"
   "$bin/auvsim" sim "$scen" --out "$out/${label}_sim" >/dev/null 2>&1
   echo "-- $label (load average before: $(cut -d' ' -f1-3 /proc/loadavg))" | tee -a "$out/scale.txt"
-  "$bin/auvsim" run "$scen" --time-scale "$ts" --out "$out/$label" -q --insecure \
-    --startup-timeout 300 >"$out/$label.log" 2>&1 || echo "   (auvsim run exited $?)" | tee -a "$out/scale.txt"
+  local flags=()
+  [[ "${SCALE_INSECURE:-0}" == 1 ]] && flags=(--insecure)
+  "$bin/auvsim" run "$scen" --time-scale "$ts" --out "$out/$label" -q "${flags[@]}" \
+    >"$out/$label.log" 2>&1 || echo "   (auvsim run exited $?)" | tee -a "$out/scale.txt"
   /usr/bin/python3 bench/scale_compare.py "$out/$label" "$out/${label}_sim" | tee -a "$out/scale.txt" ||
     true
 }
