@@ -14,7 +14,7 @@ PACKAGES=(
   python3 python3-matplotlib python3-numpy python3-yaml python3-jinja2
   python3-distributed
   procps
-  cyclonedds-dev cyclonedds-tools openssl
+  cyclonedds-dev cyclonedds-tools openssl libssl-dev
   libwebsocketpp-dev libasio-dev
   chromium fonts-dejavu-core python3-websockets python3-jsonschema
 )
