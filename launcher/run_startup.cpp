@@ -162,13 +162,11 @@ void RunLauncher::RestartStuck(const std::vector<const ReadyFile*>& not_ready) {
                  "it (a %s start-up race of Fast DDS 2.9.1, docs/design.md \"Discovery\")\n",
                  group_.children()[i].spec.name.c_str(), MonotonicNow() - t_launch_,
                  server_args_.empty() ? "secure" : "discovery server");
-    // SIGKILL, not SIGTERM: a participant that closes cleanly removes its shared-memory
-    // segment, and a hub that still has messages of it queued then cannot open it. Fast DDS
-    // 2.9.1's listener (SharedMemManager::Listener::pop) retries that same message forever
-    // and nothing behind it on the port gets through. A killed process leaves its segment,
-    // which the launcher removes when the run ends (CleanShm).
-    group_.Signal(i, SIGKILL);
-    group_.WaitFor([&](const Child& c) { return &c == &group_.children()[i]; }, 5.0);
+    group_.Signal(i, SIGTERM);
+    if (!group_.WaitFor([&](const Child& c) { return &c == &group_.children()[i]; }, 3.0)) {
+      group_.Signal(i, SIGKILL);
+      group_.WaitFor([&](const Child& c) { return &c == &group_.children()[i]; }, 2.0);
+    }
     group_.Respawn(i);
     startup_restarts_.push_back(r->name);
   }
