@@ -78,7 +78,7 @@ struct ParticipantOptions {
   // memory it gets a port queue of kHubShmPortQueue messages and a segment of kHubShmSegmentBytes
   // instead of Fast DDS's 512 and 512 KiB: at 48 agents x 100 Hz, 512 messages are a 0.1 s
   // stall of the emulator, the overflow is repaired by the reliable writers, and the repair
-  // traffic kept a loaded emulator behind for the rest of the run (docs/design.md "Discovery").
+  // traffic kept a loaded emulator behind for the rest of the run (docs/design.md "DDS-Security").
   bool hub = false;
   // DDS-Security (runtime/security.hpp): the run's security directory and the identity
   // whose certificate and permissions this participant uses; empty dir: no security.
