@@ -290,22 +290,12 @@ Key<Scenario> VehicleSourceKey() {
 }
 
 Key<Scenario> VehicleKey() {
-  auto k = Custom<Scenario>("vehicle", "mapping",
-                            "a vehicle file's keys, inline (a vehicle file has the `vehicle.*` "
-                            "keys below at its top level)");
+  auto k = Sub<Scenario, VehicleParams>("vehicle", M(&Scenario::vehicle), VehicleBlock,
+                                        "a vehicle file's keys, inline (a vehicle file has the "
+                                        "`vehicle.*` keys below at its top level)");
   k.fallback = "required, or `vehicle_file`";
-  k.docs = [](const std::string& path, std::vector<DocRow>& rows) {
-    DocKeys(VehicleBlock(), path, rows);
-  };
-  k.off_default = [](const Scenario& s, const std::string& path, Differences& out) {
-    OffDefaultKeys(VehicleBlock(), s.vehicle, path, out);
-  };
   k.read = [](MapView&, const Key<Scenario>&, bool, Scenario&, ReadEnv&) {
     return false;  // read with vehicle_file: exactly one of them
-  };
-  k.write = [](YAML::Emitter& out, const Scenario& s) { WriteVehicle(out, s.vehicle); };
-  k.diff = [](const Scenario& a, const Scenario& b, const std::string& path, Differences& out) {
-    DiffVehicle(a.vehicle, b.vehicle, path, out);
   };
   return k;
 }

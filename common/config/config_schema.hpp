@@ -562,10 +562,7 @@ void ReadVehicleSource(MapView& m, const std::string& base_dir, Scenario* s);
 void CheckScenario(MapView& m, const std::vector<std::string>& got, const Scenario& s,
                    ReadEnv& env);
 /// The vehicle (config_schema_vehicle.cpp): a vehicle file's keys, which the inline `vehicle:`
-/// shares; written as a mapping that ReadVehicle reads back exactly, and where two differ.
+/// shares (ReadVehicle reads either).
 const Block<VehicleParams>& VehicleBlock();
-void WriteVehicle(YAML::Emitter& out, const VehicleParams& p);
-void DiffVehicle(const VehicleParams& a, const VehicleParams& b, const std::string& path,
-                 Differences& out);
 
 }  // namespace auvsim::config_detail

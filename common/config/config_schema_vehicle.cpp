@@ -234,15 +234,4 @@ void ReadVehicle(Ctx& ctx, const YAML::Node& node, const std::string& path,
   m.Finish();
 }
 
-void WriteVehicle(YAML::Emitter& out, const VehicleParams& p) {
-  out << YAML::BeginMap;
-  WriteKeys(out, VehicleBlock(), p);
-  out << YAML::EndMap;
-}
-
-void DiffVehicle(const VehicleParams& a, const VehicleParams& b, const std::string& path,
-                 Differences& out) {
-  DiffKeys(VehicleBlock(), a, b, path, out);
-}
-
 }  // namespace auvsim::config_detail
