@@ -140,14 +140,15 @@ std::string PermissionsXml(const std::string& name, const std::string& role, int
 std::string IssueIdentity(const std::string& dir, const std::string& name, const std::string& role,
                           int domain, int vehicle, const std::string& subject_name) {
   if (!ValidName(name)) return "security: bad identity name '" + name + "'";
-  const std::string permissions = PermissionsXml(name, role, domain, vehicle, subject_name);
+  const std::string rfc_subject = subject_name.empty() ? dds::SecuritySubject(name) : subject_name;
+  const std::string permissions = PermissionsXml(name, role, domain, vehicle, rfc_subject);
   if (permissions.empty()) return "security: unknown role '" + role + "'";
   const PrivateFiles private_files;
   const std::string base = dir + "/" + name;
   std::vector<std::string> req = {"req", "-new", "-sha256"};
   req.insert(req.end(), kNewEcKey.begin(), kNewEcKey.end());
   std::string subject = "/";  // not "/" + ...: GCC 12 warns falsely (-Wrestrict) on that
-  subject += subject_name.empty() ? dds::SecuritySubject(name) : subject_name;
+  subject += rfc_subject;
   req.insert(req.end(), {"-keyout", base + ".key", "-subj", subject, "-out", base + ".csr"});
   if (!Openssl(dir, req) ||
       !Openssl(dir, {"x509", "-req", "-in", base + ".csr", "-CA", dir + "/ca.pem", "-CAkey",

@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <regex>
@@ -63,21 +64,28 @@ const std::map<std::string, std::set<std::string>>& CoreRooms() {
   return kRooms;
 }
 
-/// The build files of the source tree (CMakeLists.txt, *.cmake; build trees left out).
-std::vector<fs::path> BuildFiles() {
+/// The files of the source tree that `keep` accepts (build trees, hidden folders, node_modules
+/// and __pycache__ left out).
+std::vector<fs::path> TreeFiles(const std::function<bool(const fs::path&)>& keep) {
   std::vector<fs::path> out;
   for (auto it = fs::recursive_directory_iterator(AUVSIM_SOURCE_DIR);
        it != fs::recursive_directory_iterator(); ++it) {
     const std::string name = it->path().filename().string();
-    if (it->is_directory() && (name.rfind("build", 0) == 0 || name.front() == '.')) {
+    if (it->is_directory() && (name.rfind("build", 0) == 0 || name.front() == '.' ||
+                               name == "node_modules" || name == "__pycache__")) {
       it.disable_recursion_pending();
       continue;
     }
-    if (it->is_regular_file() && (name == "CMakeLists.txt" || it->path().extension() == ".cmake")) {
-      out.push_back(it->path());
-    }
+    if (it->is_regular_file() && keep(it->path())) out.push_back(it->path());
   }
   return out;
+}
+
+/// The build files of the source tree (CMakeLists.txt, *.cmake).
+std::vector<fs::path> BuildFiles() {
+  return TreeFiles([](const fs::path& p) {
+    return p.filename() == "CMakeLists.txt" || p.extension() == ".cmake";
+  });
 }
 
 /// Top-level folders of the source tree that hold C++ files (build trees left out).
@@ -186,25 +194,17 @@ TEST(ArchitectureTest, EachRoomOfTheCoreIncludesOnlyTheRoomsBelowIt) {
 
 TEST(ArchitectureTest, NoSourceFileIsOverTheLineLimit) {
   constexpr int kMaxLines = 700;
-  int files = 0;
-  for (auto it = fs::recursive_directory_iterator(AUVSIM_SOURCE_DIR);
-       it != fs::recursive_directory_iterator(); ++it) {
-    const std::string name = it->path().filename().string();
-    if (it->is_directory() && (name.rfind("build", 0) == 0 || name.front() == '.' ||
-                               name == "node_modules" || name == "__pycache__")) {
-      it.disable_recursion_pending();
-      continue;
-    }
-    const auto ext = it->path().extension();
-    if (!it->is_regular_file() || !(IsCpp(it->path()) || ext == ".py" || ext == ".sh")) continue;
-    ++files;
-    std::ifstream f(it->path());
+  const auto files = TreeFiles([](const fs::path& p) {
+    return IsCpp(p) || p.extension() == ".py" || p.extension() == ".sh";
+  });
+  for (const fs::path& file : files) {
+    std::ifstream f(file);
     int lines = 0;
     for (std::string line; std::getline(f, line);) ++lines;
-    EXPECT_LE(lines, kMaxLines) << fs::relative(it->path(), AUVSIM_SOURCE_DIR).string()
-                                << " has " << lines << " lines: split it by subject";
+    EXPECT_LE(lines, kMaxLines) << fs::relative(file, AUVSIM_SOURCE_DIR).string() << " has "
+                                << lines << " lines: split it by subject";
   }
-  EXPECT_GT(files, 150);
+  EXPECT_GT(files.size(), 150U);
 }
 
 TEST(ArchitectureTest, NoTargetIncludesFromTheSourceTree) {
