@@ -22,10 +22,11 @@ inline double LeaseS(std::size_t vehicles) {
 /// (signatures and a key agreement each) share the cores with every other start, and each new
 /// agent is sent the emulator's discovery data of every destination's position_rx writer,
 /// encrypted for it, so the k-th agent costs about k / 80 s (a 250-agent start: a wave of 12
-/// took 15 s at agent 100 and 30 s at agent 200): 65.5 s at 48 agents, 156 s at 100, 568 s at
-/// 250.
+/// took 15 s at agent 100 and 30 s at agent 200). A 250-agent start on an idle machine was
+/// ready after 558.7 s, against the 568.5 s that N^2 / 200 gave: N^2 / 150 leaves a sixth more,
+/// 69.4 s at 48 agents, 172.7 s at 100, 672.7 s at 250.
 inline constexpr double kSecureStartupPerAgentS = 1.0;
-inline constexpr double kSecureStartupQuadratic = 200.0;
+inline constexpr double kSecureStartupQuadratic = 150.0;
 inline constexpr double kStartupPerAgentS = 0.5;
 inline double StartupTimeoutS(std::size_t vehicles, bool secure) {
   const double n = static_cast<double>(vehicles);

@@ -62,7 +62,8 @@ bool RunLauncher::AwaitWave() {
       last_progress = MonotonicNow();
     }
     const std::size_t few = std::max<std::size_t>(2, kSecureWave / 4);
-    if (secure && not_ready.size() <= few && MonotonicNow() - last_progress > kStuckS) {
+    if (secure && RestartsStuck() && not_ready.size() <= few &&
+        MonotonicNow() - last_progress > kStuckS) {
       RestartStuck(not_ready);
       last_progress = MonotonicNow();
     }
@@ -83,7 +84,7 @@ bool RunLauncher::WaitReady() {
   // start-up races of Fast DDS 2.9.1, docs/design.md "Discovery"): restarted, each at most
   // kMaxStartRestarts times.
   const double stuck_s = server_args_.empty() ? 5.0 : 20.0;
-  const bool race_prone = !security_dir_.empty() || !server_args_.empty();
+  const bool race_prone = RestartsStuck();
   bool all_ready = false;
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
@@ -106,6 +107,11 @@ bool RunLauncher::WaitReady() {
   }
   t_ready_ = MonotonicNow() - t_launch_;
   return all_ready;
+}
+
+bool RunLauncher::RestartsStuck() const {
+  if (security_dir_.empty()) return !server_args_.empty();
+  return sc_.vehicles.size() <= kSecureStuckRestartMaxVehicles;
 }
 
 bool RunLauncher::RetryEveryCrashedStart() {

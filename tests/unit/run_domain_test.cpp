@@ -63,7 +63,7 @@ TEST(RunDomainStartup, ThirtySecondsForSmallRunsMoreForLargeAndSecureOnes) {
                    30.0 + 76.0 * auvsim::cli::kSecureStartupPerAgentS +
                        100.0 * 100.0 / auvsim::cli::kSecureStartupQuadratic);
   EXPECT_DOUBLE_EQ(StartupTimeoutS(24, true), 30.0);
-  EXPECT_DOUBLE_EQ(StartupTimeoutS(250, true), 568.5);
+  EXPECT_NEAR(StartupTimeoutS(250, true), 672.67, 0.01);
   EXPECT_GT(StartupTimeoutS(250, true), StartupTimeoutS(250, false));
 }
 
