@@ -16,24 +16,39 @@ inline double LeaseS(std::size_t vehicles) {
   return vehicles <= 30 ? 3.0 : 3.0 + static_cast<double>(vehicles - 30) / 10.0;
 }
 
+/// How long a secure start of `vehicles` agents takes on an idle 2-core machine with the
+/// default options (s): 2 s, 0.05 s per agent and N^3 / 28 000 s. Measured (deploy/bench.sh
+/// startup, docs/benchmarks.md): 1.4 / 2.8 / 8.3 / 35.8 / 558.7 s at 6 / 24 / 48 / 100 / 250
+/// agents, and 7.0-9.7 s over ten 48-agent starts; this gives 2.3 / 3.7 / 8.4 / 42.7 / 572.5 s.
+/// The k-th agent's start costs more the more agents started before it (each is sent the
+/// emulator's discovery data of every destination's position_rx writer, encrypted for it,
+/// while the hubs are busy with the others), so the total grows faster than N^2: from 100 to
+/// 250 agents 15.6 times.
+inline constexpr double kSecureStartupCubicDivisor = 28000.0;
+inline double SecureStartupEstimateS(std::size_t vehicles) {
+  const double n = static_cast<double>(vehicles);
+  return 2.0 + 0.05 * n + n * n * n / kSecureStartupCubicDivisor;
+}
+
 /// The default start-up timeout of a run of `vehicles` agents (s): 30 s, and beyond 24 agents
 /// kStartupPerAgentS more per agent without DDS-Security. With it, kSecureStartupPerAgentS per
-/// agent beyond 24 and N^2 / kSecureStartupQuadratic more: each agent's two authentications
-/// (signatures and a key agreement each) share the cores with every other start, and each new
-/// agent is sent the emulator's discovery data of every destination's position_rx writer,
-/// encrypted for it, so the k-th agent costs about k / 80 s (a 250-agent start: a wave of 12
-/// took 15 s at agent 100 and 30 s at agent 200). A 250-agent start on an idle machine was
-/// ready after 558.7 s, against the 568.5 s that N^2 / 200 gave: N^2 / 150 leaves a sixth more,
-/// 69.4 s at 48 agents, 172.7 s at 100, 672.7 s at 250.
+/// agent beyond 24 and N^2 / kSecureStartupQuadratic more (each agent's two authentications
+/// share the cores with every other start; a wave of 12 took 15 s at agent 100 and 30 s at
+/// agent 200 of a 250-agent start), or kSecureStartupMargin times SecureStartupEstimateS where
+/// that is more: 69.4 s at 48 agents, 172.7 s at 100, 858.8 s at 250 (with N^2 / 200 alone, a
+/// 250-agent start on an idle machine was ready after 558.7 s of its 568.5 s).
 inline constexpr double kSecureStartupPerAgentS = 1.0;
 inline constexpr double kSecureStartupQuadratic = 150.0;
+inline constexpr double kSecureStartupMargin = 1.5;
 inline constexpr double kStartupPerAgentS = 0.5;
 inline double StartupTimeoutS(std::size_t vehicles, bool secure) {
   const double n = static_cast<double>(vehicles);
   const double beyond = vehicles > 24 ? n - 24.0 : 0.0;
   if (!secure) return 30.0 + beyond * kStartupPerAgentS;
-  return 30.0 + beyond * kSecureStartupPerAgentS +
-         (vehicles > 24 ? n * n / kSecureStartupQuadratic : 0.0);
+  if (vehicles <= 24) return 30.0;
+  const double linear = 30.0 + beyond * kSecureStartupPerAgentS + n * n / kSecureStartupQuadratic;
+  const double measured = kSecureStartupMargin * SecureStartupEstimateS(vehicles);
+  return linear > measured ? linear : measured;
 }
 
 /// Takes a DDS domain for this run: `requested` if >= 0, else the first free one in a

@@ -80,6 +80,12 @@ int RunLauncher::Run() {
             ? fmt::format(", agents started {} at a time", kSecureWave).c_str()
             : "",
         startup_timeout_s_);
+    if (const double s = SecureStartupEstimateS(n); s > kSlowStartS) {
+      std::printf(
+          "warning: a secure start of %zu agents takes about %.0f s on an idle 2-core machine "
+          "(docs/benchmarks.md \"Start-up against N\"): the k-th agent's costs grow with k\n",
+          n, s);
+    }
   }
   try {
     SpawnAll();

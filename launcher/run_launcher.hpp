@@ -44,12 +44,16 @@ class RunLauncher {
   static constexpr std::size_t kSecureWaveFromVehicles = 16;  // secure: waves from here
   static constexpr std::size_t kSecureWave = 12;              // agents per secure wave
   static constexpr int kMaxStartRestarts = 2;  // restarts of one process while starting
-  /// Secure starts of more agents than this restart no stuck process: a killed agent whose
-  /// messages a hub still holds blocks the hub's port (docs/design.md "A dead agent can block a
-  /// hub's port"), and at that scale a slow last wave is the hubs' load, not a race.
-  static constexpr std::size_t kSecureStuckRestartMaxVehicles = 100;
-  /// Whether a start whose last few processes make no progress restarts them (RestartStuck).
-  [[nodiscard]] bool RestartsStuck() const;
+  static constexpr double kSlowStartS = 60.0;  // a secure start this long is warned of
+  /// A secure start of more agents than this is large: while it starts, the hubs are busy
+  /// for minutes, and killing an agent whose messages a hub still holds blocks the hub's port
+  /// (docs/design.md "DDS-Security"). So it restarts no process while its waves start, and
+  /// afterwards only the last kLargeStuckFew, kLargeStuckS after the others' last progress,
+  /// when the hubs have nothing else left to do.
+  static constexpr std::size_t kLargeSecureStartVehicles = 100;
+  static constexpr std::size_t kLargeStuckFew = 2;
+  static constexpr double kLargeStuckS = 30.0;
+  [[nodiscard]] bool LargeSecureStart() const;
   void StartDiscoveryServer();
   /// Spawns `spec` on the host that runs `process` (its command prefix first); `ready` is
   /// the name of its ready file.

@@ -1,5 +1,6 @@
 #include "launcher/run_security.hpp"
 
+#include <dlfcn.h>
 #include <openssl/evp.h>
 #include <openssl/pem.h>
 #include <openssl/x509.h>
@@ -166,10 +167,55 @@ std::string IssueIdentity(const std::string& dir, const std::string& name, const
 
 namespace {
 
-std::optional<ParticipantKeyBytes> NameKey(const X509_NAME* name) {
+/// The few libcrypto functions the subjects' keys need, loaded on first use instead of linked:
+/// the auvsim executable also runs the in-process commands (sim, sweep), which must not load a
+/// security library (docs/benchmarks.md "Speed"). Null when libcrypto cannot be loaded.
+struct Crypto {
+  decltype(&PEM_read_X509) pem_read_x509 = nullptr;
+  decltype(&X509_get_subject_name) x509_get_subject_name = nullptr;
+  decltype(&X509_free) x509_free = nullptr;
+  decltype(&X509_NAME_new) x509_name_new = nullptr;
+  decltype(&X509_NAME_free) x509_name_free = nullptr;
+  decltype(&X509_NAME_add_entry_by_txt) x509_name_add_entry_by_txt = nullptr;
+  decltype(&X509_NAME_digest) x509_name_digest = nullptr;
+  decltype(&EVP_sha256) evp_sha256 = nullptr;
+};
+
+template <typename F>
+bool Resolve(void* lib, const char* symbol, F& out) {
+  out = reinterpret_cast<F>(dlsym(lib, symbol));
+  return out != nullptr;
+}
+
+const Crypto* LoadCrypto() {
+  static const std::optional<Crypto> crypto = []() -> std::optional<Crypto> {
+    void* lib = dlopen("libcrypto.so.3", RTLD_NOW | RTLD_LOCAL);
+    if (lib == nullptr) return std::nullopt;  // kept loaded: the pointers below live in it
+    Crypto c;
+    if (!Resolve(lib, "PEM_read_X509", c.pem_read_x509) ||
+        !Resolve(lib, "X509_get_subject_name", c.x509_get_subject_name) ||
+        !Resolve(lib, "X509_free", c.x509_free) ||
+        !Resolve(lib, "X509_NAME_new", c.x509_name_new) ||
+        !Resolve(lib, "X509_NAME_free", c.x509_name_free) ||
+        !Resolve(lib, "X509_NAME_add_entry_by_txt", c.x509_name_add_entry_by_txt) ||
+        !Resolve(lib, "X509_NAME_digest", c.x509_name_digest) ||
+        !Resolve(lib, "EVP_sha256", c.evp_sha256)) {
+      return std::nullopt;
+    }
+    return c;
+  }();
+  return crypto ? &*crypto : nullptr;
+}
+
+/// Why a certificate's key could not be read, when it is libcrypto's absence.
+std::string CryptoMissing() {
+  return LoadCrypto() == nullptr ? " (libcrypto.so.3, from libssl3, could not be loaded)" : "";
+}
+
+std::optional<ParticipantKeyBytes> NameKey(const Crypto& c, const X509_NAME* name) {
   std::array<unsigned char, EVP_MAX_MD_SIZE> md{};
   unsigned int length = 0;
-  if (name == nullptr || X509_NAME_digest(name, EVP_sha256(), md.data(), &length) == 0 ||
+  if (name == nullptr || c.x509_name_digest(name, c.evp_sha256(), md.data(), &length) == 0 ||
       length < 6) {
     return std::nullopt;
   }
@@ -181,27 +227,31 @@ std::optional<ParticipantKeyBytes> NameKey(const X509_NAME* name) {
 }  // namespace
 
 std::optional<ParticipantKeyBytes> CertificateKey(const std::string& pem_path) {
+  const Crypto* c = LoadCrypto();
+  if (c == nullptr) return std::nullopt;
   std::FILE* f = std::fopen(pem_path.c_str(), "r");
   if (f == nullptr) return std::nullopt;
-  X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);
+  X509* cert = c->pem_read_x509(f, nullptr, nullptr, nullptr);
   std::fclose(f);
   if (cert == nullptr) return std::nullopt;
-  auto key = NameKey(X509_get_subject_name(cert));
-  X509_free(cert);
+  auto key = NameKey(*c, c->x509_get_subject_name(cert));
+  c->x509_free(cert);
   return key;
 }
 
 std::optional<ParticipantKeyBytes> SubjectKey(const std::string& common_name) {
-  X509_NAME* name = X509_NAME_new();
+  const Crypto* c = LoadCrypto();
+  if (c == nullptr) return std::nullopt;
+  X509_NAME* name = c->x509_name_new();
   if (name == nullptr) return std::nullopt;
   std::optional<ParticipantKeyBytes> key;
   // openssl req -subj makes a UTF8String (string_mask utf8only), as MBSTRING_UTF8 does here.
-  if (X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_UTF8,
-                                 reinterpret_cast<const unsigned char*>(common_name.c_str()), -1,
-                                 -1, 0) == 1) {
-    key = NameKey(name);
+  if (c->x509_name_add_entry_by_txt(name, "CN", MBSTRING_UTF8,
+                                    reinterpret_cast<const unsigned char*>(common_name.c_str()), -1,
+                                    -1, 0) == 1) {
+    key = NameKey(*c, name);
   }
-  X509_NAME_free(name);
+  c->x509_name_free(name);
   return key;
 }
 
@@ -240,7 +290,7 @@ std::string CreateRunSecurity(const std::string& dir, int domain,
       const std::string name = dds::AgentIdentity(id);
       if (std::string err = IssueIdentity(dir, name, r.name, domain, id); !err.empty()) return err;
       const auto key = CertificateKey(dir + "/" + name + ".pem");
-      if (!key) return "security: cannot read the certificate of " + name;
+      if (!key) return "security: cannot read the certificate of " + name + CryptoMissing();
       largest = std::max(largest, *key);
     }
   }
@@ -254,7 +304,7 @@ std::string CreateRunSecurity(const std::string& dir, int domain,
     }
     if (!hub) continue;
     const auto key = CertificateKey(dir + "/" + name + ".pem");
-    if (!key) return "security: cannot read the certificate of " + name;
+    if (!key) return "security: cannot read the certificate of " + name + CryptoMissing();
     if (!(largest < *key)) {
       // Authentication works either way; only who requests is left to chance.
       std::ofstream(dir + "/openssl.log", std::ios::app)

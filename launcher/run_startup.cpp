@@ -62,7 +62,7 @@ bool RunLauncher::AwaitWave() {
       last_progress = MonotonicNow();
     }
     const std::size_t few = std::max<std::size_t>(2, kSecureWave / 4);
-    if (secure && RestartsStuck() && not_ready.size() <= few &&
+    if (secure && !LargeSecureStart() && not_ready.size() <= few &&
         MonotonicNow() - last_progress > kStuckS) {
       RestartStuck(not_ready);
       last_progress = MonotonicNow();
@@ -80,11 +80,13 @@ bool RunLauncher::AwaitWave() {
 
 bool RunLauncher::WaitReady() {
   // When the last few processes are still not ready this long after the others' last
-  // progress (through the server, which progresses in steps, 20 s), they are stuck (two
-  // start-up races of Fast DDS 2.9.1, docs/design.md "Discovery"): restarted, each at most
-  // kMaxStartRestarts times.
-  const double stuck_s = server_args_.empty() ? 5.0 : 20.0;
-  const bool race_prone = RestartsStuck();
+  // progress (through the server, which progresses in steps, 20 s; in a large secure start
+  // only the last kLargeStuckFew, after kLargeStuckS), they are stuck (two start-up races of
+  // Fast DDS 2.9.1, docs/design.md "Discovery"): restarted, each at most kMaxStartRestarts
+  // times.
+  const bool large = LargeSecureStart();
+  const double stuck_s = large ? kLargeStuckS : (server_args_.empty() ? 5.0 : 20.0);
+  const bool race_prone = !security_dir_.empty() || !server_args_.empty();
   bool all_ready = false;
   std::size_t ready_before = 0;
   double last_progress = MonotonicNow();
@@ -96,7 +98,7 @@ bool RunLauncher::WaitReady() {
       ready_before = ready_.size() - not_ready.size();
       last_progress = MonotonicNow();
     }
-    const std::size_t few = std::max<std::size_t>(2, ready_.size() / 10);
+    const std::size_t few = large ? kLargeStuckFew : std::max<std::size_t>(2, ready_.size() / 10);
     if (race_prone && not_ready.size() <= few && MonotonicNow() - last_progress > stuck_s) {
       RestartStuck(not_ready);
       last_progress = MonotonicNow();
@@ -109,9 +111,8 @@ bool RunLauncher::WaitReady() {
   return all_ready;
 }
 
-bool RunLauncher::RestartsStuck() const {
-  if (security_dir_.empty()) return !server_args_.empty();
-  return sc_.vehicles.size() <= kSecureStuckRestartMaxVehicles;
+bool RunLauncher::LargeSecureStart() const {
+  return !security_dir_.empty() && sc_.vehicles.size() > kLargeSecureStartVehicles;
 }
 
 bool RunLauncher::RetryEveryCrashedStart() {

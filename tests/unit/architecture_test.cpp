@@ -8,9 +8,12 @@
 //    its own folder (cmake/IncludeFolders.cmake), which makes a file that includes from a
 //    target its target does not link fail to compile (tests/layering shows it does);
 //  * no source file (C++, Python, shell) is over kMaxLines lines: a file that grows past it is
-//    split by subject.
+//    split by subject;
+//  * the `auvsim` executable, which runs the in-process commands, loads no middleware or
+//    security library.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -222,5 +225,24 @@ TEST(ArchitectureTest, NoTargetIncludesFromTheSourceTree) {
           << fs::relative(file, AUVSIM_SOURCE_DIR).string() << ": " << (*m)[0].str()
           << " (give the target its folders with auvsim_include_folders)";
     }
+  }
+}
+
+// `auvsim sim`, `sweep` and the other in-process commands start as fast as the executable
+// loads: it links no Fast DDS, Fast CDR, libcrypto or libssl (`auvsim link` execs auvsim-dds;
+// `auvsim run` loads libcrypto only when it makes the run's certificates). The dynamic loader
+// lists what the executable would load (LD_TRACE_LOADED_OBJECTS, as ldd does) without running it.
+TEST(ArchitectureTest, TheFrontEndLoadsNoMiddlewareOrSecurityLibrary) {
+  const std::string exe = std::string(AUVSIM_BIN_DIR) + "/auvsim";
+  ASSERT_TRUE(fs::exists(exe)) << exe;
+  std::FILE* p = popen(("LD_TRACE_LOADED_OBJECTS=1 '" + exe + "' 2>&1").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string listing;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) listing += buf;
+  ASSERT_EQ(pclose(p), 0) << listing;
+  EXPECT_NE(listing.find("libstdc++"), std::string::npos) << "no listing: " << listing;
+  for (const char* lib : {"libfastrtps", "libfastcdr", "libfastdds", "libcrypto", "libssl"}) {
+    EXPECT_EQ(listing.find(lib), std::string::npos) << lib << " in\n" << listing;
   }
 }

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -17,6 +18,7 @@ using auvsim::cli::AcquireDomain;
 using auvsim::cli::DomainSpan;
 using auvsim::cli::LeaseS;
 using auvsim::cli::ReleaseDomain;
+using auvsim::cli::SecureStartupEstimateS;
 using auvsim::cli::StartupTimeoutS;
 
 // Lock files in a folder of this test's own, so that runs on the machine do not interfere.
@@ -63,8 +65,23 @@ TEST(RunDomainStartup, ThirtySecondsForSmallRunsMoreForLargeAndSecureOnes) {
                    30.0 + 76.0 * auvsim::cli::kSecureStartupPerAgentS +
                        100.0 * 100.0 / auvsim::cli::kSecureStartupQuadratic);
   EXPECT_DOUBLE_EQ(StartupTimeoutS(24, true), 30.0);
-  EXPECT_NEAR(StartupTimeoutS(250, true), 672.67, 0.01);
+  EXPECT_NEAR(StartupTimeoutS(48, true), 69.36, 0.01);
+  EXPECT_NEAR(StartupTimeoutS(250, true), 1.5 * SecureStartupEstimateS(250), 1e-9);
+  EXPECT_NEAR(StartupTimeoutS(250, true), 858.8, 0.01);
   EXPECT_GT(StartupTimeoutS(250, true), StartupTimeoutS(250, false));
+}
+
+// The estimate follows the measured secure starts (docs/benchmarks.md) within a factor of 1.7
+// and grows faster than N^2; the timeout leaves at least a third more than it.
+TEST(RunDomainStartup, SecureEstimateFollowsTheMeasuredStarts) {
+  const std::pair<std::size_t, double> measured[] = {
+      {6, 1.4}, {24, 2.8}, {48, 8.3}, {100, 35.8}, {250, 558.7}};
+  for (const auto& [n, s] : measured) {
+    EXPECT_GT(SecureStartupEstimateS(n), s / 1.7) << n;
+    EXPECT_LT(SecureStartupEstimateS(n), s * 1.7) << n;
+    EXPECT_GT(StartupTimeoutS(n, true), 1.33 * s) << n;
+  }
+  EXPECT_GT(SecureStartupEstimateS(250) / SecureStartupEstimateS(100), 2.5 * 2.5);
 }
 
 TEST(RunDomainLease, ThreeSecondsForSmallRunsLongerForLargeOnes) {
