@@ -49,7 +49,7 @@ class RunLauncher {
   /// for minutes, and killing an agent whose messages a hub still holds blocks the hub's port
   /// (docs/design.md "DDS-Security"). So it restarts no process while its waves start, and
   /// afterwards only the last kLargeStuckFew, kLargeStuckS after the others' last progress,
-  /// when the hubs have nothing else left to do.
+  /// when the hubs have nothing else left to do (restarting five at once poisoned both hubs).
   static constexpr std::size_t kLargeSecureStartVehicles = 100;
   static constexpr std::size_t kLargeStuckFew = 2;
   static constexpr double kLargeStuckS = 30.0;
