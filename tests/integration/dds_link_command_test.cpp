@@ -157,8 +157,29 @@ class DdsLinkCommand : public ::testing::Test {
     return got;
   }
 
+  /// The emulator's position_rx writers may match the test's readers a little after the
+  /// readers matched them, and what they write before is not delivered (volatile): one sample
+  /// per source every 50 ms until one has come through on each link, then what was still on
+  /// its way. (A clean-clone CI run got 3 of the first 10 on both links.)
+  void AwaitDeliveriesFlow() {
+    std::size_t to2 = 0, to3 = 0;
+    ASSERT_TRUE(test::WaitFor(
+        [&] {
+          SendSamples(1, 50);
+          to2 += Take(rx2_);
+          to3 += Take(rx3_);
+          return to2 >= 1 && to3 >= 1;
+        },
+        duration<double>(10.0)))
+        << "no delivery on one of the links";
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    Take(rx2_);
+    Take(rx3_);
+  }
+
   /// Before any command: both links deliver under the scenario's profile (ideal).
   void ExpectBothLinksDeliver() {
+    ASSERT_NO_FATAL_FAILURE(AwaitDeliveriesFlow());
     SendSamples(10);
     std::size_t to2 = 0, to3 = 0;
     EXPECT_TRUE(test::WaitFor(
