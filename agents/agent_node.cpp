@@ -3,8 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -21,6 +23,10 @@
 namespace auvsim {
 
 namespace {
+/// The largest RTPS participant id: its unicast ports (7410 + 250 x domain + 2 id) stay below
+/// 65536 in domain 0.
+constexpr int kMaxParticipantId = 29000;
+
 double WallNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -52,20 +58,58 @@ AgentNode::AgentNode(const AgentOptions& options, std::atomic<bool>& stop)
   }
   input_ = LeaderInput(spec_->leader.value_or(0), spec_->leader_input, limits);
 
-  dds::ParticipantOptions po = ParticipantFromCli(
-      options.cli, "auv_agent[" + std::to_string(options.id) + "]", dds::AgentIdentity(options.id));
-  po.listener = &discovery_;
+  Join(options.cli.participant_id);
+}
+
+void AgentNode::Join(int participant_id) {
+  dds::ParticipantOptions po =
+      ParticipantFromCli(options_.cli, "auv_agent[" + std::to_string(options_.id) + "]",
+                         dds::AgentIdentity(options_.id));
+  po.participant_id = participant_id;
+  po.listener = discovery_.get();
   participant_ = std::make_unique<dds::Participant>(po);
   // A vehicle that leads no one has no link out: it publishes no position at all, except on a
   // shared medium, where every vehicle's modem transmits as in-process (its frames take their
   // TDMA slot, collide, and are overheard).
   const bool leads = std::any_of(scenario_.vehicles.begin(), scenario_.vehicles.end(),
-                                 [&](const VehicleSpec& v) { return v.leader == options.id; });
+                                 [&](const VehicleSpec& v) { return v.leader == options_.id; });
+  position_writer_ = nullptr;
   if (leads || OnSharedMedium(scenario_)) {
     position_writer_ = participant_->CreateWriter(dds::TopicKind::kPositionTx);
   }
   truth_writer_ = participant_->CreateWriter(dds::TopicKind::kTruth);
-  if (spec_->leader) rx_reader_ = participant_->CreatePositionRxReader(options.id);
+  rx_reader_ = nullptr;
+  if (spec_->leader) rx_reader_ = participant_->CreatePositionRxReader(options_.id);
+}
+
+bool AgentNode::RejoinIfAsked(double waited_s) {
+  if (options_.cli.ready_file.empty()) return false;
+  const std::string path = RejoinPath(options_.cli.ready_file);
+  std::ifstream f(path);
+  if (!f) return false;
+  std::string text;
+  std::getline(f, text);
+  f.close();
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+  int id = -1;
+  const auto [end, err] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (err != std::errc() || end != text.data() + text.size() || id < 0 || id > kMaxParticipantId) {
+    spdlog::error("{}: '{}' is not a participant id (0..{}): not joining again", path, text,
+                  kMaxParticipantId);
+    return false;
+  }
+  spdlog::warn(
+      "not matched after {:.0f} s: joining again as participant id {} (the launcher "
+      "asked; the first participant stays until the end)",
+      waited_s, id);
+  // The old participant keeps its writers and readers: nothing it made is deleted.
+  retired_discovery_.push_back(std::move(discovery_));
+  retired_.push_back(std::move(participant_));
+  discovery_ = std::make_unique<dds::DiscoveryCounter>();
+  Join(id);
+  ++rejoins_;
+  return true;
 }
 
 bool AgentNode::WaitForPeers() {
@@ -90,6 +134,7 @@ bool AgentNode::WaitForPeers() {
       return true;
     }
     const double now = WallNow();
+    RejoinIfAsked(now - start);
     if (now > next_report || now > deadline) {  // what is missing, in the agent's log
       eprosima::fastdds::dds::SubscriptionMatchedStatus rx{};
       if (rx_reader_ != nullptr) rx_reader_->get_subscription_matched_status(rx);
@@ -288,7 +333,8 @@ void AgentNode::WriteStats() const {
                       {"stale", c.stale},
                       {"rejected", c.rejected},
                       {"truth_published", truth_published_},
-                      {"participants_discovered", discovery_.discovered()},
+                      {"participants_discovered", discovery_->discovered()},
+                      {"rejoins", rejoins_},
                       {"rejected_by", nlohmann::json::object()}};
   for (int r = 0; r < kRejectReasons; ++r) {
     const std::uint64_t n = c.rejected_by[static_cast<std::size_t>(r)];

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/base/histogram.hpp"
 #include "common/model/agent.hpp"
@@ -47,8 +48,14 @@ class AgentNode {
   ~AgentNode();
 
   /// Waits until the position and truth writers (and a follower's position_rx reader) have
-  /// matched their peers, then creates the ready file. False on timeout or stop.
+  /// matched their peers, then creates the ready file. False on timeout or stop. Meanwhile it
+  /// joins again when the launcher asks (RejoinPath).
   bool WaitForPeers();
+  /// Where the launcher asks a stuck agent to join again: the ready file's path + ".rejoin",
+  /// holding the participant id to join with (docs/design.md "DDS-Security").
+  [[nodiscard]] static std::string RejoinPath(const std::string& ready_file) {
+    return ready_file + ".rejoin";
+  }
   /// Waits for the epoch file, if one was given, at most cli.epoch_timeout_s (--epoch-timeout,
   /// as the emulator and the monitor). False on timeout or stop.
   bool WaitForEpoch();
@@ -57,6 +64,12 @@ class AgentNode {
   int Run();
 
  private:
+  /// Makes the participant (participant id `participant_id`, < 0: Fast DDS picks) and its
+  /// writers and readers.
+  void Join(int participant_id);
+  /// When the launcher asked (RejoinPath): a new participant with the id it gave and new
+  /// writers and readers, the old participant kept, not deleted. True if it joined again.
+  bool RejoinIfAsked(double waited_s);
   void DrainDeliveries(double t_now);
   void PublishPosition(double t);
   void PublishTruth(double t);
@@ -93,8 +106,15 @@ class AgentNode {
   std::uint64_t truth_published_ = 0;  // truth samples the writer accepted (stats: truth_published)
   std::optional<double> diverged_at_;  // sim time the vehicle diverged (it stops then)
 
+  // A participant replaced by a rejoin stays until the agent ends: deleting it would remove
+  // its shared-memory segment while a hub may still have its messages queued, and Fast DDS
+  // 2.9.1's listener then blocks that hub's port (docs/design.md "DDS-Security").
+  // Before their participants, which they listen to.
+  std::vector<std::unique_ptr<dds::DiscoveryCounter>> retired_discovery_;
+  std::vector<std::unique_ptr<dds::Participant>> retired_;
+  int rejoins_ = 0;
   // Before the participant, which it listens to: the participants it discovered (stats).
-  dds::DiscoveryCounter discovery_;
+  std::unique_ptr<dds::DiscoveryCounter> discovery_ = std::make_unique<dds::DiscoveryCounter>();
   std::unique_ptr<dds::Participant> participant_;
   eprosima::fastdds::dds::DataWriter* position_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* truth_writer_ = nullptr;

@@ -208,7 +208,9 @@ int RunLauncher::LoadRunHosts() {
 int RunLauncher::TakeDomainAndSecurity() {
   // Every process of a host has its own participant id (SpawnOnHost): the emulator, the
   // monitor and the agents, at most all on one host.
-  span_ = DomainSpan(sc_.vehicles.size() + 2);
+  std::size_t ids = sc_.vehicles.size() + 2 + (RejoinsInPlace() ? kRejoinIds : 0);
+  if (HiddenAgent() >= 0) ids = std::max(ids, static_cast<std::size_t>(HiddenParticipantId()) + 1);
+  span_ = DomainSpan(ids);
   startup_timeout_s_ = o_.startup_timeout_s > 0.0
                            ? o_.startup_timeout_s
                            : StartupTimeoutS(sc_.vehicles.size(), !o_.insecure);
@@ -317,24 +319,30 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
   }
   // Each process of a host its own participant id, so that no two race for the same ports.
   if (process != "discovery_server") {
-    const int id = participant_ids_[spec.host]++;
-    spec.argv.insert(spec.argv.end(), {"--participant-id", std::to_string(id)});
+    int id = participant_ids_[spec.host]++;
+    std::string announce;
     if (AnnouncesToChosenIds()) {
       const bool infrastructure = process == "link_emulator" || process == "formation_monitor";
       if (infrastructure && id != dds::kInfrastructureIds[process == "link_emulator" ? 0 : 1]) {
         throw std::runtime_error(process + " would get participant id " + std::to_string(id) +
                                  ", not its own");
       }
-      // Every process of the run (emulator, monitor, agents), and the ids a tool joining it
-      // (auvsim link, an observer) gets, as every participant did before.
-      const int last =
-          std::max(static_cast<int>(sc_.vehicles.size()) + 1, dds::kShmSecureMaxParticipants - 1);
-      spec.argv.insert(
-          spec.argv.end(),
-          {"--announce-to", infrastructure ? "0-" + std::to_string(last)
-                                           : fmt::format("{},{}", dds::kInfrastructureIds[0],
-                                                         dds::kInfrastructureIds[1])});
+      // Every process of the run (emulator, monitor, agents), the ids agents may join again
+      // with (kRejoinIds), and the ids a tool joining it (auvsim link, an observer) gets, as
+      // every participant did before.
+      const int last = std::max(static_cast<int>(sc_.vehicles.size()) + 1 + kRejoinIds,
+                                dds::kShmSecureMaxParticipants - 1);
+      announce = infrastructure
+                     ? "0-" + std::to_string(last)
+                     : fmt::format("{},{}", dds::kInfrastructureIds[0], dds::kInfrastructureIds[1]);
+      if (process == "auv_agent[" + std::to_string(HiddenAgent()) + "]") {
+        // The test hook (HiddenAgent): an id no hub announces itself to, the monitor only told.
+        id = HiddenParticipantId();
+        announce = std::to_string(dds::kInfrastructureIds[1]);
+      }
     }
+    spec.argv.insert(spec.argv.end(), {"--participant-id", std::to_string(id)});
+    if (!announce.empty()) spec.argv.insert(spec.argv.end(), {"--announce-to", announce});
   }
   group_.Spawn(spec);
   if (!ready.empty()) {
@@ -344,6 +352,25 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
 
 bool RunLauncher::AnnouncesToChosenIds() const {
   return !security_dir_.empty() && o_.transport == "shm" && hosts_.empty();
+}
+
+int RunLauncher::HiddenAgent() const {
+  const char* v = std::getenv("AUVSIM_TEST_HIDDEN_AGENT");
+  if (v == nullptr || !RejoinsInPlace()) return -1;
+  try {
+    return std::stoi(v);
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+int RunLauncher::HiddenParticipantId() const {
+  return std::max(static_cast<int>(sc_.vehicles.size()) + 2 + kRejoinIds,
+                  dds::kShmSecureMaxParticipants);
+}
+
+bool RunLauncher::RejoinsInPlace() const {
+  return !o_.insecure && o_.transport == "shm" && hosts_.empty();
 }
 
 /// Starts the run's Fast DDS discovery server (fast-discovery-server, server id 0, on a port

@@ -54,6 +54,19 @@ class RunLauncher {
   static constexpr std::size_t kLargeStuckFew = 2;
   static constexpr double kLargeStuckS = 30.0;
   [[nodiscard]] bool LargeSecureStart() const;
+  /// Participant ids kept free after the run's processes, for agents that join again
+  /// (RejoinStuck): the hubs announce themselves to them too.
+  static constexpr int kRejoinIds = 8;
+  /// Secure, shared memory, one host (AnnouncesToChosenIds, known before security is made): a
+  /// stuck agent joins again with a new participant instead of being restarted.
+  [[nodiscard]] bool RejoinsInPlace() const;
+  /// A test hook (tests/integration/run_rejoin_test.cpp): the vehicle id in the environment
+  /// variable AUVSIM_TEST_HIDDEN_AGENT starts with a participant id no hub announces itself
+  /// to (HiddenParticipantId) and announces itself to the monitor only, so the link emulator
+  /// never hears of it: the state a handshake that never completes leaves (matched the monitor,
+  /// never the emulator). -1: none (or not a RejoinsInPlace run).
+  [[nodiscard]] int HiddenAgent() const;
+  [[nodiscard]] int HiddenParticipantId() const;
   void StartDiscoveryServer();
   /// Spawns `spec` on the host that runs `process` (its command prefix first); `ready` is
   /// the name of its ready file.
@@ -71,6 +84,14 @@ class RunLauncher {
   /// docs/design.md "DDS-Security").
   struct ReadyFile;
   void RestartStuck(const std::vector<const ReadyFile*>& not_ready);
+  /// As RestartStuck, but an agent is not killed: it is asked to join again with a new
+  /// participant (one of the kRejoinIds ids, its old participant kept: AgentNode::RejoinPath),
+  /// each at most kMaxStartRestarts times; a process that is not an agent is restarted.
+  void RejoinStuck(const std::vector<const ReadyFile*>& not_ready);
+  /// RejoinStuck where agents join again in place, else RestartStuck.
+  void UnstickStuck(const std::vector<const ReadyFile*>& not_ready);
+  /// How many of the last not-ready processes a stuck start may unstick at once.
+  [[nodiscard]] std::size_t StuckFew() const;
   /// A process that ended during start-up: restarted once when it crashed (a Fast DDS
   /// assertion or signal, not bad input), saying which and why (its log's last words); false
   /// when it is not (then the start fails).
@@ -114,6 +135,8 @@ class RunLauncher {
   };
   std::vector<ReadyFile> ready_;               // in the order spawned
   std::vector<std::string> startup_restarts_;  // ready file names restarted by RestartStuck
+  std::vector<std::string> startup_rejoins_;   // ready file names asked to join again
+  std::map<std::size_t, int> rejoins_;         // child -> times it was asked to join again
   std::vector<std::string> crash_restarts_;    // processes restarted after a start-up crash
   std::vector<std::string> reasons_;           // why the run failed
   int rc_ = 0;

@@ -64,7 +64,7 @@ bool RunLauncher::AwaitWave() {
     const std::size_t few = std::max<std::size_t>(2, kSecureWave / 4);
     if (secure && !LargeSecureStart() && not_ready.size() <= few &&
         MonotonicNow() - last_progress > kStuckS) {
-      RestartStuck(not_ready);
+      UnstickStuck(not_ready);
       last_progress = MonotonicNow();
     }
     group_.Poll();
@@ -98,9 +98,8 @@ bool RunLauncher::WaitReady() {
       ready_before = ready_.size() - not_ready.size();
       last_progress = MonotonicNow();
     }
-    const std::size_t few = large ? kLargeStuckFew : std::max<std::size_t>(2, ready_.size() / 10);
-    if (race_prone && not_ready.size() <= few && MonotonicNow() - last_progress > stuck_s) {
-      RestartStuck(not_ready);
+    if (race_prone && not_ready.size() <= StuckFew() && MonotonicNow() - last_progress > stuck_s) {
+      UnstickStuck(not_ready);
       last_progress = MonotonicNow();
     }
     group_.Poll();
@@ -177,6 +176,56 @@ void RunLauncher::RestartStuck(const std::vector<const ReadyFile*>& not_ready) {
     group_.Respawn(i);
     startup_restarts_.push_back(r->name);
   }
+}
+
+std::size_t RunLauncher::StuckFew() const {
+  // A large start restarts few (a killed agent can block a hub); joining again kills nothing.
+  if (LargeSecureStart()) {
+    return RejoinsInPlace() ? static_cast<std::size_t>(kRejoinIds) : kLargeStuckFew;
+  }
+  return std::max<std::size_t>(2, ready_.size() / 10);
+}
+
+void RunLauncher::UnstickStuck(const std::vector<const ReadyFile*>& not_ready) {
+  if (RejoinsInPlace()) {
+    RejoinStuck(not_ready);
+  } else {
+    RestartStuck(not_ready);
+  }
+}
+
+void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
+  // The ids after the run's processes' (emulator 0, monitor 1, agents 2..N+1).
+  const int last_id = static_cast<int>(sc_.vehicles.size()) + 1 + kRejoinIds;
+  std::vector<const ReadyFile*> restart;
+  for (const ReadyFile* r : not_ready) {
+    const std::size_t i = r->child;
+    const Child& c = group_.children()[i];
+    if (r->name.rfind("agent_", 0) != 0) {
+      restart.push_back(r);
+      continue;
+    }
+    int& id = participant_ids_[""];
+    if (!c.running || rejoins_[i] >= kMaxStartRestarts || id > last_id) continue;
+    // Written whole, then renamed: the agent never reads half an id.
+    const std::string path = ready_dir_ + "/" + r->name + ".rejoin";
+    {
+      std::ofstream f(path + ".tmp");
+      f << id << '\n';
+    }
+    std::error_code ec;
+    fs::rename(path + ".tmp", path, ec);
+    if (ec) continue;
+    std::fprintf(stderr,
+                 "auvsim run: %s not ready %.0f s after launch, the others ready: it joins "
+                 "again as participant id %d, keeping its first participant (a secure start-up "
+                 "race of Fast DDS 2.9.1, docs/design.md \"DDS-Security\")\n",
+                 c.spec.name.c_str(), MonotonicNow() - t_launch_, id);
+    ++id;
+    ++rejoins_[i];
+    startup_rejoins_.push_back(r->name);
+  }
+  if (!restart.empty()) RestartStuck(restart);
 }
 
 bool RunLauncher::IsReady(const ReadyFile& r) const {

@@ -174,6 +174,7 @@ void RunLauncher::WriteSummary() {
                          {"secure", !security_dir_.empty()},
                          {"problems", reasons_},
                          {"startup_restarts", startup_restarts_},
+                         {"startup_rejoins", startup_rejoins_},
                          {"startup_crash_restarts", crash_restarts_}};
   if (!hosts_.empty()) summary["launcher"]["hosts"] = fs::absolute(o_.hosts_file).string();
   WriteAtomically(summary_path, summary.dump(2) + "\n");

@@ -68,7 +68,9 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
   scheduler->AddScenarioSchedule(scenario);
   relay_.SetScheduler(std::move(scheduler));
   log_->info("channel: {}", relay_.Describe());
-  participant_ = std::make_unique<dds::Participant>(options_.participant);
+  dds::ParticipantOptions po = options_.participant;
+  if (po.listener == nullptr) po.listener = &discovery_;
+  participant_ = std::make_unique<dds::Participant>(po);
   // One position_rx writer per destination, each in that destination's partition: a
   // delivery reaches only its follower's reader (no fan-out, no filter per sample).
   for (const auto& l : relay_.links()) {

@@ -96,6 +96,7 @@ class EmulatorNode {
   std::atomic<std::uint64_t> commands_refused_{0};
   std::unique_ptr<Listener> listener_;  // outlives the participant's entities
   std::unique_ptr<DeliveryThread> delivery_;
+  dds::DiscoveryCounter discovery_;  // outlives the participant: logs failed authentications
   std::unique_ptr<dds::Participant> participant_;  // last: destroyed first
   eprosima::fastdds::dds::DataReader* tx_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* truth_reader_ = nullptr;

@@ -90,7 +90,9 @@ MonitorReaders::MonitorReaders(const dds::ParticipantOptions& options,
       checks_(std::move(checks)),
       rejections_(log_),
       listener_(std::make_unique<Listener>(*this)) {
-  participant_ = std::make_unique<dds::Participant>(options);
+  dds::ParticipantOptions po = options;
+  if (po.listener == nullptr) po.listener = &discovery_;
+  participant_ = std::make_unique<dds::Participant>(po);
   truth_reader_ = participant_->CreateReader(dds::TopicKind::kTruth, dds::TruthRecorderReaderQos(),
                                              listener_.get());
   stats_reader_ = participant_->CreateReader(dds::TopicKind::kLinkStats, listener_.get());

@@ -78,7 +78,8 @@ class MonitorReaders {
   std::uint64_t last_batch_ = 0;
   std::uint64_t lost_batches_ = 0;
   std::atomic<bool> stop_requested_{false};
-  std::unique_ptr<Listener> listener_;             // outlives the readers
+  std::unique_ptr<Listener> listener_;  // outlives the readers
+  dds::DiscoveryCounter discovery_;     // outlives the participant: logs failed authentications
   std::unique_ptr<dds::Participant> participant_;  // deleted first
   eprosima::fastdds::dds::DataReader* truth_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* stats_reader_ = nullptr;

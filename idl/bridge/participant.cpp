@@ -5,12 +5,14 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <spdlog/spdlog.h>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <memory>
+#include <sstream>
 
 #include "auvsim_msgsPubSubTypes.h"
 #include "runtime/security.hpp"
@@ -260,6 +262,21 @@ void DiscoveryCounter::on_participant_discovery(
   if (info.status == eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
     discovered_.fetch_add(1);
   }
+}
+
+void DiscoveryCounter::onParticipantAuthentication(
+    fdds::DomainParticipant* participant,
+    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+  if (info.status !=
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) {
+    return;
+  }
+  unauthorized_.fetch_add(1);
+  std::ostringstream guid;
+  guid << info.guid;
+  spdlog::warn("{}: the authentication of participant {} failed (Fast DDS does not retry it)",
+               participant != nullptr ? participant->get_qos().name().to_string() : "participant",
+               guid.str());
 }
 
 void LoadProfilesOnce() {

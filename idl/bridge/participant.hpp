@@ -91,15 +91,23 @@ struct ParticipantOptions {
 
 /// Counts the other participants a participant discovered: with DDS-Security, each one it
 /// authenticates with (a handshake). A run process's statistics; pass it as the listener.
+/// With DDS-Security it also logs (spdlog, warning) each participant whose authentication
+/// failed, by GUID: Fast DDS then never retries that participant.
 class DiscoveryCounter : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
   void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+  void onParticipantAuthentication(
+      eprosima::fastdds::dds::DomainParticipant* participant,
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
   /// Participants discovered so far (a participant that left and came back counts twice).
   [[nodiscard]] int discovered() const { return discovered_.load(); }
+  /// Participants whose authentication failed.
+  [[nodiscard]] int unauthorized() const { return unauthorized_.load(); }
 
  private:
   std::atomic<int> discovered_{0};
+  std::atomic<int> unauthorized_{0};
 };
 
 /// "IPv4:port" -> (address, port); throws std::invalid_argument naming the text.

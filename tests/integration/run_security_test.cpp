@@ -335,4 +335,49 @@ TEST(RunSecurityMetricsTest, SecureRunGivesTheInsecureMetrics) {
   }
 }
 
+// A secure start whose agent the link emulator never hears of (as a handshake with it that
+// never completes leaves the agent: matched by the monitor, never by the emulator) has that
+// agent join again with a new participant, not killed (a killed agent can block a hub's port,
+// docs/design.md "DDS-Security"), and the run goes on. The launcher's test hook starts agent 6
+// with a participant id no hub announces itself to, telling only the monitor of it.
+TEST(RunRejoinTest, AnAgentTheEmulatorNeverHeardOfJoinsAgain) {
+  const fs::path dir = auvsim::test::FreshRunDir("rejoin");
+  setenv("AUVSIM_TEST_HIDDEN_AGENT", "6", 1);
+  const pid_t pid =
+      auvsim::test::StartAuvsim({"run", AUVSIM_SOURCE_DIR "/deploy/scenarios/paper_prism.yaml",
+                                 "--duration", "5", "--out", dir.string(), "-q"},
+                                dir.string() + ".out");
+  unsetenv("AUVSIM_TEST_HIDDEN_AGENT");
+  const int rc = auvsim::test::WaitExit(pid);
+  const std::string out = Slurp(dir.string() + ".out");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("auv_agent[6] not ready"), std::string::npos) << out;
+  EXPECT_NE(out.find("joins again as participant id"), std::string::npos) << out;
+  const json summary = json::parse(Slurp((dir / "summary.json").string()), nullptr, false);
+  ASSERT_TRUE(summary.is_object()) << out;
+  EXPECT_TRUE(summary["complete"].get<bool>());
+  EXPECT_EQ(summary["launcher"]["startup_rejoins"], json::array({"agent_6"}));
+  EXPECT_EQ(summary["launcher"]["startup_restarts"], json::array());
+  for (const json& p : summary["processes"]) {
+    EXPECT_EQ(p["restarts"].get<int>(), 0) << p.dump();
+    EXPECT_FALSE(p["failed"].get<bool>()) << p.dump();
+  }
+  // Before it joined again it had matched the monitor only; afterwards everything.
+  const std::string log = Slurp((dir / "logs/auv_agent_6.log").string());
+  const std::size_t stuck = log.find("position_tx readers 0, truth readers 1 (of 2)");
+  const std::size_t rejoined = log.find("joining again as participant id");
+  ASSERT_NE(stuck, std::string::npos) << log;
+  ASSERT_NE(rejoined, std::string::npos) << log;
+  EXPECT_LT(stuck, rejoined) << log;
+  const json stats = json::parse(Slurp((dir / "logs/agent_6_stats.json").string()), nullptr, false);
+  ASSERT_TRUE(stats.is_object());
+  EXPECT_EQ(stats["rejoins"].get<int>(), 1);
+  EXPECT_GT(stats["accepted"].get<int>(), 0);  // its leader's positions reached it
+  // The monitor recorded it as any other follower.
+  int with_pairs = 0;
+  for (const json& v : summary["vehicles"]) with_pairs += v.contains("pair_error") ? 1 : 0;
+  EXPECT_EQ(with_pairs, 5);
+  fs::remove_all(dir);
+}
+
 }  // namespace
