@@ -38,6 +38,7 @@ def run_case(auvsim, out, n, rate, truth, seconds, secure, k):
     row["startup_s"] = s.get("launcher", {}).get("startup_s")
     row["restarts"] = len(s.get("launcher", {}).get("startup_restarts", [])) + \
         len(s.get("launcher", {}).get("startup_crash_restarts", []))
+    row["rejoins"] = len(s.get("launcher", {}).get("startup_rejoins", []))
     row["miss"] = s.get("saturation", {}).get("miss_rate")
     cpu = [p["cpu_s"] for p in s.get("processes", []) if p["name"].startswith("auv_agent")]
     row["cpu_agent"] = sum(cpu) / len(cpu) / seconds if cpu else None
@@ -66,9 +67,9 @@ def main():
     p.add_argument("--kinds", default="secure,insecure")
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    print("| agents | exchange | security | exit | ready after (s) | restarts | participants "
+    print("| agents | exchange | security | exit | ready after (s) | restarts | rejoins | participants "
           "an agent discovered | deadline misses | CPU per agent | load before |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     rows = []
     for spec in a.specs:
         n, rate, truth = (int(float(x)) if i == 0 else float(x) for i, x in enumerate(spec.split(":")))
@@ -83,9 +84,10 @@ def main():
                 miss_s = "-" if miss is None else "%.3f %%" % (100 * miss)
                 cpu = r.get("cpu_agent")
                 cpu_s = "-" if cpu is None else "%.1f %%" % (100 * cpu)
-                print("| %d | %s Hz | %s | %d | %s | %s | %s | %s | %s | %s |" % (
+                print("| %d | %s Hz | %s | %d | %s | %s | %s | %s | %s | %s | %s |" % (
                     n, rate_s, "on" if r["secure"] else "off", r["rc"],
-                    fmt(r.get("startup_s"), ".1f"), fmt(r.get("restarts"), "d"), disc_s, miss_s,
+                    fmt(r.get("startup_s"), ".1f"), fmt(r.get("restarts"), "d"),
+                    fmt(r.get("rejoins"), "d"), disc_s, miss_s,
                     cpu_s, r["load"]), flush=True)
     json.dump(rows, open(os.path.join(a.out, "startup.json"), "w"), indent=1)
     return 0 if all(r["rc"] == 0 for r in rows) else 1

@@ -208,7 +208,8 @@ int RunLauncher::LoadRunHosts() {
 int RunLauncher::TakeDomainAndSecurity() {
   // Every process of a host has its own participant id (SpawnOnHost): the emulator, the
   // monitor and the agents, at most all on one host.
-  std::size_t ids = sc_.vehicles.size() + 2 + (RejoinsInPlace() ? kRejoinIds : 0);
+  std::size_t ids =
+      sc_.vehicles.size() + 2 + (RejoinsInPlace() ? static_cast<std::size_t>(RejoinIds()) : 0);
   if (HiddenAgent() >= 0) ids = std::max(ids, static_cast<std::size_t>(HiddenParticipantId()) + 1);
   span_ = DomainSpan(ids);
   startup_timeout_s_ = o_.startup_timeout_s > 0.0
@@ -328,9 +329,9 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
                                  ", not its own");
       }
       // Every process of the run (emulator, monitor, agents), the ids agents may join again
-      // with (kRejoinIds), and the ids a tool joining it (auvsim link, an observer) gets, as
+      // with (RejoinIds), and the ids a tool joining it (auvsim link, an observer) gets, as
       // every participant did before.
-      const int last = std::max(static_cast<int>(sc_.vehicles.size()) + 1 + kRejoinIds,
+      const int last = std::max(static_cast<int>(sc_.vehicles.size()) + 1 + RejoinIds(),
                                 dds::kShmSecureMaxParticipants - 1);
       announce = infrastructure
                      ? "0-" + std::to_string(last)
@@ -346,7 +347,8 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
   }
   group_.Spawn(spec);
   if (!ready.empty()) {
-    ready_.push_back({ready, h != nullptr ? h->name : "", group_.children().size() - 1});
+    ready_.push_back({ready, h != nullptr ? h->name : "", group_.children().size() - 1,
+                      MonotonicNow(), ready_.size() - NotReadyFiles().size()});
   }
 }
 
@@ -365,8 +367,12 @@ int RunLauncher::HiddenAgent() const {
 }
 
 int RunLauncher::HiddenParticipantId() const {
-  return std::max(static_cast<int>(sc_.vehicles.size()) + 2 + kRejoinIds,
+  return std::max(static_cast<int>(sc_.vehicles.size()) + 2 + RejoinIds(),
                   dds::kShmSecureMaxParticipants);
+}
+
+int RunLauncher::RejoinIds() const {
+  return std::max(8, static_cast<int>(sc_.vehicles.size()) / 4);
 }
 
 bool RunLauncher::RejoinsInPlace() const {

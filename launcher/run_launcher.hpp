@@ -47,16 +47,25 @@ class RunLauncher {
   static constexpr double kSlowStartS = 60.0;  // a secure start this long is warned of
   /// A secure start of more agents than this is large: while it starts, the hubs are busy
   /// for minutes, and killing an agent whose messages a hub still holds blocks the hub's port
-  /// (docs/design.md "DDS-Security"). So it restarts no process while its waves start, and
-  /// afterwards only the last kLargeStuckFew, kLargeStuckS after the others' last progress,
-  /// when the hubs have nothing else left to do (restarting five at once poisoned both hubs).
+  /// (docs/design.md "DDS-Security"). So it unsticks no process while its waves start, and
+  /// afterwards only the last few (StuckFew), kLargeStuckS after the others' last progress,
+  /// when the hubs have nothing else left to do: kLargeStuckFew restarted across hosts
+  /// (restarting five at once poisoned both hubs), RejoinIds joining again on one host.
   static constexpr std::size_t kLargeSecureStartVehicles = 100;
   static constexpr std::size_t kLargeStuckFew = 2;
   static constexpr double kLargeStuckS = 30.0;
   [[nodiscard]] bool LargeSecureStart() const;
   /// Participant ids kept free after the run's processes, for agents that join again
-  /// (RejoinStuck): the hubs announce themselves to them too.
-  static constexpr int kRejoinIds = 8;
+  /// (RejoinStuck): the hubs announce themselves to them too. A quarter of the agents, at
+  /// least 8 (a 250-agent start had 30 agents stuck).
+  [[nodiscard]] int RejoinIds() const;
+  /// An agent not ready while this many processes got ready since it (last) joined, and at
+  /// least kLargeStuckS later, is stuck, not slow: two secure waves overtook it.
+  static constexpr std::size_t kOvertakenBy = 2 * 12;
+  /// Agents of a RejoinsInPlace start that are stuck by kOvertakenBy: asked to join again
+  /// (RejoinStuck) while the start goes on.
+  struct ReadyFile;
+  void RejoinOvertaken(const std::vector<const ReadyFile*>& not_ready);
   /// Secure, shared memory, one host (AnnouncesToChosenIds, known before security is made): a
   /// stuck agent joins again with a new participant instead of being restarted.
   [[nodiscard]] bool RejoinsInPlace() const;
@@ -82,10 +91,9 @@ class RunLauncher {
   /// A secure start whose last few processes stay not ready while the others are: restarts
   /// them, each at most kMaxStartRestarts times (Fast DDS 2.9.1's handshake race,
   /// docs/design.md "DDS-Security").
-  struct ReadyFile;
   void RestartStuck(const std::vector<const ReadyFile*>& not_ready);
   /// As RestartStuck, but an agent is not killed: it is asked to join again with a new
-  /// participant (one of the kRejoinIds ids, its old participant kept: AgentNode::RejoinPath),
+  /// participant (one of the RejoinIds ids, its old participant kept: AgentNode::RejoinPath),
   /// each at most kMaxStartRestarts times; a process that is not an agent is restarted.
   void RejoinStuck(const std::vector<const ReadyFile*>& not_ready);
   /// RejoinStuck where agents join again in place, else RestartStuck.
@@ -129,9 +137,11 @@ class RunLauncher {
   ProcessGroup group_;
   /// A process that says it is ready with a file in ready_dir_.
   struct ReadyFile {
-    std::string name;       // of the file, in ready_dir_
-    std::string host;       // where it runs (with --hosts; empty: this machine)
-    std::size_t child = 0;  // its index in group_
+    std::string name;               // of the file, in ready_dir_
+    std::string host;               // where it runs (with --hosts; empty: this machine)
+    std::size_t child = 0;          // its index in group_
+    double joined_at = 0.0;         // when it was spawned or last asked to join again
+    std::size_t ready_at_join = 0;  // how many processes were ready then
   };
   std::vector<ReadyFile> ready_;               // in the order spawned
   std::vector<std::string> startup_restarts_;  // ready file names restarted by RestartStuck

@@ -67,6 +67,7 @@ bool RunLauncher::AwaitWave() {
       UnstickStuck(not_ready);
       last_progress = MonotonicNow();
     }
+    RejoinOvertaken(not_ready);
     group_.Poll();
     if (!RetryEveryCrashedStart()) return false;
     SleepSeconds(0.1);
@@ -81,8 +82,9 @@ bool RunLauncher::AwaitWave() {
 bool RunLauncher::WaitReady() {
   // When the last few processes are still not ready this long after the others' last
   // progress (through the server, which progresses in steps, 20 s; in a large secure start
-  // only the last kLargeStuckFew, after kLargeStuckS), they are stuck (two start-up races of
-  // Fast DDS 2.9.1, docs/design.md "Discovery"): restarted, each at most kMaxStartRestarts
+  // only the last StuckFew, after kLargeStuckS), they are stuck (two start-up races of
+  // Fast DDS 2.9.1, docs/design.md "Discovery"): unstuck (UnstickStuck: an agent of a secure
+  // one-host run joins again, any other process is restarted), each at most kMaxStartRestarts
   // times.
   const bool large = LargeSecureStart();
   const double stuck_s = large ? kLargeStuckS : (server_args_.empty() ? 5.0 : 20.0);
@@ -102,6 +104,7 @@ bool RunLauncher::WaitReady() {
       UnstickStuck(not_ready);
       last_progress = MonotonicNow();
     }
+    RejoinOvertaken(not_ready);
     group_.Poll();
     if (!RetryEveryCrashedStart()) break;
     SleepSeconds(0.05);
@@ -181,7 +184,7 @@ void RunLauncher::RestartStuck(const std::vector<const ReadyFile*>& not_ready) {
 std::size_t RunLauncher::StuckFew() const {
   // A large start restarts few (a killed agent can block a hub); joining again kills nothing.
   if (LargeSecureStart()) {
-    return RejoinsInPlace() ? static_cast<std::size_t>(kRejoinIds) : kLargeStuckFew;
+    return RejoinsInPlace() ? static_cast<std::size_t>(RejoinIds()) : kLargeStuckFew;
   }
   return std::max<std::size_t>(2, ready_.size() / 10);
 }
@@ -196,7 +199,8 @@ void RunLauncher::UnstickStuck(const std::vector<const ReadyFile*>& not_ready) {
 
 void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
   // The ids after the run's processes' (emulator 0, monitor 1, agents 2..N+1).
-  const int last_id = static_cast<int>(sc_.vehicles.size()) + 1 + kRejoinIds;
+  const int last_id = static_cast<int>(sc_.vehicles.size()) + 1 + RejoinIds();
+  const std::size_t ready_now = ready_.size() - NotReadyFiles().size();
   std::vector<const ReadyFile*> restart;
   for (const ReadyFile* r : not_ready) {
     const std::size_t i = r->child;
@@ -224,8 +228,24 @@ void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
     ++id;
     ++rejoins_[i];
     startup_rejoins_.push_back(r->name);
+    ReadyFile& m = ready_[static_cast<std::size_t>(r - ready_.data())];
+    m.joined_at = MonotonicNow();
+    m.ready_at_join = ready_now;
   }
   if (!restart.empty()) RestartStuck(restart);
+}
+
+void RunLauncher::RejoinOvertaken(const std::vector<const ReadyFile*>& not_ready) {
+  if (!RejoinsInPlace() || security_dir_.empty()) return;
+  const std::size_t ready_now = ready_.size() - not_ready.size();
+  std::vector<const ReadyFile*> stuck;
+  for (const ReadyFile* r : not_ready) {
+    if (r->name.rfind("agent_", 0) == 0 && ready_now >= r->ready_at_join + kOvertakenBy &&
+        MonotonicNow() - r->joined_at >= kLargeStuckS) {
+      stuck.push_back(r);
+    }
+  }
+  if (!stuck.empty()) RejoinStuck(stuck);
 }
 
 bool RunLauncher::IsReady(const ReadyFile& r) const {
