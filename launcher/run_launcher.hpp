@@ -53,6 +53,7 @@ class RunLauncher {
   /// (restarting five at once poisoned both hubs), RejoinIds joining again on one host.
   static constexpr std::size_t kLargeSecureStartVehicles = 100;
   static constexpr std::size_t kLargeStuckFew = 2;
+  static constexpr std::size_t kLargeStuckRejoins = 8;  // the same, joining again (RejoinStuck)
   static constexpr double kLargeStuckS = 30.0;
   [[nodiscard]] bool LargeSecureStart() const;
   /// Participant ids kept free after the run's processes, for agents that join again

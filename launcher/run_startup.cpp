@@ -182,9 +182,11 @@ void RunLauncher::RestartStuck(const std::vector<const ReadyFile*>& not_ready) {
 }
 
 std::size_t RunLauncher::StuckFew() const {
-  // A large start restarts few (a killed agent can block a hub); joining again kills nothing.
+  // A large start restarts few (a killed agent can block a hub); joining again kills nothing,
+  // but a pause of 30 s is normal late in a large start, and its whole last waves joining
+  // again at once doubled the hubs' handshakes (48 of a 250-agent start).
   if (LargeSecureStart()) {
-    return RejoinsInPlace() ? static_cast<std::size_t>(RejoinIds()) : kLargeStuckFew;
+    return RejoinsInPlace() ? kLargeStuckRejoins : kLargeStuckFew;
   }
   return std::max<std::size_t>(2, ready_.size() / 10);
 }
@@ -210,7 +212,11 @@ void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
       continue;
     }
     int& id = participant_ids_[""];
-    if (!c.running || rejoins_[i] >= kMaxStartRestarts || id > last_id) continue;
+    // Not again before a new participant has had as long as the first (kLargeStuckS).
+    if (!c.running || rejoins_[i] >= kMaxStartRestarts || id > last_id ||
+        (rejoins_[i] > 0 && MonotonicNow() - r->joined_at < kLargeStuckS)) {
+      continue;
+    }
     // Written whole, then renamed: the agent never reads half an id.
     const std::string path = ready_dir_ + "/" + r->name + ".rejoin";
     {
