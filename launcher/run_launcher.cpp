@@ -347,8 +347,8 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
   }
   group_.Spawn(spec);
   if (!ready.empty()) {
-    ready_.push_back({ready, h != nullptr ? h->name : "", group_.children().size() - 1,
-                      MonotonicNow(), ready_.size() - NotReadyFiles().size()});
+    ready_.push_back(
+        {ready, h != nullptr ? h->name : "", group_.children().size() - 1, MonotonicNow()});
   }
 }
 
@@ -371,9 +371,7 @@ int RunLauncher::HiddenParticipantId() const {
                   dds::kShmSecureMaxParticipants);
 }
 
-int RunLauncher::RejoinIds() const {
-  return std::max(8, static_cast<int>(sc_.vehicles.size()) / 4);
-}
+int RunLauncher::RejoinIds() const { return static_cast<int>(2 * kLargeStuckRejoins); }
 
 bool RunLauncher::RejoinsInPlace() const {
   return !o_.insecure && o_.transport == "shm" && hosts_.empty();

@@ -57,16 +57,10 @@ class RunLauncher {
   static constexpr double kLargeStuckS = 30.0;
   [[nodiscard]] bool LargeSecureStart() const;
   /// Participant ids kept free after the run's processes, for agents that join again
-  /// (RejoinStuck): the hubs announce themselves to them too. A quarter of the agents, at
-  /// least 8 (a 250-agent start had 30 agents stuck).
+  /// (RejoinStuck): the hubs announce themselves to them too. Twice kLargeStuckRejoins: each
+  /// of the last few may join again twice.
   [[nodiscard]] int RejoinIds() const;
-  /// An agent not ready while this many processes got ready since it (last) joined, and at
-  /// least kLargeStuckS later, is stuck, not slow: two secure waves overtook it.
-  static constexpr std::size_t kOvertakenBy = 2 * 12;
-  /// Agents of a RejoinsInPlace start that are stuck by kOvertakenBy: asked to join again
-  /// (RejoinStuck) while the start goes on.
   struct ReadyFile;
-  void RejoinOvertaken(const std::vector<const ReadyFile*>& not_ready);
   /// Secure, shared memory, one host (AnnouncesToChosenIds, known before security is made): a
   /// stuck agent joins again with a new participant instead of being restarted.
   [[nodiscard]] bool RejoinsInPlace() const;
@@ -138,11 +132,10 @@ class RunLauncher {
   ProcessGroup group_;
   /// A process that says it is ready with a file in ready_dir_.
   struct ReadyFile {
-    std::string name;               // of the file, in ready_dir_
-    std::string host;               // where it runs (with --hosts; empty: this machine)
-    std::size_t child = 0;          // its index in group_
-    double joined_at = 0.0;         // when it was spawned or last asked to join again
-    std::size_t ready_at_join = 0;  // how many processes were ready then
+    std::string name;        // of the file, in ready_dir_
+    std::string host;        // where it runs (with --hosts; empty: this machine)
+    std::size_t child = 0;   // its index in group_
+    double joined_at = 0.0;  // when it was spawned or last asked to join again
   };
   std::vector<ReadyFile> ready_;               // in the order spawned
   std::vector<std::string> startup_restarts_;  // ready file names restarted by RestartStuck

@@ -67,7 +67,6 @@ bool RunLauncher::AwaitWave() {
       UnstickStuck(not_ready);
       last_progress = MonotonicNow();
     }
-    RejoinOvertaken(not_ready);
     group_.Poll();
     if (!RetryEveryCrashedStart()) return false;
     SleepSeconds(0.1);
@@ -104,7 +103,6 @@ bool RunLauncher::WaitReady() {
       UnstickStuck(not_ready);
       last_progress = MonotonicNow();
     }
-    RejoinOvertaken(not_ready);
     group_.Poll();
     if (!RetryEveryCrashedStart()) break;
     SleepSeconds(0.05);
@@ -202,7 +200,6 @@ void RunLauncher::UnstickStuck(const std::vector<const ReadyFile*>& not_ready) {
 void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
   // The ids after the run's processes' (emulator 0, monitor 1, agents 2..N+1).
   const int last_id = static_cast<int>(sc_.vehicles.size()) + 1 + RejoinIds();
-  const std::size_t ready_now = ready_.size() - NotReadyFiles().size();
   std::vector<const ReadyFile*> restart;
   for (const ReadyFile* r : not_ready) {
     const std::size_t i = r->child;
@@ -236,22 +233,8 @@ void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
     startup_rejoins_.push_back(r->name);
     ReadyFile& m = ready_[static_cast<std::size_t>(r - ready_.data())];
     m.joined_at = MonotonicNow();
-    m.ready_at_join = ready_now;
   }
   if (!restart.empty()) RestartStuck(restart);
-}
-
-void RunLauncher::RejoinOvertaken(const std::vector<const ReadyFile*>& not_ready) {
-  if (!RejoinsInPlace() || security_dir_.empty()) return;
-  const std::size_t ready_now = ready_.size() - not_ready.size();
-  std::vector<const ReadyFile*> stuck;
-  for (const ReadyFile* r : not_ready) {
-    if (r->name.rfind("agent_", 0) == 0 && ready_now >= r->ready_at_join + kOvertakenBy &&
-        MonotonicNow() - r->joined_at >= kLargeStuckS) {
-      stuck.push_back(r);
-    }
-  }
-  if (!stuck.empty()) RejoinStuck(stuck);
 }
 
 bool RunLauncher::IsReady(const ReadyFile& r) const {
