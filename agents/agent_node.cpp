@@ -23,10 +23,6 @@
 namespace auvsim {
 
 namespace {
-/// The largest RTPS participant id: its unicast ports (7410 + 250 x domain + 2 id) stay below
-/// 65536 in domain 0.
-constexpr int kMaxParticipantId = 29000;
-
 double WallNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -84,7 +80,7 @@ void AgentNode::Join(int participant_id) {
 
 bool AgentNode::RejoinIfAsked(double waited_s) {
   if (options_.cli.ready_file.empty()) return false;
-  const std::string path = RejoinPath(options_.cli.ready_file);
+  const std::string path = RejoinRequestPath(options_.cli.ready_file);
   std::ifstream f(path);
   if (!f) return false;
   std::string text;

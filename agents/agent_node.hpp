@@ -49,13 +49,8 @@ class AgentNode {
 
   /// Waits until the position and truth writers (and a follower's position_rx reader) have
   /// matched their peers, then creates the ready file. False on timeout or stop. Meanwhile it
-  /// joins again when the launcher asks (RejoinPath).
+  /// joins again when the launcher asks (RejoinRequestPath, runtime/startup.hpp).
   bool WaitForPeers();
-  /// Where the launcher asks a stuck agent to join again: the ready file's path + ".rejoin",
-  /// holding the participant id to join with (docs/design.md "DDS-Security").
-  [[nodiscard]] static std::string RejoinPath(const std::string& ready_file) {
-    return ready_file + ".rejoin";
-  }
   /// Waits for the epoch file, if one was given, at most cli.epoch_timeout_s (--epoch-timeout,
   /// as the emulator and the monitor). False on timeout or stop.
   bool WaitForEpoch();
@@ -67,7 +62,7 @@ class AgentNode {
   /// Makes the participant (participant id `participant_id`, < 0: Fast DDS picks) and its
   /// writers and readers.
   void Join(int participant_id);
-  /// When the launcher asked (RejoinPath): a new participant with the id it gave and new
+  /// When the launcher asked (RejoinRequestPath): a new participant with the id it gave and new
   /// writers and readers, the old participant kept, not deleted. True if it joined again.
   bool RejoinIfAsked(double waited_s);
   void DrainDeliveries(double t_now);

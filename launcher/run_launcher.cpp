@@ -347,8 +347,7 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
   }
   group_.Spawn(spec);
   if (!ready.empty()) {
-    ready_.push_back(
-        {ready, h != nullptr ? h->name : "", group_.children().size() - 1, MonotonicNow()});
+    ready_.push_back({ready, h != nullptr ? h->name : "", group_.children().size() - 1});
   }
 }
 

@@ -64,9 +64,9 @@ class RunLauncher {
   /// Secure, shared memory, one host (AnnouncesToChosenIds, known before security is made): a
   /// stuck agent joins again with a new participant instead of being restarted.
   [[nodiscard]] bool RejoinsInPlace() const;
-  /// A test hook (tests/integration/run_rejoin_test.cpp): the vehicle id in the environment
-  /// variable AUVSIM_TEST_HIDDEN_AGENT starts with a participant id no hub announces itself
-  /// to (HiddenParticipantId) and announces itself to the monitor only, so the link emulator
+  /// A test hook (tests/integration/run_security_test.cpp, RunRejoinTest): the vehicle id in the
+  /// environment variable AUVSIM_TEST_HIDDEN_AGENT starts with a participant id no hub announces
+  /// itself to (HiddenParticipantId) and announces itself to the monitor only, so the link emulator
   /// never hears of it: the state a handshake that never completes leaves (matched the monitor,
   /// never the emulator). -1: none (or not a RejoinsInPlace run).
   [[nodiscard]] int HiddenAgent() const;
@@ -88,7 +88,7 @@ class RunLauncher {
   /// docs/design.md "DDS-Security").
   void RestartStuck(const std::vector<const ReadyFile*>& not_ready);
   /// As RestartStuck, but an agent is not killed: it is asked to join again with a new
-  /// participant (one of the RejoinIds ids, its old participant kept: AgentNode::RejoinPath),
+  /// participant (one of the RejoinIds ids, its old participant kept: RejoinRequestPath),
   /// each at most kMaxStartRestarts times; a process that is not an agent is restarted.
   void RejoinStuck(const std::vector<const ReadyFile*>& not_ready);
   /// RejoinStuck where agents join again in place, else RestartStuck.
@@ -132,15 +132,15 @@ class RunLauncher {
   ProcessGroup group_;
   /// A process that says it is ready with a file in ready_dir_.
   struct ReadyFile {
-    std::string name;        // of the file, in ready_dir_
-    std::string host;        // where it runs (with --hosts; empty: this machine)
-    std::size_t child = 0;   // its index in group_
-    double joined_at = 0.0;  // when it was spawned or last asked to join again
+    std::string name;          // of the file, in ready_dir_
+    std::string host;          // where it runs (with --hosts; empty: this machine)
+    std::size_t child = 0;     // its index in group_
+    int rejoins = 0;           // times it was asked to join again (RejoinStuck)
+    double rejoined_at = 0.0;  // when it was last asked
   };
   std::vector<ReadyFile> ready_;               // in the order spawned
   std::vector<std::string> startup_restarts_;  // ready file names restarted by RestartStuck
   std::vector<std::string> startup_rejoins_;   // ready file names asked to join again
-  std::map<std::size_t, int> rejoins_;         // child -> times it was asked to join again
   std::vector<std::string> crash_restarts_;    // processes restarted after a start-up crash
   std::vector<std::string> reasons_;           // why the run failed
   int rc_ = 0;

@@ -14,6 +14,7 @@
 #include "launcher/programs.hpp"
 #include "launcher/run_launcher.hpp"
 #include "launcher/run_launcher_detail.hpp"
+#include "runtime/startup.hpp"
 
 namespace auvsim::cli {
 
@@ -210,12 +211,12 @@ void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
     }
     int& id = participant_ids_[""];
     // Not again before a new participant has had as long as the first (kLargeStuckS).
-    if (!c.running || rejoins_[i] >= kMaxStartRestarts || id > last_id ||
-        (rejoins_[i] > 0 && MonotonicNow() - r->joined_at < kLargeStuckS)) {
+    if (!c.running || r->rejoins >= kMaxStartRestarts || id > last_id ||
+        (r->rejoins > 0 && MonotonicNow() - r->rejoined_at < kLargeStuckS)) {
       continue;
     }
     // Written whole, then renamed: the agent never reads half an id.
-    const std::string path = ready_dir_ + "/" + r->name + ".rejoin";
+    const std::string path = RejoinRequestPath(ready_dir_ + "/" + r->name);
     {
       std::ofstream f(path + ".tmp");
       f << id << '\n';
@@ -229,10 +230,10 @@ void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
                  "race of Fast DDS 2.9.1, docs/design.md \"DDS-Security\")\n",
                  c.spec.name.c_str(), MonotonicNow() - t_launch_, id);
     ++id;
-    ++rejoins_[i];
     startup_rejoins_.push_back(r->name);
     ReadyFile& m = ready_[static_cast<std::size_t>(r - ready_.data())];
-    m.joined_at = MonotonicNow();
+    ++m.rejoins;
+    m.rejoined_at = MonotonicNow();
   }
   if (!restart.empty()) RestartStuck(restart);
 }

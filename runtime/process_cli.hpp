@@ -13,6 +13,10 @@
 
 namespace auvsim {
 
+/// The largest participant id a run process takes (--participant-id, and an agent's rejoin
+/// request: runtime/startup.hpp RejoinRequestPath).
+inline constexpr int kMaxParticipantId = 1000;
+
 struct ProcessCli {
   int domain = 0;
   double epoch = -1.0;  // UNIX time of sim time 0; < 0: now
@@ -100,7 +104,7 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
   app.add_option("--participant-id", o.participant_id,
                  "RTPS participant id, unique on this host within the run (fixes the UDP and "
                  "shared-memory ports); -1: Fast DDS picks a free one")
-      ->check(CLI::Range(-1, 1000));
+      ->check(CLI::Range(-1, kMaxParticipantId));
   app.add_option_function<std::vector<std::string>>(
          "--announce-to",
          [&o](const std::vector<std::string>& items) { o.announce_ids = ParseIdList(items); },

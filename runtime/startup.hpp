@@ -15,6 +15,12 @@ inline void TouchReadyFile(const std::string& path) {
   if (!path.empty()) std::ofstream(path) << "ready\n";
 }
 
+/// Where the launcher asks a stuck agent to join again: its ready file's path + ".rejoin",
+/// holding the participant id to join with (docs/design.md "DDS-Security").
+inline std::string RejoinRequestPath(const std::string& ready_file) {
+  return ready_file + ".rejoin";
+}
+
 /// Waits for `path` to hold a number (the epoch, UNIX s). False on stop or after timeout_s.
 /// Polls every 20 ms: the launcher sets the epoch 0.5 s ahead, and hundreds of processes
 /// polling faster cost the machine a core while discovery is still going on.

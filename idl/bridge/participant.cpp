@@ -271,7 +271,6 @@ void DiscoveryCounter::onParticipantAuthentication(
       eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) {
     return;
   }
-  unauthorized_.fetch_add(1);
   std::ostringstream guid;
   guid << info.guid;
   spdlog::warn("{}: the authentication of participant {} failed (Fast DDS does not retry it)",

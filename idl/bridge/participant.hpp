@@ -102,12 +102,9 @@ class DiscoveryCounter : public eprosima::fastdds::dds::DomainParticipantListene
       eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
   /// Participants discovered so far (a participant that left and came back counts twice).
   [[nodiscard]] int discovered() const { return discovered_.load(); }
-  /// Participants whose authentication failed.
-  [[nodiscard]] int unauthorized() const { return unauthorized_.load(); }
 
  private:
   std::atomic<int> discovered_{0};
-  std::atomic<int> unauthorized_{0};
 };
 
 /// "IPv4:port" -> (address, port); throws std::invalid_argument naming the text.
