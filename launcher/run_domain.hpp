@@ -17,14 +17,14 @@ inline double LeaseS(std::size_t vehicles) {
 }
 
 /// How long a secure start of `vehicles` agents takes on an idle 2-core machine with the
-/// default options (s): 2 s, 0.05 s per agent and N^3 / 28 000 s. Measured (deploy/bench.sh
-/// startup, docs/benchmarks.md): 1.4 / 2.8 / 8.3 / 35.8 / 558.7 s at 6 / 24 / 48 / 100 / 250
-/// agents, and 7.0-9.7 s over ten 48-agent starts; this gives 2.3 / 3.7 / 8.4 / 42.7 / 572.5 s.
-/// The k-th agent's start costs more the more agents started before it (each is sent the
-/// emulator's discovery data of every destination's position_rx writer, encrypted for it,
-/// while the hubs are busy with the others), so the total grows faster than N^2: from 100 to
-/// 250 agents 15.6 times.
-inline constexpr double kSecureStartupCubicDivisor = 28000.0;
+/// default options (s): 2 s, 0.05 s per agent and N^3 / 90 000 s. Measured (deploy/bench.sh
+/// startup, docs/benchmarks.md): 1.4 / 2.8 / 8.3 / 25.3 / 166-201 s at 6 / 24 / 48 / 100 / 250
+/// agents; this gives 2.3 / 3.4 / 5.6 / 18.1 / 188.1 s. The k-th agent's start costs more the
+/// more agents started before it (the hubs, busy with the others, and the cores shared with
+/// every agent waiting), so the total grows faster than N^2: from 100 to 250 agents 6.6-7.9
+/// times. (Before the emulator's position_rx writers were split into groups, each agent was
+/// sent the discovery data of every destination's writer: 35.8 and 503-675 s at 100 and 250.)
+inline constexpr double kSecureStartupCubicDivisor = 90000.0;
 inline double SecureStartupEstimateS(std::size_t vehicles) {
   const double n = static_cast<double>(vehicles);
   return 2.0 + 0.05 * n + n * n * n / kSecureStartupCubicDivisor;
@@ -35,8 +35,8 @@ inline double SecureStartupEstimateS(std::size_t vehicles) {
 /// agent beyond 24 and N^2 / kSecureStartupQuadratic more (each agent's two authentications
 /// share the cores with every other start; a wave of 12 took 15 s at agent 100 and 30 s at
 /// agent 200 of a 250-agent start), or kSecureStartupMargin times SecureStartupEstimateS where
-/// that is more: 69.4 s at 48 agents, 172.7 s at 100, 858.8 s at 250 (with N^2 / 200 alone, a
-/// 250-agent start on an idle machine was ready after 558.7 s of its 568.5 s).
+/// that is more: 69.4 s at 48 agents, 172.7 s at 100, 672.7 s at 250 (a 250-agent start at a
+/// load average of 71 was ready after 200.6 s).
 inline constexpr double kSecureStartupPerAgentS = 1.0;
 inline constexpr double kSecureStartupQuadratic = 150.0;
 inline constexpr double kSecureStartupMargin = 1.5;

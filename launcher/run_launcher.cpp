@@ -211,6 +211,9 @@ int RunLauncher::TakeDomainAndSecurity() {
   std::size_t ids =
       sc_.vehicles.size() + 2 + (RejoinsInPlace() ? static_cast<std::size_t>(RejoinIds()) : 0);
   if (HiddenAgent() >= 0) ids = std::max(ids, static_cast<std::size_t>(HiddenParticipantId()) + 1);
+  for (const RxGroup& g : RxGroups()) {
+    ids = std::max(ids, static_cast<std::size_t>(g.participant_id) + 1);
+  }
   span_ = DomainSpan(ids);
   startup_timeout_s_ = o_.startup_timeout_s > 0.0
                            ? o_.startup_timeout_s
@@ -336,6 +339,17 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
       announce = infrastructure
                      ? "0-" + std::to_string(last)
                      : fmt::format("{},{}", dds::kInfrastructureIds[0], dds::kInfrastructureIds[1]);
+      // An agent whose deliveries come from a group's participant announces itself to it too.
+      for (const RxGroup& g : rx_groups_) {
+        for (std::size_t k = 0; k < g.vehicles.size(); ++k) {
+          if (process != "auv_agent[" + std::to_string(g.vehicles[k]) + "]") continue;
+          if (id != g.announce_ids[k]) {  // the group announces itself to the id RxGroups gave
+            throw std::runtime_error(process + " would get participant id " + std::to_string(id) +
+                                     ", not " + std::to_string(g.announce_ids[k]));
+          }
+          announce += "," + std::to_string(g.participant_id);
+        }
+      }
       if (process == "auv_agent[" + std::to_string(HiddenAgent()) + "]") {
         // The test hook (HiddenAgent): an id no hub announces itself to, the monitor only told.
         id = HiddenParticipantId();
@@ -368,6 +382,31 @@ int RunLauncher::HiddenAgent() const {
 int RunLauncher::HiddenParticipantId() const {
   return std::max(static_cast<int>(sc_.vehicles.size()) + 2 + RejoinIds(),
                   dds::kShmSecureMaxParticipants);
+}
+
+std::vector<RxGroup> RunLauncher::RxGroups() const {
+  if (!RejoinsInPlace() || HiddenAgent() >= 0) return {};
+  std::vector<int> destinations, ids;
+  for (std::size_t k = 0; k < sc_.vehicles.size(); ++k) {
+    if (!sc_.vehicles[k].leader) continue;
+    destinations.push_back(sc_.vehicles[k].id);
+    ids.push_back(2 + static_cast<int>(k));  // SpawnOnHost's order: emulator, monitor, agents
+  }
+  if (destinations.size() <= kRxGroupFromDestinations) return {};
+  const int first_rejoin = static_cast<int>(sc_.vehicles.size()) + 2;
+  std::vector<RxGroup> groups;
+  for (std::size_t i = 0; i < destinations.size(); i += kRxGroupSize) {
+    RxGroup g;
+    g.participant_id = HiddenParticipantId() + 1 + static_cast<int>(groups.size());
+    const std::size_t end = std::min(destinations.size(), i + kRxGroupSize);
+    g.vehicles.assign(destinations.begin() + static_cast<std::ptrdiff_t>(i),
+                      destinations.begin() + static_cast<std::ptrdiff_t>(end));
+    g.announce_ids.assign(ids.begin() + static_cast<std::ptrdiff_t>(i),
+                          ids.begin() + static_cast<std::ptrdiff_t>(end));
+    for (int r = 0; r < RejoinIds(); ++r) g.announce_ids.push_back(first_rejoin + r);
+    groups.push_back(std::move(g));
+  }
+  return groups;
 }
 
 int RunLauncher::RejoinIds() const { return static_cast<int>(2 * kLargeStuckRejoins); }
@@ -432,6 +471,9 @@ void RunLauncher::SpawnAll() {
   emu.argv.insert(emu.argv.end(), {"--ready-file", ready_dir_ + "/link_emulator", "--stats-out",
                                    stats("link_emulator")});
   if (o_.event_log) emu.argv.emplace_back("--event-log");
+  rx_groups_ = RxGroups();
+  for (const RxGroup& g : rx_groups_)
+    emu.argv.insert(emu.argv.end(), {"--rx-group", FormatRxGroup(g)});
   SpawnOnHost("link_emulator", emu, "link_emulator");
   ChildSpec mon{"formation_monitor", CommonArgs("formation_monitor"),
                 dir_ + "/logs/formation_monitor.log", !o_.quiet};

@@ -14,6 +14,7 @@
 #include "launcher/process_group.hpp"
 #include "launcher/run_hosts.hpp"
 #include "launcher/run_options.hpp"
+#include "runtime/process_cli.hpp"
 
 namespace auvsim::cli {
 
@@ -70,6 +71,15 @@ class RunLauncher {
   /// never hears of it: the state a handshake that never completes leaves (matched the monitor,
   /// never the emulator). -1: none (or not a RejoinsInPlace run).
   [[nodiscard]] int HiddenAgent() const;
+  /// A secure one-host start (RejoinsInPlace) of more destinations than this puts the link
+  /// emulator's position_rx writers on participants of kRxGroupSize destinations each
+  /// (RxGroup, runtime/process_cli.hpp), which only their agents discover.
+  static constexpr std::size_t kRxGroupFromDestinations = 50;
+  static constexpr std::size_t kRxGroupSize = 25;
+  /// The link emulator's RxGroups: participant ids from HiddenParticipantId() + 1 on, each
+  /// announced to its agents' participant ids (vehicle k of the scenario: 2 + k) and to the
+  /// RejoinIds. None for smaller or other starts.
+  [[nodiscard]] std::vector<RxGroup> RxGroups() const;
   [[nodiscard]] int HiddenParticipantId() const;
   void StartDiscoveryServer();
   /// Spawns `spec` on the host that runs `process` (its command prefix first); `ready` is
@@ -129,6 +139,7 @@ class RunLauncher {
   std::vector<RunHost> hosts_;                  // empty: everything on this machine
   std::vector<std::string> server_args_;        // --discovery-server ADDRESS, if any
   std::map<std::string, int> participant_ids_;  // host ("": this one) -> the next free id
+  std::vector<RxGroup> rx_groups_;  // the link emulator's (RxGroups), set before it starts
   ProcessGroup group_;
   /// A process that says it is ready with a file in ready_dir_.
   struct ReadyFile {

@@ -72,10 +72,26 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
   if (po.listener == nullptr) po.listener = &discovery_;
   participant_ = std::make_unique<dds::Participant>(po);
   // One position_rx writer per destination, each in that destination's partition: a
-  // delivery reaches only its follower's reader (no fan-out, no filter per sample).
+  // delivery reaches only its follower's reader (no fan-out, no filter per sample). A
+  // destination of an RxGroup has its writer on the group's participant, which only the
+  // group's agents discover.
+  std::map<int, dds::Participant*> rx_owner;
+  for (const RxGroup& g : options_.rx_groups) {
+    dds::ParticipantOptions gp = po;
+    gp.name = fmt::format("link_emulator_rx{}", rx_participants_.size());
+    gp.participant_id = g.participant_id;
+    gp.announce_ids = g.announce_ids;
+    gp.hub = false;  // it only writes, to a group's agents
+    rx_participants_.push_back(std::make_unique<dds::Participant>(gp));
+    for (const int v : g.vehicles) rx_owner.emplace(v, rx_participants_.back().get());
+    log_->info("position_rx of vehicles {}: participant id {}, announced to ids {}",
+               FormatIdList(g.vehicles), g.participant_id, FormatIdList(g.announce_ids));
+  }
   for (const auto& l : relay_.links()) {
-    if (rx_writers_.count(l.dst) == 0)
-      rx_writers_.emplace(l.dst, participant_->CreatePositionRxWriter(l.dst));
+    if (rx_writers_.count(l.dst) != 0) continue;
+    const auto owner = rx_owner.find(l.dst);
+    dds::Participant& p = owner != rx_owner.end() ? *owner->second : *participant_;
+    rx_writers_.emplace(l.dst, p.CreatePositionRxWriter(l.dst));
   }
   stats_writer_ = participant_->CreateWriter(dds::TopicKind::kLinkStats);
   // A shared medium has counters of its own (per node, per pair) beside the links'.
@@ -110,6 +126,7 @@ EmulatorNode::EmulatorNode(const EmulatorOptions& options, const Scenario& scena
 EmulatorNode::~EmulatorNode() {
   // The delivery thread writes through rx_writers_: stop it before the entities go.
   if (delivery_) delivery_->Stop();
+  rx_participants_.clear();
   participant_.reset();
 }
 

@@ -1,6 +1,7 @@
 // The link_emulator process's node: the only path between agents. Subscribes position_tx
 // (all sources) and truth (geometry: the true range drives propagation delay and range loss),
-// republishes position_rx per destination (one writer in each destination's partition) on time
+// republishes position_rx per destination (one writer in each destination's partition, on the
+// node's participant or on the participant of the destination's RxGroup) on time
 // through the Relay and the DeliveryThread, and publishes link_stats at 1 Hz sim (and at once when
 // a link changes profile), and on a shared medium its per-node and per-pair counters
 // (medium_stats) with every link_stats report. The link profiles follow the scenario's
@@ -26,6 +27,7 @@
 #include "idl/bridge/participant.hpp"
 #include "link_emulator/delivery_thread.hpp"
 #include "link_emulator/relay.hpp"
+#include "runtime/process_cli.hpp"
 #include "runtime/rejections.hpp"
 #include "runtime/sim_clock.hpp"
 
@@ -39,6 +41,9 @@ struct EmulatorOptions {
   channel::LinkProfile base_profile = channel::IdealProfile();
   std::vector<std::filesystem::path> profile_dirs;  // where link_command profile names are
   bool event_log = false;  // publish every sample's fate on link_events (for the recording)
+  // Destinations whose position_rx writers go on a participant of their own (RxGroup); the
+  // others' stay on the emulator's participant.
+  std::vector<RxGroup> rx_groups;
 };
 
 class EmulatorNode {
@@ -97,7 +102,8 @@ class EmulatorNode {
   std::unique_ptr<Listener> listener_;  // outlives the participant's entities
   std::unique_ptr<DeliveryThread> delivery_;
   dds::DiscoveryCounter discovery_;  // outlives the participant: logs failed authentications
-  std::unique_ptr<dds::Participant> participant_;  // last: destroyed first
+  std::unique_ptr<dds::Participant> participant_;                   // destroyed after the groups'
+  std::vector<std::unique_ptr<dds::Participant>> rx_participants_;  // options_.rx_groups'
   eprosima::fastdds::dds::DataReader* tx_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* truth_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* command_reader_ = nullptr;

@@ -1,7 +1,7 @@
 // link_emulator: the emulated acoustic channel between the agents (docs/design.md).
 //   link_emulator --domain N --scenario FILE [--epoch UNIX_S] [--time-scale X]
 //                 [--transport profile|shm|loopback|udp] [--participant-profile NAME]
-//                 [--event-log]
+//                 [--event-log] [--rx-group ID/VEHICLES/PEERS ...]
 // Every directed link runs the scenario's link profile (communication.link_profile: a name in
 // $AUVSIM_PROFILES_DIR, deploy/profiles or the build's share/auvsim/profiles, or a path) in a
 // ChannelLink seeded like the in-process engine's, switched by the scenario's link_schedule
@@ -13,11 +13,13 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <exception>
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <string>
 #include <system_error>
 
@@ -52,6 +54,15 @@ int main(int argc, char** argv) {
   auvsim::AddProcessOptions(app, cli);
   app.add_flag("--event-log", event_log,
                "publish every sample's fate on link_events (the monitor records it)");
+  std::vector<auvsim::RxGroup> rx_groups;
+  app.add_option_function<std::vector<std::string>>(
+      "--rx-group",
+      [&rx_groups](const std::vector<std::string>& items) {
+        for (const std::string& item : items) rx_groups.push_back(auvsim::ParseRxGroup(item));
+      },
+      "ID/VEHICLES/PEERS, repeatable: the position_rx writers of VEHICLES (e.g. 2-26) on a "
+      "participant of their own, with participant id ID, announced to the participant ids "
+      "PEERS (their agents'); secure shared memory (the launcher gives it to large runs)");
   if (const auto rc = auvsim::ParseProcessArgs(app, argc, argv, kExitConfig)) return *rc;
 
   auvsim::Scenario scenario;
@@ -70,6 +81,20 @@ int main(int argc, char** argv) {
     log->error("link profile: {}", e.what());
     return kExitConfig;
   }
+  {  // Each --rx-group vehicle a vehicle of the scenario, in one group only.
+    std::set<int> grouped;
+    for (const auvsim::RxGroup& g : rx_groups) {
+      for (const int v : g.vehicles) {
+        const bool known = std::any_of(scenario.vehicles.begin(), scenario.vehicles.end(),
+                                       [v](const auvsim::VehicleSpec& s) { return s.id == v; });
+        if (!known || !grouped.insert(v).second) {
+          log->error("--rx-group {}: vehicle {} {}", auvsim::FormatRxGroup(g), v,
+                     known ? "is in an earlier group too" : "is not in the scenario");
+          return kExitConfig;
+        }
+      }
+    }
+  }
   if (cli.epoch < 0.0) cli.epoch = UnixNow();
   auvsim::SimClock clock(cli.epoch, cli.time_scale);  // re-epoched below under the launcher
 
@@ -81,6 +106,7 @@ int main(int argc, char** argv) {
     options.base_profile = base_profile;
     options.profile_dirs = auvsim::ProfileSearchDirs(cli.scenario_path);
     options.event_log = event_log;
+    options.rx_groups = rx_groups;
     auvsim::EmulatorNode node(options, scenario, clock, log);
     if (event_log && !node.WaitForEventLogReader(20.0, g_stop) && !g_stop.load()) {
       log->warn(

@@ -36,11 +36,14 @@ struct ProcessCli {
   double epoch_timeout_s = 120.0;  // how long to wait for the epoch file once ready
 };
 
-/// "0,1" or "0-101" or "0,2-5" (participant ids 0..1000) -> the ids; throws
-/// CLI::ValidationError naming the item that is not one.
-inline std::vector<int> ParseIdList(const std::vector<std::string>& items) {
+/// "0,1" or "0-101" or "0,2-5" (ids 0..`max`, participant ids by default) -> the ids; throws
+/// CLI::ValidationError naming `option` and the item that is not one.
+inline std::vector<int> ParseIdList(const std::vector<std::string>& items,
+                                    const std::string& option = "--announce-to",
+                                    int max = kMaxParticipantId,
+                                    const char* what = "participant id") {
   std::vector<int> ids;
-  const auto id = [](const std::string& text, const std::string& item) {
+  const auto id = [&](const std::string& text, const std::string& item) {
     std::size_t used = 0;
     int v = -1;
     try {
@@ -48,10 +51,9 @@ inline std::vector<int> ParseIdList(const std::vector<std::string>& items) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (text.empty() || used != text.size() || v < 0 || v > 1000) {
-      throw CLI::ValidationError("--announce-to", "'" + item +
-                                                      "' is not a participant id 0..1000 or "
-                                                      "a range A-B of them");
+    if (text.empty() || used != text.size() || v < 0 || v > max) {
+      throw CLI::ValidationError(option, "'" + item + "' is not a " + what + " 0.." +
+                                             std::to_string(max) + " or a range A-B of them");
     }
     return v;
   };
@@ -62,10 +64,24 @@ inline std::vector<int> ParseIdList(const std::vector<std::string>& items) {
       continue;
     }
     const int a = id(item.substr(0, dash), item), b = id(item.substr(dash + 1), item);
-    if (b < a) throw CLI::ValidationError("--announce-to", "'" + item + "' is an empty range");
+    if (b < a) throw CLI::ValidationError(option, "'" + item + "' is an empty range");
     for (int k = a; k <= b; ++k) ids.push_back(k);
   }
   return ids;
+}
+
+/// The comma-separated items of `text` ("" -> none).
+inline std::vector<std::string> SplitCommas(const std::string& text) {
+  std::vector<std::string> items;
+  std::size_t from = 0;
+  while (from <= text.size() && !text.empty()) {
+    const auto comma = text.find(',', from);
+    items.push_back(
+        text.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  return items;
 }
 
 inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
@@ -116,6 +132,61 @@ inline void AddProcessOptions(CLI::App& app, ProcessCli& o) {
                  "seconds to wait for the epoch file once ready (the launcher gives its "
                  "start-up timeout)")
       ->check(CLI::PositiveNumber);
+}
+
+/// A participant of the link emulator that holds only the position_rx writers of some
+/// destinations (link_emulator --rx-group): with DDS-Security, every participant an agent
+/// discovers sends it the announcement of each of its writers, encrypted for it. With one
+/// writer per destination on one participant, N agents got N announcements each (N^2 in all,
+/// the larger part of a 250-agent start); with groups of G destinations on a participant of
+/// their own that only their agents discover, G each (docs/design.md "DDS-Security").
+struct RxGroup {
+  int participant_id = -1;        // its RTPS participant id
+  std::vector<int> vehicles;      // the destinations whose position_rx writers it holds
+  std::vector<int> announce_ids;  // the participant ids it announces itself to (their agents')
+};
+
+/// "1,2,3,7" -> "1-3,7".
+inline std::string FormatIdList(const std::vector<int>& ids) {
+  std::string out;
+  for (std::size_t i = 0; i < ids.size();) {
+    std::size_t j = i;
+    while (j + 1 < ids.size() && ids[j + 1] == ids[j] + 1) ++j;
+    if (!out.empty()) out += ',';
+    out += std::to_string(ids[i]);
+    if (j > i) out += '-' + std::to_string(ids[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
+/// "ID/VEHICLES/PEERS" (e.g. "268/2-26/4-28,252-267"), the text of --rx-group.
+inline std::string FormatRxGroup(const RxGroup& g) {
+  return std::to_string(g.participant_id) + '/' + FormatIdList(g.vehicles) + '/' +
+         FormatIdList(g.announce_ids);
+}
+
+/// FormatRxGroup's text -> the group; throws CLI::ValidationError naming what is wrong.
+inline RxGroup ParseRxGroup(const std::string& text) {
+  const auto a = text.find('/');
+  const auto b = a == std::string::npos ? a : text.find('/', a + 1);
+  if (b == std::string::npos || text.find('/', b + 1) != std::string::npos) {
+    throw CLI::ValidationError("--rx-group", "'" + text +
+                                                 "' is not PARTICIPANT_ID/VEHICLES/PEERS "
+                                                 "(e.g. 268/2-26/4-28)");
+  }
+  RxGroup g;
+  const std::vector<int> id = ParseIdList({text.substr(0, a)}, "--rx-group");
+  if (id.size() != 1)
+    throw CLI::ValidationError("--rx-group", "'" + text + "' names one participant id first");
+  g.participant_id = id.front();
+  g.vehicles =
+      ParseIdList(SplitCommas(text.substr(a + 1, b - a - 1)), "--rx-group", 1000000, "vehicle id");
+  g.announce_ids = ParseIdList(SplitCommas(text.substr(b + 1)), "--rx-group");
+  if (g.vehicles.empty() || g.announce_ids.empty()) {
+    throw CLI::ValidationError("--rx-group", "'" + text + "' names no vehicle or no peer");
+  }
+  return g;
 }
 
 /// Parses the command line. Returns the status to exit with (0 after --help, `bad_input` for

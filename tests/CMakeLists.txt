@@ -53,6 +53,9 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/sweep_tasks.cpp
                    ${PROJECT_SOURCE_DIR}/tools/run_store.cpp)
   endif()
+  if(name MATCHES "^process_cli_")  # the run processes' command line (header only, CLI11)
+    target_link_libraries(${name} PRIVATE auvsim::runtime)
+  endif()
   if(name MATCHES "^command_guard_")  # what the emulator and the monitor make of a command
     target_link_libraries(${name} PRIVATE auvsim::runtime)
   endif()

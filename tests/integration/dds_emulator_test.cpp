@@ -6,11 +6,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "auvsim_msgs.h"
@@ -188,6 +191,37 @@ TEST_F(DdsEmulator, BadArgumentsExitWithConfigError) {
   ASSERT_NE(status, -1);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2);
+}
+
+// A --rx-group the emulator cannot hold (malformed, or a vehicle the scenario does not have)
+// is bad input: exit status 2 and a message naming the option and what is wrong, before any
+// participant exists.
+TEST_F(DdsEmulator, BadRxGroupExitsWithConfigErrorNamingIt) {
+  const std::string log = ::testing::TempDir() + "rx_group_" + std::to_string(getpid()) + ".log";
+  for (const auto& [group, why] : std::vector<std::pair<std::string, std::string>>{
+           {"300/2", "is not PARTICIPANT_ID/VEHICLES/PEERS"},
+           {"300/99/2", "vehicle 99 is not in the scenario"},
+           {"300/2-3/4,5", ""},  // valid alone: with the next one, vehicle 3 twice
+       }) {
+    std::string cmd = Emulator() + " --domain " + std::to_string(test::PrivateDomain()) +
+                      " --scenario " + Scenario() + " --rx-group " + group;
+    std::string expect = why;
+    if (why.empty()) {
+      cmd += " --rx-group 301/3/6";
+      expect = "vehicle 3 is in an earlier group too";
+    }
+    Child emulator({"/bin/sh", "-c", "exec " + cmd + " 2> " + log});
+    ASSERT_GT(emulator.pid(), 0);
+    const int status = emulator.Wait(duration<double>(15.0));
+    ASSERT_NE(status, -1) << group;
+    ASSERT_TRUE(WIFEXITED(status)) << group;
+    EXPECT_EQ(WEXITSTATUS(status), 2) << group;
+    std::ifstream in(log);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("--rx-group"), std::string::npos) << text;
+    EXPECT_NE(text.find(expect), std::string::npos) << text;
+  }
+  std::remove(log.c_str());
 }
 
 }  // namespace

@@ -381,3 +381,61 @@ TEST(RunRejoinTest, AnAgentTheEmulatorNeverHeardOfJoinsAgain) {
 }
 
 }  // namespace
+
+namespace {
+
+// A secure start of more than 50 followers (RunLauncher::kRxGroupFromDestinations) puts the link
+// emulator's position_rx writers on participants of 25 destinations each, which only their
+// agents discover: each follower discovers the emulator, its group's participant and the
+// monitor (3), the global leader, which receives nothing, the emulator and the monitor (2), and
+// every follower's leader positions reach it through its group's participant.
+TEST(RunRxGroupsTest, FiftySixSecureAgentsGetTheirDeliveriesFromTheirGroup) {
+  constexpr int kAgents = 56;
+  const fs::path dir = auvsim::test::FreshRunDir("rx_groups");
+  const std::string scenario = dir.string() + ".yaml";
+  ASSERT_EQ(auvsim::test::WaitExit(auvsim::test::StartAuvsim(
+                {"scenario", "scale", std::to_string(kAgents), "--exchange-hz", "10", "--truth-hz",
+                 "2", "--duration", "8", "--out", scenario},
+                dir.string() + ".gen")),
+            0)
+      << Slurp(dir.string() + ".gen");
+  const int rc = auvsim::test::WaitExit(auvsim::test::StartAuvsim(
+      {"run", scenario, "--out", dir.string(), "-q"}, dir.string() + ".out"));
+  const std::string out = Slurp(dir.string() + ".out");
+  ASSERT_EQ(rc, 0) << out;
+  const json summary = json::parse(Slurp((dir / "summary.json").string()), nullptr, false);
+  ASSERT_TRUE(summary.is_object()) << out;
+  EXPECT_TRUE(summary["complete"].get<bool>());
+  EXPECT_TRUE(summary["launcher"]["secure"].get<bool>());
+  // 55 followers: groups of 25, 25 and 5, after the ids of the run and the ones kept free.
+  const std::string emulator = Slurp((dir / "logs/link_emulator.log").string());
+  int groups = 0;
+  for (std::size_t at = emulator.find("position_rx of vehicles"); at != std::string::npos;
+       at = emulator.find("position_rx of vehicles", at + 1)) {
+    ++groups;
+  }
+  EXPECT_EQ(groups, 3) << emulator;
+  int followers = 0;
+  for (const json& v : summary["vehicles"]) {
+    const int id = v["id"].get<int>();
+    const json stats =
+        json::parse(Slurp((dir / ("logs/agent_" + std::to_string(id) + "_stats.json")).string()),
+                    nullptr, false);
+    ASSERT_TRUE(stats.is_object()) << "agent " << id;
+    const bool follower = v.contains("pair_error");
+    followers += follower ? 1 : 0;
+    EXPECT_EQ(stats["participants_discovered"].get<int>(), follower ? 3 : 2) << "agent " << id;
+    if (follower) {
+      EXPECT_GT(stats["accepted"].get<int>(), 0) << "agent " << id;
+    }
+  }
+  EXPECT_EQ(followers, kAgents - 1);
+  if (!HasFailure()) {
+    fs::remove_all(dir);
+    fs::remove(scenario);
+    fs::remove(dir.string() + ".out");
+    fs::remove(dir.string() + ".gen");
+  }
+}
+
+}  // namespace

@@ -66,16 +66,16 @@ TEST(RunDomainStartup, ThirtySecondsForSmallRunsMoreForLargeAndSecureOnes) {
                        100.0 * 100.0 / auvsim::cli::kSecureStartupQuadratic);
   EXPECT_DOUBLE_EQ(StartupTimeoutS(24, true), 30.0);
   EXPECT_NEAR(StartupTimeoutS(48, true), 69.36, 0.01);
-  EXPECT_NEAR(StartupTimeoutS(250, true), 1.5 * SecureStartupEstimateS(250), 1e-9);
-  EXPECT_NEAR(StartupTimeoutS(250, true), 858.8, 0.01);
+  EXPECT_NEAR(StartupTimeoutS(250, true), 30.0 + 226.0 + 250.0 * 250.0 / 150.0, 1e-9);
+  EXPECT_NEAR(StartupTimeoutS(250, true), 672.7, 0.05);
   EXPECT_GT(StartupTimeoutS(250, true), StartupTimeoutS(250, false));
 }
 
 // The estimate follows the measured secure starts (docs/benchmarks.md) within a factor of 1.7
 // and grows faster than N^2; the timeout leaves at least a third more than it.
 TEST(RunDomainStartup, SecureEstimateFollowsTheMeasuredStarts) {
-  const std::pair<std::size_t, double> measured[] = {
-      {6, 1.4}, {24, 2.8}, {48, 8.3}, {100, 35.8}, {250, 558.7}};
+  const std::pair<std::size_t, double> measured[] = {{6, 1.4},    {24, 2.8},    {48, 8.3},
+                                                     {100, 25.3}, {250, 166.0}, {250, 200.6}};
   for (const auto& [n, s] : measured) {
     EXPECT_GT(SecureStartupEstimateS(n), s / 1.7) << n;
     EXPECT_LT(SecureStartupEstimateS(n), s * 1.7) << n;
