@@ -18,10 +18,10 @@ inline double LeaseS(std::size_t vehicles) {
 
 /// How long a secure start of `vehicles` agents takes on an idle 2-core machine with the
 /// default options (s): 2 s, 0.05 s per agent and N^3 / 90 000 s. Measured (deploy/bench.sh
-/// startup, docs/benchmarks.md): 1.4 / 2.8 / 8.3 / 25.3 / 166-201 s at 6 / 24 / 48 / 100 / 250
+/// startup, docs/benchmarks.md): 1.4 / 2.8 / 8.3 / 23.3-30.0 / 152-201 s at 6 / 24 / 48 / 100 / 250
 /// agents; this gives 2.3 / 3.4 / 5.6 / 18.1 / 188.1 s. The k-th agent's start costs more the
 /// more agents started before it (the hubs, busy with the others, and the cores shared with
-/// every agent waiting), so the total grows faster than N^2: from 100 to 250 agents 6.6-7.9
+/// every agent waiting), so the total grows about as N^2: from 100 to 250 agents 5.1-8.6
 /// times. (Before the emulator's position_rx writers were split into groups, each agent was
 /// sent the discovery data of every destination's writer: 35.8 and 503-675 s at 100 and 250.)
 inline constexpr double kSecureStartupCubicDivisor = 90000.0;

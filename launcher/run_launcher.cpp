@@ -385,7 +385,7 @@ int RunLauncher::HiddenParticipantId() const {
 }
 
 std::vector<RxGroup> RunLauncher::RxGroups() const {
-  if (!RejoinsInPlace() || HiddenAgent() >= 0) return {};
+  if (!RejoinsInPlace()) return {};
   std::vector<int> destinations, ids;
   for (std::size_t k = 0; k < sc_.vehicles.size(); ++k) {
     if (!sc_.vehicles[k].leader) continue;

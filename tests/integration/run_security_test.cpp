@@ -388,7 +388,10 @@ namespace {
 // emulator's position_rx writers on participants of 25 destinations each, which only their
 // agents discover: each follower discovers the emulator, its group's participant and the
 // monitor (3), the global leader, which receives nothing, the emulator and the monitor (2), and
-// every follower's leader positions reach it through its group's participant.
+// every follower's leader positions reach it through its group's participant. Follower 30
+// starts as the launcher's test hook makes it (RunRejoinTest): known to the monitor only; it
+// joins again, and its group's participant, which announces itself to the ids kept for that,
+// then delivers to it like any other.
 TEST(RunRxGroupsTest, FiftySixSecureAgentsGetTheirDeliveriesFromTheirGroup) {
   constexpr int kAgents = 56;
   const fs::path dir = auvsim::test::FreshRunDir("rx_groups");
@@ -399,14 +402,19 @@ TEST(RunRxGroupsTest, FiftySixSecureAgentsGetTheirDeliveriesFromTheirGroup) {
                 dir.string() + ".gen")),
             0)
       << Slurp(dir.string() + ".gen");
-  const int rc = auvsim::test::WaitExit(auvsim::test::StartAuvsim(
-      {"run", scenario, "--out", dir.string(), "-q"}, dir.string() + ".out"));
+  setenv("AUVSIM_TEST_HIDDEN_AGENT", "30", 1);
+  const pid_t pid = auvsim::test::StartAuvsim({"run", scenario, "--out", dir.string(), "-q"},
+                                              dir.string() + ".out");
+  unsetenv("AUVSIM_TEST_HIDDEN_AGENT");
+  const int rc = auvsim::test::WaitExit(pid);
   const std::string out = Slurp(dir.string() + ".out");
   ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("auv_agent[30] not ready"), std::string::npos) << out;
   const json summary = json::parse(Slurp((dir / "summary.json").string()), nullptr, false);
   ASSERT_TRUE(summary.is_object()) << out;
   EXPECT_TRUE(summary["complete"].get<bool>());
   EXPECT_TRUE(summary["launcher"]["secure"].get<bool>());
+  EXPECT_EQ(summary["launcher"]["startup_rejoins"], json::array({"agent_30"}));
   // 55 followers: groups of 25, 25 and 5, after the ids of the run and the ones kept free.
   const std::string emulator = Slurp((dir / "logs/link_emulator.log").string());
   int groups = 0;
@@ -424,10 +432,16 @@ TEST(RunRxGroupsTest, FiftySixSecureAgentsGetTheirDeliveriesFromTheirGroup) {
     ASSERT_TRUE(stats.is_object()) << "agent " << id;
     const bool follower = v.contains("pair_error");
     followers += follower ? 1 : 0;
-    EXPECT_EQ(stats["participants_discovered"].get<int>(), follower ? 3 : 2) << "agent " << id;
+    // Agent 30's count is both its participants' (the first one's monitor, the second's three).
+    if (id == 30) {
+      EXPECT_GE(stats["participants_discovered"].get<int>(), 4) << "agent " << id;
+    } else {
+      EXPECT_EQ(stats["participants_discovered"].get<int>(), follower ? 3 : 2) << "agent " << id;
+    }
     if (follower) {
       EXPECT_GT(stats["accepted"].get<int>(), 0) << "agent " << id;
     }
+    EXPECT_EQ(stats["rejoins"].get<int>(), id == 30 ? 1 : 0) << "agent " << id;
   }
   EXPECT_EQ(followers, kAgents - 1);
   if (!HasFailure()) {
