@@ -68,14 +68,23 @@ int RunLauncher::Run() {
   launch_unix_ = std::time(nullptr);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  // What a secure start costs: two handshakes per agent (docs/design.md "DDS-Security"), in
+  // What a secure start costs: two handshakes per agent (docs/design.md "DDS-Security"), and
+  // one more per follower whose deliveries come from a group's participant (RxGroups), in
   // waves on a large run, and the time it may take.
   if (AnnouncesToChosenIds()) {
     const std::size_t n = sc_.vehicles.size();
+    std::size_t grouped = 0;
+    const std::vector<RxGroup> groups = RxGroups();
+    for (const RxGroup& g : groups) grouped += g.vehicles.size();
     std::printf(
         "note: DDS-Security on: %zu handshake(s), each agent with the link emulator and "
-        "the monitor%s; start-up timeout %.0f s\n",
-        2 * n + 1,
+        "the monitor%s%s; start-up timeout %.0f s\n",
+        2 * n + 1 + grouped,
+        groups.empty() ? ""
+                       : fmt::format(", each follower with its delivery group's participant "
+                                     "({} groups of at most {})",
+                                     groups.size(), kRxGroupSize)
+                             .c_str(),
         n > kSecureWaveFromVehicles
             ? fmt::format(", agents started {} at a time", kSecureWave).c_str()
             : "",
