@@ -260,6 +260,13 @@ void RunLauncher::WriteRunInfo() const {
   if (AnnouncesToChosenIds()) {
     run_info["infrastructure_participant_ids"] = {dds::kInfrastructureIds[0],
                                                   dds::kInfrastructureIds[1]};
+    // The emulator's delivery groups (RxGroups): a tool that reads their position_rx
+    // announces itself to these ids too, since they announce themselves to their agents only.
+    nlohmann::json groups = nlohmann::json::array();
+    for (const RxGroup& g : RxGroups()) {
+      groups.push_back({{"participant_id", g.participant_id}, {"vehicles", g.vehicles}});
+    }
+    if (!groups.empty()) run_info["rx_groups"] = groups;
   }
   if (!hosts_.empty()) {
     nlohmann::json hosts = nlohmann::json::array();

@@ -423,6 +423,11 @@ TEST(RunRxGroupsTest, FiftySixSecureAgentsGetTheirDeliveriesFromTheirGroup) {
     ++groups;
   }
   EXPECT_EQ(groups, 3) << emulator;
+  // run.json names them for a tool that reads their deliveries.
+  const json run_info = json::parse(Slurp((dir / "run.json").string()), nullptr, false);
+  ASSERT_TRUE(run_info.is_object());
+  ASSERT_EQ(run_info["rx_groups"].size(), 3u) << run_info.dump();
+  EXPECT_EQ(run_info["rx_groups"][2]["vehicles"].size(), 5u) << run_info.dump();
   int followers = 0;
   for (const json& v : summary["vehicles"]) {
     const int id = v["id"].get<int>();
