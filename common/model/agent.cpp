@@ -92,10 +92,10 @@ AgentEval VehicleAgent::Evaluate(double t, const AgentVector& x, const Vec3& p_l
     e.tau_delivered =
         actuators_.ideal() ? e.control.tau : actuators_.Delivered(e.control.u, plant.nu(0));
   } else if (!effects_) {  // the paper's path
-    e.control = controller_.Control(t, plant, R_NB, e.desired, memory_);
+    controller_.ControlInto(t, plant, R_NB, e.desired, memory_, e.control);
     e.tau_delivered = e.control.tau;
   } else {
-    e.control = controller_.Control(t, Sensed(plant, nav_), R_NB, e.desired, memory_);
+    controller_.ControlInto(t, Sensed(plant, nav_), R_NB, e.desired, memory_, e.control);
     e.tau_delivered =
         actuators_.ideal() ? e.control.tau : actuators_.Delivered(e.control.u, plant.nu(0));
   }

@@ -119,22 +119,19 @@ inline double Rk4StageTime(int s, double t, double dt) {
 /// (s < 3), or x advanced over the whole step (s == 3; `next` is not written).
 inline void Rk4Stage(const VehicleAgent& agent, int s, double t, double dt, const AgentVector& y,
                      const Vec3& p_leader, Rk4Slopes& k, AgentVector& x, AgentVector& next) {
-  const AgentVector slope = agent.Evaluate(Rk4StageTime(s, t, dt), y, p_leader).x_dot;
+  AgentVector& slope = s == 0 ? k.k1 : (s == 1 ? k.k2 : (s == 2 ? k.k3 : k.k4));
+  slope = agent.Evaluate(Rk4StageTime(s, t, dt), y, p_leader).x_dot;
   switch (s) {
     case 0:
-      k.k1 = slope;
       next = x + 0.5 * dt * k.k1;
       break;
     case 1:
-      k.k2 = slope;
       next = x + 0.5 * dt * k.k2;
       break;
     case 2:
-      k.k3 = slope;
       next = x + dt * k.k3;
       break;
     default:
-      k.k4 = slope;
       x += (dt / 6.0) * (k.k1 + 2.0 * k.k2 + 2.0 * k.k3 + k.k4);
       break;
   }

@@ -81,10 +81,9 @@ Vec3 TrackingController::DesiredRates(const PlantState& x, const Mat3& R_NB,
   return MulPinv(Pinv_, -gains_.k * sigma - MulE(x.nu) + R_NB.transpose() * d.v);  // eq. (9)
 }
 
-TrackingOutput TrackingController::Control(double t, const PlantState& x, const Mat3& R_NB,
-                                           const TrajectoryPoint& d,
-                                           const DesiredRateMemory& memory) const {
-  TrackingOutput out;
+void TrackingController::ControlInto(double t, const PlantState& x, const Mat3& R_NB,
+                                     const TrajectoryPoint& d, const DesiredRateMemory& memory,
+                                     TrackingOutput& out) const {
   const Mat3 Rt = R_NB.transpose();
   const Vec3 w = x.nu.tail<3>();
   const Vec3 uqr(x.nu(0), x.nu(4), x.nu(5));
@@ -125,7 +124,6 @@ TrackingOutput TrackingController::Control(double t, const PlantState& x, const 
   out.tau(0) = out.u(0);
   out.tau(4) = out.u(1);
   out.tau(5) = out.u(2);
-  return out;
 }
 
 VirtualTrajectoryRates VirtualTrajectoryDot(const VirtualTrajectoryGains& k,

@@ -58,7 +58,14 @@ class TrackingController {
   /// The control law at state x (with R_NB = J1 precomputed), desired point `d`.
   [[nodiscard]] TrackingOutput Control(double t, const PlantState& x, const Mat3& R_NB,
                                        const TrajectoryPoint& d,
-                                       const DesiredRateMemory& memory) const;
+                                       const DesiredRateMemory& memory) const {
+    TrackingOutput out;
+    ControlInto(t, x, R_NB, d, memory, out);
+    return out;
+  }
+  /// The same into `out` (every field written): the RK4 stage's path, no copy.
+  void ControlInto(double t, const PlantState& x, const Mat3& R_NB, const TrajectoryPoint& d,
+                   const DesiredRateMemory& memory, TrackingOutput& out) const;
 
   /// Desired [u q r] of eq. (9) at a state; for the backward-difference memory.
   [[nodiscard]] Vec3 DesiredRates(const PlantState& x, const Mat3& R_NB,
