@@ -74,17 +74,16 @@ int RunLauncher::Run() {
   if (AnnouncesToChosenIds()) {
     const std::size_t n = sc_.vehicles.size();
     std::size_t grouped = 0;
-    const std::vector<RxGroup> groups = RxGroups();
-    for (const RxGroup& g : groups) grouped += g.vehicles.size();
+    for (const RxGroup& g : rx_groups_) grouped += g.vehicles.size();
     std::printf(
         "note: DDS-Security on: %zu handshake(s), each agent with the link emulator and "
         "the monitor%s%s; start-up timeout %.0f s\n",
         2 * n + 1 + grouped,
-        groups.empty() ? ""
-                       : fmt::format(", each follower with its delivery group's participant "
-                                     "({} groups of at most {})",
-                                     groups.size(), kRxGroupSize)
-                             .c_str(),
+        rx_groups_.empty() ? ""
+                           : fmt::format(", each follower with its delivery group's participant "
+                                         "({} groups of at most {})",
+                                         rx_groups_.size(), kRxGroupSize)
+                                 .c_str(),
         n > kSecureWaveFromVehicles
             ? fmt::format(", agents started {} at a time", kSecureWave).c_str()
             : "",
@@ -218,9 +217,10 @@ int RunLauncher::TakeDomainAndSecurity() {
   // Every process of a host has its own participant id (SpawnOnHost): the emulator, the
   // monitor and the agents, at most all on one host.
   std::size_t ids =
-      sc_.vehicles.size() + 2 + (RejoinsInPlace() ? static_cast<std::size_t>(RejoinIds()) : 0);
+      static_cast<std::size_t>(FirstRejoinId() + (RejoinsInPlace() ? RejoinIds() : 0));
   if (HiddenAgent() >= 0) ids = std::max(ids, static_cast<std::size_t>(HiddenParticipantId()) + 1);
-  for (const RxGroup& g : RxGroups()) {
+  rx_groups_ = RxGroups();  // the emulator's groups: their ids are the run's too
+  for (const RxGroup& g : rx_groups_) {
     ids = std::max(ids, static_cast<std::size_t>(g.participant_id) + 1);
   }
   span_ = DomainSpan(ids);
@@ -263,7 +263,7 @@ void RunLauncher::WriteRunInfo() const {
     // The emulator's delivery groups (RxGroups): a tool that reads their position_rx
     // announces itself to these ids too, since they announce themselves to their agents only.
     nlohmann::json groups = nlohmann::json::array();
-    for (const RxGroup& g : RxGroups()) {
+    for (const RxGroup& g : rx_groups_) {
       groups.push_back({{"participant_id", g.participant_id}, {"vehicles", g.vehicles}});
     }
     if (!groups.empty()) run_info["rx_groups"] = groups;
@@ -350,8 +350,8 @@ void RunLauncher::SpawnOnHost(const std::string& process, ChildSpec spec,
       // Every process of the run (emulator, monitor, agents), the ids agents may join again
       // with (RejoinIds), and the ids a tool joining it (auvsim link, an observer) gets, as
       // every participant did before.
-      const int last = std::max(static_cast<int>(sc_.vehicles.size()) + 1 + RejoinIds(),
-                                dds::kShmSecureMaxParticipants - 1);
+      const int last =
+          std::max(FirstRejoinId() + RejoinIds() - 1, dds::kShmSecureMaxParticipants - 1);
       announce = infrastructure
                      ? "0-" + std::to_string(last)
                      : fmt::format("{},{}", dds::kInfrastructureIds[0], dds::kInfrastructureIds[1]);
@@ -396,8 +396,7 @@ int RunLauncher::HiddenAgent() const {
 }
 
 int RunLauncher::HiddenParticipantId() const {
-  return std::max(static_cast<int>(sc_.vehicles.size()) + 2 + RejoinIds(),
-                  dds::kShmSecureMaxParticipants);
+  return std::max(FirstRejoinId() + RejoinIds(), dds::kShmSecureMaxParticipants);
 }
 
 std::vector<RxGroup> RunLauncher::RxGroups() const {
@@ -409,7 +408,6 @@ std::vector<RxGroup> RunLauncher::RxGroups() const {
     ids.push_back(2 + static_cast<int>(k));  // SpawnOnHost's order: emulator, monitor, agents
   }
   if (destinations.size() <= kRxGroupFromDestinations) return {};
-  const int first_rejoin = static_cast<int>(sc_.vehicles.size()) + 2;
   std::vector<RxGroup> groups;
   for (std::size_t i = 0; i < destinations.size(); i += kRxGroupSize) {
     RxGroup g;
@@ -419,11 +417,13 @@ std::vector<RxGroup> RunLauncher::RxGroups() const {
                       destinations.begin() + static_cast<std::ptrdiff_t>(end));
     g.announce_ids.assign(ids.begin() + static_cast<std::ptrdiff_t>(i),
                           ids.begin() + static_cast<std::ptrdiff_t>(end));
-    for (int r = 0; r < RejoinIds(); ++r) g.announce_ids.push_back(first_rejoin + r);
+    for (int r = 0; r < RejoinIds(); ++r) g.announce_ids.push_back(FirstRejoinId() + r);
     groups.push_back(std::move(g));
   }
   return groups;
 }
+
+int RunLauncher::FirstRejoinId() const { return static_cast<int>(sc_.vehicles.size()) + 2; }
 
 int RunLauncher::RejoinIds() const { return static_cast<int>(2 * kLargeStuckRejoins); }
 
@@ -487,7 +487,6 @@ void RunLauncher::SpawnAll() {
   emu.argv.insert(emu.argv.end(), {"--ready-file", ready_dir_ + "/link_emulator", "--stats-out",
                                    stats("link_emulator")});
   if (o_.event_log) emu.argv.emplace_back("--event-log");
-  rx_groups_ = RxGroups();
   for (const RxGroup& g : rx_groups_)
     emu.argv.insert(emu.argv.end(), {"--rx-group", FormatRxGroup(g)});
   SpawnOnHost("link_emulator", emu, "link_emulator");

@@ -61,6 +61,9 @@ class RunLauncher {
   /// (RejoinStuck): the hubs announce themselves to them too. Twice kLargeStuckRejoins: each
   /// of the last few may join again twice.
   [[nodiscard]] int RejoinIds() const;
+  /// The first of them: the id after the run's processes' (emulator 0, monitor 1, agents
+  /// 2..N+1).
+  [[nodiscard]] int FirstRejoinId() const;
   struct ReadyFile;
   /// Secure, shared memory, one host (AnnouncesToChosenIds, known before security is made): a
   /// stuck agent joins again with a new participant instead of being restarted.
@@ -139,7 +142,7 @@ class RunLauncher {
   std::vector<RunHost> hosts_;                  // empty: everything on this machine
   std::vector<std::string> server_args_;        // --discovery-server ADDRESS, if any
   std::map<std::string, int> participant_ids_;  // host ("": this one) -> the next free id
-  std::vector<RxGroup> rx_groups_;  // the link emulator's (RxGroups), set before it starts
+  std::vector<RxGroup> rx_groups_;  // the link emulator's (RxGroups), set with the domain
   ProcessGroup group_;
   /// A process that says it is ready with a file in ready_dir_.
   struct ReadyFile {

@@ -199,8 +199,8 @@ void RunLauncher::UnstickStuck(const std::vector<const ReadyFile*>& not_ready) {
 }
 
 void RunLauncher::RejoinStuck(const std::vector<const ReadyFile*>& not_ready) {
-  // The ids after the run's processes' (emulator 0, monitor 1, agents 2..N+1).
-  const int last_id = static_cast<int>(sc_.vehicles.size()) + 1 + RejoinIds();
+  // The ids after the run's processes' (FirstRejoinId).
+  const int last_id = FirstRejoinId() + RejoinIds() - 1;
   std::vector<const ReadyFile*> restart;
   for (const ReadyFile* r : not_ready) {
     const std::size_t i = r->child;

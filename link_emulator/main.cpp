@@ -13,7 +13,6 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <exception>
@@ -85,8 +84,7 @@ int main(int argc, char** argv) {
     std::set<int> grouped;
     for (const auvsim::RxGroup& g : rx_groups) {
       for (const int v : g.vehicles) {
-        const bool known = std::any_of(scenario.vehicles.begin(), scenario.vehicles.end(),
-                                       [v](const auvsim::VehicleSpec& s) { return s.id == v; });
+        const bool known = scenario.Find(v) != nullptr;
         if (!known || !grouped.insert(v).second) {
           log->error("--rx-group {}: vehicle {} {}", auvsim::FormatRxGroup(g), v,
                      known ? "is in an earlier group too" : "is not in the scenario");

@@ -140,11 +140,7 @@ void ExpectFailedStartLeavesNothing(int agents, const std::vector<std::string>& 
   fs::create_directories(tmp);
   setenv("TMPDIR", tmp.c_str(), 1);
   const std::string scenario = dir.string() + ".yaml";
-  ASSERT_EQ(auvsim::test::WaitExit(auvsim::test::StartAuvsim(
-                {"scenario", "scale", std::to_string(agents), "--exchange-hz", "10", "--truth-hz",
-                 "2", "--duration", "20", "--out", scenario},
-                dir.string() + ".gen")),
-            0);
+  ASSERT_EQ(auvsim::test::WriteScaleScenario(dir, agents, 20), 0);
   const std::set<std::string> before_all = AbandonedShm(0, 233);
   std::vector<std::string> args = {"run", scenario, "--out", dir.string(), "-q"};
   args.insert(args.end(), options.begin(), options.end());
@@ -174,11 +170,8 @@ void ExpectFailedStartLeavesNothing(int agents, const std::vector<std::string>& 
   EXPECT_TRUE(left.empty()) << left.front();
   unsetenv("TMPDIR");
   if (!::testing::Test::HasFailure()) {
-    fs::remove_all(dir);
+    auvsim::test::RemoveRunFiles(dir);
     fs::remove_all(tmp);
-    fs::remove(dir.string() + ".out");
-    fs::remove(dir.string() + ".gen");
-    fs::remove(scenario);
   }
 }
 

@@ -30,12 +30,7 @@ constexpr int kAgents = 60;
 TEST(RunScaleTest, SixtyAgentsStartFlyAndStopCleanly) {
   const fs::path dir = auvsim::test::FreshRunDir("scale60_run");
   const std::string scenario = dir.string() + ".yaml";
-  ASSERT_EQ(auvsim::test::WaitExit(auvsim::test::StartAuvsim(
-                {"scenario", "scale", std::to_string(kAgents), "--exchange-hz", "10", "--truth-hz",
-                 "2", "--duration", "20", "--out", scenario},
-                dir.string() + ".gen")),
-            0)
-      << Slurp(dir.string() + ".gen");
+  ASSERT_EQ(auvsim::test::WriteScaleScenario(dir, kAgents, 20), 0) << Slurp(dir.string() + ".gen");
   // --insecure: Fast DDS 2.9.1's discovery server does not work with DDS-Security.
   const pid_t run =
       auvsim::test::StartAuvsim({"run", scenario, "--out", dir.string(), "-q", "--discovery",
@@ -76,12 +71,7 @@ TEST(RunScaleTest, SixtyAgentsStartFlyAndStopCleanly) {
   // Every process is gone, and so is every shared-memory file it had.
   for (const pid_t c : children) EXPECT_TRUE(kill(c, 0) != 0 && errno == ESRCH) << c;
   for (const std::string& f : segments) EXPECT_FALSE(fs::exists(f)) << f << " left";
-  if (!HasFailure()) {
-    fs::remove_all(dir);
-    fs::remove(scenario);
-    fs::remove(dir.string() + ".out");
-    fs::remove(dir.string() + ".gen");
-  }
+  if (!HasFailure()) auvsim::test::RemoveRunFiles(dir);
 }
 
 }  // namespace

@@ -335,6 +335,15 @@ TEST(RunSecurityMetricsTest, SecureRunGivesTheInsecureMetrics) {
   }
 }
 
+/// `auvsim ARGS...` with the launcher's test hook on for `vehicle` (RunLauncher::HiddenAgent),
+/// output to DIR.out; its exit status.
+int RunWithHiddenAgent(int vehicle, const std::vector<std::string>& args, const fs::path& dir) {
+  setenv("AUVSIM_TEST_HIDDEN_AGENT", std::to_string(vehicle).c_str(), 1);
+  const pid_t pid = auvsim::test::StartAuvsim(args, dir.string() + ".out");
+  unsetenv("AUVSIM_TEST_HIDDEN_AGENT");
+  return auvsim::test::WaitExit(pid);
+}
+
 // A secure start whose agent the link emulator never hears of (as a handshake with it that
 // never completes leaves the agent: matched by the monitor, never by the emulator) has that
 // agent join again with a new participant, not killed (a killed agent can block a hub's port,
@@ -342,13 +351,10 @@ TEST(RunSecurityMetricsTest, SecureRunGivesTheInsecureMetrics) {
 // with a participant id no hub announces itself to, telling only the monitor of it.
 TEST(RunRejoinTest, AnAgentTheEmulatorNeverHeardOfJoinsAgain) {
   const fs::path dir = auvsim::test::FreshRunDir("rejoin");
-  setenv("AUVSIM_TEST_HIDDEN_AGENT", "6", 1);
-  const pid_t pid =
-      auvsim::test::StartAuvsim({"run", AUVSIM_SOURCE_DIR "/deploy/scenarios/paper_prism.yaml",
-                                 "--duration", "5", "--out", dir.string(), "-q"},
-                                dir.string() + ".out");
-  unsetenv("AUVSIM_TEST_HIDDEN_AGENT");
-  const int rc = auvsim::test::WaitExit(pid);
+  const int rc = RunWithHiddenAgent(6,
+                                    {"run", AUVSIM_SOURCE_DIR "/deploy/scenarios/paper_prism.yaml",
+                                     "--duration", "5", "--out", dir.string(), "-q"},
+                                    dir);
   const std::string out = Slurp(dir.string() + ".out");
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("auv_agent[6] not ready"), std::string::npos) << out;
@@ -396,17 +402,8 @@ TEST(RunRxGroupsTest, FiftySixSecureAgentsGetTheirDeliveriesFromTheirGroup) {
   constexpr int kAgents = 56;
   const fs::path dir = auvsim::test::FreshRunDir("rx_groups");
   const std::string scenario = dir.string() + ".yaml";
-  ASSERT_EQ(auvsim::test::WaitExit(auvsim::test::StartAuvsim(
-                {"scenario", "scale", std::to_string(kAgents), "--exchange-hz", "10", "--truth-hz",
-                 "2", "--duration", "8", "--out", scenario},
-                dir.string() + ".gen")),
-            0)
-      << Slurp(dir.string() + ".gen");
-  setenv("AUVSIM_TEST_HIDDEN_AGENT", "30", 1);
-  const pid_t pid = auvsim::test::StartAuvsim({"run", scenario, "--out", dir.string(), "-q"},
-                                              dir.string() + ".out");
-  unsetenv("AUVSIM_TEST_HIDDEN_AGENT");
-  const int rc = auvsim::test::WaitExit(pid);
+  ASSERT_EQ(auvsim::test::WriteScaleScenario(dir, kAgents, 8), 0) << Slurp(dir.string() + ".gen");
+  const int rc = RunWithHiddenAgent(30, {"run", scenario, "--out", dir.string(), "-q"}, dir);
   const std::string out = Slurp(dir.string() + ".out");
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("auv_agent[30] not ready"), std::string::npos) << out;
@@ -449,12 +446,7 @@ TEST(RunRxGroupsTest, FiftySixSecureAgentsGetTheirDeliveriesFromTheirGroup) {
     EXPECT_EQ(stats["rejoins"].get<int>(), id == 30 ? 1 : 0) << "agent " << id;
   }
   EXPECT_EQ(followers, kAgents - 1);
-  if (!HasFailure()) {
-    fs::remove_all(dir);
-    fs::remove(scenario);
-    fs::remove(dir.string() + ".out");
-    fs::remove(dir.string() + ".gen");
-  }
+  if (!HasFailure()) auvsim::test::RemoveRunFiles(dir);
 }
 
 }  // namespace

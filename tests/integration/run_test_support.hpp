@@ -57,6 +57,22 @@ inline int WaitExit(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+/// `auvsim scenario scale AGENTS` at 10 Hz exchange and 2 Hz truth for `duration_s`, written to
+/// DIR.yaml (its output to DIR.gen); returns the exit status.
+inline int WriteScaleScenario(const std::filesystem::path& dir, int agents, int duration_s) {
+  return WaitExit(
+      StartAuvsim({"scenario", "scale", std::to_string(agents), "--exchange-hz", "10", "--truth-hz",
+                   "2", "--duration", std::to_string(duration_s), "--out", dir.string() + ".yaml"},
+                  dir.string() + ".gen"));
+}
+
+/// Removes what a run test made under `dir`'s name: the run directory, DIR.yaml, DIR.out and
+/// DIR.gen.
+inline void RemoveRunFiles(const std::filesystem::path& dir) {
+  std::filesystem::remove_all(dir);
+  for (const char* ext : {".yaml", ".out", ".gen"}) std::filesystem::remove(dir.string() + ext);
+}
+
 /// The pids whose parent is `parent` (from /proc/<pid>/stat).
 inline std::vector<pid_t> ChildrenOf(pid_t parent) {
   std::vector<pid_t> out;

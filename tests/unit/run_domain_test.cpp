@@ -74,8 +74,8 @@ TEST(RunDomainStartup, ThirtySecondsForSmallRunsMoreForLargeAndSecureOnes) {
 // The estimate follows the measured secure starts (docs/benchmarks.md) within a factor of 1.7
 // and grows faster than N^2; the timeout leaves at least a third more than it.
 TEST(RunDomainStartup, SecureEstimateFollowsTheMeasuredStarts) {
-  const std::pair<std::size_t, double> measured[] = {{6, 1.4},    {24, 2.8},    {48, 8.3},
-                                                     {100, 25.3}, {100, 30.0}, {250, 166.0}, {250, 200.6}};
+  const std::pair<std::size_t, double> measured[] = {
+      {6, 1.4}, {24, 2.8}, {48, 8.3}, {100, 25.3}, {100, 30.0}, {250, 166.0}, {250, 200.6}};
   for (const auto& [n, s] : measured) {
     EXPECT_GT(SecureStartupEstimateS(n), s / 1.7) << n;
     EXPECT_LT(SecureStartupEstimateS(n), s * 1.7) << n;
