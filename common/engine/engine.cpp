@@ -63,6 +63,24 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
   for (std::size_t i = 0; i < n; ++i) x_[i] = agents_[i]->InitialState();
   stage_a_ = stage_b_ = x_;
   slopes_.resize(x_.size());
+  std::vector<std::size_t> batch;
+  const auto close_batch = [&] {
+    if (batch.empty()) return;
+    std::vector<const VehicleAgent*> members;
+    for (const std::size_t i : batch) members.push_back(agents_[i].get());
+    kernels_.emplace_back(std::move(members));
+    kernel_vehicles_.push_back(std::move(batch));
+    batch.clear();
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!options_.fleet_kernel || !FleetKernel::Supports(*agents_[i])) {
+      single_vehicles_.push_back(i);
+      continue;
+    }
+    batch.push_back(i);
+    if (batch.size() == static_cast<std::size_t>(kFleetLanes)) close_batch();
+  }
+  close_batch();
 }
 
 Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
@@ -134,40 +152,53 @@ void Engine::Exchange() {
   }
 }
 
-void Engine::ForEachVehicle(const VehicleRange& body) {
-  const std::size_t n = agents_.size();
-  if (options_.parallel_for && n >= options_.parallel_min_vehicles) {
-    options_.parallel_for(n, body);
-  } else {
-    body(0, n);
-  }
-}
-
 void Engine::Step() {
   const double dt = scenario_.step_s;
   const std::size_t n = agents_.size();
   Exchange();
   const double t = t_;
-  // One pass over all vehicles: called directly on this thread (inlined, no std::function),
-  // or split by ForEachVehicle as a VehicleRange holding only a reference to the pass (kept
-  // in place by std::function: no allocation per stage).
-  const auto pass = [this, n](const auto& body) {
+  // One pass over all vehicles' units of work (below): called directly on this thread
+  // (inlined, no std::function), or split by options_.parallel_for as a VehicleRange holding
+  // only a reference to the pass (kept in place by std::function: no allocation per stage).
+  const std::size_t units = kernels_.size() + single_vehicles_.size();
+  const auto pass = [this, n, units](const auto& body) {
     if (options_.parallel_for && n >= options_.parallel_min_vehicles) {
-      ForEachVehicle(VehicleRange(std::cref(body)));
+      options_.parallel_for(units, VehicleRange(std::cref(body)));
     } else {
-      body(std::size_t{0}, n);
+      body(std::size_t{0}, units);
     }
   };
   // RK4 over all vehicles at once, stage by stage (Rk4Stage, the agent process's stepping
   // too); in continuous mode the followers see their leaders' stage states. Each pass
   // evaluates one stage for its vehicles and writes the next stage's state; a pass reads only
   // the buffer the previous one wrote.
+  //
+  // The units are first the FleetKernel batches (Rk4Stage of all their vehicles at once),
+  // then the vehicles evaluated one by one.
+  const std::size_t batches = kernels_.size();
   const auto stage = [&](int s, std::vector<AgentVector>& y, std::vector<AgentVector>& next) {
     const double ts = Rk4StageTime(s, t, dt);
     pass([&, s, ts](std::size_t begin, std::size_t end) {
-      for (std::size_t i = begin; i < end; ++i) {
-        Rk4Stage(*agents_[i], s, t, dt, y[i], LeaderPositionAt(i, ts, y), slopes_[i], x_[i],
-                 next[i]);
+      for (std::size_t unit = begin; unit < end; ++unit) {
+        if (unit >= batches) {
+          const std::size_t i = single_vehicles_[unit - batches];
+          Rk4Stage(*agents_[i], s, t, dt, y[i], LeaderPositionAt(i, ts, y), slopes_[i], x_[i],
+                   next[i]);
+          continue;
+        }
+        const std::vector<std::size_t>& members = kernel_vehicles_[unit];
+        const AgentVector* states[kFleetLanes];
+        Vec3 leaders[kFleetLanes];
+        AgentVector* starts[kFleetLanes];
+        AgentVector* nexts[kFleetLanes];
+        for (std::size_t j = 0; j < members.size(); ++j) {
+          const std::size_t i = members[j];
+          states[j] = &y[i];
+          leaders[j] = LeaderPositionAt(i, ts, y);
+          starts[j] = &x_[i];
+          nexts[j] = &next[i];
+        }
+        kernels_[unit].Stage(s, t, dt, states, leaders, starts, nexts);
       }
     });
   };

@@ -22,6 +22,7 @@
 #include "common/channel/link.hpp"
 #include "common/channel/link_schedule.hpp"
 #include "common/model/agent.hpp"
+#include "common/model/fleet_kernel.hpp"
 #include "common/model/leader_input.hpp"
 #include "common/model/scenario.hpp"
 
@@ -46,6 +47,9 @@ struct EngineOptions {
   // parallel_min_vehicles vehicles on (below, the hand-over costs more than it saves).
   ParallelFor parallel_for;
   std::size_t parallel_min_vehicles = 64;
+  // Evaluate the vehicles FleetKernel supports in batches of its lanes (the same doubles as
+  // one by one, fewer instructions; off: every vehicle through VehicleAgent::Evaluate).
+  bool fleet_kernel = true;
 };
 
 class Engine {
@@ -79,7 +83,6 @@ class Engine {
   [[nodiscard]] Vec3 LeaderPositionAt(std::size_t i, double t,
                                       const std::vector<AgentVector>& stage) const;
   void CheckFinite();
-  void ForEachVehicle(const VehicleRange& body);  // options_.parallel_for, or inline
 
   Scenario scenario_;
   EngineOptions options_;
@@ -98,6 +101,11 @@ class Engine {
   // vehicles of one stage never wait for each other within it.
   std::vector<AgentVector> x_, stage_a_, stage_b_;
   std::vector<Rk4Slopes> slopes_;
+  // The units of work of a stage: batches of vehicles for a FleetKernel (their indices),
+  // then the vehicles evaluated one by one.
+  std::vector<FleetKernel> kernels_;
+  std::vector<std::vector<std::size_t>> kernel_vehicles_;
+  std::vector<std::size_t> single_vehicles_;
   double t_ = 0.0;
   long step_index_ = 0;
   long next_send_step_ = 0;

@@ -45,6 +45,12 @@ class VehicleAgent {
   [[nodiscard]] bool is_global_leader() const { return !spec_.leader.has_value(); }
   [[nodiscard]] const VehicleSpec& spec() const { return spec_; }
   [[nodiscard]] const VehicleModel& model() const { return model_; }
+  [[nodiscard]] const TrackingController& controller() const { return controller_; }
+  /// The global leader's desired trajectory (null for a follower).
+  [[nodiscard]] const DesiredTrajectory* leader_trajectory() const { return trajectory_.get(); }
+  /// Whether actuators, current or navigation error act on this vehicle (otherwise Evaluate
+  /// takes the paper's path).
+  [[nodiscard]] bool has_effects() const { return effects_; }
 
   /// Closed-loop derivative; p_leader is the follower's leader position (ignored for the
   /// global leader).
@@ -115,12 +121,14 @@ inline double Rk4StageTime(int s, double t, double dt) {
   return s == 0 ? t : (s == 3 ? t + dt : t + 0.5 * dt);
 }
 
-/// Stage s: the slope at (Rk4StageTime(s), y), then the next stage's state into `next`
-/// (s < 3), or x advanced over the whole step (s == 3; `next` is not written).
-inline void Rk4Stage(const VehicleAgent& agent, int s, double t, double dt, const AgentVector& y,
-                     const Vec3& p_leader, Rk4Slopes& k, AgentVector& x, AgentVector& next) {
-  AgentVector& slope = s == 0 ? k.k1 : (s == 1 ? k.k2 : (s == 2 ? k.k3 : k.k4));
-  slope = agent.Evaluate(Rk4StageTime(s, t, dt), y, p_leader).x_dot;
+/// The slot of stage s's slope (k1..k4).
+inline AgentVector& Rk4Slope(int s, Rk4Slopes& k) {
+  return s == 0 ? k.k1 : (s == 1 ? k.k2 : (s == 2 ? k.k3 : k.k4));
+}
+
+/// The second half of Rk4Stage, once stage s's slope is in its slot: the next stage's state
+/// (s < 3) or x advanced over the whole step (s == 3).
+inline void Rk4Advance(int s, double dt, const Rk4Slopes& k, AgentVector& x, AgentVector& next) {
   switch (s) {
     case 0:
       next = x + 0.5 * dt * k.k1;
@@ -135,6 +143,14 @@ inline void Rk4Stage(const VehicleAgent& agent, int s, double t, double dt, cons
       x += (dt / 6.0) * (k.k1 + 2.0 * k.k2 + 2.0 * k.k3 + k.k4);
       break;
   }
+}
+
+/// Stage s: the slope at (Rk4StageTime(s), y), then the next stage's state into `next`
+/// (s < 3), or x advanced over the whole step (s == 3; `next` is not written).
+inline void Rk4Stage(const VehicleAgent& agent, int s, double t, double dt, const AgentVector& y,
+                     const Vec3& p_leader, Rk4Slopes& k, AgentVector& x, AgentVector& next) {
+  Rk4Slope(s, k) = agent.Evaluate(Rk4StageTime(s, t, dt), y, p_leader).x_dot;
+  Rk4Advance(s, dt, k, x, next);
 }
 
 /// The end time of the step that starts at t, as the engine counts it ((k + 1) dt rather than

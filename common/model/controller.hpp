@@ -74,6 +74,8 @@ class TrackingController {
   [[nodiscard]] const TrackingGains& gains() const { return gains_; }
 
  private:
+  friend class FleetKernel;  // copies the constants below into its lanes (fleet_kernel.hpp)
+
   const VehicleModel* model_;
   TrackingGains gains_;
   Vec3 rho_;
