@@ -81,6 +81,14 @@ Engine::Engine(const Scenario& scenario, EngineOptions options)
     if (batch.size() == static_cast<std::size_t>(kFleetLanes)) close_batch();
   }
   close_batch();
+  // A fleet of one batch in the continuous exchange steps whole in the lanes.
+  if (continuous_ && single_vehicles_.empty() && kernels_.size() == 1) {
+    fleet_steps_whole_ = true;
+    for (std::size_t i = 0; i < n; ++i) {
+      fleet_x_.push_back(&x_[i]);
+      fleet_leader_lanes_.push_back(leader_index_[i]);  // the batch is vehicles 0..n-1
+    }
+  }
 }
 
 Vec3 Engine::LeaderPositionAt(std::size_t i, double t,
@@ -157,6 +165,15 @@ void Engine::Step() {
   const std::size_t n = agents_.size();
   Exchange();
   const double t = t_;
+  if (fleet_steps_whole_) {
+    // The four stages and CommitStep (which on the kernel's path only normalises the
+    // quaternion) in the lanes.
+    kernels_.front().Step(t, dt, fleet_x_.data(), fleet_leader_lanes_.data());
+    ++step_index_;
+    t_ = static_cast<double>(step_index_) * dt;
+    CheckFinite();
+    return;
+  }
   // One pass over all vehicles' units of work (below): called directly on this thread
   // (inlined, no std::function), or split by options_.parallel_for as a VehicleRange holding
   // only a reference to the pass (kept in place by std::function: no allocation per stage).
@@ -225,20 +242,40 @@ void Engine::CheckFinite() {
   }
 }
 
-void Engine::Record(RunRecord& rec) const {
+void Engine::Record(RunRecord& rec) {
   const std::size_t n = agents_.size();
   std::vector<TruthRow> rows(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  // What the controller asked and the point it tracked: from the kernels for their vehicles
+  // (the same doubles), from Evaluate for the others.
+  for (std::size_t b = 0; b < kernels_.size(); ++b) {
+    const std::vector<std::size_t>& members = kernel_vehicles_[b];
+    const AgentVector* states[kFleetLanes];
+    Vec3 leaders[kFleetLanes], u[kFleetLanes], desired[kFleetLanes];
+    for (std::size_t j = 0; j < members.size(); ++j) {
+      states[j] = &x_[members[j]];
+      leaders[j] = LeaderPositionAt(members[j], t_, x_);
+    }
+    kernels_[b].Outputs(t_, states, leaders, u, desired);
+    for (std::size_t j = 0; j < members.size(); ++j) {
+      TruthRow& r = rows[members[j]];
+      r.u = u[j];
+      r.u_delivered = u[j];  // no actuators: tau = B^T u as asked
+      r.p_desired = desired[j];
+    }
+  }
+  for (const std::size_t i : single_vehicles_) {
     const AgentEval e = agents_[i]->Evaluate(t_, x_[i], LeaderPositionAt(i, t_, x_));
+    rows[i].u = e.control.u;
+    rows[i].u_delivered = ControlAxes(e.tau_delivered);
+    rows[i].p_desired = e.desired.p;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
     const PlantState p = UnpackPlant(x_[i]);
     TruthRow& r = rows[i];
     r.p_N = p.p_N;
     r.euler = EulerFromRotation(p.q_NB.toRotationMatrix());
     r.nu = p.nu;
-    r.u = e.control.u;
-    r.u_delivered = ControlAxes(e.tau_delivered);
     r.p_estimate = agents_[i]->PositionEstimate(x_[i]);
-    r.p_desired = e.desired.p;
     r.info_age_s = (leader_index_[i] < 0 || continuous_) ? 0.0 : inputs_[i].InformationAge(t_);
     r.valid = true;
   }

@@ -79,7 +79,7 @@ class Engine {
  private:
   void Exchange();       // sampled mode: send due samples, deliver due ones
   void ApplySchedule();  // sampled mode: switch link profiles (link_schedule)
-  void Record(RunRecord& rec) const;
+  void Record(RunRecord& rec);
   [[nodiscard]] Vec3 LeaderPositionAt(std::size_t i, double t,
                                       const std::vector<AgentVector>& stage) const;
   void CheckFinite();
@@ -106,6 +106,10 @@ class Engine {
   std::vector<FleetKernel> kernels_;
   std::vector<std::vector<std::size_t>> kernel_vehicles_;
   std::vector<std::size_t> single_vehicles_;
+  // The whole fleet is one batch and the exchange is continuous: FleetKernel::Step.
+  bool fleet_steps_whole_ = false;
+  std::vector<AgentVector*> fleet_x_;
+  std::vector<int> fleet_leader_lanes_;
   double t_ = 0.0;
   long step_index_ = 0;
   long next_send_step_ = 0;

@@ -18,7 +18,12 @@ VirtualTrajectoryState UnpackVirtual(const AgentVector& x) {
 }
 
 std::optional<std::string> Divergence(const AgentVector& x) {
-  if (!x.allFinite()) return "non-finite state";
+  // Every component times zero: +-0 for a finite one, NaN for an infinite or NaN one, so the
+  // sum is NaN exactly when x is not all finite (one pass, no Eigen reduction: this runs for
+  // every vehicle at every step).
+  double probe = 0.0;
+  for (int j = 0; j < kAgentStateSize; ++j) probe += x(j) * 0.0;
+  if (std::isnan(probe)) return "non-finite state";
   const double speed = x.segment<3>(7).norm();
   if (speed > kDivergedSpeedMps) return "speed " + std::to_string(speed) + " m/s";
   return std::nullopt;

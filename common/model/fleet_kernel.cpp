@@ -57,19 +57,25 @@ struct alignas(64) Lanes {
   return r;
 }
 
-/// FastTanh (common/base/fast_math.hpp) of each lane: the same branches, and glibc's exp
-/// called for the lanes below the saturation bound only, as the scalar version calls it, and
-/// only in the lanes whose result is used (`use`).
-[[gnu::always_inline]] inline Lanes Tanh(const Lanes& x, const bool (&use)[kFleetLanes]) {
-  Lanes a = Abs(x), e;
-  for (int k = 0; k < kFleetLanes; ++k) {
-    e.v[k] = use[k] && a.v[k] <= 20.0 ? std::exp(2.0 * a.v[k]) : 0.0;
+/// FastTanh (common/base/fast_math.hpp) of three lane vectors: the same branches, and glibc's
+/// exp called for the lanes below the saturation bound only, as the scalar version calls it,
+/// and only in the lanes whose result is used (`use`). All of a vector's exp calls come in
+/// one loop: the registers are saved around the calls once.
+[[gnu::always_inline]] inline void Tanh3(const Lanes (&x)[3], const bool (&use)[kFleetLanes],
+                                         Lanes (&out)[3]) {
+  Lanes a[3], e[3];
+  for (int i = 0; i < 3; ++i) a[i] = Abs(x[i]);
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < kFleetLanes; ++k) {
+      e[i].v[k] = use[k] && a[i].v[k] <= 20.0 ? std::exp(2.0 * a[i].v[k]) : 0.0;
+    }
   }
-  Lanes r;
-  for (int k = 0; k < kFleetLanes; ++k) {
-    r.v[k] = std::copysign(a.v[k] > 20.0 ? 1.0 : 1.0 - 2.0 / (e.v[k] + 1.0), x.v[k]);
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < kFleetLanes; ++k) {
+      out[i].v[k] =
+          std::copysign(a[i].v[k] > 20.0 ? 1.0 : 1.0 - 2.0 / (e[i].v[k] + 1.0), x[i].v[k]);
+    }
   }
-  return r;
 }
 
 /// A lane mask: all bits set where true.
@@ -147,11 +153,20 @@ struct LaneInputs {
   Mask follower_mask;          // follower as all-ones / all-zero bits
 };
 
+/// What a record takes from an evaluation besides the slope: the control u and the desired
+/// point.
+struct LaneOutputs {
+  Lanes u[3];
+  Lanes p_desired[3];
+};
+
 /// VehicleAgent::Evaluate on the paper's path, UnpackPlant, VirtualTrajectoryDot,
-/// TrackingController::ControlInto (kExact) and VehicleModel::Rates, lane by lane. Built for
-/// the baseline x86-64 and for x86-64-v3 (AVX2), chosen when the program loads.
+/// TrackingController::ControlInto (kExact) and VehicleModel::Rates, lane by lane, and into
+/// `outputs` (when given) what a record takes. Built for the baseline x86-64, x86-64-v3
+/// (AVX2) and x86-64-v4 (AVX-512), one chosen when the program loads.
 [[gnu::target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")]] void EvaluateLanes(
-    const FleetLaneConstants& c, const LaneInputs& in, Lanes (&x_dot)[kAgentStateSize]) {
+    const FleetLaneConstants& c, const LaneInputs& in, Lanes (&x_dot)[kAgentStateSize],
+    LaneOutputs* outputs) {
   const Lanes* y = in.y;
   // UnpackPlant: the quaternion normalised as Eigen's Vector4d (x y z w) is: its squared norm
   // by packets, (x^2 + z^2) + (y^2 + w^2), then each coefficient over the root.
@@ -194,9 +209,20 @@ struct LaneInputs {
   {
     const Lanes* eps = y + 13;
     const Lanes* p_NV = y + 16;
+    Lanes t1s[3], t2s[3];
+    {
+      const Lanes args[3] = {eps[0] / c.lambda[0], eps[1] / c.lambda[1], eps[2] / c.lambda[2]};
+      Tanh3(args, in.follower, t1s);
+    }
+    if (c.lambda_is_mu) {
+      for (int i = 0; i < 3; ++i) t2s[i] = t1s[i];
+    } else {
+      const Lanes args[3] = {eps[0] / c.mu[0], eps[1] / c.mu[1], eps[2] / c.mu[2]};
+      Tanh3(args, in.follower, t2s);
+    }
     for (int i = 0; i < 3; ++i) {
-      const Lanes t1 = Tanh(eps[i] / c.lambda[i], in.follower);
-      const Lanes t2 = c.lambda_is_mu ? t1 : Tanh(eps[i] / c.mu[i], in.follower);
+      const Lanes& t1 = t1s[i];
+      const Lanes& t2 = t2s[i];
       const Lanes alpha1 = c.lambda[i] * t1;
       const Lanes alpha2 = c.mu[i] * t2;
       const Lanes e_v = p_NV[i] - (in.p_leader[i] + c.offset[i]);
@@ -236,7 +262,11 @@ struct LaneInputs {
     const auto h = [&](int i, int j) -> const Lanes& { return c.h[i][j]; };
     for (int i = 0; i < 3; ++i) s[i] = Row3<6>(i, h, nu_e);
   }
-  for (int i = 0; i < 3; ++i) F[i] = c.xi * Tanh(s[i] / c.kappa, in.active);
+  {
+    const Lanes args[3] = {s[0] / c.kappa, s[1] / c.kappa, s[2] / c.kappa};
+    Tanh3(args, in.active, F);
+    for (int i = 0; i < 3; ++i) F[i] = c.xi * F[i];
+  }
 
   // VehicleModel::N = CoriolisForce + DampingForce + RestoringForce.
   Lanes N[6];
@@ -308,6 +338,12 @@ struct LaneInputs {
   const Lanes tau_N[6] = {u_out[0] - N[0], zero - N[1],     zero - N[2],
                           zero - N[3],     u_out[1] - N[4], u_out[2] - N[5]};
   Mul66(c.Minv, tau_N, x_dot + 7);
+  if (outputs != nullptr) {
+    for (int i = 0; i < 3; ++i) {
+      outputs->u[i] = u_out[i];
+      outputs->p_desired[i] = d_p[i];
+    }
+  }
 }
 
 /// RK4's update of Rk4Advance in the lanes: next = x + h k_s (s < 3, h = dt/2, dt/2, dt), or
@@ -324,6 +360,16 @@ struct LaneInputs {
   for (int j = 0; j < kAgentStateSize; ++j) {
     x[j] = x[j] + sixth * (((k[0][j] + 2.0 * k[1][j]) + 2.0 * k[2][j]) + k[3][j]);
   }
+}
+
+/// VehicleAgent::CommitStep on the paper's path in the lanes: the quaternion normalised as
+/// Eigen normalises x.segment<4>(3) (its squared norm by packets, then each over the root).
+[[gnu::target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")]] void NormalizeLanes(
+    Lanes (&x)[kAgentStateSize]) {
+  const Lanes sq = (x[3] * x[3] + x[5] * x[5]) + (x[4] * x[4] + x[6] * x[6]);
+  Lanes norm;
+  for (int k = 0; k < kFleetLanes; ++k) norm.v[k] = std::sqrt(sq.v[k]);
+  for (int j = 3; j < 7; ++j) x[j] = x[j] / norm;
 }
 
 }  // namespace
@@ -443,8 +489,15 @@ void FleetKernel::Load(double t, const AgentVector* const* y, const Vec3* p_lead
     for (int j = 0; j < kAgentStateSize; ++j) in.y[j].v[i] = yi[j];
     if (in.follower[i]) {
       for (int j = 0; j < 3; ++j) in.p_leader[j].v[i] = p_leader[i](j);
-      continue;
     }
+  }
+  LoadDesired(t);
+}
+
+void FleetKernel::LoadDesired(double t) {
+  LaneInputs& in = lanes_->in;
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    if (in.follower[i]) continue;
     const TrajectoryPoint d = agents_[i]->leader_trajectory()->Eval(t);
     for (int j = 0; j < 3; ++j) {
       in.d_p[j].v[i] = d.p(j);
@@ -458,7 +511,7 @@ void FleetKernel::Slopes(double t, const AgentVector* const* y, const Vec3* p_le
                          AgentVector* const* slope) {
   Load(t, y, p_leader);
   Lanes(&k)[kAgentStateSize] = lanes_->k[0];
-  EvaluateLanes(lanes_->c, lanes_->in, k);
+  EvaluateLanes(lanes_->c, lanes_->in, k, nullptr);
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     double* si = slope[i]->data();
     for (int j = 0; j < kAgentStateSize; ++j) si[j] = k[j].v[i];
@@ -477,7 +530,7 @@ void FleetKernel::Stage(int s, double t, double dt, const AgentVector* const* y,
       for (int j = 0; j < kAgentStateSize; ++j) l.x[j].v[i] = xi[j];
     }
   }
-  EvaluateLanes(l.c, l.in, l.k[s]);
+  EvaluateLanes(l.c, l.in, l.k[s], nullptr);
   Lanes next_lanes[kAgentStateSize];
   AdvanceLanes(s, dt, l.k, l.x, next_lanes);
   const Lanes(&out)[kAgentStateSize] = s < 3 ? next_lanes : l.x;
@@ -486,6 +539,51 @@ void FleetKernel::Stage(int s, double t, double dt, const AgentVector* const* y,
     double* oi = to[i]->data();
 #pragma GCC unroll 19
     for (int j = 0; j < kAgentStateSize; ++j) oi[j] = out[j].v[i];
+  }
+}
+
+void FleetKernel::Outputs(double t, const AgentVector* const* y, const Vec3* p_leader, Vec3* u,
+                          Vec3* p_desired) {
+  Load(t, y, p_leader);
+  Lanes x_dot[kAgentStateSize];
+  LaneOutputs out;
+  EvaluateLanes(lanes_->c, lanes_->in, x_dot, &out);
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    for (int j = 0; j < 3; ++j) {
+      u[i](j) = out.u[j].v[i];
+      p_desired[i](j) = out.p_desired[j].v[i];
+    }
+  }
+}
+
+void FleetKernel::Step(double t, double dt, AgentVector* const* x, const int* leader_lane) {
+  FleetLanes& l = *lanes_;
+  LaneInputs& in = l.in;
+  const std::size_t n = agents_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* xi = x[i]->data();
+#pragma GCC unroll 19
+    for (int j = 0; j < kAgentStateSize; ++j) l.x[j].v[i] = xi[j];
+  }
+  Lanes next[kAgentStateSize];
+  for (int s = 0; s < 4; ++s) {
+    const Lanes(&y)[kAgentStateSize] = s == 0 ? l.x : next;
+    for (int j = 0; j < kAgentStateSize; ++j) in.y[j] = y[j];
+    // The continuous exchange: each follower sees its leader's stage position.
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!in.follower[i]) continue;
+      const auto lead = static_cast<std::size_t>(leader_lane[i]);
+      for (int j = 0; j < 3; ++j) in.p_leader[j].v[i] = y[j].v[lead];
+    }
+    LoadDesired(Rk4StageTime(s, t, dt));
+    EvaluateLanes(l.c, in, l.k[s], nullptr);
+    AdvanceLanes(s, dt, l.k, l.x, next);
+  }
+  NormalizeLanes(l.x);
+  for (std::size_t i = 0; i < n; ++i) {
+    double* xi = x[i]->data();
+#pragma GCC unroll 19
+    for (int j = 0; j < kAgentStateSize; ++j) xi[j] = l.x[j].v[i];
   }
 }
 

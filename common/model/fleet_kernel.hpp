@@ -44,6 +44,17 @@ class FleetKernel {
   void Slopes(double t, const AgentVector* const* y, const Vec3* p_leader,
               AgentVector* const* slope);
 
+  /// A whole RK4 step of a fleet that is only this batch, in the continuous exchange:
+  /// Rk4Stage for stages 0..3 with each follower seeing its leader's stage position (the
+  /// leader of agents[i] is agents[leader_lane[i]]; the global leader's entry is not read),
+  /// then CommitStep, bit for bit; x[i] advanced from t to t + dt.
+  void Step(double t, double dt, AgentVector* const* x, const int* leader_lane);
+
+  /// Evaluate(t, *y[i], p_leader[i]).control.u and .desired.p for every i, bit for bit
+  /// (between steps: the kept slopes are not touched).
+  void Outputs(double t, const AgentVector* const* y, const Vec3* p_leader, Vec3* u,
+               Vec3* p_desired);
+
   /// Rk4Stage(*agents[i], s, t, dt, *y[i], p_leader[i], ..., *x[i], *next[i]) for every i at
   /// once, bit for bit: the slopes at (Rk4StageTime(s, t, dt), y), then next (s < 3) or x
   /// advanced over the step (s == 3). The slopes of a step's stages are kept here, so a
@@ -54,6 +65,8 @@ class FleetKernel {
  private:
   /// The states y and leader positions into the lanes, and the global leader's desired point.
   void Load(double t, const AgentVector* const* y, const Vec3* p_leader);
+  /// The global leader's desired point at t into its lane.
+  void LoadDesired(double t);
 
   std::vector<const VehicleAgent*> agents_;
   std::unique_ptr<FleetLanes> lanes_;
