@@ -9,6 +9,33 @@ auvsim_include_folders(auvsim PRIVATE tools)
 auvsim_warnings(auvsim)
 # `auvsim --version`: the project version; the build id is the executable's GNU build ID.
 target_compile_definitions(auvsim PRIVATE AUVSIM_VERSION="${PROJECT_VERSION}")
+# Start-up: `auvsim` runs as a whole process once per simulation in sweeps, and its dynamic
+# linking was most of its start (relocating libstdc++, yaml-cpp, SQLite, spdlog, fmt: 4.7 M of
+# the 7.7 M instructions of `auvsim --version`). It takes yaml-cpp and SQLite from their static
+# archives (whole, placed before the shared libraries the core's targets name, so that
+# --as-needed drops those), compiles in the parts of fmt and spdlog it uses
+# (static_fmt_spdlog.cpp), links libstdc++ and libgcc statically and is not position
+# independent (no relative relocations): it needs libc and libm only, which a check after the
+# link makes sure of (a C++ shared library still needed would bring a second libstdc++; a new
+# use of fmt or spdlog may need its instantiation in static_fmt_spdlog.cpp). Not with the
+# sanitizers, whose run-time replaces operator new and delete.
+if(NOT AUVSIM_SANITIZE)
+  find_library(AUVSIM_YAML_CPP_ARCHIVE libyaml-cpp.a REQUIRED)  # libyaml-cpp-dev
+  find_library(AUVSIM_SQLITE3_ARCHIVE libsqlite3.a REQUIRED)  # libsqlite3-dev
+  target_sources(auvsim PRIVATE static_fmt_spdlog.cpp)
+  target_link_libraries(auvsim PRIVATE
+    "$<LINK_LIBRARY:WHOLE_ARCHIVE,${AUVSIM_YAML_CPP_ARCHIVE},${AUVSIM_SQLITE3_ARCHIVE}>")
+  target_link_options(auvsim PRIVATE -static-libstdc++ -static-libgcc LINKER:--as-needed
+                      LINKER:--gc-sections)
+  include(CheckPIESupported)
+  check_pie_supported(LANGUAGES CXX)
+  set_target_properties(auvsim PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+  add_custom_command(TARGET auvsim POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -DREADELF=${CMAKE_READELF} -DEXECUTABLE=$<TARGET_FILE:auvsim>
+            -DFORBIDDEN=libstdc++,libgcc_s,libyaml-cpp,libsqlite3,libspdlog,libfmt
+            -P ${PROJECT_SOURCE_DIR}/cmake/CheckNeeded.cmake
+    VERBATIM)
+endif()
 # `auvsim link set|clear|show` talks DDS: only with the DDS build. The front end links no
 # middleware (the in-process commands start without loading Fast DDS or OpenSSL): it parses
 # `link` and execs auvsim-dds, built next to it, which runs the command.

@@ -4,7 +4,9 @@
 // (same help, same errors) and then run by the auvsim-dds executable next to this one
 // (tools/auvsim_dds.cpp). `run` and the distributed `soak` start the DDS processes as before.
 #include <CLI/CLI.hpp>
-#include <iostream>
+#include <algorithm>
+#include <string>
+#include <string_view>
 
 #include "launcher/programs.hpp"
 #include "tools/design_command.hpp"
@@ -21,8 +23,68 @@
 #include "tools/task_runner.hpp"
 #include "tools/view_command.hpp"
 
-int main(int argc, char** argv) {
-  using namespace auvsim::cli;
+namespace {
+
+using namespace auvsim::cli;
+
+/// The options of every subcommand, filled by the parse.
+struct Options {
+  SimOptions sim;
+  SweepOptions sweep;
+  RunOptions run;
+  SoakOptions soak;
+  ReportOptions report;
+  ScenarioOptions scenario;
+  SecurityOptions security;
+  DesignOptions design;
+  TaskOptions task;
+  ViewOptions view;
+#ifdef AUVSIM_HAVE_DDS
+  LinkOptions link;
+#endif
+};
+
+/// A subcommand: its name, how it adds its options to the command line, how it runs.
+struct Subcommand {
+  std::string_view name;
+  void (*add)(CLI::App& app, Options& o);
+  int (*run)(const Options& o, int argc, char** argv);
+};
+
+/// The subcommand `name`: kAdd adds its options (o.*kField), kRun runs it with them.
+template <auto kField, auto kAdd, auto kRun>
+constexpr Subcommand Entry(std::string_view name) {
+  return {name, [](CLI::App& a, Options& o) { kAdd(a, o.*kField); },
+          [](const Options& o, int, char**) { return kRun(o.*kField); }};
+}
+
+// In the order `auvsim --help` lists them.
+constexpr Subcommand kSubcommands[] = {
+    Entry<&Options::sim, AddSimCommand, RunSim>("sim"),
+    Entry<&Options::sweep, AddSweepCommand, RunSweepCommand>("sweep"),
+    Entry<&Options::run, AddRunCommand, RunDistributed>("run"),
+    Entry<&Options::soak, AddSoakCommand, RunSoak>("soak"),
+    Entry<&Options::report, AddReportCommand, RunReport>("report"),
+    Entry<&Options::scenario, AddScenarioCommand, RunScenarioCommand>("scenario"),
+    Entry<&Options::security, AddSecurityCommand, RunSecurityCommand>("security"),
+    Entry<&Options::design, AddDesignCommand, RunDesignCommand>("design"),
+    Entry<&Options::task, AddTaskCommand, RunTaskCommand>("task"),
+    Entry<&Options::view, AddViewCommand, RunViewCommand>("view"),
+#ifdef AUVSIM_HAVE_DDS
+    // Parsed here, run by auvsim-dds with the same command line.
+    {"link", [](CLI::App& a, Options& o) { AddLinkCommand(a, o.link); },
+     [](const Options&, int argc, char** argv) { return ExecSibling(kDdsExecutable, argc, argv); }},
+#endif
+};
+
+/// Parses the command line and runs the subcommand it chose. Building a subcommand's options
+/// is most of the start-up (CLI11 makes each option's names, checks and help text: 2 M
+/// instructions for all of them, against 0.9 M for the rest of `auvsim --version`), so unless
+/// `all`, only the subcommands an argument names are built. CLI11 chooses a subcommand by its exact
+/// name only, so a subcommand not named cannot be reached and the parse, its errors and the version
+/// are the same without it; only a help lists the subcommands: it parses again with them all.
+int ParseAndRun(int argc, char** argv, bool all) {
+  Options options;
   CLI::App app{
       "auvsim: multi-AUV formation control (Bian & Xiang 2019) under emulated "
       "acoustic communication"};
@@ -30,48 +92,27 @@ int main(int argc, char** argv) {
   app.set_version_flag(
       "--version", [] { return VersionString(); },
       "Print the version and build id (what the cluster's workers must match)");
-  SimOptions sim;
-  AddSimCommand(app, sim);
-  SweepOptions sweep;
-  AddSweepCommand(app, sweep);
-  RunOptions run;
-  AddRunCommand(app, run);
-  SoakOptions soak;
-  AddSoakCommand(app, soak);
-  ReportOptions report;
-  AddReportCommand(app, report);
-  ScenarioOptions scenario;
-  AddScenarioCommand(app, scenario);
-  SecurityOptions security;
-  AddSecurityCommand(app, security);
-  DesignOptions design;
-  AddDesignCommand(app, design);
-  TaskOptions task;
-  AddTaskCommand(app, task);
-  ViewOptions view;
-  AddViewCommand(app, view);
-#ifdef AUVSIM_HAVE_DDS
-  LinkOptions link;
-  AddLinkCommand(app, link);
-#endif
+  for (const Subcommand& s : kSubcommands) {
+    if (all || std::any_of(argv + 1, argv + argc, [&s](const char* a) { return s.name == a; })) {
+      s.add(app, options);
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    const bool help = dynamic_cast<const CLI::CallForHelp*>(&e) != nullptr ||
+                      dynamic_cast<const CLI::CallForAllHelp*>(&e) != nullptr;
+    if (help && !all) return ParseAndRun(argc, argv, true);
     const int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitBadInput;
   }
-  if (app.got_subcommand("sim")) return RunSim(sim);
-  if (app.got_subcommand("sweep")) return RunSweepCommand(sweep);
-  if (app.got_subcommand("run")) return RunDistributed(run);
-  if (app.got_subcommand("report")) return RunReport(report);
-  if (app.got_subcommand("soak")) return RunSoak(soak);
-  if (app.got_subcommand("scenario")) return RunScenarioCommand(scenario);
-  if (app.got_subcommand("security")) return RunSecurityCommand(security);
-  if (app.got_subcommand("design")) return RunDesignCommand(design);
-  if (app.got_subcommand("task")) return RunTaskCommand(task);
-  if (app.got_subcommand("view")) return RunViewCommand(view);
-#ifdef AUVSIM_HAVE_DDS
-  if (app.got_subcommand("link")) return ExecSibling(kDdsExecutable, argc, argv);
-#endif
+  const std::string& chosen = app.get_subcommands().front()->get_name();  // exactly one
+  for (const Subcommand& s : kSubcommands) {
+    if (s.name == chosen) return s.run(options, argc, argv);
+  }
   return kExitBadInput;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return ParseAndRun(argc, argv, false); }

@@ -241,7 +241,8 @@ TEST(ArchitectureTest, TheFrontEndLoadsNoMiddlewareOrSecurityLibrary) {
   char buf[512];
   while (std::fgets(buf, sizeof buf, p) != nullptr) listing += buf;
   ASSERT_EQ(pclose(p), 0) << listing;
-  EXPECT_NE(listing.find("libstdc++"), std::string::npos) << "no listing: " << listing;
+  // libc is in every listing (libstdc++ is not: outside the sanitizer build it is linked in).
+  EXPECT_NE(listing.find("libc.so"), std::string::npos) << "no listing: " << listing;
   for (const char* lib : {"libfastrtps", "libfastcdr", "libfastdds", "libcrypto", "libssl"}) {
     EXPECT_EQ(listing.find(lib), std::string::npos) << lib << " in\n" << listing;
   }
