@@ -14,9 +14,8 @@ target_compile_definitions(auvsim PRIVATE AUVSIM_VERSION="${PROJECT_VERSION}")
 # the 7.7 M instructions of `auvsim --version`). It takes yaml-cpp and SQLite from their static
 # archives (whole, placed before the shared libraries the core's targets name, so that
 # --as-needed drops those), compiles in the parts of fmt and spdlog it uses
-# (static_fmt_spdlog.cpp), links libstdc++ and libgcc statically and is not position
-# independent (no relative relocations): it needs libc and libm only, which a check after the
-# link makes sure of (a C++ shared library still needed would bring a second libstdc++; a new
+# (static_fmt_spdlog.cpp) and links libstdc++ and libgcc statically: it needs libc and libm
+# only, which a check after the link makes sure of (a C++ shared library still needed would bring a second libstdc++; a new
 # use of fmt or spdlog may need its instantiation in static_fmt_spdlog.cpp). Not with the
 # sanitizers, whose run-time replaces operator new and delete.
 if(NOT AUVSIM_SANITIZE)
@@ -27,9 +26,8 @@ if(NOT AUVSIM_SANITIZE)
     "$<LINK_LIBRARY:WHOLE_ARCHIVE,${AUVSIM_YAML_CPP_ARCHIVE},${AUVSIM_SQLITE3_ARCHIVE}>")
   target_link_options(auvsim PRIVATE -static-libstdc++ -static-libgcc LINKER:--as-needed
                       LINKER:--gc-sections)
-  include(CheckPIESupported)
-  check_pie_supported(LANGUAGES CXX)
-  set_target_properties(auvsim PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+  # It stays position independent (its image's address randomised), at 0.1 M instructions and
+  # 16 page faults of relative relocations per start.
   add_custom_command(TARGET auvsim POST_BUILD
     COMMAND ${CMAKE_COMMAND} -DREADELF=${CMAKE_READELF} -DEXECUTABLE=$<TARGET_FILE:auvsim>
             -DFORBIDDEN=libstdc++,libgcc_s,libyaml-cpp,libsqlite3,libspdlog,libfmt
