@@ -62,6 +62,9 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   if(name MATCHES "^formation_status_")  # the monitor's DDS-free tracker
     target_link_libraries(${name} PRIVATE auvsim::recording)
   endif()
+  if(name MATCHES "^run_output_")  # trajectory.csv's numbers against fmt's "{}"
+    target_link_libraries(${name} PRIVATE fmt::fmt)
+  endif()
   if(name MATCHES "^view_")  # the live view and the replay
     target_link_libraries(${name} PRIVATE auvsim::view)
   endif()

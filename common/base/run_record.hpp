@@ -3,10 +3,12 @@
 // one; metrics.hpp summarises it and run_output.hpp writes the run directory from it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +41,68 @@ struct TruthRow {
   Vec3 p_desired = Vec3::Zero();  // global leader: eta1_gld(t); follower: its virtual point
   double info_age_s = 0.0;        // age of the newest leader sample (followers; 0 if ideal)
   bool valid = false;             // false where nothing was recorded for this vehicle
+};
+
+/// Allocates blocks of 1 MiB and more as mappings of their own, aligned to and advised for
+/// transparent huge pages: the kernel then backs a block written from start to end with 2 MiB
+/// pages instead of faulting in its 4 KiB pages one by one (a paper run's 1.2 MB of truth was
+/// ~300 faults, each microseconds, several on a virtual machine). Smaller blocks come from
+/// operator new. Where the kernel offers no huge pages the mapping works as any other.
+void* AllocateLargeBlock(std::size_t bytes);
+void FreeLargeBlock(void* p, std::size_t bytes) noexcept;
+
+template <typename T>
+struct LargeBlockAllocator {
+  using value_type = T;
+  LargeBlockAllocator() = default;
+  template <typename U>
+  explicit LargeBlockAllocator(const LargeBlockAllocator<U>& /*other*/) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(AllocateLargeBlock(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) noexcept { FreeLargeBlock(p, n * sizeof(T)); }
+  friend bool operator==(const LargeBlockAllocator&, const LargeBlockAllocator&) { return true; }
+};
+
+/// The recorded truth: rows[k][i] is vehicle ids[i] at sample k, every sample's row in one
+/// block (a vector per sample was a heap block each, a thousand of them for a paper run).
+/// Indexed and iterated like a vector of rows; a row is a span over the block.
+class TruthRows {
+ public:
+  using Row = std::span<const TruthRow>;
+
+  class Iterator {
+   public:
+    Iterator(const TruthRows& rows, std::size_t k) : rows_(&rows), k_(k) {}
+    Row operator*() const { return (*rows_)[k_]; }
+    Iterator& operator++() {
+      ++k_;
+      return *this;
+    }
+    bool operator==(const Iterator& other) const { return k_ == other.k_; }
+
+   private:
+    const TruthRows* rows_;
+    std::size_t k_;
+  };
+
+  /// Room for `samples` rows, as wide as the first row pushed.
+  void reserve(std::size_t samples);
+  /// Appends a copy of `row`; every row is as wide as the first.
+  void push_back(std::span<const TruthRow> row);
+
+  [[nodiscard]] std::size_t size() const { return samples_; }
+  [[nodiscard]] bool empty() const { return samples_ == 0; }
+  Row operator[](std::size_t k) const { return {cells_.data() + k * width_, width_}; }
+  std::span<TruthRow> operator[](std::size_t k) { return {cells_.data() + k * width_, width_}; }
+  [[nodiscard]] Row front() const { return (*this)[0]; }
+  [[nodiscard]] Row back() const { return (*this)[samples_ - 1]; }
+  [[nodiscard]] Iterator begin() const { return {*this, 0}; }
+  [[nodiscard]] Iterator end() const { return {*this, samples_}; }
+
+ private:
+  std::vector<TruthRow, LargeBlockAllocator<TruthRow>> cells_;
+  std::size_t width_ = 0;
+  std::size_t samples_ = 0;
+  std::size_t reserved_ = 0;  // samples asked for before the width was known
 };
 
 struct LinkRecord {
@@ -107,9 +171,9 @@ struct RunEvent {
 };
 
 struct RunRecord {
-  std::vector<int> ids;                     // vehicle ids, scenario order
-  std::vector<double> t;                    // sample times (s)
-  std::vector<std::vector<TruthRow>> rows;  // rows[k][i]: vehicle ids[i] at t[k]
+  std::vector<int> ids;   // vehicle ids, scenario order
+  std::vector<double> t;  // sample times (s)
+  TruthRows rows;         // rows[k][i]: vehicle ids[i] at t[k]
   std::vector<LinkRecord> links;
   MediumRecord medium;  // present: the links' counters are views of the shared medium
   std::vector<RunEvent> events;

@@ -91,9 +91,17 @@ ErrorStats Summarise(const std::vector<double>& t, const std::vector<Vec3>& e,
   s.mean_vector /= count;
   s.within_tolerance = static_cast<double>(within) / count;
   s.max = *std::max_element(norms.begin(), norms.end());
-  std::sort(norms.begin(), norms.end());
-  const auto idx = static_cast<std::size_t>(std::ceil(0.95 * count)) - 1;
-  s.p95 = norms[std::min(idx, norms.size() - 1)];
+  const auto idx =
+      std::min(static_cast<std::size_t>(std::ceil(0.95 * count)) - 1, norms.size() - 1);
+  // The element a sort would put at idx, without sorting the rest (linear instead of
+  // n log n). A NaN (a diverged run) has no place in an order, so there the sort decides, as
+  // it always did.
+  if (std::any_of(norms.begin(), norms.end(), [](double n) { return std::isnan(n); })) {
+    std::sort(norms.begin(), norms.end());
+  } else {
+    std::nth_element(norms.begin(), norms.begin() + static_cast<std::ptrdiff_t>(idx), norms.end());
+  }
+  s.p95 = norms[idx];
   return s;
 }
 

@@ -3,7 +3,10 @@
 #include <fmt/compile.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -118,11 +121,10 @@ json PhasesJson(const Scenario& sc, const RunRecord& rec) {
   return out;
 }
 
-/// trajectory.csv's text: every number in its shortest form that reads back to the same
-/// double (fmt's "{}", Dragonbox: about a third of the instructions of std::to_chars here), an
-/// empty cell for "not reported". Numbers are written straight into a buffer of about 64 KiB
-/// that goes to the file whenever the next row might not fit (Reserve), so the buffer stays
-/// small and hot instead of holding the whole file.
+/// trajectory.csv's text, written straight into a buffer of about 64 KiB that goes to the file
+/// whenever the next row might not fit (Reserve), so the buffer stays small and hot instead of
+/// holding the whole file. The buffer keeps kShortestScratch bytes past the last cell for
+/// WriteShortest's fixed-size copies.
 class CsvWriter {
  public:
   explicit CsvWriter(std::ofstream& f) : f_(f), buf_(kChunk, '\0') {}
@@ -131,7 +133,7 @@ class CsvWriter {
 
   /// Room for `cells` more cells of any double (kCell characters each, with the comma).
   void Reserve(std::size_t cells) {
-    const std::size_t need = kCell * cells + 2;
+    const std::size_t need = kCell * cells + kShortestScratch;
     if (used_ + need <= buf_.size()) return;
     Flush();
     if (need > buf_.size()) buf_.resize(need);
@@ -141,13 +143,19 @@ class CsvWriter {
     used_ = 0;
   }
   void Num(double x) {
-    used_ = static_cast<std::size_t>(fmt::format_to(buf_.data() + used_, FMT_COMPILE("{}"), x) -
-                                     buf_.data());
+    used_ = static_cast<std::size_t>(WriteShortest(buf_.data() + used_, x) - buf_.data());
   }
   void Char(char c) { buf_[used_++] = c; }
   void Cell(double x) {
     Char(',');
     Num(x);
+  }
+  /// Where the next cell starts, for Repeat.
+  [[nodiscard]] std::size_t Mark() const { return used_; }
+  /// The cells written from `from` to `to` (two Marks) once more.
+  void Repeat(std::size_t from, std::size_t to) {
+    std::memcpy(buf_.data() + used_, buf_.data() + from, to - from);
+    used_ += to - from;
   }
   void Cells(const Vec3& v) {
     for (int j = 0; j < 3; ++j) Cell(v(j));
@@ -159,6 +167,15 @@ class CsvWriter {
       if (std::isfinite(v(j))) Num(v(j));
     }
   }
+  /// OptionalCells(v); where v is `same` to the bit (the estimate is the truth, the actuators
+  /// delivered what was asked: most runs), the cells of `same` written from `from` to `to`.
+  void OptionalCellsOr(const Vec3& v, const Vec3& same, std::size_t from, std::size_t to) {
+    if (std::memcmp(v.data(), same.data(), sizeof(Vec3)) == 0 && v.allFinite()) {
+      Repeat(from, to);
+    } else {
+      OptionalCells(v);
+    }
+  }
 
  private:
   static constexpr std::size_t kChunk = 64 * 1024;
@@ -168,7 +185,62 @@ class CsvWriter {
   std::size_t used_ = 0;
 };
 
+/// The 8 digits of x < 10^8, leading zeros included.
+void WriteEightDigits(char* out, std::uint32_t x) {
+  const std::uint32_t high = x / 10000, low = x % 10000;
+  std::memcpy(out, fmt::detail::digits2(high / 100), 2);
+  std::memcpy(out + 2, fmt::detail::digits2(high % 100), 2);
+  std::memcpy(out + 4, fmt::detail::digits2(low / 100), 2);
+  std::memcpy(out + 6, fmt::detail::digits2(low % 100), 2);
+}
+
 }  // namespace
+
+char* WriteShortest(char* out, double x) {
+  if (!std::isfinite(x)) return fmt::format_to(out, FMT_COMPILE("{}"), x);
+  *out = '-';
+  out += std::signbit(x) ? 1 : 0;
+  // fmt's own digits (Dragonbox), laid out as fmt's "{}" lays them out by default. fmt's
+  // general writer (widths, locales, precision) and a loop per pair of digits branch on the
+  // digit count, which changes from number to number: here all 17 digits are written, leading
+  // zeros included, and copied in blocks of fixed size. Over a paper run's values: 25.7 ns a
+  // number against fmt's 36.7 (of which 17 ns are the digits); the same layout with a loop
+  // per digit pair had fewer instructions than fmt but took as long.
+  const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(x));
+  std::uint64_t v = decimal.significand;  // < 10^17
+  char all[kShortestScratch] = {};
+  WriteEightDigits(all + 9, static_cast<std::uint32_t>(v % 100000000));
+  v /= 100000000;
+  WriteEightDigits(all + 1, static_cast<std::uint32_t>(v % 100000000));
+  all[0] = static_cast<char>('0' + v / 100000000);
+  const int n = fmt::detail::count_digits(decimal.significand);
+  const char* digits = all + 17 - n;
+  const int exponent = decimal.exponent + n - 1;  // of the first digit
+  if (exponent < -4 || exponent >= 16) {          // 1e-05, 1.2345e+20
+    *out++ = digits[0];
+    if (n > 1) {
+      *out++ = '.';
+      std::memcpy(out, digits + 1, 16);
+      out += n - 1;
+    }
+    *out++ = 'e';
+    return fmt::detail::write_exponent<char>(exponent, out);
+  }
+  std::memcpy(out, digits, 16);
+  if (decimal.exponent >= 0) {  // an integer of at most 16 digits: 1234e2 -> 123400
+    return std::fill_n(out + n, decimal.exponent, '0');
+  }
+  const int integral = n + decimal.exponent;
+  if (integral > 0) {  // 1234e-2 -> 12.34 (at most 16 digits before the point, 16 after it)
+    out[integral] = '.';
+    std::memcpy(out + integral + 1, digits + integral, 16);
+    return out + n + 1;
+  }
+  // 1234e-6 -> 0.001234, at most 3 zeros after the point
+  std::memcpy(out, "0.000", 5);
+  std::memcpy(out + 2 - integral, digits, 17);
+  return out + 2 - integral + n;
+}
 
 void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec) {
   static const char* kCols[] = {"x",    "y",    "z",    "phi",      "theta",    "psi",
@@ -193,25 +265,30 @@ void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRe
   for (std::size_t k = 0; k < rec.t.size(); ++k) {
     out.Reserve(1 + rec.ids.size() * std::size(kCols));
     out.Num(rec.t[k]);
+    const TruthRows::Row row = rec.rows[k];
     for (std::size_t i = 0; i < rec.ids.size(); ++i) {
-      const TruthRow& r = rec.rows[k][i];
+      const TruthRow& r = row[i];
       if (!r.valid) {
         for (std::size_t c = 0; c < std::size(kCols); ++c) out.Char(',');
         continue;
       }
       Vec3 pd = r.p_desired;
       if (leader_idx[i] >= 0) {
-        const TruthRow& l = rec.rows[k][static_cast<std::size_t>(leader_idx[i])];
+        const TruthRow& l = row[static_cast<std::size_t>(leader_idx[i])];
         pd = l.valid ? Vec3(l.p_N + offset[i]) : Vec3::Constant(std::nan(""));
       }
+      const std::size_t p_from = out.Mark();
       out.Cells(r.p_N);
+      const std::size_t p_to = out.Mark();
       out.Cells(r.euler);
       for (int j = 0; j < 6; ++j) out.Cell(r.nu(j));
+      const std::size_t u_from = out.Mark();
       out.Cells(r.u);
+      const std::size_t u_to = out.Mark();
       out.Cells(pd);
       // Empty cells where the source did not report the estimate / delivered tau.
-      out.OptionalCells(r.p_estimate);
-      out.OptionalCells(r.u_delivered);
+      out.OptionalCellsOr(r.p_estimate, r.p_N, p_from, p_to);
+      out.OptionalCellsOr(r.u_delivered, r.u, u_from, u_to);
     }
     out.Char('\n');
   }

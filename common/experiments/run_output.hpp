@@ -2,6 +2,7 @@
 // Plots and the report are made from these files by python/auvsim_py/plot_run.py.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "common/base/run_record.hpp"
@@ -18,6 +19,13 @@ namespace auvsim {
 /// actuators delivered (= asked with ideal actuators). Empty cells: not reported (distributed
 /// runs record the truth message, which carries neither).
 void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec);
+
+/// Writes x as fmt's "{}" does, the shortest text that reads back to x ("0.1", "-0", "1e-05",
+/// "1.2345e+20", "nan"), at `out` and returns its end: the numbers of trajectory.csv. The text
+/// is at most 24 characters, but WriteShortest may write up to kShortestScratch bytes from
+/// `out` (fixed-size copies), so `out` needs that much room.
+inline constexpr std::size_t kShortestScratch = 48;
+char* WriteShortest(char* out, double x);
 
 /// summary.json: metrics, "complete", per-vehicle travel direction, links, the events, the
 /// phases (degraded stretches from the link_profile events, with recovery times:
