@@ -25,7 +25,9 @@ function(auvsim_core_room room)
     target_link_libraries(${target} PRIVATE yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
     auvsim_warnings(${target})
     # The model never reads errno: let sqrt and friends inline (measurably faster RK4 stages).
-    target_compile_options(${target} PRIVATE -fno-math-errno)
+    # No multiply-add is fused: the core's doubles do not depend on the instruction set it is
+    # built for (the FleetKernel's AVX2 and AVX-512 builds compute what the scalar path does).
+    target_compile_options(${target} PRIVATE -fno-math-errno -ffp-contract=off)
   endif()
 endfunction()
 
@@ -45,10 +47,6 @@ set(AUVSIM_RK4_PATH agent.cpp controller.cpp vehicle.cpp trajectory.cpp)
 list(TRANSFORM AUVSIM_RK4_PATH PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/model/)
 set_target_properties(auvsim_model PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 set_source_files_properties(${AUVSIM_RK4_PATH} PROPERTIES UNITY_GROUP rk4_path)
-# The batched closed loop computes Evaluate's doubles bit for bit in its AVX2 build too:
-# no multiply-add may be fused there (fleet_kernel.hpp).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/model/fleet_kernel.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 add_library(auvsim_core INTERFACE)
 add_library(auvsim::core ALIAS auvsim_core)

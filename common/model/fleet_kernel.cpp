@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/base/fast_math.hpp"
+
 namespace auvsim {
 
 namespace {
@@ -57,23 +59,16 @@ struct alignas(64) Lanes {
   return r;
 }
 
-/// FastTanh (common/base/fast_math.hpp) of three lane vectors: the same branches, and glibc's
-/// exp called for the lanes below the saturation bound only, as the scalar version calls it,
-/// and only in the lanes whose result is used (`use`). All of a vector's exp calls come in
-/// one loop: the registers are saved around the calls once.
-[[gnu::always_inline]] inline void Tanh3(const Lanes (&x)[3], const bool (&use)[kFleetLanes],
-                                         Lanes (&out)[3]) {
-  Lanes a[3], e[3];
-  for (int i = 0; i < 3; ++i) a[i] = Abs(x[i]);
+/// FastTanh (common/base/fast_math.hpp) of three lane vectors: the same operations in each
+/// lane, ExpForTanh's included (in vector instructions: it has no call or branch), and +-1
+/// beyond the saturation bound as the scalar version's shortcut gives.
+[[gnu::always_inline]] inline void Tanh3(const Lanes (&x)[3], Lanes (&out)[3]) {
   for (int i = 0; i < 3; ++i) {
     for (int k = 0; k < kFleetLanes; ++k) {
-      e[i].v[k] = use[k] && a[i].v[k] <= 20.0 ? std::exp(2.0 * a[i].v[k]) : 0.0;
-    }
-  }
-  for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < kFleetLanes; ++k) {
-      out[i].v[k] =
-          std::copysign(a[i].v[k] > 20.0 ? 1.0 : 1.0 - 2.0 / (e[i].v[k] + 1.0), x[i].v[k]);
+      const double a = std::fabs(x[i].v[k]);
+      const bool saturated = a > 20.0;
+      const double e = ExpForTanh(saturated ? 0.0 : 2.0 * a);
+      out[i].v[k] = std::copysign(saturated ? 1.0 : 1.0 - 2.0 / (e + 1.0), x[i].v[k]);
     }
   }
 }
@@ -148,8 +143,7 @@ struct LaneInputs {
   Lanes y[kAgentStateSize];
   Lanes p_leader[3];
   Lanes d_p[3], d_v[3], d_a[3];
-  bool follower[kFleetLanes];  // a vehicle's lane with a leader
-  bool active[kFleetLanes];    // a vehicle's lane (the others repeat the last one)
+  bool follower[kFleetLanes];  // a vehicle's lane with a leader (not a lane past the last)
   Mask follower_mask;          // follower as all-ones / all-zero bits
 };
 
@@ -212,13 +206,13 @@ struct LaneOutputs {
     Lanes t1s[3], t2s[3];
     {
       const Lanes args[3] = {eps[0] / c.lambda[0], eps[1] / c.lambda[1], eps[2] / c.lambda[2]};
-      Tanh3(args, in.follower, t1s);
+      Tanh3(args, t1s);
     }
     if (c.lambda_is_mu) {
       for (int i = 0; i < 3; ++i) t2s[i] = t1s[i];
     } else {
       const Lanes args[3] = {eps[0] / c.mu[0], eps[1] / c.mu[1], eps[2] / c.mu[2]};
-      Tanh3(args, in.follower, t2s);
+      Tanh3(args, t2s);
     }
     for (int i = 0; i < 3; ++i) {
       const Lanes& t1 = t1s[i];
@@ -264,7 +258,7 @@ struct LaneOutputs {
   }
   {
     const Lanes args[3] = {s[0] / c.kappa, s[1] / c.kappa, s[2] / c.kappa};
-    Tanh3(args, in.active, F);
+    Tanh3(args, F);
     for (int i = 0; i < 3; ++i) F[i] = c.xi * F[i];
   }
 
@@ -403,8 +397,7 @@ FleetKernel::FleetKernel(std::vector<const VehicleAgent*> agents)
       throw std::invalid_argument("FleetKernel: vehicle " + std::to_string(a.id()) +
                                   " is not on the paper's path");
     }
-    in.active[k] = static_cast<std::size_t>(k) < agents_.size();
-    in.follower[k] = in.active[k] && !a.is_global_leader();
+    in.follower[k] = static_cast<std::size_t>(k) < agents_.size() && !a.is_global_leader();
     in.follower_mask.v[k] = in.follower[k] ? ~std::uint64_t{0} : 0;
     // Until loaded, every lane holds a resting vehicle (a unit quaternion): the lanes past
     // the last vehicle stay so and compute finite numbers nobody reads.

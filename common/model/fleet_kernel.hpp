@@ -8,9 +8,10 @@
 // instructions, with the same doubles bit for bit: every sum is formed in the order Eigen
 // forms it (a 3-row product sums rows 0 and 1 left to right and row 2 as a0 + (a1 + a2), as
 // Eigen's packet and reduction paths do; tests/unit/fleet_kernel_test.cpp checks each slope),
-// no multiply-add is fused (the file is compiled with -ffp-contract=off), and exp is glibc's,
-// called per lane where FastTanh calls it. So a run of the engine is the same with or without
-// it; it is only cheaper (docs/benchmarks.md "One run as a whole process").
+// no multiply-add is fused (the core is compiled with -ffp-contract=off), and tanh's exp is
+// ExpForTanh (common/base/fast_math.hpp), plain arithmetic a vector computes to the same bits.
+// So a run of the engine is the same with or without it; it is only cheaper
+// (docs/benchmarks.md "One run as a whole process").
 #pragma once
 
 #include <memory>
