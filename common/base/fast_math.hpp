@@ -27,19 +27,17 @@ inline double ExpForTanh(double x) {
   const double z = x * kLog2e + kRound;
   const double k = z - kRound;
   const double r = (x - k * kLn2Hi) - k * kLn2Lo;
-  double p = 1.0 / 6227020800.0;  // 1/13!
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  const double exp_r = 1.0 + (p * r * r + r);
+  // exp(r) = 1 + r + r^2 P(r), P(r) = sum_{j=0..11} r^j / (j + 2)!, by Estrin's scheme (pairs,
+  // then r^2, r^4, r^8): a third of Horner's chain of dependent operations, and as accurate.
+  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const double q0 = 1.0 / 2.0 + r * (1.0 / 6.0);
+  const double q1 = 1.0 / 24.0 + r * (1.0 / 120.0);
+  const double q2 = 1.0 / 720.0 + r * (1.0 / 5040.0);
+  const double q3 = 1.0 / 40320.0 + r * (1.0 / 362880.0);
+  const double q4 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0);
+  const double q5 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0);
+  const double p = ((q0 + r2 * q1) + r4 * (q2 + r2 * q3)) + r8 * (q4 + r2 * q5);
+  const double exp_r = 1.0 + (r + r2 * p);
   // 2^k: k (0..58 here) sits in the low bits of z's representation; 1023 + k is its exponent.
   const std::uint64_t scale = (std::bit_cast<std::uint64_t>(z) + 1023) << 52;
   return exp_r * std::bit_cast<double>(scale);

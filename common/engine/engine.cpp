@@ -168,10 +168,10 @@ void Engine::Step() {
   if (fleet_steps_whole_) {
     // The four stages and CommitStep (which on the kernel's path only normalises the
     // quaternion) in the lanes.
-    kernels_.front().Step(t, dt, fleet_x_.data(), fleet_leader_lanes_.data());
+    const bool check = kernels_.front().Step(t, dt, fleet_x_.data(), fleet_leader_lanes_.data());
     ++step_index_;
     t_ = static_cast<double>(step_index_) * dt;
-    CheckFinite();
+    if (check) CheckFinite();
     return;
   }
   // One pass over all vehicles' units of work (below): called directly on this thread

@@ -159,9 +159,8 @@ struct LaneOutputs {
 /// `outputs` (when given) what a record takes. Built for the baseline x86-64, x86-64-v3
 /// (AVX2) and x86-64-v4 (AVX-512), one chosen when the program loads.
 [[gnu::target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")]] void EvaluateLanes(
-    const FleetLaneConstants& c, const LaneInputs& in, Lanes (&x_dot)[kAgentStateSize],
-    LaneOutputs* outputs) {
-  const Lanes* y = in.y;
+    const FleetLaneConstants& c, const LaneInputs& in, const Lanes (&y)[kAgentStateSize],
+    Lanes (&x_dot)[kAgentStateSize], LaneOutputs* outputs) {
   // UnpackPlant: the quaternion normalised as Eigen's Vector4d (x y z w) is: its squared norm
   // by packets, (x^2 + z^2) + (y^2 + w^2), then each coefficient over the root.
   const Lanes& qw0 = y[3];
@@ -366,6 +365,22 @@ struct LaneOutputs {
   for (int j = 3; j < 7; ++j) x[j] = x[j] / norm;
 }
 
+/// False when Divergence (agent.hpp) finds every one of the first n lanes' states fine: all
+/// finite and a speed well below kDivergedSpeedMps (with a margin far above the rounding by
+/// which this sum of squares may differ from Eigen's norm). True means: ask Divergence.
+[[gnu::target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")]] bool MayHaveDiverged(
+    const Lanes (&x)[kAgentStateSize], std::size_t n) {
+  Lanes probe = Broadcast(0.0);
+  for (int j = 0; j < kAgentStateSize; ++j) probe = probe + x[j] * Broadcast(0.0);
+  const Lanes speed2 = (x[7] * x[7] + x[8] * x[8]) + x[9] * x[9];
+  const double bound = 0.9999 * kDivergedSpeedMps * kDivergedSpeedMps;
+  bool suspect = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    suspect = suspect || std::isnan(probe.v[k]) || !(speed2.v[k] <= bound);
+  }
+  return suspect;
+}
+
 }  // namespace
 
 /// The kernel's lanes: its constants, the inputs of the next evaluation, and within a step the
@@ -504,7 +519,7 @@ void FleetKernel::Slopes(double t, const AgentVector* const* y, const Vec3* p_le
                          AgentVector* const* slope) {
   Load(t, y, p_leader);
   Lanes(&k)[kAgentStateSize] = lanes_->k[0];
-  EvaluateLanes(lanes_->c, lanes_->in, k, nullptr);
+  EvaluateLanes(lanes_->c, lanes_->in, lanes_->in.y, k, nullptr);
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     double* si = slope[i]->data();
     for (int j = 0; j < kAgentStateSize; ++j) si[j] = k[j].v[i];
@@ -523,7 +538,7 @@ void FleetKernel::Stage(int s, double t, double dt, const AgentVector* const* y,
       for (int j = 0; j < kAgentStateSize; ++j) l.x[j].v[i] = xi[j];
     }
   }
-  EvaluateLanes(l.c, l.in, l.k[s], nullptr);
+  EvaluateLanes(l.c, l.in, l.in.y, l.k[s], nullptr);
   Lanes next_lanes[kAgentStateSize];
   AdvanceLanes(s, dt, l.k, l.x, next_lanes);
   const Lanes(&out)[kAgentStateSize] = s < 3 ? next_lanes : l.x;
@@ -540,7 +555,7 @@ void FleetKernel::Outputs(double t, const AgentVector* const* y, const Vec3* p_l
   Load(t, y, p_leader);
   Lanes x_dot[kAgentStateSize];
   LaneOutputs out;
-  EvaluateLanes(lanes_->c, lanes_->in, x_dot, &out);
+  EvaluateLanes(lanes_->c, lanes_->in, lanes_->in.y, x_dot, &out);
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     for (int j = 0; j < 3; ++j) {
       u[i](j) = out.u[j].v[i];
@@ -549,7 +564,7 @@ void FleetKernel::Outputs(double t, const AgentVector* const* y, const Vec3* p_l
   }
 }
 
-void FleetKernel::Step(double t, double dt, AgentVector* const* x, const int* leader_lane) {
+bool FleetKernel::Step(double t, double dt, AgentVector* const* x, const int* leader_lane) {
   FleetLanes& l = *lanes_;
   LaneInputs& in = l.in;
   const std::size_t n = agents_.size();
@@ -561,7 +576,6 @@ void FleetKernel::Step(double t, double dt, AgentVector* const* x, const int* le
   Lanes next[kAgentStateSize];
   for (int s = 0; s < 4; ++s) {
     const Lanes(&y)[kAgentStateSize] = s == 0 ? l.x : next;
-    for (int j = 0; j < kAgentStateSize; ++j) in.y[j] = y[j];
     // The continuous exchange: each follower sees its leader's stage position.
     for (std::size_t i = 0; i < n; ++i) {
       if (!in.follower[i]) continue;
@@ -569,7 +583,7 @@ void FleetKernel::Step(double t, double dt, AgentVector* const* x, const int* le
       for (int j = 0; j < 3; ++j) in.p_leader[j].v[i] = y[j].v[lead];
     }
     LoadDesired(Rk4StageTime(s, t, dt));
-    EvaluateLanes(l.c, in, l.k[s], nullptr);
+    EvaluateLanes(l.c, in, y, l.k[s], nullptr);
     AdvanceLanes(s, dt, l.k, l.x, next);
   }
   NormalizeLanes(l.x);
@@ -578,6 +592,7 @@ void FleetKernel::Step(double t, double dt, AgentVector* const* x, const int* le
 #pragma GCC unroll 19
     for (int j = 0; j < kAgentStateSize; ++j) xi[j] = l.x[j].v[i];
   }
+  return MayHaveDiverged(l.x, n);
 }
 
 }  // namespace auvsim

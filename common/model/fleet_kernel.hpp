@@ -48,8 +48,9 @@ class FleetKernel {
   /// A whole RK4 step of a fleet that is only this batch, in the continuous exchange:
   /// Rk4Stage for stages 0..3 with each follower seeing its leader's stage position (the
   /// leader of agents[i] is agents[leader_lane[i]]; the global leader's entry is not read),
-  /// then CommitStep, bit for bit; x[i] advanced from t to t + dt.
-  void Step(double t, double dt, AgentVector* const* x, const int* leader_lane);
+  /// then CommitStep, bit for bit; x[i] advanced from t to t + dt. Returns false when no
+  /// x[i] can have diverged (Divergence would find nothing), true when Divergence must look.
+  bool Step(double t, double dt, AgentVector* const* x, const int* leader_lane);
 
   /// Evaluate(t, *y[i], p_leader[i]).control.u and .desired.p for every i, bit for bit
   /// (between steps: the kept slopes are not touched).

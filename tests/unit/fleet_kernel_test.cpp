@@ -154,6 +154,18 @@ TEST(FleetKernelTest, EngineRunsTheSameWithAndWithoutIt) {
   ExpectSameRun(sampled);
 }
 
+TEST(FleetKernelTest, DivergenceIsReportedAtTheSameStepAsWithoutIt) {
+  Scenario s = Load("prism_forward");
+  s.step_s = 0.03;  // beyond RK4's stability limit
+  s.duration_s = 20.0;
+  EngineOptions off;
+  off.fleet_kernel = false;
+  const RunRecord a = Engine(s).Run(), b = Engine(s, off).Run();
+  ASSERT_TRUE(a.diverged);
+  EXPECT_EQ(a.failure, b.failure);
+  EXPECT_EQ(a.t.size(), b.t.size());
+}
+
 TEST(FleetKernelTest, EngineRunsTheSameWithSeveralBatchesAndSingleVehicles) {
   // 20 vehicles: batches of 8, 8 and 3 with vehicle 5 evaluated alone (the backward
   // difference), which the kernel does not take.
