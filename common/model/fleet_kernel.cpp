@@ -89,9 +89,9 @@ struct alignas(64) Mask {
   return r;
 }
 
-/// Row i of a product with rows columns of a (lane-wise) matrix, summed in Eigen's order for
-/// a 3-row result: rows 0 and 1 left to right (the packet path), row 2 by halves (the
-/// reduction path: a0 + (a1 + a2), and for six terms (a0 + (a1 + a2)) + (a3 + (a4 + a5))).
+/// Row i of the product of a 3-row (lane-wise) matrix of Cols columns and a vector, summed in
+/// Eigen's order for a 3-row result: rows 0 and 1 left to right (the packet path), row 2 by halves
+/// (the reduction path: a0 + (a1 + a2), and for six terms (a0 + (a1 + a2)) + (a3 + (a4 + a5))).
 template <int Cols, typename Coef>
 [[gnu::always_inline]] inline Lanes Row3(int i, Coef&& m, const Lanes* x) {
   if constexpr (Cols == 3) {
@@ -381,6 +381,26 @@ struct LaneOutputs {
   return suspect;
 }
 
+/// The states x[0..n) into the first n lanes, one vehicle per lane.
+[[gnu::always_inline]] inline void GatherLanes(const AgentVector* const* x, std::size_t n,
+                                               Lanes (&to)[kAgentStateSize]) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* xi = x[i]->data();
+#pragma GCC unroll 19
+    for (int j = 0; j < kAgentStateSize; ++j) to[j].v[i] = xi[j];
+  }
+}
+
+/// The first n lanes into the states x[0..n).
+[[gnu::always_inline]] inline void ScatterLanes(const Lanes (&from)[kAgentStateSize], std::size_t n,
+                                                AgentVector* const* x) {
+  for (std::size_t i = 0; i < n; ++i) {
+    double* xi = x[i]->data();
+#pragma GCC unroll 19
+    for (int j = 0; j < kAgentStateSize; ++j) xi[j] = from[j].v[i];
+  }
+}
+
 }  // namespace
 
 /// The kernel's lanes: its constants, the inputs of the next evaluation, and within a step the
@@ -491,10 +511,8 @@ FleetKernel& FleetKernel::operator=(FleetKernel&&) noexcept = default;
 
 void FleetKernel::Load(double t, const AgentVector* const* y, const Vec3* p_leader) {
   LaneInputs& in = lanes_->in;
+  GatherLanes(y, agents_.size(), in.y);
   for (std::size_t i = 0; i < agents_.size(); ++i) {
-    const double* yi = y[i]->data();
-#pragma GCC unroll 19
-    for (int j = 0; j < kAgentStateSize; ++j) in.y[j].v[i] = yi[j];
     if (in.follower[i]) {
       for (int j = 0; j < 3; ++j) in.p_leader[j].v[i] = p_leader[i](j);
     }
@@ -520,10 +538,7 @@ void FleetKernel::Slopes(double t, const AgentVector* const* y, const Vec3* p_le
   Load(t, y, p_leader);
   Lanes(&k)[kAgentStateSize] = lanes_->k[0];
   EvaluateLanes(lanes_->c, lanes_->in, lanes_->in.y, k, nullptr);
-  for (std::size_t i = 0; i < agents_.size(); ++i) {
-    double* si = slope[i]->data();
-    for (int j = 0; j < kAgentStateSize; ++j) si[j] = k[j].v[i];
-  }
+  ScatterLanes(k, agents_.size(), slope);
 }
 
 void FleetKernel::Stage(int s, double t, double dt, const AgentVector* const* y,
@@ -531,23 +546,11 @@ void FleetKernel::Stage(int s, double t, double dt, const AgentVector* const* y,
   Load(Rk4StageTime(s, t, dt), y, p_leader);
   FleetLanes& l = *lanes_;
   const std::size_t n = agents_.size();
-  if (s == 0) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const double* xi = x[i]->data();
-#pragma GCC unroll 19
-      for (int j = 0; j < kAgentStateSize; ++j) l.x[j].v[i] = xi[j];
-    }
-  }
+  if (s == 0) GatherLanes(x, n, l.x);
   EvaluateLanes(l.c, l.in, l.in.y, l.k[s], nullptr);
   Lanes next_lanes[kAgentStateSize];
   AdvanceLanes(s, dt, l.k, l.x, next_lanes);
-  const Lanes(&out)[kAgentStateSize] = s < 3 ? next_lanes : l.x;
-  AgentVector* const* to = s < 3 ? next : x;
-  for (std::size_t i = 0; i < n; ++i) {
-    double* oi = to[i]->data();
-#pragma GCC unroll 19
-    for (int j = 0; j < kAgentStateSize; ++j) oi[j] = out[j].v[i];
-  }
+  ScatterLanes(s < 3 ? next_lanes : l.x, n, s < 3 ? next : x);
 }
 
 void FleetKernel::Outputs(double t, const AgentVector* const* y, const Vec3* p_leader, Vec3* u,
@@ -568,11 +571,7 @@ bool FleetKernel::Step(double t, double dt, AgentVector* const* x, const int* le
   FleetLanes& l = *lanes_;
   LaneInputs& in = l.in;
   const std::size_t n = agents_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double* xi = x[i]->data();
-#pragma GCC unroll 19
-    for (int j = 0; j < kAgentStateSize; ++j) l.x[j].v[i] = xi[j];
-  }
+  GatherLanes(x, n, l.x);
   Lanes next[kAgentStateSize];
   for (int s = 0; s < 4; ++s) {
     const Lanes(&y)[kAgentStateSize] = s == 0 ? l.x : next;
@@ -587,11 +586,7 @@ bool FleetKernel::Step(double t, double dt, AgentVector* const* x, const int* le
     AdvanceLanes(s, dt, l.k, l.x, next);
   }
   NormalizeLanes(l.x);
-  for (std::size_t i = 0; i < n; ++i) {
-    double* xi = x[i]->data();
-#pragma GCC unroll 19
-    for (int j = 0; j < kAgentStateSize; ++j) xi[j] = l.x[j].v[i];
-  }
+  ScatterLanes(l.x, n, x);
   return MayHaveDiverged(l.x, n);
 }
 
