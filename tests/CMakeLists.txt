@@ -40,18 +40,22 @@ foreach(src IN LISTS AUVSIM_UNIT_TESTS)
   endif()
   # The launcher's tests link its library; the few tests of the command line's parts (an
   # executable, no target to link) reach tools/ explicitly: the engine's stage pool and the
-  # sweep's job pool (headers), the sweeps' tasks and run store (compiled in).
+  # sweep's job pool (headers), the sweeps' tasks and run store, sim's run-directory stream
+  # (compiled in).
   if(name MATCHES "^run_(capacity|certificates|domain)_test$")
     target_link_libraries(${name} PRIVATE auvsim::launcher)
   endif()
   set(folders tests/unit)
-  if(name MATCHES "^(scale_scenario|sweep|sweep_tasks)_test$")
+  if(name MATCHES "^(scale_scenario|sweep|sweep_tasks|run_stream)_test$")
     list(APPEND folders tools)
   endif()
   auvsim_include_folders(${name} PRIVATE ${folders})
   if(name MATCHES "^sweep_tasks_")  # the sweeps' tasks, records and run store
     target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/sweep_tasks.cpp
                    ${PROJECT_SOURCE_DIR}/tools/run_store.cpp)
+  endif()
+  if(name MATCHES "^run_stream_")  # sim's run directory written during the run
+    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools/run_stream.cpp)
   endif()
   if(name MATCHES "^process_cli_")  # the run processes' command line (header only, CLI11)
     target_link_libraries(${name} PRIVATE auvsim::runtime)

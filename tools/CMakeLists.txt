@@ -1,7 +1,7 @@
 add_executable(auvsim auvsim.cpp sim_command.cpp run_command.cpp soak_command.cpp
                sweep_command.cpp medium_sweep_command.cpp report_command.cpp
                scenario_command.cpp security_command.cpp design_command.cpp sweep_tasks.cpp
-               run_store.cpp task_runner.cpp view_command.cpp)
+               run_store.cpp task_runner.cpp view_command.cpp run_stream.cpp)
 target_link_libraries(auvsim PRIVATE auvsim::launcher auvsim::core auvsim::runtime
                       auvsim::recording auvsim::topics auvsim::view
                       CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)

@@ -10,6 +10,7 @@
 #include "common/engine/engine.hpp"
 #include "common/experiments/run_output.hpp"
 #include "launcher/programs.hpp"
+#include "tools/run_stream.hpp"
 #include "tools/stage_pool.hpp"
 
 namespace auvsim::cli {
@@ -61,13 +62,25 @@ int RunSim(const SimOptions& o) {
     pool.emplace();
     eo.parallel_for = pool->AsParallelFor();
   }
-  RunRecord rec;
+  // The run directory is written while the engine runs, on the other core
+  // (RunDirectoryStream), and completed after it.
+  const std::string dir = o.out.empty() ? DefaultRunDirectory(sc) : o.out;
+  RunRecord rec;  // outlives `out`, which reads its samples in place
+  std::optional<RunDirectoryStream> out;
+  eo.on_sample = [&out](const RunRecord& r) { out->Push(r); };
   const auto t0 = std::chrono::steady_clock::now();
   try {
     eo.profile = ResolveScenarioChannel(sc);
     Engine engine(sc, eo);
-    rec = engine.Run();
+    try {
+      out.emplace(dir, sc);
+    } catch (const std::exception& e) {
+      std::cerr << "auvsim sim: " << e.what() << '\n';
+      return kExitRunFailed;
+    }
+    engine.Run(rec);
   } catch (const std::exception& e) {
+    out.reset();  // stops the writer and removes what it had written
     std::cerr << "auvsim sim: " << e.what() << '\n';
     return kExitBadInput;
   }
@@ -76,10 +89,9 @@ int RunSim(const SimOptions& o) {
   const double simulated = rec.t.empty() ? 0.0 : rec.t.back();
   rec.numbers["wall_time_s"] = wall;
   rec.numbers["real_time_factor"] = wall > 0.0 ? simulated / wall : 0.0;
-  const std::string dir = o.out.empty() ? DefaultRunDirectory(sc) : o.out;
   RunMetrics m;
   try {
-    m = WriteRunDirectory(dir, sc, rec);
+    m = out->Finish(rec);
   } catch (const std::exception& e) {
     std::cerr << "auvsim sim: " << e.what() << '\n';
     return kExitRunFailed;

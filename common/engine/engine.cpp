@@ -281,17 +281,30 @@ void Engine::Record(RunRecord& rec) {
   }
   rec.t.push_back(t_);
   rec.rows.push_back(std::move(rows));
+  if (options_.on_sample) options_.on_sample(rec);
 }
 
 RunRecord Engine::Run() {
   RunRecord rec;
+  Run(rec);
+  return rec;
+}
+
+void Engine::Run(RunRecord& rec) {
+  rec = RunRecord{};
   rec.mode = "in_process";
   for (const auto& a : agents_) rec.ids.push_back(a->id());
   const double dt = scenario_.step_s;
   const long steps = std::lround(scenario_.duration_s / dt);
   const long record_every = std::max(1L, std::lround(1.0 / (scenario_.record_hz * dt)));
   const long progress_every = std::max(1L, std::lround(1.0 / dt));
-  if (options_.record) rec.rows.reserve(static_cast<std::size_t>(steps / record_every + 2));
+  if (options_.record) {
+    // Every sample's room from the start: the record does not move during the run, which
+    // on_sample's readers rely on.
+    const auto samples = static_cast<std::size_t>(steps / record_every + 2);
+    rec.t.reserve(samples);
+    rec.rows.reserve(samples);
+  }
   while (step_index_ < steps) {
     if (options_.record && step_index_ % record_every == 0) Record(rec);
     if (options_.on_progress && step_index_ % progress_every == 0) options_.on_progress(t_);
@@ -317,7 +330,6 @@ RunRecord Engine::Run() {
     lr.delay_max_s = lr.counters.delay_max_s;
     rec.links.push_back(lr);
   }
-  return rec;
 }
 
 }  // namespace auvsim

@@ -43,6 +43,12 @@ struct EngineOptions {
   std::optional<channel::LinkProfile> profile;
   bool record = true;                         // fill the RunRecord at scenario.record_hz
   std::function<void(double t)> on_progress;  // called about once per simulated second
+  // Called on the engine's thread after each recorded sample, with the record it was appended
+  // to (rec.t.back(), rec.rows.back()): a writer can take the rows as the run makes them. The
+  // record's samples do not move during the run (their room is reserved at the start), so
+  // another thread may read the samples it has been given while the run goes on, until the
+  // record is destroyed (Run(RunRecord&) keeps it with the caller, also when the run throws).
+  std::function<void(const RunRecord& rec)> on_sample;
   // Splits the RK4 stages by vehicle (empty: all on the calling thread), used only from
   // parallel_min_vehicles vehicles on (below, the hand-over costs more than it saves).
   ParallelFor parallel_for;
@@ -58,6 +64,9 @@ class Engine {
 
   /// Runs from t = 0 to the scenario's duration (or until divergence).
   RunRecord Run();
+  /// The same into `rec` (emptied first), which the caller keeps: also when the run throws, so
+  /// that a reader of its samples (on_sample) can be stopped before they are freed.
+  void Run(RunRecord& rec);
 
   /// Single steps, for tests and benchmarks.
   void Step();

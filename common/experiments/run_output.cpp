@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "common/channel/formation_medium.hpp"
 #include "common/config/config.hpp"
@@ -242,40 +244,49 @@ char* WriteShortest(char* out, double x) {
   return out + 2 - integral + n;
 }
 
-void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec) {
-  static const char* kCols[] = {"x",    "y",    "z",    "phi",      "theta",    "psi",
-                                "u",    "v",    "w",    "p",        "q",        "r",
-                                "tauX", "tauM", "tauN", "xd",       "yd",       "zd",
-                                "xe",   "ye",   "ze",   "tauX_dlv", "tauM_dlv", "tauN_dlv"};
-  std::ofstream f = OpenOrThrow(path);
-  f << 't';
-  for (int id : rec.ids) {
-    for (const char* c : kCols) f << ',' << id << '.' << c;
-  }
-  f << '\n';
-  CsvWriter out(f);
-  std::vector<int> leader_idx(rec.ids.size(), -1);
-  std::vector<Vec3> offset(rec.ids.size(), Vec3::Zero());
-  for (std::size_t i = 0; i < rec.ids.size(); ++i) {
-    if (const VehicleSpec* s = sc.Find(rec.ids[i]); s != nullptr && s->leader) {
-      leader_idx[i] = rec.IndexOf(*s->leader);
-      offset[i] = s->offset_m;
+namespace {
+
+/// trajectory.csv's header and rows (WriteTrajectoryCsv): which vehicle each follower follows
+/// and its offset, for the followers' desired position.
+class TrajectoryCsvFormat {
+ public:
+  TrajectoryCsvFormat(const Scenario& sc, const std::vector<int>& ids)
+      : ids_(ids), leader_idx_(ids.size(), -1), offset_(ids.size(), Vec3::Zero()) {
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if (const VehicleSpec* s = sc.Find(ids[i]); s != nullptr && s->leader) {
+        for (std::size_t j = 0; j < ids.size(); ++j) {
+          if (ids[j] == *s->leader) {
+            leader_idx_[i] = static_cast<int>(j);
+            break;
+          }
+        }
+        offset_[i] = s->offset_m;
+      }
     }
   }
-  for (std::size_t k = 0; k < rec.t.size(); ++k) {
-    out.Reserve(1 + rec.ids.size() * std::size(kCols));
-    out.Num(rec.t[k]);
-    const TruthRows::Row row = rec.rows[k];
-    for (std::size_t i = 0; i < rec.ids.size(); ++i) {
+
+  void Header(std::ofstream& f) const {
+    f << 't';
+    for (int id : ids_) {
+      for (const char* c : kCols) f << ',' << id << '.' << c;
+    }
+    f << '\n';
+  }
+
+  /// The row of sample time t: row[i] is vehicle ids[i].
+  void Row(CsvWriter& out, double t, TruthRows::Row row) const {
+    out.Reserve(1 + ids_.size() * std::size(kCols));
+    out.Num(t);
+    for (std::size_t i = 0; i < ids_.size(); ++i) {
       const TruthRow& r = row[i];
       if (!r.valid) {
         for (std::size_t c = 0; c < std::size(kCols); ++c) out.Char(',');
         continue;
       }
       Vec3 pd = r.p_desired;
-      if (leader_idx[i] >= 0) {
-        const TruthRow& l = row[static_cast<std::size_t>(leader_idx[i])];
-        pd = l.valid ? Vec3(l.p_N + offset[i]) : Vec3::Constant(std::nan(""));
+      if (leader_idx_[i] >= 0) {
+        const TruthRow& l = row[static_cast<std::size_t>(leader_idx_[i])];
+        pd = l.valid ? Vec3(l.p_N + offset_[i]) : Vec3::Constant(std::nan(""));
       }
       const std::size_t p_from = out.Mark();
       out.Cells(r.p_N);
@@ -292,7 +303,54 @@ void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRe
     }
     out.Char('\n');
   }
-  out.Flush();
+
+ private:
+  static constexpr const char* kCols[] = {
+      "x",  "y",  "z",  "phi", "theta", "psi",      "u",        "v",
+      "w",  "p",  "q",  "r",   "tauX",  "tauM",     "tauN",     "xd",
+      "yd", "zd", "xe", "ye",  "ze",    "tauX_dlv", "tauM_dlv", "tauN_dlv"};
+  std::vector<int> ids_;
+  std::vector<int> leader_idx_;  // index of each vehicle's leader in ids, -1 for none
+  std::vector<Vec3> offset_;
+};
+
+}  // namespace
+
+struct TrajectoryCsvWriter::Impl {
+  Impl(std::string file, const Scenario& sc, const std::vector<int>& ids)
+      : path(std::move(file)), format(sc, ids), f(OpenOrThrow(path)), out(f) {
+    format.Header(f);
+  }
+  std::string path;
+  TrajectoryCsvFormat format;
+  std::ofstream f;
+  CsvWriter out;
+};
+
+TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path, const Scenario& sc,
+                                         const std::vector<int>& ids)
+    : impl_(std::make_unique<Impl>(path, sc, ids)) {}
+
+TrajectoryCsvWriter::~TrajectoryCsvWriter() = default;
+
+void TrajectoryCsvWriter::Row(double t, TruthRows::Row row) {
+  impl_->format.Row(impl_->out, t, row);
+}
+
+void TrajectoryCsvWriter::Close() {
+  impl_->out.Flush();
+  CloseOrThrow(impl_->f, impl_->path);
+}
+
+void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec) {
+  TrajectoryCsvWriter out(path, sc, rec.ids);
+  for (std::size_t k = 0; k < rec.t.size(); ++k) out.Row(rec.t[k], rec.rows[k]);
+  out.Close();
+}
+
+void WriteScenarioYaml(const std::string& path, const Scenario& sc) {
+  std::ofstream f = OpenOrThrow(path);
+  f << DumpScenario(sc);
   CloseOrThrow(f, path);
 }
 
@@ -410,9 +468,7 @@ RunMetrics WriteRunDirectory(const std::string& dir, const Scenario& sc, const R
   const RunMetrics m = ComputeMetrics(sc, rec);
   WriteTrajectoryCsv(dir + "/trajectory.csv", sc, rec);
   WriteSummaryJson(dir + "/summary.json", sc, rec, m);
-  std::ofstream f = OpenOrThrow(dir + "/scenario.yaml");
-  f << DumpScenario(sc);
-  CloseOrThrow(f, dir + "/scenario.yaml");
+  WriteScenarioYaml(dir + "/scenario.yaml", sc);
   return m;
 }
 

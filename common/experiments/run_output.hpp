@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "common/base/run_record.hpp"
 #include "common/experiments/metrics.hpp"
@@ -19,6 +21,28 @@ namespace auvsim {
 /// actuators delivered (= asked with ideal actuators). Empty cells: not reported (distributed
 /// runs record the truth message, which carries neither).
 void WriteTrajectoryCsv(const std::string& path, const Scenario& sc, const RunRecord& rec);
+
+/// trajectory.csv sample by sample: the header at construction (the vehicles `ids`, as in a
+/// record), then a row per Row, written through a buffer of about 64 KiB; Close flushes it.
+/// WriteTrajectoryCsv writes a whole record with it. Throws std::runtime_error naming the file
+/// if it cannot be opened (construction) or a write failed (Close).
+class TrajectoryCsvWriter {
+ public:
+  TrajectoryCsvWriter(const std::string& path, const Scenario& sc, const std::vector<int>& ids);
+  ~TrajectoryCsvWriter();
+  TrajectoryCsvWriter(const TrajectoryCsvWriter&) = delete;
+  TrajectoryCsvWriter& operator=(const TrajectoryCsvWriter&) = delete;
+
+  void Row(double t, TruthRows::Row row);  // row[i]: vehicle ids[i] at t
+  void Close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// scenario.yaml: the resolved scenario (DumpScenario).
+void WriteScenarioYaml(const std::string& path, const Scenario& sc);
 
 /// Writes x as fmt's "{}" does, the shortest text that reads back to x ("0.1", "-0", "1e-05",
 /// "1.2345e+20", "nan"), at `out` and returns its end: the numbers of trajectory.csv. The text

@@ -3,7 +3,6 @@
 #include "common/engine/engine.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,7 @@
 #include "common/config/config.hpp"
 #include "common/experiments/metrics.hpp"
 #include "common/experiments/run_output.hpp"
+#include "tests/unit/run_dir_test_support.hpp"
 
 namespace auvsim {
 namespace {
@@ -21,18 +21,10 @@ Scenario Paper(const char* name = "prism_forward") {
   return LoadScenario(std::string(AUVSIM_SOURCE_DIR "/deploy/scenarios/") + name + ".yaml");
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using run_dir_test::ReadFile;
 
 std::string TempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("auvsim_engine_test_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(dir);
-  return dir.string();
+  return run_dir_test::TempDir("auvsim_engine_test", name);
 }
 
 // Steps of 1 ms and 10 ms agree (docs/paper.md item 8). The start-up transient is violent
