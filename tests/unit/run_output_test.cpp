@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -74,6 +75,23 @@ TEST(WriteShortest, PowersOfTenAndTheirNeighboursAsFmt) {
       for (const double y : {x, std::nextafter(x, 0.0), std::nextafter(x, HUGE_VAL)}) {
         ExpectAsFmt(y);
         ExpectAsFmt(-y);
+      }
+    }
+  }
+}
+
+// Every count of significant digits (1 to 17) in every place of the point: the exponent forms,
+// integers, 12.34 with the point after each digit, 0.000x; the last digits at random.
+TEST(WriteShortest, EveryDigitCountAtEveryPointAsFmt) {
+  std::mt19937_64 rng(7);
+  for (int n = 1; n <= 17; ++n) {
+    for (int e = -8; e <= 20; ++e) {
+      for (int i = 0; i < 200; ++i) {
+        std::string text(1, static_cast<char>('1' + rng() % 9));
+        for (int k = 1; k < n; ++k) text += static_cast<char>('0' + rng() % 10);
+        const double x = std::strtod((text + "e" + std::to_string(e - n + 1)).c_str(), nullptr);
+        ExpectAsFmt(x);
+        ExpectAsFmt(-x);
       }
     }
   }
