@@ -35,11 +35,12 @@ struct RunDirectoryStream::Impl {
     try {
       // Opened here, so that the file's buffer comes from this thread's heap.
       csv.emplace(Partial("trajectory.csv"), sc, ids);
+      writer = std::thread([this] { Write(); });
     } catch (...) {
+      csv.reset();
       RemovePartials();
       throw;
     }
-    writer = std::thread([this] { Write(); });
     StartElsewhere();
   }
 
@@ -51,6 +52,11 @@ struct RunDirectoryStream::Impl {
   /// virtual machine), while the engine runs on that CPU: the writer is sent to the other CPUs
   /// at once, and allowed back on all of them once it runs (Write).
   void StartElsewhere() {
+    SendAway();
+    placed.store(true);
+    placed.notify_one();
+  }
+  void SendAway() {
     if (pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) return;
     const int cpu = sched_getcpu();
     if (cpu < 0 || CPU_COUNT(&allowed) < 2) return;
@@ -64,6 +70,7 @@ struct RunDirectoryStream::Impl {
   /// The writer's thread: scenario.yaml, then the rows as they are handed over, until the
   /// stream is closed and every row is written. After a failed write it writes nothing more.
   void Write() {
+    placed.wait(false);  // StartElsewhere is done with this thread's CPUs
     if (moved.load()) pthread_setaffinity_np(pthread_self(), sizeof allowed, &allowed);
     try {
       WriteScenarioYaml(Partial("scenario.yaml"), sc);
@@ -168,10 +175,11 @@ struct RunDirectoryStream::Impl {
   std::atomic<std::size_t> head{0};  // samples handed over
   std::mutex mutex;
   std::condition_variable rows_ready;
-  bool closed = false;             // under mutex
-  std::exception_ptr error;        // the writer's; read after it has been joined
-  cpu_set_t allowed{};             // the creator's CPUs (StartElsewhere)
-  std::atomic<bool> moved{false};  // the writer was sent away from the creator's CPU
+  bool closed = false;              // under mutex
+  std::exception_ptr error;         // the writer's; read after it has been joined
+  cpu_set_t allowed{};              // the creator's CPUs (StartElsewhere)
+  std::atomic<bool> moved{false};   // the writer was sent away from the creator's CPU
+  std::atomic<bool> placed{false};  // StartElsewhere has finished
   std::thread writer;
 };
 
