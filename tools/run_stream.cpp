@@ -22,6 +22,12 @@
 
 namespace auvsim::cli {
 
+namespace {
+
+constexpr const char* kFiles[] = {"trajectory.csv", "scenario.yaml", "summary.json"};
+
+}  // namespace
+
 struct RunDirectoryStream::Impl {
   // Samples handed over before a waiting writer is woken: each wake is a system call on the
   // engine's thread and, on a virtual machine, tens of microseconds on both CPUs.
@@ -155,9 +161,7 @@ struct RunDirectoryStream::Impl {
 
   void RemovePartials() noexcept {
     std::error_code ec;
-    for (const char* name : {"trajectory.csv", "scenario.yaml", "summary.json"}) {
-      std::filesystem::remove(Partial(name), ec);
-    }
+    for (const char* name : kFiles) std::filesystem::remove(Partial(name), ec);
     if (created) std::filesystem::remove(dir, ec);  // only if empty
   }
 
@@ -204,9 +208,7 @@ RunMetrics RunDirectoryStream::Finish(const RunRecord& rec) {
     throw std::logic_error("RunDirectoryStream: " + std::to_string(rec.t.size()) +
                            " samples recorded, " + std::to_string(s.head.load()) + " handed over");
   }
-  for (const char* name : {"trajectory.csv", "scenario.yaml", "summary.json"}) {
-    s.MoveIntoPlace(name);
-  }
+  for (const char* name : kFiles) s.MoveIntoPlace(name);
   s.finished = true;
   return m;
 }

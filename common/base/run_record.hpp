@@ -170,6 +170,14 @@ struct RunEvent {
   std::string text;
 };
 
+/// The index of `id` in `ids` (the first), -1 if it is not there.
+inline int IndexOfId(const std::vector<int>& ids, int id) {
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (ids[i] == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 struct RunRecord {
   std::vector<int> ids;   // vehicle ids, scenario order
   std::vector<double> t;  // sample times (s)
@@ -183,12 +191,7 @@ struct RunRecord {
   std::string mode;                       // "in_process" or "distributed"
   std::map<std::string, double> numbers;  // extra figures (wall time, real-time factor, ...)
 
-  [[nodiscard]] int IndexOf(int id) const {
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-      if (ids[i] == id) return static_cast<int>(i);
-    }
-    return -1;
-  }
+  [[nodiscard]] int IndexOf(int id) const { return IndexOfId(ids, id); }
 };
 
 }  // namespace auvsim

@@ -244,49 +244,43 @@ char* WriteShortest(char* out, double x) {
   return out + 2 - integral + n;
 }
 
-namespace {
-
-/// trajectory.csv's header and rows (WriteTrajectoryCsv): which vehicle each follower follows
-/// and its offset, for the followers' desired position.
-class TrajectoryCsvFormat {
- public:
-  TrajectoryCsvFormat(const Scenario& sc, const std::vector<int>& ids)
-      : ids_(ids), leader_idx_(ids.size(), -1), offset_(ids.size(), Vec3::Zero()) {
+/// trajectory.csv: its file and buffer, and which vehicle each follower follows and its offset,
+/// for the followers' desired position.
+struct TrajectoryCsvWriter::Impl {
+  Impl(std::string file, const Scenario& sc, const std::vector<int>& vehicle_ids)
+      : path(std::move(file)),
+        ids(vehicle_ids),
+        leader_idx(ids.size(), -1),
+        offset(ids.size(), Vec3::Zero()),
+        f(OpenOrThrow(path)),
+        out(f) {
     for (std::size_t i = 0; i < ids.size(); ++i) {
       if (const VehicleSpec* s = sc.Find(ids[i]); s != nullptr && s->leader) {
-        for (std::size_t j = 0; j < ids.size(); ++j) {
-          if (ids[j] == *s->leader) {
-            leader_idx_[i] = static_cast<int>(j);
-            break;
-          }
-        }
-        offset_[i] = s->offset_m;
+        leader_idx[i] = IndexOfId(ids, *s->leader);
+        offset[i] = s->offset_m;
       }
     }
-  }
-
-  void Header(std::ofstream& f) const {
     f << 't';
-    for (int id : ids_) {
+    for (int id : ids) {
       for (const char* c : kCols) f << ',' << id << '.' << c;
     }
     f << '\n';
   }
 
   /// The row of sample time t: row[i] is vehicle ids[i].
-  void Row(CsvWriter& out, double t, TruthRows::Row row) const {
-    out.Reserve(1 + ids_.size() * std::size(kCols));
+  void Row(double t, TruthRows::Row row) {
+    out.Reserve(1 + ids.size() * std::size(kCols));
     out.Num(t);
-    for (std::size_t i = 0; i < ids_.size(); ++i) {
+    for (std::size_t i = 0; i < ids.size(); ++i) {
       const TruthRow& r = row[i];
       if (!r.valid) {
         for (std::size_t c = 0; c < std::size(kCols); ++c) out.Char(',');
         continue;
       }
       Vec3 pd = r.p_desired;
-      if (leader_idx_[i] >= 0) {
-        const TruthRow& l = row[static_cast<std::size_t>(leader_idx_[i])];
-        pd = l.valid ? Vec3(l.p_N + offset_[i]) : Vec3::Constant(std::nan(""));
+      if (leader_idx[i] >= 0) {
+        const TruthRow& l = row[static_cast<std::size_t>(leader_idx[i])];
+        pd = l.valid ? Vec3(l.p_N + offset[i]) : Vec3::Constant(std::nan(""));
       }
       const std::size_t p_from = out.Mark();
       out.Cells(r.p_N);
@@ -304,25 +298,14 @@ class TrajectoryCsvFormat {
     out.Char('\n');
   }
 
- private:
   static constexpr const char* kCols[] = {
       "x",  "y",  "z",  "phi", "theta", "psi",      "u",        "v",
       "w",  "p",  "q",  "r",   "tauX",  "tauM",     "tauN",     "xd",
       "yd", "zd", "xe", "ye",  "ze",    "tauX_dlv", "tauM_dlv", "tauN_dlv"};
-  std::vector<int> ids_;
-  std::vector<int> leader_idx_;  // index of each vehicle's leader in ids, -1 for none
-  std::vector<Vec3> offset_;
-};
-
-}  // namespace
-
-struct TrajectoryCsvWriter::Impl {
-  Impl(std::string file, const Scenario& sc, const std::vector<int>& ids)
-      : path(std::move(file)), format(sc, ids), f(OpenOrThrow(path)), out(f) {
-    format.Header(f);
-  }
   std::string path;
-  TrajectoryCsvFormat format;
+  std::vector<int> ids;
+  std::vector<int> leader_idx;  // index of each vehicle's leader in ids, -1 for none
+  std::vector<Vec3> offset;
   std::ofstream f;
   CsvWriter out;
 };
@@ -333,9 +316,7 @@ TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path, const Scenario
 
 TrajectoryCsvWriter::~TrajectoryCsvWriter() = default;
 
-void TrajectoryCsvWriter::Row(double t, TruthRows::Row row) {
-  impl_->format.Row(impl_->out, t, row);
-}
+void TrajectoryCsvWriter::Row(double t, TruthRows::Row row) { impl_->Row(t, row); }
 
 void TrajectoryCsvWriter::Close() {
   impl_->out.Flush();
